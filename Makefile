@@ -1,0 +1,39 @@
+# fotools: two commands do all set-up on a fresh machine: `make book` and `make test`.
+PYTHON ?= python3.11
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+HTML   := _build/html
+
+.PHONY: help venv book test lab bench clean
+
+help:
+	@echo "make book   build the HTML book into $(HTML), executing every chapter"
+	@echo "make test   run the unit tests, doctests, book build and browser tests"
+	@echo "make lab    open JupyterLab on book/"
+	@echo "make bench  write the benchmark report _build/bench.md"
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt constraints.txt pyproject.toml
+	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found; set PYTHON=/path/to/python3.11"; exit 1; }
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -r requirements.txt
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+book: $(STAMP)
+	$(BIN)/python tools/build_book.py
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab --notebook-dir=book
+
+bench: $(STAMP)
+	$(BIN)/python bench/run.py --out _build/bench.md
+
+clean:
+	rm -rf _build .jupyter_cache

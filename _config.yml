@@ -1,0 +1,54 @@
+title: "Iso-damped PID loops with fractional-order phase shapers"
+author: "the fotools authors"
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns: [".venv", "_build", "node_modules", "README.md", "tests", "src", "bench", "tools", ".ci", ".pytest_cache", ".hypothesis", ".ruff_cache", ".jupyter_cache", "**/.ipynb_checkpoints"]
+
+execute:
+  execute_notebooks: force
+  timeout: 120
+  allow_errors: false
+  stderr_output: show
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - dollarmath
+    - colon_fence
+    - deflist
+    - substitution
+
+bibtex_bibfiles:
+  - book/references.bib
+
+repository:
+  url: https://github.com/fotools/fotools
+  path_to_book: book
+  branch: main
+
+html:
+  use_repository_button: true
+  use_issues_button: false
+  use_edit_page_button: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: jupyterlab
+  thebe: false
+  binderhub_url: ""
+  jupyterhub_url: ""
+  colab_url: ""
+
+sphinx:
+  extra_extensions:
+    - sphinx_exercise
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
+    - sphinx.ext.mathjax
+  config:
+    bibtex_reference_style: author_year
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true
+    nb_execution_raise_on_error: true
+    nb_execution_show_tb: true
+    suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -1,0 +1,20 @@
+format: jb-book
+root: book/index
+parts:
+  - caption: Foundations
+    chapters:
+      - file: book/fractional
+      - file: book/carlson
+      - file: book/shaping
+      - file: book/routh
+  - caption: Case studies
+    chapters:
+      - file: book/dc_motor
+      - file: book/dead_time
+  - caption: Checking the paper
+    chapters:
+      - file: book/ledger
+  - caption: Reference
+    chapters:
+      - file: book/api
+      - file: book/bibliography

@@ -1,0 +1,327 @@
+r"""Exact frequency responses of fractional-order factors and loops.
+
+A loop in this book is a product of three kinds of parts:
+
+* a rational transfer function (plant, PID controller, realised shapers),
+* exact fractional factors :math:`K (s + a)^q` evaluated on the principal branch,
+* a dead time :math:`e^{-sL}`.
+
+:class:`ExactLoop` holds such a product and evaluates it exactly at
+:math:`s = j\omega`. Its phase is *continuous* in :math:`\omega` (built from
+pole, zero and factor angles, not unwrapped from samples), and its logarithmic
+derivative :math:`d \ln L / d \ln \omega` is analytic, so the phase slope used
+by the iso-damping metrics needs no finite differences.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from . import _validate as _v
+
+__all__ = ["FractionalFactor", "ExactLoop", "fractional_response", "exact_loop", "exact_frd"]
+
+
+def fractional_response(q, omega, *, a=0.0, K=1.0) -> np.ndarray:
+    r"""Exact response :math:`K (j\omega + a)^q` on the principal branch.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Fractional order, any finite real number (q > 0 differentiates,
+        q < 0 integrates).
+    omega : float or array_like
+        Frequencies in rad/s, all > 0.
+    a : float, optional
+        Shift, >= 0 (``a = 0`` gives the pure operator :math:`s^q`).
+    K : float, optional
+        Real gain, not 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex response, one value per frequency (always 1-D).
+
+    Raises
+    ------
+    ValueError
+        If q, a or K is not finite, a < 0, K = 0 or any omega <= 0.
+
+    Notes
+    -----
+    The phase of :math:`(j\omega)^q` is :math:`q\pi/2` at every frequency
+    (Section II-B of the paper); with a shift it is
+    :math:`q \arctan(\omega/a)` (eq. 11-13).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> H = fractional_response(0.5, [0.1, 1.0, 10.0])
+    >>> np.degrees(np.angle(H))
+    array([45., 45., 45.])
+    >>> float(abs(fractional_response(-1, 2.0, a=0.0))[0])  # 1/s at 2 rad/s
+    0.5
+    """
+    return FractionalFactor(q, a=a, K=K).response(omega)
+
+
+@dataclass(frozen=True)
+class FractionalFactor:
+    r"""The exact fractional factor :math:`K (s + a)^q`.
+
+    Parameters
+    ----------
+    q : float
+        Order, any finite real number.
+    a : float, optional
+        Shift in rad/s, >= 0.
+    K : float, optional
+        Real gain, not 0.
+
+    Examples
+    --------
+    >>> f = FractionalFactor(-0.8, a=5.8)
+    >>> round(float(np.degrees(f.phase_rad(5.8))[0]), 6)  # -0.8 * 45 deg
+    -36.0
+    """
+
+    q: float
+    a: float = 0.0
+    K: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "q", _v.any_order(self.q, "q"))
+        object.__setattr__(self, "a", _v.nonnegative(self.a, "a"))
+        object.__setattr__(self, "K", _v.nonzero(self.K, "K"))
+
+    def response(self, omega) -> np.ndarray:
+        """Complex response at the frequencies ``omega`` (rad/s)."""
+        w = _v.omega(omega)
+        return self.K * np.exp(self.q * np.log(1j * w + self.a))
+
+    def phase_rad(self, omega) -> np.ndarray:
+        """Continuous phase in radians: ``q*atan2(omega, a)`` (+pi if K < 0)."""
+        w = _v.omega(omega)
+        return self.q * np.arctan2(w, self.a) + (np.pi if self.K < 0 else 0.0)
+
+    def log_derivative(self, omega) -> np.ndarray:
+        r""":math:`d\ln F/d\ln\omega = q\,j\omega/(j\omega + a)`."""
+        w = _v.omega(omega)
+        return self.q * (1j * w) / (1j * w + self.a)
+
+
+@dataclass(frozen=True)
+class ExactLoop:
+    r"""Product of a rational part, exact fractional factors and a dead time.
+
+    .. math:: L(s) = R(s)\,\prod_k K_k (s + a_k)^{q_k}\, e^{-s\,\mathrm{delay}}
+
+    Build it with :func:`exact_loop`, or multiply parts together:
+    ``ExactLoop * TransferFunction``, ``ExactLoop * FractionalFactor``,
+    ``ExactLoop * ExactLoop`` and ``ExactLoop * number`` all give an
+    :class:`ExactLoop`.
+
+    Parameters
+    ----------
+    rational : control.TransferFunction, optional
+        Rational part (default 1).
+    factors : tuple of FractionalFactor, optional
+        Exact fractional factors.
+    delay : float, optional
+        Dead time in seconds, >= 0.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> s = ct.tf("s")
+    >>> L = exact_loop(1 / (s + 1), FractionalFactor(0.5), delay=0.1)
+    >>> w = np.array([1.0])
+    >>> bool(np.allclose(L.response(w), np.sqrt(1j) / (1j + 1) * np.exp(-0.1j)))
+    True
+    >>> float(np.degrees(L.phase_rad(w))[0])  # -45 + 45 - 0.1 rad
+    -5.729...
+    """
+
+    rational: ct.TransferFunction = field(default_factory=lambda: ct.tf([1.0], [1.0]))
+    factors: tuple = ()
+    delay: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "rational", _v.siso_tf(self.rational, "rational"))
+        facs = tuple(self.factors)
+        for i, f in enumerate(facs):
+            if not isinstance(f, FractionalFactor):
+                raise TypeError(
+                    f"factors[{i}] must be a FractionalFactor, got {type(f).__name__}"
+                )
+        object.__setattr__(self, "factors", facs)
+        object.__setattr__(self, "delay", _v.nonnegative(self.delay, "delay"))
+
+    # -- evaluation -----------------------------------------------------
+    def response(self, omega) -> np.ndarray:
+        r"""Complex response :math:`L(j\omega)`, one value per frequency."""
+        w = _v.omega(omega)
+        num, den = _num_den(self.rational)
+        H = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+        for f in self.factors:
+            H = H * f.response(w)
+        if self.delay:
+            H = H * np.exp(-1j * w * self.delay)
+        return H
+
+    def phase_rad(self, omega) -> np.ndarray:
+        """Continuous (unwrapped) phase in radians at ``omega`` (rad/s).
+
+        Built from the angles of the rational part's zeros and poles, the
+        exact factors and the delay, so it does not depend on the grid.
+        """
+        w = _v.omega(omega)
+        num, den = _num_den(self.rational)
+        guess = np.full(w.shape, np.pi if num[0] / den[0] < 0 else 0.0)
+        for z in np.roots(num):
+            guess += _root_angle(z, w)
+        for p in np.roots(den):
+            guess -= _root_angle(p, w)
+        # snap to the exact value of the rational part (the roots may be inexact)
+        H = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+        phase = guess + _wrap(np.angle(H) - guess)
+        for f in self.factors:
+            phase = phase + f.phase_rad(w)
+        return phase - w * self.delay
+
+    def phase_deg(self, omega) -> np.ndarray:
+        """Continuous phase in degrees at ``omega`` (rad/s)."""
+        return np.degrees(self.phase_rad(omega))
+
+    def magnitude(self, omega) -> np.ndarray:
+        """Magnitude :math:`|L(j\\omega)|`."""
+        return np.abs(self.response(omega))
+
+    def log_derivative(self, omega) -> np.ndarray:
+        r"""Analytic :math:`d\ln L/d\ln\omega` at ``omega``.
+
+        Its imaginary part is the phase slope in rad per unit of
+        :math:`\ln\omega`; its real part is the magnitude slope in nepers per
+        neper (multiply by 20 for dB per decade).
+        """
+        w = _v.omega(omega)
+        jw = 1j * w
+        num, den = _num_den(self.rational)
+        # d ln R / d ln w = jw * (N'/N - D'/D)
+        d = jw * (np.polyval(np.polyder(num), jw) / np.polyval(num, jw)
+                  - np.polyval(np.polyder(den), jw) / np.polyval(den, jw))
+        for f in self.factors:
+            d = d + f.log_derivative(w)
+        return d - jw * self.delay
+
+    def frd(self, omega) -> ct.FrequencyResponseData:
+        """The exact response on the grid ``omega`` as :class:`control.FrequencyResponseData`."""
+        w = np.sort(_v.omega(omega))
+        return ct.frd(self.response(w), w)
+
+    # -- algebra ----------------------------------------------------------
+    def __mul__(self, other):
+        if isinstance(other, ExactLoop):
+            return ExactLoop(self.rational * other.rational, self.factors + other.factors,
+                             self.delay + other.delay)
+        if isinstance(other, FractionalFactor):
+            return ExactLoop(self.rational, self.factors + (other,), self.delay)
+        if isinstance(other, ct.TransferFunction | ct.StateSpace):
+            return ExactLoop(self.rational * _v.siso_tf(other, "other"), self.factors, self.delay)
+        if isinstance(other, int | float | np.integer | np.floating) and not isinstance(other, bool):
+            return ExactLoop(self.rational * float(_v.nonzero(other, "gain")), self.factors, self.delay)
+        return NotImplemented
+
+    __rmul__ = __mul__
+
+
+def exact_loop(*parts, delay=0.0) -> ExactLoop:
+    """Multiply rational parts, fractional factors and loops into one :class:`ExactLoop`.
+
+    Parameters
+    ----------
+    *parts : TransferFunction, StateSpace, FractionalFactor, ExactLoop or float
+        Factors of the loop, in any order.
+    delay : float, optional
+        Extra dead time in seconds, >= 0.
+
+    Returns
+    -------
+    ExactLoop
+
+    Raises
+    ------
+    TypeError
+        If a part is of another type.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> L = exact_loop(ct.tf([5], [1.5, 1]), FractionalFactor(-0.66, a=1.0), delay=1.0)
+    >>> L.delay, len(L.factors)
+    (1.0, 1)
+    """
+    loop = ExactLoop(delay=delay)
+    for i, part in enumerate(parts):
+        prod = loop.__mul__(part)
+        if prod is NotImplemented:
+            raise TypeError(
+                f"parts[{i}] must be a TransferFunction, FractionalFactor, ExactLoop or "
+                f"number, got {type(part).__name__}"
+            )
+        loop = prod
+    return loop
+
+
+def exact_frd(*parts, omega, delay=0.0) -> ct.FrequencyResponseData:
+    """Exact response of a product of parts as :class:`control.FrequencyResponseData`.
+
+    ``ct.bode_plot`` and ``ct.stability_margins`` then work on the exact loop,
+    fractional factors and dead time included.
+
+    Parameters
+    ----------
+    *parts : TransferFunction, FractionalFactor, ExactLoop or float
+        As in :func:`exact_loop`.
+    omega : array_like
+        Frequencies in rad/s, all > 0.
+    delay : float, optional
+        Dead time in seconds, >= 0.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> w = np.logspace(-2, 2, 2001)
+    >>> data = exact_frd(ct.tf([1], [1, 0]), omega=w, delay=1.0)  # e^{-s}/s
+    >>> gm, pm, _, w_pc, w_gc, _ = ct.stability_margins(data)
+    >>> round(float(w_gc), 3), round(float(pm), 2)   # |L| = 1 at 1 rad/s, PM = 90 - 57.3
+    (1.0, 32.7)
+    >>> round(float(w_pc), 4), round(float(gm), 4)   # phase -180 at pi/2, GM = pi/2
+    (1.5708, 1.5708)
+    """
+    return exact_loop(*parts, delay=delay).frd(omega)
+
+
+def _num_den(sys: ct.TransferFunction):
+    num = np.trim_zeros(np.atleast_1d(np.asarray(sys.num[0][0], dtype=float)), "f")
+    den = np.trim_zeros(np.atleast_1d(np.asarray(sys.den[0][0], dtype=float)), "f")
+    if num.size == 0:
+        raise ValueError("rational part must not be identically zero")
+    return num, den
+
+
+def _wrap(x):
+    return (x + np.pi) % (2 * np.pi) - np.pi
+
+
+def _root_angle(r: complex, w: np.ndarray) -> np.ndarray:
+    """Angle of (j w - r), continuous in w (branch chosen by the root's half-plane)."""
+    re, im = -np.real(r), w - np.imag(r)
+    if re > 0:  # left-half-plane root: angle stays in (-pi/2, pi/2)
+        return np.arctan(im / re)
+    if re < 0:  # right-half-plane root: angle stays in (pi/2, 3pi/2)
+        return np.pi - np.arctan(im / -re)
+    return np.pi / 2 * np.sign(im)  # root on the imaginary axis
