@@ -6,11 +6,17 @@ Control System". Each module holds one concept; this file re-exports the
 public API explicitly.
 """
 
+from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Band",
+    "alpha_from_q",
+    "carlson_first_order",
+    "q_from_alpha",
+    "valid_band",
     "ExactLoop",
     "FractionalFactor",
     "exact_frd",
