@@ -1,0 +1,136 @@
+r"""The two plants of the paper's case studies, built from their parameters.
+
+* :func:`dc_motor` -- armature-controlled DC motor, speed over voltage
+  (Section III-A, eq. 17), from the physical parameters of the CTMS
+  example.
+* :func:`foptd` -- first order plus dead time :math:`K e^{-Ls}/(Ts + 1)`
+  (Section III-B, eq. 22), returned as a rational part plus an *exact* dead
+  time, never a Pade approximation.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import control as ct
+
+from . import _validate as _v
+from .fractional import ExactLoop, exact_loop
+
+__all__ = ["dc_motor", "foptd", "DeadTimePlant"]
+
+
+def dc_motor(*, J=0.01, b=0.1, K=0.01, R=1.0, L=0.5) -> ct.TransferFunction:
+    r"""Speed/voltage transfer function of an armature-controlled DC motor.
+
+    .. math::
+
+        G_p(s) = \frac{\Omega(s)}{V(s)} = \frac{K}{(Js + b)(Ls + R) + K^2}
+
+    Parameters
+    ----------
+    J : float, optional
+        Rotor moment of inertia in kg m^2, > 0.
+    b : float, optional
+        Viscous friction constant in N m s, >= 0.
+    K : float, optional
+        Motor constant in N m/A (= back-emf constant in V s/rad), > 0.
+    R : float, optional
+        Armature resistance in ohm, >= 0.
+    L : float, optional
+        Armature inductance in H, > 0.
+
+    Returns
+    -------
+    control.TransferFunction
+        Second-order plant, speed (rad/s) over armature voltage (V).
+
+    Raises
+    ------
+    ValueError
+        If a parameter is not finite or outside its range.
+
+    Notes
+    -----
+    With the default parameters of Section III-A this is eq. 17 of the paper,
+    :math:`0.01/(0.005 s^2 + 0.06 s + 0.1001)`. The paper calls ``b`` a
+    "damping ratio"; it is the viscous friction constant of the CTMS model.
+
+    Examples
+    --------
+    >>> G = dc_motor()
+    >>> [round(float(c), 6) for c in G.den[0][0]]
+    [0.005, 0.06, 0.1001]
+    >>> [round(float(c), 6) for c in G.num[0][0]]
+    [0.01]
+    """
+    J = _v.positive(J, "J")
+    b = _v.nonnegative(b, "b")
+    K = _v.positive(K, "K")
+    R = _v.nonnegative(R, "R")
+    L = _v.positive(L, "L")
+    return ct.tf([K], [J * L, J * R + b * L, b * R + K * K])
+
+
+class DeadTimePlant(NamedTuple):
+    """A rational plant followed by an exact dead time.
+
+    Attributes
+    ----------
+    rational : control.TransferFunction
+        The delay-free part.
+    delay : float
+        Dead time in seconds.
+    """
+
+    rational: ct.TransferFunction
+    delay: float
+
+    @property
+    def loop(self) -> ExactLoop:
+        """The plant as an :class:`~fotools.fractional.ExactLoop` (exact dead time)."""
+        return exact_loop(self.rational, delay=self.delay)
+
+
+def foptd(*, K=5.0, T=1.5, L=1.0) -> DeadTimePlant:
+    r"""First order plus dead time plant :math:`K e^{-Ls}/(Ts + 1)`.
+
+    Parameters
+    ----------
+    K : float, optional
+        Static gain, not 0.
+    T : float, optional
+        Time constant in s, > 0.
+    L : float, optional
+        Dead time in s, >= 0.
+
+    Returns
+    -------
+    DeadTimePlant
+        ``.rational`` is :math:`K/(Ts+1)`, ``.delay`` is ``L`` in seconds and
+        ``.loop`` the exact plant as an :class:`~fotools.fractional.ExactLoop`.
+
+    Raises
+    ------
+    ValueError
+        If K = 0, T <= 0, L < 0 or a value is not finite.
+
+    Notes
+    -----
+    The defaults give eq. 22 of the paper, :math:`5 e^{-s}/(1.5 s + 1)`, a
+    "balanced" plant (L close to T).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> P = foptd()
+    >>> P.delay
+    1.0
+    >>> H = P.loop.response(1.0)[0]          # exact: 5 e^{-j}/(1.5 j + 1)
+    >>> bool(np.isclose(H, 5 * np.exp(-1j) / (1.5j + 1)))
+    True
+    """
+    K = _v.nonzero(K, "K")
+    T = _v.positive(T, "T")
+    L = _v.nonnegative(L, "L")
+    return DeadTimePlant(ct.tf([K], [T, 1.0]), L)

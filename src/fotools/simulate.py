@@ -1,0 +1,438 @@
+r"""Closed-loop step responses with an exact dead time.
+
+The loop is unity feedback around :math:`K L(s) e^{-s\tau}`:
+
+.. math:: y = K L(s)\, e^{-s\tau}\,(r - y), \qquad r(t) = 1 \ (t > 0).
+
+The rational part :math:`L` is put in state space and discretised *exactly*
+for a piecewise-linear input (first-order hold, by one matrix exponential);
+the dead time is a delay line of exactly :math:`m = \tau/\Delta t` samples, so
+it is never replaced by a Pade approximation. The only approximation is the
+linear interpolation of the error signal between samples, which makes the
+method second order in :math:`\Delta t`: halving the step divides the error
+by about four. Jumps of the error (at :math:`t = 0` and, for a biproper
+:math:`L`, at multiples of :math:`\tau`) fall on grid points and are carried
+exactly as left and right limits.
+
+Without delay the closed loop is an ordinary LTI system and its step response
+is computed exactly at the samples (zero-order hold of a constant input).
+
+:func:`closed_loop_step_pade` gives the same loop with the delay replaced by
+a Pade approximant of a given order, for comparison only.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import NamedTuple
+
+import control as ct
+import numpy as np
+import scipy.linalg as sla
+
+from . import _validate as _v
+from .fractional import ExactLoop
+
+__all__ = [
+    "closed_loop_step",
+    "closed_loop_steps",
+    "closed_loop_step_pade",
+    "StepResult",
+    "StepSweep",
+    "UnstableLoopWarning",
+]
+
+_DEFAULT_STEPS = 3000
+
+
+class UnstableLoopWarning(RuntimeWarning):
+    """The simulated closed loop is unstable; its step response grows without bound."""
+
+
+class StepResult(NamedTuple):
+    """Closed-loop unit-step response.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Sample times in s, ``t[k] = k * dt``.
+    y : numpy.ndarray
+        Output (right limits at jumps).
+    e : numpy.ndarray
+        Error ``r - y`` (right limits).
+    dt : float
+        Step size used, in s.
+    delay_steps : int
+        Dead time in samples (``delay = delay_steps * dt``).
+    stable : bool
+        Whether the simulated loop is asymptotically stable (see Notes of
+        :func:`closed_loop_step`).
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    e: np.ndarray
+    dt: float
+    delay_steps: int
+    stable: bool
+
+
+class StepSweep(NamedTuple):
+    """Step responses of one loop at several gains (rows follow ``gains``).
+
+    Attributes
+    ----------
+    gains : numpy.ndarray
+        Loop gains K.
+    t : numpy.ndarray
+        Sample times in s.
+    y : numpy.ndarray
+        Outputs, shape ``(len(gains), len(t))``.
+    dt : float
+        Step size in s.
+    delay_steps : int
+        Dead time in samples.
+    stable : numpy.ndarray
+        One bool per gain.
+    """
+
+    gains: np.ndarray
+    t: np.ndarray
+    y: np.ndarray
+    dt: float
+    delay_steps: int
+    stable: np.ndarray
+
+
+def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
+    r"""Unit-step response of the loop :math:`K L e^{-s\,\mathrm{delay}}` under unity feedback.
+
+    Parameters
+    ----------
+    L : control.TransferFunction, control.StateSpace or ExactLoop
+        Proper rational open loop (controller, plant, realised shaper). An
+        :class:`~fotools.fractional.ExactLoop` is accepted if it has no
+        fractional factors (realise them first, e.g. with
+        :func:`fotools.isodamping.realise`); its own delay is added to
+        ``delay``.
+    K : float, optional
+        Loop gain, not 0.
+    delay : float, optional
+        Dead time in s, >= 0, held exactly.
+    t_final : float
+        End time in s, > 0.
+    dt : float, optional
+        Step size in s. With a delay, ``delay/dt`` must be an integer and
+        ``dt <= delay``. Default: about ``t_final/3000``, adjusted so that the
+        delay is a whole number of steps.
+
+    Returns
+    -------
+    StepResult
+        ``t``, ``y``, ``e``, ``dt``, ``delay_steps`` and ``stable``.
+
+    Raises
+    ------
+    ValueError
+        If ``t_final <= 0``, ``dt <= 0``, ``dt > delay``, ``delay/dt`` is not an
+        integer, L is improper, or the loop is ill-posed (``1 + K D = 0``).
+    TypeError
+        If L is not a rational SISO system (or has fractional factors).
+
+    Warns
+    -----
+    UnstableLoopWarning
+        If the simulated loop is unstable. The response is still returned
+        (with ``stable=False``), so that gain sweeps can record it.
+
+    Notes
+    -----
+    Stability is decided exactly for the simulated system: with delay, the
+    sampled loop (plant state plus a delay line of ``delay_steps`` error
+    samples) is a finite linear recursion, and the loop is called unstable
+    when its spectral radius exceeds :math:`1 + 10^{-9}`. As ``dt`` shrinks this
+    converges to the stability of the continuous delay loop. Without delay
+    the continuous closed-loop eigenvalues are used.
+
+    The accuracy is second order in ``dt`` (first-order hold of the error
+    signal); the rational part and the delay add no error of their own.
+    This is what eq. 22-24 and Fig. 4 of the paper need: a loop with the
+    dead time kept exact.
+
+    Examples
+    --------
+    Integrator with delay, :math:`y' = 1 - y(t - 1)`: exactly
+    :math:`y = t - 1` for :math:`1 \le t \le 2`.
+
+    >>> import control as ct
+    >>> res = closed_loop_step(ct.tf([1], [1, 0]), delay=1.0, t_final=3.0, dt=0.01)
+    >>> res.delay_steps, round(float(res.y[150]), 6)     # t = 1.5
+    (100, 0.5)
+    >>> res.stable
+    True
+    """
+    sweep = closed_loop_steps(L, [K], delay=delay, t_final=t_final, dt=dt)
+    y = sweep.y[0]
+    return StepResult(sweep.t, y, 1.0 - y, sweep.dt, sweep.delay_steps, bool(sweep.stable[0]))
+
+
+def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
+    """Step responses of the same loop at several gains, simulated together.
+
+    Parameters
+    ----------
+    L, delay, t_final, dt
+        As in :func:`closed_loop_step`.
+    gains : array_like
+        Loop gains K (1-D, nonzero, finite).
+
+    Returns
+    -------
+    StepSweep
+
+    Raises
+    ------
+    ValueError, TypeError
+        As in :func:`closed_loop_step`; also for an empty ``gains``.
+
+    Warns
+    -----
+    UnstableLoopWarning
+        Once, naming the unstable gains.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> sw = closed_loop_steps(ct.tf([1], [1, 0]), [0.5, 1.0], t_final=2.0, dt=0.5)
+    >>> [round(float(v), 6) for v in sw.y[:, -1]]          # 1 - exp(-K t) at t = 2
+    [0.632121, 0.864665]
+    """
+    A, B, C, D, delay = _rational_ss(L, delay)
+    gains = np.atleast_1d(np.asarray(gains, dtype=float))
+    if gains.ndim != 1 or gains.size == 0:
+        raise ValueError(f"gains must be a non-empty 1-D array, got shape {gains.shape}")
+    for g in gains:
+        _v.nonzero(g, "gains")
+    t_final = _v.positive(t_final, "t_final")
+    dt, m = _step_size(dt, delay, t_final)
+    n_steps = max(int(math.ceil(t_final / dt - 1e-9)), 1)
+    t = np.arange(n_steps + 1) * dt
+    if np.any(np.isclose(1.0 + gains * D, 0.0)):
+        raise ValueError(f"loop is ill-posed: 1 + K*D = 0 for D={D} and gains={gains}")
+    if m == 0:
+        y, stable = _no_delay(A, B, C, D, gains, dt, n_steps)
+    else:
+        y, stable = _with_delay(A, B, C, D, gains, dt, m, n_steps)
+    if not np.all(stable):
+        warnings.warn(
+            f"closed loop is unstable for gains {gains[~stable].tolist()}"
+            f" (delay={delay} s); the response grows without bound",
+            UnstableLoopWarning,
+            stacklevel=2,
+        )
+    return StepSweep(gains, t, y, dt, m, stable)
+
+
+def closed_loop_step_pade(L, *, K=1.0, delay, order, t_final, dt=None) -> StepResult:
+    """The same step response with the delay replaced by a Pade approximant.
+
+    For comparison with :func:`closed_loop_step` only (the book shows how
+    the Pade answer converges to the exact one as ``order`` grows). The
+    closed loop with the Pade delay is rational, so its step response is
+    computed exactly at the samples.
+
+    Parameters
+    ----------
+    L, K, t_final, dt
+        As in :func:`closed_loop_step` (``dt`` default ``t_final/3000``; it
+        need not divide the delay).
+    delay : float
+        Dead time in s, > 0.
+    order : int
+        Pade order, 1 to 20.
+
+    Returns
+    -------
+    StepResult
+        ``delay_steps`` is 0 (the delay is inside the rational model).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> L = ct.tf([1], [1, 0])
+    >>> exact = closed_loop_step(L, delay=1.0, t_final=3.0, dt=0.01)
+    >>> pade = closed_loop_step_pade(L, delay=1.0, order=8, t_final=3.0, dt=0.01)
+    >>> round(float(abs(pade.y - exact.y).max()), 3)    # slow: the corner at t = 1
+    0.02
+    """
+    delay = _v.positive(delay, "delay")
+    order = _v.integer(order, "order", minimum=1, maximum=20)
+    num, den = ct.pade(delay, order)
+    G = _v.siso_tf(_as_rational(L), "L") * ct.tf(num, den)
+    t_final = _v.positive(t_final, "t_final")
+    dt = t_final / _DEFAULT_STEPS if dt is None else _v.positive(dt, "dt")
+    sweep = closed_loop_steps(G, [K], t_final=t_final, dt=dt)
+    y = sweep.y[0]
+    return StepResult(sweep.t, y, 1.0 - y, sweep.dt, 0, bool(sweep.stable[0]))
+
+
+# -- private helpers ---------------------------------------------------------
+
+
+def _as_rational(L):
+    if isinstance(L, ExactLoop):
+        if L.factors:
+            raise TypeError(
+                "L has fractional factors; realise them as rational functions first "
+                "(fotools.isodamping.realise), got an ExactLoop with "
+                f"{len(L.factors)} factor(s)"
+            )
+        return L.rational
+    if not isinstance(L, ct.TransferFunction | ct.StateSpace):
+        raise TypeError(
+            f"L must be a control.TransferFunction, StateSpace or ExactLoop, got {type(L).__name__}"
+        )
+    return L
+
+
+def _rational_ss(L, delay):
+    """State-space matrices of the rational part, and the total delay."""
+    delay = _v.nonnegative(delay, "delay")
+    if isinstance(L, ExactLoop):
+        delay += L.delay
+    L = _as_rational(L)
+    if isinstance(L, ct.StateSpace):
+        if L.ninputs != 1 or L.noutputs != 1 or not L.isctime():
+            raise ValueError("L must be a SISO continuous-time system")
+        sys = L
+    else:
+        sys = ct.ss(_v.proper_tf(L, "L"))
+    A = np.asarray(sys.A, dtype=float)
+    B = np.asarray(sys.B, dtype=float).reshape(-1, 1)
+    C = np.asarray(sys.C, dtype=float).reshape(1, -1)
+    D = float(np.asarray(sys.D, dtype=float).reshape(-1)[0])
+    return A, B, C, D, delay
+
+
+def _step_size(dt, delay, t_final):
+    """Step size and delay in samples; the delay must be a whole number of steps."""
+    if dt is None:
+        target = t_final / _DEFAULT_STEPS
+        if delay == 0:
+            return target, 0
+        m = max(int(round(delay / target)), 1)
+        return delay / m, m
+    dt = _v.positive(dt, "dt")
+    if delay == 0:
+        return dt, 0
+    if dt > delay * (1 + 1e-12):
+        raise ValueError(f"dt must be <= delay ({delay} s), got dt={dt}")
+    ratio = delay / dt
+    m = int(round(ratio))
+    if abs(ratio - m) > 1e-9 * max(1.0, ratio):
+        raise ValueError(
+            f"delay/dt must be an integer so the dead time is held exactly, got "
+            f"delay/dt = {ratio!r}; use dt = delay/m, e.g. {delay / max(m, 1)!r}"
+        )
+    return delay / m, m
+
+
+def _no_delay(A, B, C, D, gains, dt, n_steps):
+    """Exact sampled step response of K L/(1 + K L) (constant input)."""
+    n = A.shape[0]
+    y = np.empty((gains.size, n_steps + 1))
+    stable = np.empty(gains.size, dtype=bool)
+    for i, K in enumerate(gains):
+        g = K / (1.0 + K * D)  # u = g (r - C x)
+        Acl = A - g * B @ C
+        Bcl = g * B
+        Ccl = C - D * g * C  # y = C x + D u
+        Dcl = D * g
+        if n == 0:
+            y[i] = Dcl
+            stable[i] = True
+            continue
+        stable[i] = bool(np.all(np.linalg.eigvals(Acl).real < 0))
+        Phi, Gam = _zoh(Acl, Bcl, dt)
+        x = np.zeros(n)
+        y[i, 0] = Dcl  # right limit at t = 0+
+        xs = np.empty((n_steps + 1, n))
+        xs[0] = x
+        for k in range(n_steps):
+            x = Phi @ x + Gam
+            xs[k + 1] = x
+        y[i] = xs @ Ccl.ravel() + Dcl
+    return y, stable
+
+
+def _zoh(A, B, dt):
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n] = A * dt
+    M[:n, n:] = B * dt
+    E = sla.expm(M)
+    return E[:n, :n], E[:n, n]
+
+
+def _foh(A, B, dt):
+    """x_{k+1} = Phi x_k + G0 u_k + G1 u_{k+1}, exact for u linear on the step."""
+    n = A.shape[0]
+    M = np.zeros((n + 2, n + 2))
+    M[:n, :n] = A * dt
+    M[:n, n] = B.ravel() * dt
+    M[n, n + 1] = 1.0
+    E = sla.expm(M)
+    Phi, G1, G2 = E[:n, :n], E[:n, n], E[:n, n + 1]
+    return Phi, G1 - G2, G2
+
+
+def _with_delay(A, B, C, D, gains, dt, m, n_steps):
+    """Delay line of m samples; error interpolated linearly between samples."""
+    n = A.shape[0]
+    G = gains.size
+    Phi, G0, G1 = _foh(A, B, dt) if n else (np.zeros((0, 0)), np.zeros(0), np.zeros(0))
+    c = C.ravel()
+    # e_plus[k], e_minus[k]: right/left limits of the error at t_k (shape steps x gains)
+    e_plus = np.zeros((n_steps + 1, G))
+    e_minus = np.zeros((n_steps + 1, G))
+    y = np.zeros((n_steps + 1, G))
+    e_plus[0] = 1.0  # r jumps to 1 at t = 0; y(0) = 0 because u(t) = 0 for t < delay
+    x = np.zeros((n, G))
+    zero = np.zeros(G)
+    G0c, G1c = G0[:, None], G1[:, None]
+    for k in range(n_steps):
+        j = k - m
+        u0 = gains * e_plus[j] if j >= 0 else zero
+        u1 = gains * e_minus[j + 1] if j + 1 >= 0 else zero
+        x = Phi @ x + G0c * u0 + G1c * u1
+        cx = c @ x
+        e_minus[k + 1] = 1.0 - (cx + D * u1)
+        u1p = gains * e_plus[j + 1] if j + 1 >= 0 else zero
+        yk = cx + D * u1p
+        y[k + 1] = yk
+        e_plus[k + 1] = 1.0 - yk
+    stable = np.array([_delay_radius(Phi, G0, G1, c, D, K, m) <= 1.0 + 1e-9 for K in gains])
+    return y.T.copy(), stable
+
+
+def _delay_radius(Phi, G0, G1, c, D, K, m):
+    """Spectral radius of the homogeneous sampled delay loop.
+
+    State z_k = [x_k, e_{k-1}, ..., e_{k-m}], with e_k = -c x_k - D K e_{k-m} and
+    x_{k+1} = Phi x_k + K G0 e_{k-m} + K G1 e_{k+1-m}.
+    """
+    n = Phi.shape[0]
+    N = n + m
+    F = np.zeros((N, N))
+    ek = np.zeros(N)  # e_k as a row in z_k
+    ek[:n] = -c
+    ek[n + m - 1] += -D * K
+    e_next = ek if m == 1 else np.eye(N)[n + m - 2]  # e_{k+1-m}
+    F[:n, :n] = Phi
+    F[:n, n + m - 1] += K * G0
+    F[:n] += K * np.outer(G1, e_next)
+    F[n] = ek  # new e_{k}
+    if m > 1:
+        F[n + 1 :, n : n + m - 1] = np.eye(m - 1)
+    return float(np.max(np.abs(np.linalg.eigvals(F))))

@@ -1,0 +1,153 @@
+"""Tests for fotools.simulate: exact-delay closed-loop step responses."""
+
+import math
+import warnings
+
+import control as ct
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import fotools as fo
+from fotools.simulate import (
+    UnstableLoopWarning,
+    closed_loop_step,
+    closed_loop_step_pade,
+    closed_loop_steps,
+)
+
+INTEGRATOR = ct.tf([1.0], [1.0, 0.0])
+
+
+def method_of_steps(t, K, tau):
+    """y' = K (1 - y(t - tau)), y = 0 for t <= tau: 1 - y = sum_n (-K)^n (t - n tau)_+^n / n!."""
+    total = np.zeros_like(t)
+    for n in range(1, int(t.max() / tau) + 1):
+        total += (-K) ** n * np.clip(t - n * tau, 0, None) ** n / math.factorial(n)
+    return -total
+
+
+@pytest.mark.parametrize("K,tau", [(1.0, 1.0), (0.5, 2.0), (1.4, 1.0)])
+def test_integrator_with_delay_matches_method_of_steps(K, tau):
+    res = closed_loop_step(INTEGRATOR, K=K, delay=tau, t_final=8 * tau, dt=tau / 100)
+    # closed form by the method of steps; the FOH error is O(dt^2): 1e-4 is ~10x its size
+    np.testing.assert_allclose(res.y, method_of_steps(res.t, K, tau), atol=1e-4)
+    assert res.stable  # K tau < pi/2
+
+
+def test_second_order_convergence():
+    # halving dt divides the error by ~4 (first-order hold of the error signal)
+    errs = []
+    for dt in (0.1, 0.05, 0.025):
+        res = closed_loop_step(INTEGRATOR, delay=1.0, t_final=6.0, dt=dt)
+        errs.append(abs(res.y - method_of_steps(res.t, 1.0, 1.0)).max())
+    ratios = np.array(errs[:-1]) / np.array(errs[1:])
+    np.testing.assert_allclose(ratios, 4.0, rtol=0.1)
+
+
+@settings(max_examples=25, deadline=None)
+@given(a=st.floats(0.1, 10.0), K=st.floats(0.1, 5.0))
+def test_first_order_lag_no_delay_exact(a, K):
+    # L = 1/(s + a): y = K/(K + a) (1 - exp(-(K + a) t)), exact at the samples
+    res = closed_loop_step(ct.tf([1.0], [1.0, a]), K=K, t_final=5.0, dt=0.01)
+    ref = K / (K + a) * (1 - np.exp(-(K + a) * res.t))
+    np.testing.assert_allclose(res.y, ref, atol=1e-12)
+
+
+def test_biproper_loop_jump_with_delay():
+    # L = 2 (constant), delay 1: y(t) = 2 (1 - y(t-1)) -> y = 0, 2, -2, 6, ... on [0,1),[1,2),...
+    # an unstable difference equation (|K D| = 2 > 1); the sampled values are exact
+    with pytest.warns(UnstableLoopWarning):
+        res = closed_loop_step(ct.tf([2.0], [1.0]), delay=1.0, t_final=3.5, dt=0.5)
+    np.testing.assert_allclose(res.y, [0, 0, 2, 2, -2, -2, 6, 6])
+    assert not res.stable
+
+
+def test_biproper_loop_half_gain_converges():
+    # y = 0.5 (1 - y(t - 1)) -> y_k = 0.5 - 0.5 y_{k-1}: 0, .5, .25, .375, ... -> 1/3; stable
+    res = closed_loop_step(ct.tf([0.5], [1.0]), delay=1.0, t_final=40.0, dt=1.0)
+    assert res.stable
+    np.testing.assert_allclose(res.y[:4], [0.0, 0.5, 0.25, 0.375])
+    np.testing.assert_allclose(res.y[-1], 1 / 3, atol=1e-9)
+
+
+def test_pade_approaches_exact_as_order_grows():
+    exact = closed_loop_step(INTEGRATOR, delay=1.0, t_final=10.0, dt=0.01)
+    ref = method_of_steps(exact.t, 1.0, 1.0)
+    errs = [abs(closed_loop_step_pade(INTEGRATOR, delay=1.0, order=n, t_final=10.0,
+                                      dt=0.01).y - ref).max() for n in (1, 2, 4, 8, 16)]
+    assert all(a > b for a, b in zip(errs, errs[1:], strict=False))  # monotone decrease
+    # Pade converges slowly in max norm (the corner of the ramp at t = 1): 0.0104 at order 16
+    assert errs[-1] < 0.012
+    assert abs(exact.y - ref).max() < 1e-4 < errs[-1]  # exact delay beats Pade 16
+
+
+def test_foptd_loop_against_high_order_pade():
+    # eq. 22-23 with a derivative filter (strictly proper loop): Pade 16 vs exact delay
+    P = fo.foptd()
+    L = fo.pid(0.364, 0.22, 0.149, N=10) * P.rational
+    exact = closed_loop_step(L, delay=P.delay, t_final=30.0, dt=0.01)
+    diffs = [closed_loop_step_pade(L, delay=1.0, order=n, t_final=30.0, dt=0.01).y - exact.y
+             for n in (2, 6, 16)]
+    rms = [np.sqrt(np.mean(d**2)) for d in diffs]
+    assert rms[0] > rms[1] > rms[2]
+    assert rms[2] < 0.01  # measured 0.0062; the max error near t = 1 stays large (0.13)
+    assert abs(diffs[2][exact.t > 5]).max() < 0.002  # measured 6.3e-4
+
+
+def test_exact_loop_with_delay_accepted():
+    P = fo.foptd()
+    C = fo.pid(0.364, 0.22, 0.149)
+    a = closed_loop_step(P.loop * C, t_final=20.0, dt=0.01)
+    b = closed_loop_step(C * P.rational, delay=1.0, t_final=20.0, dt=0.01)
+    np.testing.assert_array_equal(a.y, b.y)
+    assert a.delay_steps == 100
+
+
+def test_sweep_equals_single_runs():
+    L = fo.pid(0.364, 0.22, 0.149) * fo.foptd().rational
+    sw = closed_loop_steps(L, [0.8, 1.2], delay=1.0, t_final=10.0, dt=0.05)
+    for i, K in enumerate((0.8, 1.2)):
+        np.testing.assert_allclose(sw.y[i], closed_loop_step(L, K=K, delay=1.0, t_final=10.0,
+                                                             dt=0.05).y, atol=1e-14)
+
+
+def test_default_dt_makes_delay_whole_steps():
+    res = closed_loop_step(INTEGRATOR, K=0.5, delay=0.77, t_final=10.0)
+    assert res.delay_steps * res.dt == pytest.approx(0.77, rel=1e-12)
+    assert res.t[-1] >= 10.0 - 1e-9
+
+
+def test_unstable_delay_loop_warns():
+    # integrator with delay is unstable for K tau > pi/2
+    with pytest.warns(UnstableLoopWarning, match="unstable"):
+        res = closed_loop_step(INTEGRATOR, K=1.7, delay=1.0, t_final=5.0, dt=0.01)
+    assert not res.stable
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert closed_loop_step(INTEGRATOR, K=1.5, delay=1.0, t_final=5.0, dt=0.01).stable
+
+
+def test_unstable_loop_without_delay_warns():
+    with pytest.warns(UnstableLoopWarning):
+        closed_loop_step(ct.tf([1.0], [1.0, -1.0]), K=0.5, t_final=1.0)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="t_final"):
+        closed_loop_step(INTEGRATOR, t_final=0.0)
+    with pytest.raises(ValueError, match="dt"):
+        closed_loop_step(INTEGRATOR, delay=0.1, t_final=1.0, dt=0.2)
+    with pytest.raises(ValueError, match="delay/dt"):
+        closed_loop_step(INTEGRATOR, delay=1.0, t_final=1.0, dt=0.3)
+    with pytest.raises(ValueError, match="delay"):
+        closed_loop_step(INTEGRATOR, delay=-1.0, t_final=1.0)
+    with pytest.raises(ValueError, match="proper"):
+        closed_loop_step(ct.tf([1.0, 0.0], [1.0]), t_final=1.0)
+    with pytest.raises(TypeError, match="fractional"):
+        closed_loop_step(fo.exact_loop(fo.FractionalFactor(-0.5)), t_final=1.0)
+    with pytest.raises(TypeError, match="L"):
+        closed_loop_step("1/s", t_final=1.0)
+    with pytest.raises(ValueError, match="ill-posed"):
+        closed_loop_step(ct.tf([1.0], [1.0]), K=-1.0, t_final=1.0)
