@@ -8,6 +8,16 @@ public API explicitly.
 
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
+from .pid import ClosedLoopModes, closed_loop_modes, pid
+from .plants import DeadTimePlant, dc_motor, foptd
+from .simulate import (
+    StepResult,
+    StepSweep,
+    UnstableLoopWarning,
+    closed_loop_step,
+    closed_loop_step_pade,
+    closed_loop_steps,
+)
 
 __version__ = "0.1.0"
 
@@ -22,4 +32,16 @@ __all__ = [
     "exact_frd",
     "exact_loop",
     "fractional_response",
+    "ClosedLoopModes",
+    "closed_loop_modes",
+    "pid",
+    "DeadTimePlant",
+    "dc_motor",
+    "foptd",
+    "StepResult",
+    "StepSweep",
+    "UnstableLoopWarning",
+    "closed_loop_step",
+    "closed_loop_step_pade",
+    "closed_loop_steps",
 ]
