@@ -6,6 +6,7 @@ Control System". Each module holds one concept; this file re-exports the
 public API explicitly.
 """
 
+from . import exercises, widgets  # checked exercises; the anywidget explorers
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
 from .pid import ClosedLoopModes, closed_loop_modes, pid
@@ -22,6 +23,8 @@ from .simulate import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "exercises",
+    "widgets",
     "Band",
     "alpha_from_q",
     "carlson_first_order",

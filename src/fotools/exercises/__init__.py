@@ -1,0 +1,101 @@
+"""Checked answers for the book's exercises: ``check(label, answer)``.
+
+Each chapter's exercises are registered in a small private module
+(``_carlson.py``, ``_routh.py``, ...). A registered exercise knows its worked
+answer, *computed with fotools* when first needed, how to compare a student's
+answer with it (numbers, arrays, transfer functions by frequency response,
+sympy expressions symbolically, or a measured design criterion) and the typical
+mistakes it can recognise, each with a specific hint.
+
+:func:`check` never prints and never raises on a wrong answer or a wrong type:
+it returns a :class:`CheckResult` whose ``message`` says what the answer gives
+and what to look at. It raises :class:`NotAnsweredError` ("not answered yet")
+only while the answer is still ``None`` or ``...``, and :class:`ValueError`
+for a label that is not registered.
+
+Examples
+--------
+>>> from fotools import exercises
+>>> exercises.check("ex-carlson-1", 0.5).passed
+True
+>>> r = exercises.check("ex-carlson-1", 2.0)
+>>> r.passed, "eq. 8" in r.message
+(False, True)
+>>> exercises.check("ex-carlson-1", None)
+Traceback (most recent call last):
+...
+fotools.exercises._core.NotAnsweredError: not answered yet (ex-carlson-1)
+"""
+
+from __future__ import annotations
+
+from . import _carlson, _dc_motor, _dead_time, _fractional, _routh, _shaping
+from ._core import CheckResult, Exercise, Mistake, NotAnsweredError, run_check
+
+__all__ = ["CheckResult", "Exercise", "Mistake", "NotAnsweredError", "check", "exercise",
+           "labels", "catalogue"]
+
+_CHAPTERS = (_fractional, _carlson, _shaping, _routh, _dc_motor, _dead_time)
+_REGISTRY: dict[str, Exercise] = {ex.label: ex for mod in _CHAPTERS for ex in mod.EXERCISES}
+
+
+def check(label, answer) -> CheckResult:
+    """Compare a student's ``answer`` to exercise ``label`` with the worked solution.
+
+    Parameters
+    ----------
+    label : str
+        The exercise label as printed in the book, e.g. ``"ex-carlson-1"``.
+    answer : number, array_like, control.TransferFunction or sympy expression
+        The student's answer; which type is expected is said in the exercise
+        and in the message returned for a wrong type.
+
+    Returns
+    -------
+    CheckResult
+        ``passed`` (bool) and ``message``: what the answer gives, the target,
+        the tolerance, and a specific hint when the answer matches a typical
+        mistake. Shown as a coloured note in a notebook.
+
+    Raises
+    ------
+    NotAnsweredError
+        If ``answer`` is ``None`` or ``...`` (the empty answer cell).
+    ValueError
+        If ``label`` is not a registered exercise; the message lists them.
+
+    Examples
+    --------
+    >>> print(check("ex-carlson-1", 1 / 3).message)
+    your alpha gives q = 0.5, the target was q = 0.3333. You entered the order q itself; ...
+    """
+    return run_check(exercise(label), answer)
+
+
+def exercise(label) -> Exercise:
+    """The registered :class:`Exercise` for ``label`` (raises ValueError listing valid labels)."""
+    if not isinstance(label, str) or label not in _REGISTRY:
+        raise ValueError(f"label must be one of {', '.join(labels())}; got {label!r}")
+    return _REGISTRY[label]
+
+
+def labels(chapter: str | None = None) -> list[str]:
+    """Registered labels, in book order, optionally for one chapter (``"carlson"``)."""
+    return [lab for lab, ex in _REGISTRY.items() if chapter is None or ex.chapter == chapter]
+
+
+def catalogue() -> list[dict]:
+    """One row per exercise for the lecturer's notes: label, chapter, summary, goal,
+    answer type, tolerance and the typical mistakes the checker recognises."""
+    return [
+        {
+            "label": ex.label,
+            "chapter": ex.chapter,
+            "summary": ex.summary,
+            "goal": ex.goal,
+            "answer": ex.expected_type,
+            "tolerance": ex.tolerance,
+            "mistakes": [m.description for m in ex.mistakes],
+        }
+        for ex in _REGISTRY.values()
+    ]
