@@ -5,13 +5,15 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 HTML   := _build/html
 
-.PHONY: help venv book test lab bench clean
+.PHONY: help venv book test lab bench serve pdf clean
 
 help:
 	@echo "make book   build the HTML book into $(HTML), executing every chapter"
 	@echo "make test   run the unit tests, doctests, book build and browser tests"
 	@echo "make lab    open JupyterLab on book/"
 	@echo "make bench  write the benchmark report _build/bench.md"
+	@echo "make serve  serve the built book on 127.0.0.1 (builds it if needed)"
+	@echo "make pdf    print every chapter to _build/pdf/fotools-book.pdf (LECTURER=1: solutions shown)"
 
 venv: $(STAMP)
 
@@ -34,6 +36,13 @@ lab: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/run.py --out _build/bench.md
+
+serve: $(STAMP)
+	$(BIN)/python tools/serve.py
+
+pdf: $(STAMP)
+	test -f $(HTML)/index.html || $(MAKE) book
+	$(BIN)/python tools/pdf.py $(if $(LECTURER),--lecturer,)
 
 clean:
 	rm -rf _build .jupyter_cache

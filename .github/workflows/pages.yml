@@ -1,0 +1,43 @@
+# Publishes the book to GitHub Pages. Its steps are exactly what CI runs
+# (.ci/run: install Chromium, then `make test`), followed by `make book`.
+name: pages
+on:
+  push:
+    branches: [main]
+  workflow_dispatch:
+permissions:
+  contents: read
+  pages: write
+  id-token: write
+concurrency:
+  group: pages
+  cancel-in-progress: true
+jobs:
+  build:
+    runs-on: ubuntu-24.04
+    # Debian bookworm with Python 3.11, as root: the same kind of machine CI uses,
+    # where `apt-get install chromium` gives a real browser.
+    container: python:3.11-bookworm
+    steps:
+      - uses: actions/checkout@v4
+      - uses: actions/setup-node@v4
+        with:
+          node-version: "20"
+      - name: CI (.ci/run installs Chromium, then runs make test)
+        run: bash .ci/run
+        env:
+          CI: "true"
+      - name: make book
+        run: make book
+      - uses: actions/upload-pages-artifact@v3
+        with:
+          path: _build/html
+  deploy:
+    needs: build
+    runs-on: ubuntu-24.04
+    environment:
+      name: github-pages
+      url: ${{ steps.deployment.outputs.page_url }}
+    steps:
+      - id: deployment
+        uses: actions/deploy-pages@v4

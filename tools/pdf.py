@@ -1,0 +1,95 @@
+"""Print every chapter to PDF with headless Chromium and join them (``make pdf``).
+
+Each page of ``_toc.yml`` is printed by Debian's Chromium (``--print-to-pdf``,
+no LaTeX, no download) from a local server, after MathJax has typeset it, and
+the pages are joined with poppler's ``pdfunite`` into
+``_build/pdf/fotools-book.pdf``. ``--lecturer`` prints the lecturer's copy:
+every folded solution expanded (``_static/print.css``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import http.server
+import shutil
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+HTML = ROOT / "_build" / "html"
+OUT = ROOT / "_build" / "pdf"
+CHROMIUM_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+    "--disable-component-update", "--no-first-run", "--disable-sync", "--disable-quic",
+    "--no-pdf-header-footer", "--run-all-compositor-stages-before-draw",
+    "--virtual-time-budget=20000",
+]
+
+
+def toc_pages(toc_file: Path = ROOT / "_toc.yml") -> list[str]:
+    """Page names of the book (``book/index``, ...) in reading order."""
+    toc = yaml.safe_load(toc_file.read_text())
+    pages = [toc["root"]]
+    for part in toc.get("parts", []):
+        pages += [ch["file"] for ch in part.get("chapters", [])]
+    pages += [ch["file"] for ch in toc.get("chapters", [])]
+    return pages
+
+
+def find_chromium() -> str:
+    """Path of the Chromium binary, or a clear error."""
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    raise SystemExit("make pdf needs Chromium: apt-get install -y chromium")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--lecturer", action="store_true", help="expand every solution")
+    args = parser.parse_args()
+    if not (HTML / "index.html").exists():
+        raise SystemExit("no built site: run `make book` first")
+    if shutil.which("pdfunite") is None:
+        raise SystemExit("make pdf needs pdfunite: apt-get install -y poppler-utils")
+    chromium = find_chromium()
+    OUT.mkdir(parents=True, exist_ok=True)
+    handler = functools.partial(_QuietHandler, directory=str(HTML))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    base = f"http://127.0.0.1:{server.server_address[1]}"
+    query = "?lecturer=1" if args.lecturer else ""
+    parts = []
+    try:
+        for i, page in enumerate(toc_pages()):
+            pdf = OUT / f"{i:02d}-{Path(page).name}.pdf"
+            cmd = [chromium, *CHROMIUM_ARGS, f"--user-data-dir={OUT / '.chromium'}",
+                   f"--print-to-pdf={pdf}", f"{base}/{page}.html{query}"]
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+            if proc.returncode != 0 or not pdf.exists():
+                sys.stderr.write(proc.stderr[-2000:])
+                raise SystemExit(f"printing {page} failed")
+            parts.append(pdf)
+            print(f"printed {page}", flush=True)
+    finally:
+        server.shutdown()
+    name = "fotools-book-lecturer.pdf" if args.lecturer else "fotools-book.pdf"
+    book = OUT / name
+    subprocess.run(["pdfunite", *map(str, parts), str(book)], check=True)
+    print(f"book PDF: {book}")
+    return 0
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, format, *args):  # one line per request is noise here
+        pass
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
