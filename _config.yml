@@ -2,7 +2,7 @@ title: "Iso-damped PID loops with fractional-order phase shapers"
 author: "the fotools authors"
 copyright: "2026"
 only_build_toc_files: true
-exclude_patterns: [".venv", "_build", "node_modules", "README.md", "tests", "src", "bench", "tools", ".ci", ".pytest_cache", ".hypothesis", ".ruff_cache", ".jupyter_cache", "**/.ipynb_checkpoints"]
+exclude_patterns: [".venv", "_build", "node_modules", "README.md", "tests", "src", "bench", "tools", ".ci", ".pytest_cache", ".hypothesis", ".ruff_cache", ".jupyter_cache", "**/.ipynb_checkpoints", "book/_ext", "package.json", "package-lock.json"]
 
 execute:
   execute_notebooks: force
@@ -40,6 +40,10 @@ launch_buttons:
   colab_url: ""
 
 sphinx:
+  # book/_ext/fotools_site.py serves RequireJS, the widget HTML manager, anywidget
+  # and MathJax from the site (no CDN); see its docstring.
+  local_extensions:
+    fotools_site: book/_ext
   extra_extensions:
     - sphinx_exercise
     - sphinx.ext.autodoc

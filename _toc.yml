@@ -7,6 +7,7 @@ parts:
       - file: book/carlson
       - file: book/shaping
       - file: book/routh
+      - file: book/explorers
   - caption: Case studies
     chapters:
       - file: book/dc_motor

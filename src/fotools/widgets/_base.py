@@ -1,0 +1,84 @@
+"""Shared base of the explorers: traitlets every front end reads, and the kernel check.
+
+Each explorer is an :class:`anywidget.AnyWidget` whose front end draws from the
+synced traitlets alone, so it is live on the static site (no kernel). In
+JupyterLab an observer also recomputes the live numbers with :mod:`fotools`
+(``numbers()``) and syncs them as ``kernel``; the front end shows them beside its
+own when they belong to the current state.
+"""
+
+from __future__ import annotations
+
+import time
+
+import anywidget
+import traitlets as t
+
+from .. import _validate as _v
+
+__all__ = ["Explorer", "clamp", "within"]
+
+
+class Explorer(anywidget.AnyWidget):
+    """Base class: frequency grid, limits, message line and kernel numbers."""
+
+    omega_range = t.List(t.Float(), [1e-3, 1e3], minlen=2, maxlen=2).tag(sync=True)
+    n_freq = t.Int(400).tag(sync=True)
+    limits = t.Dict().tag(sync=True)
+    message = t.Unicode("").tag(sync=True)
+    kernel = t.Dict().tag(sync=True)
+
+    #: names of the traitlets that define the state (watched for the kernel check)
+    _state_names: tuple[str, ...] = ()
+
+    def __init__(self, *, omega, n_freq, **traits):
+        lo, hi = omega
+        lo = _v.positive(lo, "omega[0]")
+        hi = _v.positive(hi, "omega[1]")
+        if not hi > lo:
+            raise ValueError(f"omega must be (low, high) with high > low, got {omega!r}")
+        n_freq = _v.integer(n_freq, "n_freq", minimum=16, maximum=20000)
+        super().__init__(omega_range=[lo, hi], n_freq=n_freq, **traits)
+        self.last_kernel_update_s = float("nan")
+        self._update_kernel()
+        self.observe(lambda change: self._update_kernel(), names=list(self._state_names))
+
+    def state_dict(self) -> dict:
+        """The current state, as the front end sees it."""
+        return {name: getattr(self, name) for name in self._state_names}
+
+    def kernel_numbers(self) -> dict:  # pragma: no cover - overridden
+        """The live numbers computed with fotools, as a JSON-ready dict."""
+        return {}
+
+    def _clamped(self, value, lo: float, hi: float, name: str) -> float:
+        """Clamp a value set from the front end or Python; say so in ``message``."""
+        value, message = clamp(float(value), lo, hi, name)
+        if message:
+            self.message = message
+        return value
+
+    def _update_kernel(self) -> None:
+        t0 = time.perf_counter()
+        try:
+            numbers = self.kernel_numbers()
+        except (ValueError, ArithmeticError, ImportError) as err:
+            numbers = {"error": str(err)}
+        self.kernel = {"state": self.state_dict(), **numbers}
+        self.last_kernel_update_s = time.perf_counter() - t0
+
+
+def clamp(value: float, lo: float, hi: float, name: str) -> tuple[float, str]:
+    """Clamp ``value`` into ``[lo, hi]``; return it and a message (empty if it was inside)."""
+    if value < lo:
+        return lo, f"{name} = {value} is below {lo}; clamped to {lo}"
+    if value > hi:
+        return hi, f"{name} = {value} is above {hi}; clamped to {hi}"
+    return value, ""
+
+
+def within(value: float, lo: float, hi: float, name: str) -> float:
+    """Return ``value`` if it lies in ``[lo, hi]`` (the slider bounds), else raise ValueError."""
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} must be in [{lo}, {hi}] (the slider bounds), got {value!r}")
+    return value

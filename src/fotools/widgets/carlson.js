@@ -1,0 +1,118 @@
+// carlson.js: front end of fotools.widgets.CarlsonExplorer (chapter 3).
+// Phase and magnitude of Carlson's approximant of s^q after n steps against the
+// exact s^q, with the band where the phase error is below tol_deg shaded.
+import * as fm from "./fomath.js";
+import * as ui from "./ui.js";
+
+/** Nearest grid entry [sign, m, p] to q. */
+export function nearestFraction(grid, q) {
+  let best = 0;
+  for (let i = 1; i < grid.length; i++) {
+    const v = (g) => (g[0] * g[1]) / g[2];
+    if (Math.abs(v(grid[i]) - q) < Math.abs(v(grid[best]) - q)) best = i;
+  }
+  return best;
+}
+
+/** Everything the explorer shows, from its state: a pure function (tested in node). */
+export function compute(state) {
+  const [sign, m, p] = state.grid[nearestFraction(state.grid, state.q)];
+  const q = (sign * m) / p;
+  const n = state.n;
+  const omega = fm.logspace(state.omega_range[0], state.omega_range[1], state.n_freq);
+  const phaseDeg = new Float64Array(omega.length);
+  const magDb = new Float64Array(omega.length);
+  omega.forEach((w, i) => {
+    const r = fm.carlsonAt(m, p, n, w, sign);
+    phaseDeg[i] = (r.phaseRad * 180) / Math.PI;
+    magDb[i] = 20 * Math.log10(r.mag);
+  });
+  const exactPhase = q * 90;
+  const exactMag = Array.from(omega, (w) => 20 * q * Math.log10(w));
+  const band = fm.carlsonBand(m, p, n, sign, state.tol_deg, omega[0], omega[omega.length - 1]);
+  const at1 = fm.carlsonAt(m, p, n, 1, sign);
+  return {
+    q, m, p, sign, n, omega, phaseDeg, magDb, exactPhase, exactMag, band,
+    alpha: fm.alphaFromQ(q),
+    order: fm.carlsonOrder(m, p, n),
+    phaseAt1Deg: (at1.phaseRad * 180) / Math.PI,
+    bandDecades: Math.log10(band[1] / band[0]),
+  };
+}
+
+function render({ model, el }) {
+  const root = ui.frame(el, "Carlson's approximant of s^q");
+  const grid = model.get("grid");
+  const state = () => ({
+    grid, q: model.get("q"), n: model.get("n"), omega_range: model.get("omega_range"),
+    n_freq: model.get("n_freq"), tol_deg: model.get("tol_deg"),
+  });
+  const msg = ui.messageLine(root);
+  const say = (t) => { msg.textContent = t; };
+  const qs = grid.map((g) => (g[0] * g[1]) / g[2]);
+  const qSlider = ui.slider(root, {
+    name: "q", label: "q = m/p", min: qs[0], max: qs[qs.length - 1], step: 1, value: model.get("q"),
+    toSlider: (v) => nearestFraction(grid, v), fromSlider: (i) => qs[Math.round(i)],
+  }, (v, typed) => {
+    const i = nearestFraction(grid, v);
+    if (typed !== undefined && Math.abs(qs[i] - v) > 1e-12 && v === typed) {
+      say(`q = ${typed} is not on the grid of fractions m/p (p <= ${model.get("p_max")}); using ${qs[i].toFixed(4)}`);
+    }
+    model.set("q", qs[i]);
+    model.save_changes();
+  }, say);
+  qSlider.range.min = "0";
+  qSlider.range.max = String(grid.length - 1);
+  const nSlider = ui.slider(root, {
+    name: "n", label: "n steps", min: 1, max: model.get("n_max"), step: 1, value: model.get("n"), digits: 1,
+  }, (v) => {
+    model.set("n", Math.round(v));
+    model.save_changes();
+  }, say);
+  const out = ui.readout(root);
+  const phasePlot = ui.makePlot(root, {
+    x: fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq")),
+    xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase",
+  });
+  const magPlot = ui.makePlot(root, {
+    x: fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq")),
+    xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180,
+  });
+  ui.legend(root, [["Carlson, n steps", ui.COLORS[0]], ["exact s^q", ui.COLORS[1], true],
+    [`band: phase error < tol`, "#7a9"]]);
+
+  function redraw() {
+    const t0 = performance.now();
+    const r = compute(state());
+    qSlider.set(r.q, `m = ${r.sign * r.m}, p = ${r.p}`);
+    nSlider.set(r.n);
+    const bands = [[r.band[0], r.band[1], "#bdd"]];
+    phasePlot.draw({
+      series: [{ y: r.phaseDeg }, { y: Array.from(r.omega, () => r.exactPhase), dash: "6 4" }],
+      bands, vlines: [[Math.min(r.alpha, 1 / r.alpha), "#999"], [Math.max(r.alpha, 1 / r.alpha), "#999"]],
+    });
+    magPlot.draw({ series: [{ y: r.magDb }, { y: r.exactMag, dash: "6 4" }], bands });
+    const rows = {
+      q: ["q", `${r.sign < 0 ? "-" : ""}${r.m}/${r.p} = ${ui.fmt(r.q)}`],
+      order: ["order of the approximant", String(r.order)],
+      phase1: ["phase at 1 rad/s (deg)", `${ui.fmt(r.phaseAt1Deg, 6)} (exact ${ui.fmt(r.exactPhase, 6)})`],
+      band: [`band |phase error| < ${model.get("tol_deg")} deg (rad/s)`,
+        `[${ui.fmt(r.band[0])}, ${ui.fmt(r.band[1])}], ${ui.fmt(r.bandDecades, 3)} decades`],
+      firstorder: ["first-order band [alpha, 1/alpha] (dashed)", `[${ui.fmt(Math.min(r.alpha, 1 / r.alpha))}, ${ui.fmt(Math.max(r.alpha, 1 / r.alpha))}]`],
+    };
+    const k = model.get("kernel") || {};
+    if (ui.same(k.state, { q: r.q, n: r.n }) && Number.isFinite(k.phase_at_1_deg)) {
+      rows.kernel = ["fotools (kernel) phase at 1 rad/s", ui.fmt(k.phase_at_1_deg, 6)];
+    }
+    out.set(rows);
+    root.dataset.updateMs = String(performance.now() - t0);
+  }
+  model.on("change:q", redraw);
+  model.on("change:n", redraw);
+  model.on("change:kernel", redraw);
+  model.on("change:message", () => say(model.get("message")));
+  say(model.get("message"));
+  redraw();
+}
+
+export default { render };

@@ -1,0 +1,137 @@
+// loop.js: front end of fotools.widgets.LoopExplorer (chapters 6 and 7).
+// Open-loop phase of plant x controller x shaper (one to three stages, each with
+// its q and a) around the gain crossover, with the flat band shaded and live
+// numbers for the crossover, phase margin, phase slope and flat band.
+import * as fm from "./fomath.js";
+import * as ui from "./ui.js";
+
+/** The loop spec (fomath.makeLoop) of a state: a pure function (tested in node). */
+export function loopSpec(state) {
+  let num = fm.polymul(state.plant_num, state.ctrl_num);
+  let den = fm.polymul(state.plant_den, state.ctrl_den);
+  const factors = [];
+  const offsets = [];
+  for (const st of state.stages.slice(0, state.n_stages)) {
+    if (state.realisation === "first-order") {
+      const alpha = fm.alphaFromQ(st.q);
+      const tf = st.form === "offset" ? fm.offsetShaperTf(alpha, st.a) : fm.shiftedShaperTf(alpha, st.a);
+      const [n1, d1] = st.power < 0 ? [tf.den, tf.num] : [tf.num, tf.den];
+      num = fm.polymul(num, n1);
+      den = fm.polymul(den, d1);
+    } else if (st.form === "offset") {
+      offsets.push({ q: st.q, a: st.a, power: st.power });
+    } else {
+      factors.push({ q: st.power < 0 ? -st.q : st.q, a: st.a });
+    }
+  }
+  return { gain: state.K, num, den, factors, offsets, delay: state.delay };
+}
+
+/** Everything the explorer shows. */
+export function compute(state, omega) {
+  const loop = fm.makeLoop(loopSpec(state));
+  const { magDb, phaseDeg } = fm.loopBode(loop, omega);
+  const wgc = fm.gainCrossover(loop, omega);
+  const ok = Number.isFinite(wgc);
+  const band = ok ? fm.flatBand(loop, wgc, state.tol_deg, omega) : [NaN, NaN];
+  return {
+    omega, magDb, phaseDeg, wgc, band,
+    pm: ok ? fm.phaseMarginDeg(loop, wgc) : NaN,
+    slope: ok ? fm.phaseSlopeDegPerDecade(loop, wgc) : NaN,
+    bandDecades: Math.log10(band[1] / band[0]),
+  };
+}
+
+function stageLabel(st) {
+  return st.form === "offset" ? (st.power < 0 ? "1/(s^q + a)" : "s^q + a") : "(s + a)^q";
+}
+
+function render({ model, el }) {
+  const root = ui.frame(el, "Open loop: plant x controller x phase shaper");
+  const lim = model.get("limits");
+  const msg = ui.messageLine(root);
+  const say = (t) => { msg.textContent = t; };
+  const omega = fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq"));
+  const state = () => ({
+    plant_num: model.get("plant_num"), plant_den: model.get("plant_den"),
+    ctrl_num: model.get("ctrl_num"), ctrl_den: model.get("ctrl_den"),
+    stages: model.get("stages"), n_stages: model.get("n_stages"), K: model.get("K"),
+    realisation: model.get("realisation"), delay: model.get("delay"), tol_deg: model.get("tol_deg"),
+  });
+  const real = ui.choice(root, {
+    name: "realisation", label: "shaper", value: model.get("realisation"),
+    options: [["exact", "exact fractional"], ["first-order", "first-order realisation"]],
+  }, (v) => { model.set("realisation", v); model.save_changes(); });
+  const nS = ui.slider(root, {
+    name: "n_stages", label: "stages", min: 1, max: model.get("stages").length, step: 1,
+    value: model.get("n_stages"), digits: 1,
+  }, (v) => { model.set("n_stages", Math.round(v)); model.save_changes(); }, say);
+  const KS = ui.slider(root, {
+    name: "K", label: "loop gain K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
+    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
+  }, (v) => { model.set("K", v); model.save_changes(); }, say);
+  const setStage = (i, key, v) => {
+    const stages = model.get("stages").map((s) => ({ ...s }));
+    let val = v;
+    if (key === "q" && Math.abs(val) < lim.q_min_abs) {
+      val = val < 0 ? -lim.q_min_abs : lim.q_min_abs;
+      say(`q${i + 1} = ${v} is too close to 0; set to ${val}`);
+    }
+    stages[i][key] = val;
+    model.set("stages", stages);
+    model.save_changes();
+  };
+  const stageRows = model.get("stages").map((st, i) => {
+    const box = ui.div(root, "fo-stage");
+    const q = ui.slider(box, {
+      name: `q${i + 1}`, label: `q${i + 1} ${stageLabel(st)}`, min: -lim.q_max_abs, max: lim.q_max_abs,
+      step: 0.01, value: st.q,
+    }, (v) => setStage(i, "q", v), say);
+    const a = ui.slider(box, {
+      name: `a${i + 1}`, label: `a${i + 1}`, min: 0, max: lim.a_max, step: 0.001, value: st.a,
+      toSlider: (v) => Math.log10(1 + v), fromSlider: (x) => Math.pow(10, x) - 1,
+    }, (v) => setStage(i, "a", v), say);
+    return { box, q, a };
+  });
+  const out = ui.readout(root);
+  const phasePlot = ui.makePlot(root, { x: omega, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" });
+  const magPlot = ui.makePlot(root, { x: omega, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 });
+  ui.legend(root, [["open loop K L(jw)", ui.COLORS[0]], ["gain crossover", "#555", true],
+    [`flat band (within tol of the phase at crossover)`, "#7a9"]]);
+
+  function redraw() {
+    const t0 = performance.now();
+    const st = state();
+    const r = compute(st, omega);
+    real.set(st.realisation);
+    nS.set(st.n_stages);
+    KS.set(st.K);
+    stageRows.forEach((row, i) => {
+      row.box.style.opacity = i < st.n_stages ? "1" : "0.4";
+      row.q.set(st.stages[i].q);
+      row.a.set(st.stages[i].a);
+    });
+    const bands = [[r.band[0], r.band[1], "#bdd"]];
+    phasePlot.draw({ series: [{ y: r.phaseDeg }], bands, vlines: [[r.wgc, "#555"]] });
+    magPlot.draw({ series: [{ y: r.magDb }], bands, vlines: [[r.wgc, "#555"]] });
+    const rows = {
+      wgc: ["gain crossover omega_gc (rad/s)", Number.isFinite(r.wgc) ? ui.fmt(r.wgc, 6) : "none in range"],
+      pm: ["phase margin (deg)", ui.fmt(r.pm, 6)],
+      slope: ["phase slope at omega_gc (deg/decade)", ui.fmt(r.slope, 6)],
+      band: [`flat band, phase within ${st.tol_deg} deg (rad/s)`,
+        `[${ui.fmt(r.band[0])}, ${ui.fmt(r.band[1])}], ${ui.fmt(r.bandDecades, 3)} decades`],
+    };
+    const k = model.get("kernel") || {};
+    if (ui.same(k.state, { K: st.K, n_stages: st.n_stages, realisation: st.realisation, stages: st.stages }) && Number.isFinite(k.pm_deg)) {
+      rows.kernel = ["fotools (kernel) omega_gc, PM", `${ui.fmt(k.wgc, 6)}, ${ui.fmt(k.pm_deg, 6)}`];
+    }
+    out.set(rows);
+    root.dataset.updateMs = String(performance.now() - t0);
+  }
+  for (const name of ["stages", "n_stages", "K", "realisation", "kernel"]) model.on(`change:${name}`, redraw);
+  model.on("change:message", () => say(model.get("message")));
+  say(model.get("message"));
+  redraw();
+}
+
+export default { render };

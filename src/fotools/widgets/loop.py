@@ -1,0 +1,291 @@
+"""LoopExplorer: the open-loop phase of plant x controller x shaper around crossover (ch. 6, 7)."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import control as ct
+import numpy as np
+import traitlets as t
+from scipy.optimize import brentq
+
+from .. import _validate as _v
+from ..firstorder import alpha_from_q
+from ..fractional import ExactLoop, FractionalFactor, fractional_response
+from ._base import Explorer, within
+from ._esm import bundle
+
+__all__ = ["LoopExplorer", "Stage", "LoopNumbers", "LOOP_LIMITS"]
+
+LOOP_LIMITS = {"q_max_abs": 0.99, "q_min_abs": 0.01, "a_max": 100.0, "K_min": 1e-3,
+               "K_max": 1e5}
+"""Slider bounds: every formula stays valid inside them (q != 0, a >= 0, K > 0)."""
+
+
+class Stage(NamedTuple):
+    r"""One shaper stage: ``(s + a)^q`` (``form="shifted"``) or ``(s^q + a)^power``.
+
+    ``form="offset"`` with ``power=-1`` is the shaper :math:`1/(s^q + a)` of eq. 24.
+    """
+
+    q: float
+    a: float = 0.0
+    form: str = "shifted"
+    power: int = 1
+
+
+class LoopNumbers(NamedTuple):
+    """Live numbers of a loop: crossover (rad/s), phase margin and slope, flat band."""
+
+    wgc: float
+    pm_deg: float
+    slope_deg_per_decade: float
+    band: tuple[float, float]
+
+
+class LoopExplorer(Explorer):
+    r"""Sliders for each shaper stage's q and a, the number of stages and the loop gain.
+
+    The front end draws the open-loop magnitude and continuous phase of
+    :math:`K\,G_p(s)\,G_c(s)\prod_k G_{ph,k}(s)\,e^{-sL}` and shows the gain
+    crossover, the phase margin, the phase slope there (deg/decade) and the
+    flat band, the widest interval around crossover where the phase stays
+    within ``tol_deg`` of its value at crossover. Stages are exact fractional
+    factors, or their first-order realisations (eq. 9, 11).
+
+    Parameters
+    ----------
+    plant : control.TransferFunction or fotools.DeadTimePlant
+        The plant; a :class:`~fotools.plants.DeadTimePlant` brings its dead time.
+    controller : control.TransferFunction
+        The controller (a PID may be improper).
+    stages : sequence of Stage or (q, a) tuples
+        One to three shaper stages; a tuple ``(q, a)`` is ``Stage(q, a)``.
+    delay : float, optional
+        Extra dead time in seconds, >= 0.
+    K : float, optional
+        Loop gain multiplier, in [1e-3, 1e5] (a log slider).
+    n_stages : int, optional
+        Stages switched on at first (default: all).
+    realisation : {"exact", "first-order"}, optional
+        Shaper realisation at first.
+    tol_deg : float, optional
+        Phase tolerance of the flat band, degrees.
+    omega : (float, float), optional
+        Frequency range in rad/s.
+    n_freq : int, optional
+        Number of frequencies drawn (the update target is 400).
+
+    Raises
+    ------
+    ValueError
+        If a stage or gain is outside the slider bounds :data:`LOOP_LIMITS`, or
+        there are not 1-3 stages.
+
+    Notes
+    -----
+    Eq. 16, 20, 21 (DC motor) and 22-24 (dead-time plant) of the paper.
+
+    Examples
+    --------
+    >>> import fotools as fo
+    >>> w = LoopExplorer(fo.dc_motor(), fo.pid(1.64, 2.64, 0),
+    ...                  stages=[(0.33, 0.0), (-0.8, 5.8), (-0.99, 58.0)], K=300.0)
+    >>> nums = w.numbers()
+    >>> round(nums.wgc, 4), round(nums.pm_deg, 2)
+    (0.2077, 118.1)
+    """
+
+    _esm = bundle("loop.js")
+    _state_names = ("K", "n_stages", "realisation", "stages")
+
+    plant_num = t.List(t.Float()).tag(sync=True)
+    plant_den = t.List(t.Float()).tag(sync=True)
+    ctrl_num = t.List(t.Float()).tag(sync=True)
+    ctrl_den = t.List(t.Float()).tag(sync=True)
+    delay = t.Float(0.0).tag(sync=True)
+    stages = t.List(t.Dict()).tag(sync=True)
+    n_stages = t.Int(1).tag(sync=True)
+    K = t.Float(1.0).tag(sync=True)
+    realisation = t.Enum(["exact", "first-order"], "exact").tag(sync=True)
+    tol_deg = t.Float(2.0).tag(sync=True)
+
+    def __init__(self, plant, controller, stages, *, delay=0.0, K=1.0, n_stages=None,
+                 realisation="exact", tol_deg=2.0, omega=(1e-2, 1e3), n_freq=400):
+        if hasattr(plant, "rational") and hasattr(plant, "delay"):  # DeadTimePlant
+            plant, delay = plant.rational, float(plant.delay) + _v.nonnegative(delay, "delay")
+        plant = _v.siso_tf(plant, "plant")
+        controller = _v.siso_tf(controller, "controller")
+        delay = _v.nonnegative(delay, "delay")
+        specs = [_stage(s, i) for i, s in enumerate(stages)]
+        if not 1 <= len(specs) <= 3:
+            raise ValueError(f"stages must hold 1 to 3 stages, got {len(specs)}")
+        n_stages = len(specs) if n_stages is None else _v.integer(
+            n_stages, "n_stages", minimum=1, maximum=len(specs))
+        Kv = within(_v.positive(K, "K"), LOOP_LIMITS["K_min"], LOOP_LIMITS["K_max"], "K")
+        if realisation not in ("exact", "first-order"):
+            raise ValueError(f"realisation must be 'exact' or 'first-order', got {realisation!r}")
+        pn, pd = _coeffs(plant)
+        cn, cd = _coeffs(controller)
+        super().__init__(
+            omega=omega, n_freq=n_freq, limits=dict(LOOP_LIMITS), plant_num=pn, plant_den=pd,
+            ctrl_num=cn, ctrl_den=cd, delay=delay, stages=specs, n_stages=n_stages, K=Kv,
+            realisation=realisation, tol_deg=_v.positive(tol_deg, "tol_deg"),
+        )
+
+    @t.validate("stages")
+    def _valid_stages(self, proposal):
+        out = []
+        for i, st in enumerate(proposal["value"]):
+            st = dict(st)
+            mag = self._clamped(abs(float(st["q"])), LOOP_LIMITS["q_min_abs"],
+                                LOOP_LIMITS["q_max_abs"], f"|q{i + 1}|")
+            st["q"] = math.copysign(mag, float(st["q"]))
+            st["a"] = self._clamped(st["a"], 0.0, LOOP_LIMITS["a_max"], f"a{i + 1}")
+            out.append(st)
+        return out
+
+    @t.validate("K")
+    def _valid_K(self, proposal):
+        return self._clamped(proposal["value"], LOOP_LIMITS["K_min"], LOOP_LIMITS["K_max"], "K")
+
+    # -- fotools side ---------------------------------------------------------
+    def exact_parts(self) -> tuple[ExactLoop, list[dict]]:
+        """The current loop as an :class:`ExactLoop` plus the exact offset stages."""
+        s_plant = ct.tf(self.plant_num, self.plant_den)
+        s_ctrl = ct.tf(self.ctrl_num, self.ctrl_den)
+        rational = self.K * s_plant * s_ctrl
+        factors, offsets = [], []
+        for st in self.stages[: self.n_stages]:
+            if self.realisation == "first-order":
+                section = _first_order(st)
+                rational = rational * (section if st["power"] > 0 else 1 / section)
+            elif st["form"] == "offset":
+                offsets.append(st)
+            else:
+                factors.append(FractionalFactor(st["q"] * st["power"], a=st["a"]))
+        return ExactLoop(rational=rational, factors=tuple(factors), delay=self.delay), offsets
+
+    def response(self, omega) -> np.ndarray:
+        """Complex open-loop response at ``omega`` (rad/s), with fotools."""
+        loop, offsets = self.exact_parts()
+        H = loop.response(omega)
+        for o in offsets:
+            H = H * (fractional_response(o["q"], omega) + o["a"]) ** o["power"]
+        return H
+
+    def phase_rad(self, omega) -> np.ndarray:
+        """Continuous open-loop phase in radians at ``omega`` (rad/s)."""
+        loop, offsets = self.exact_parts()
+        ph = loop.phase_rad(omega)
+        for o in offsets:
+            ph = ph + o["power"] * np.angle(fractional_response(o["q"], omega) + o["a"])
+        return ph
+
+    def log_derivative(self, omega) -> np.ndarray:
+        """Analytic d ln L/d ln omega (imaginary part: phase slope in rad per neper)."""
+        loop, offsets = self.exact_parts()
+        d = loop.log_derivative(omega)
+        for o in offsets:
+            sq = fractional_response(o["q"], omega)
+            d = d + o["power"] * o["q"] * sq / (sq + o["a"])
+        return d
+
+    def numbers(self) -> LoopNumbers:
+        """Crossover, phase margin, phase slope and flat band, computed with fotools."""
+        response, phase, log_derivative = self.response, self.phase_rad, self.log_derivative
+        grid = np.geomspace(*self.omega_range, self.n_freq)
+        logmag = np.log(np.abs(response(grid)))
+        down = np.nonzero((logmag[:-1] >= 0) & (logmag[1:] < 0))[0]
+        if down.size == 0:
+            nan = float("nan")
+            return LoopNumbers(nan, nan, nan, (nan, nan))
+        i = down[0]
+        wgc = _log_root(lambda w: float(np.log(np.abs(response(w)))[0]), grid[i], grid[i + 1])
+        p0 = float(phase(wgc)[0])
+        tol = math.radians(self.tol_deg)
+        excess = np.abs(phase(grid) - p0) - tol
+
+        def edge(j_from, step):
+            j = j_from
+            while 0 <= j < grid.size:
+                if excess[j] > 0:
+                    inner = grid[j - step] if 0 <= j - step < grid.size and (
+                        (step > 0) == (grid[j - step] > wgc)) else wgc
+                    return _log_root(lambda w: float(abs(phase(w)[0] - p0) - tol),
+                                     min(inner, grid[j]), max(inner, grid[j]))
+                j += step
+            return float(grid[-1] if step > 0 else grid[0])
+
+        above = int(np.searchsorted(grid, wgc))
+        band = (edge(above - 1, -1), edge(above, +1))
+        slope = float(np.imag(log_derivative(wgc))[0]) * math.degrees(1.0) * math.log(10.0)
+        return LoopNumbers(wgc, 180.0 + math.degrees(p0), slope, band)
+
+    def plot(self, ax=None):
+        """Static view of the current state: open-loop phase, flat band, crossover.
+
+        For readers without JavaScript; returns the matplotlib Axes.
+        """
+        import matplotlib.pyplot as plt
+
+        ax = ax if ax is not None else plt.figure(figsize=(6.4, 3.2)).add_subplot()
+        w = np.geomspace(*self.omega_range, self.n_freq)
+        nums = self.numbers()
+        ax.semilogx(w, np.degrees(self.phase_rad(w)), label="open-loop phase")
+        if math.isfinite(nums.wgc):
+            ax.axvspan(*nums.band, color="C2", alpha=0.2,
+                       label=f"flat band (within {self.tol_deg:g} deg)")
+            ax.axvline(nums.wgc, color="0.4", ls="--",
+                       label=f"crossover {nums.wgc:.3g} rad/s, PM {nums.pm_deg:.1f} deg")
+        ax.set_xlabel("omega (rad/s)")
+        ax.set_ylabel("phase (deg)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="small")
+        return ax
+
+    def kernel_numbers(self) -> dict:
+        nums = self.numbers()
+        return {"wgc": nums.wgc, "pm_deg": nums.pm_deg,
+                "slope_deg_per_decade": nums.slope_deg_per_decade, "band": list(nums.band)}
+
+
+def _stage(spec, i: int) -> dict:
+    st = Stage(*spec) if isinstance(spec, tuple) and not isinstance(spec, Stage) else spec
+    if not isinstance(st, Stage):
+        raise TypeError(f"stages[{i}] must be a Stage or a (q, a) tuple, got {spec!r}")
+    q = _v.order_q(st.q, f"stages[{i}].q")
+    within(abs(q), LOOP_LIMITS["q_min_abs"], LOOP_LIMITS["q_max_abs"], f"|stages[{i}].q|")
+    a = within(_v.nonnegative(st.a, f"stages[{i}].a"), 0.0, LOOP_LIMITS["a_max"], f"stages[{i}].a")
+    if st.form not in ("shifted", "offset"):
+        raise ValueError(f"stages[{i}].form must be 'shifted' or 'offset', got {st.form!r}")
+    if st.power not in (1, -1):
+        raise ValueError(f"stages[{i}].power must be 1 or -1, got {st.power!r}")
+    return {"q": q, "a": a, "form": st.form, "power": int(st.power)}
+
+
+def _coeffs(sys: ct.TransferFunction) -> tuple[list[float], list[float]]:
+    num = np.trim_zeros(np.atleast_1d(np.asarray(sys.num[0][0], dtype=float)), "f")
+    den = np.trim_zeros(np.atleast_1d(np.asarray(sys.den[0][0], dtype=float)), "f")
+    return [float(x) for x in num], [float(x) for x in den]
+
+
+def _first_order(st: dict) -> ct.TransferFunction:
+    """First-order realisation of one stage (eq. 9 or eq. 11), from fotools.shapers."""
+    try:
+        from .. import shapers
+    except ImportError:  # pragma: no cover - shapers.py is written alongside
+        shapers = None
+    if shapers is not None:
+        build = shapers.offset_shaper if st["form"] == "offset" else shapers.shifted_shaper
+        return build(st["q"], st["a"])
+    alpha, a = alpha_from_q(st["q"]), st["a"]
+    if st["form"] == "offset":
+        return ct.tf([1 + a * alpha, a + alpha], [alpha, 1.0])
+    return ct.tf([1.0, alpha + a], [alpha, 1 + alpha * a])
+
+
+def _log_root(f, lo: float, hi: float) -> float:
+    return float(math.exp(brentq(lambda x: f(math.exp(x)), math.log(lo), math.log(hi),
+                                 xtol=1e-14, rtol=1e-14)))

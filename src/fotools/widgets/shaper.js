@@ -1,0 +1,133 @@
+// shaper.js: front end of fotools.widgets.ShaperExplorer (chapter 4).
+// First-order realisations of K(s^q + a) (eq. 9) and K(s + a)^q (eq. 11) against
+// the exact forms, with the peak frequency and peak phase of eq. 10, 12, 13.
+import * as fm from "./fomath.js";
+import * as ui from "./ui.js";
+
+/** Numerical peak (max of |phase - phase at the ends' sign|) of a first-order section. */
+function curvePeak(tf, omega, sign) {
+  const loop = fm.makeLoop(tf);
+  const ph = (w) => sign * fm.loopPhase(loop, w);
+  let best = 0;
+  for (let i = 1; i < omega.length; i++) if (ph(omega[i]) > ph(omega[best])) best = i;
+  let lo = Math.log(omega[Math.max(best - 1, 0)]);
+  let hi = Math.log(omega[Math.min(best + 1, omega.length - 1)]);
+  for (let k = 0; k < 100; k++) {  // golden-section search in ln w
+    const a = hi - (hi - lo) / 1.618033988749895;
+    const b = lo + (hi - lo) / 1.618033988749895;
+    if (ph(Math.exp(a)) > ph(Math.exp(b))) hi = b;
+    else lo = a;
+  }
+  const w = Math.exp((lo + hi) / 2);
+  return { omega: w, phaseRad: fm.loopPhase(loop, w) };
+}
+
+/** Everything the explorer shows, from its state: a pure function (tested in node). */
+export function compute(state) {
+  const { q, a, K, form } = state;
+  const alpha = fm.alphaFromQ(q);
+  const omega = fm.logspace(state.omega_range[0], state.omega_range[1], state.n_freq);
+  const tf = form === "offset" ? fm.offsetShaperTf(alpha, a, K) : fm.shiftedShaperTf(alpha, a, K);
+  const peak = form === "offset" ? fm.offsetPeak(alpha, a) : fm.shiftedPeak(alpha, a);
+  const loop = fm.makeLoop(tf);
+  const bode = fm.loopBode(loop, omega);
+  const exact = (w) => (form === "offset" ? fm.offsetExactAt(q, a, K, w) : fm.fractionalAt(q, a, K, w));
+  const exactPhase = Array.from(omega, (w) => (fm.carg(exact(w)) * 180) / Math.PI);
+  const exactMag = Array.from(omega, (w) => 20 * Math.log10(fm.cabs(exact(w))));
+  return {
+    q, a, K, form, alpha, omega, tf, ...bode, exactPhase, exactMag,
+    peakOmega: peak.omega,
+    peakPhaseDeg: (peak.phaseRad * 180) / Math.PI,
+    curve: curvePeak(tf, omega, Math.sign(q)),
+  };
+}
+
+function render({ model, el }) {
+  const root = ui.frame(el, "Shifting the phase peak: K(s^q + a) and K(s + a)^q");
+  const lim = model.get("limits");
+  const msg = ui.messageLine(root);
+  const say = (t) => { msg.textContent = t; };
+  const form = ui.choice(root, {
+    name: "form", label: "shaper", value: model.get("form"),
+    options: [["offset", "K(s^q + a), eq. 9"], ["shifted", "K(s + a)^q, eq. 11"]],
+  }, (v) => { model.set("form", v); model.save_changes(); });
+  const param = ui.choice(root, {
+    name: "param", label: "slider for", value: model.get("param"),
+    options: [["q", "q"], ["alpha", "alpha"]],
+  }, (v) => { model.set("param", v); model.save_changes(); });
+  // q slider, and an alpha slider (log scale); one of them is shown
+  const setQ = (v) => {
+    let q = v;
+    if (Math.abs(q) < lim.q_min_abs) {
+      q = q < 0 ? -lim.q_min_abs : lim.q_min_abs;
+      say(`q = ${v} is too close to 0 (identity shaper); set to ${q}`);
+    }
+    model.set("q", q);
+    model.save_changes();
+  };
+  const qS = ui.slider(root, {
+    name: "q", label: "q", min: -lim.q_max_abs, max: lim.q_max_abs, step: 0.01, value: model.get("q"),
+  }, setQ, say);
+  const aMin = fm.alphaFromQ(lim.q_max_abs);
+  const aMax = fm.alphaFromQ(-lim.q_max_abs);
+  const alS = ui.slider(root, {
+    name: "alpha", label: "alpha", min: aMin, max: aMax, step: 0.001, value: fm.alphaFromQ(model.get("q")),
+    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
+  }, (v) => setQ(fm.qFromAlpha(v)), say);
+  const aS = ui.slider(root, {
+    name: "a", label: "a", min: 0, max: lim.a_max, step: 0.01, value: model.get("a"),
+  }, (v) => { model.set("a", v); model.save_changes(); }, say);
+  const KS = ui.slider(root, {
+    name: "K", label: "K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
+    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
+  }, (v) => { model.set("K", v); model.save_changes(); }, say);
+  const out = ui.readout(root);
+  const x = fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq"));
+  const phasePlot = ui.makePlot(root, { x, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" });
+  const magPlot = ui.makePlot(root, { x, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 });
+  ui.legend(root, [["first-order realisation", ui.COLORS[0]], ["exact fractional form", ui.COLORS[1], true],
+    ["closed-form peak", "#000"]]);
+
+  function redraw() {
+    const t0 = performance.now();
+    const st = {
+      q: model.get("q"), a: model.get("a"), K: model.get("K"), form: model.get("form"),
+      omega_range: model.get("omega_range"), n_freq: model.get("n_freq"),
+    };
+    const r = compute(st);
+    const useAlpha = model.get("param") === "alpha";
+    qS.row.style.display = useAlpha ? "none" : "flex";
+    alS.row.style.display = useAlpha ? "flex" : "none";
+    qS.set(r.q, `alpha = ${ui.fmt(r.alpha)}`);
+    alS.set(r.alpha, `q = ${ui.fmt(r.q)}`);
+    aS.set(r.a);
+    KS.set(r.K);
+    form.set(r.form);
+    param.set(model.get("param"));
+    phasePlot.draw({
+      series: [{ y: r.phaseDeg }, { y: r.exactPhase, dash: "6 4" }],
+      vlines: [[r.peakOmega, "#000"]], points: [[r.peakOmega, r.peakPhaseDeg, "#000"]],
+    });
+    magPlot.draw({ series: [{ y: r.magDb }, { y: r.exactMag, dash: "6 4" }], vlines: [[r.peakOmega, "#000"]] });
+    const eqs = r.form === "offset" ? "eq. 10" : "eq. 13";
+    const rows = {
+      alpha: ["alpha = (1 - q)/(1 + q)", ui.fmt(r.alpha, 6)],
+      tf: ["realisation", `(${ui.fmt(r.tf.num[0])} s + ${ui.fmt(r.tf.num[1])}) / (${ui.fmt(r.tf.den[0])} s + ${ui.fmt(r.tf.den[1])})`],
+      peak_omega: [`peak frequency omega_r (${eqs}, rad/s)`, ui.fmt(r.peakOmega, 6)],
+      peak_phase: [`peak phase phi_m (${r.form === "offset" ? "corrected eq. 12" : "eq. 12"}, deg)`, ui.fmt(r.peakPhaseDeg, 6)],
+      curve: ["peak of the drawn curve (rad/s, deg)", `${ui.fmt(r.curve.omega, 6)}, ${ui.fmt((r.curve.phaseRad * 180) / Math.PI, 6)}`],
+    };
+    const k = model.get("kernel") || {};
+    if (ui.same(k.state, { q: r.q, a: r.a, form: r.form }) && Number.isFinite(k.peak_omega)) {
+      rows.kernel = ["fotools (kernel) omega_r, phi_m", `${ui.fmt(k.peak_omega, 6)}, ${ui.fmt(k.peak_phase_deg, 6)}`];
+    }
+    out.set(rows);
+    root.dataset.updateMs = String(performance.now() - t0);
+  }
+  for (const name of ["q", "a", "K", "form", "param", "kernel"]) model.on(`change:${name}`, redraw);
+  model.on("change:message", () => say(model.get("message")));
+  say(model.get("message"));
+  redraw();
+}
+
+export default { render };

@@ -1,0 +1,309 @@
+// ui.js: controls and SVG plots shared by the fotools explorers.
+//
+// No imports (inlined into each widget's _esm by fotools.widgets._esm).
+// Plots are SVG with a viewBox, so they scale to a phone-width screen.
+
+const SVG = "http://www.w3.org/2000/svg";
+
+export const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"];
+
+function svgEl(tag, attrs = {}) {
+  const e = document.createElementNS(SVG, tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
+  return e;
+}
+
+function el(tag, attrs = {}, text = "") {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
+  if (text) e.textContent = text;
+  return e;
+}
+
+/** Format a number for the live readouts. */
+export function fmt(x, digits = 4) {
+  if (!Number.isFinite(x)) return "n/a";
+  if (x !== 0 && (Math.abs(x) >= 1e5 || Math.abs(x) < 1e-3)) return x.toExponential(digits - 1);
+  return x.toPrecision(digits);
+}
+
+/** "Nice" ticks for a linear axis. */
+function linTicks(lo, hi, count = 5) {
+  const span = hi - lo || 1;
+  const raw = span / count;
+  const mag = Math.pow(10, Math.floor(Math.log10(raw)));
+  const step = [1, 2, 5, 10].map((f) => f * mag).find((s) => s >= raw) || raw;
+  const out = [];
+  for (let t = Math.ceil(lo / step) * step; t <= hi + 1e-9 * span; t += step) out.push(+t.toPrecision(12));
+  return out;
+}
+
+/** SVG path data for a polyline (x log-scaled); non-finite points break the line. */
+export function pathData(x, y, sx, sy) {
+  let d = "";
+  let pen = false;
+  for (let i = 0; i < x.length; i++) {
+    if (!Number.isFinite(y[i])) {
+      pen = false;
+      continue;
+    }
+    d += (pen ? "L" : "M") + sx(x[i]).toFixed(2) + "," + sy(y[i]).toFixed(2);
+    pen = true;
+  }
+  return d;
+}
+
+/**
+ * A log-x plot. plot.draw({series: [{y, color, dash, name}], bands: [[lo, hi, color]],
+ * vlines: [[x, color]], points: [[x, y, color]], ylim}) redraws it.
+ */
+export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220, cls }) {
+  const m = { l: 56, r: 12, t: 10, b: 36 };
+  const svg = svgEl("svg", {
+    viewBox: `0 0 ${width} ${height}`,
+    width: "100%",
+    preserveAspectRatio: "xMidYMid meet",
+    class: `fo-plot ${cls || ""}`,
+    role: "img",
+    "aria-label": ylabel,
+  });
+  svg.style.maxWidth = `${width}px`;
+  svg.style.display = "block";
+  parent.appendChild(svg);
+  const lx0 = Math.log10(x[0]);
+  const lx1 = Math.log10(x[x.length - 1]);
+  const sx = (v) => m.l + ((Math.log10(v) - lx0) / (lx1 - lx0)) * (width - m.l - m.r);
+  const layers = {};
+  for (const name of ["bands", "grid", "axes", "lines", "marks"]) {
+    layers[name] = svgEl("g", { class: `fo-${name}` });
+    svg.appendChild(layers[name]);
+  }
+  // static x grid: decades
+  for (let e = Math.ceil(lx0); e <= Math.floor(lx1); e++) {
+    const X = sx(Math.pow(10, e));
+    layers.axes.appendChild(svgEl("line", { x1: X, x2: X, y1: m.t, y2: height - m.b, stroke: "#ddd" }));
+    const t = svgEl("text", { x: X, y: height - m.b + 14, "text-anchor": "middle", "font-size": 11 });
+    t.textContent = `1e${e}`;
+    layers.axes.appendChild(t);
+  }
+  const xl = svgEl("text", { x: (m.l + width - m.r) / 2, y: height - 4, "text-anchor": "middle", "font-size": 12 });
+  xl.textContent = xlabel;
+  const yl = svgEl("text", {
+    x: 12, y: (m.t + height - m.b) / 2, "text-anchor": "middle", "font-size": 12,
+    transform: `rotate(-90 12 ${(m.t + height - m.b) / 2})`,
+  });
+  yl.textContent = ylabel;
+  layers.axes.append(xl, yl, svgEl("rect", {
+    x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b, fill: "none", stroke: "#888",
+  }));
+  const paths = [];
+
+  function draw({ series = [], bands = [], vlines = [], points = [], ylim }) {
+    let lo = Infinity;
+    let hi = -Infinity;
+    if (ylim) [lo, hi] = ylim;
+    else {
+      for (const s of series) for (const v of s.y) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+      if (!Number.isFinite(lo)) [lo, hi] = [-1, 1];
+      const pad = 0.06 * (hi - lo || 1);
+      lo -= pad;
+      hi += pad;
+    }
+    const sy = (v) => m.t + ((hi - Math.min(Math.max(v, lo - 1e6), hi + 1e6)) / (hi - lo)) * (height - m.t - m.b);
+    layers.grid.replaceChildren();
+    for (const t of linTicks(lo, hi)) {
+      const Y = sy(t);
+      layers.grid.appendChild(svgEl("line", { x1: m.l, x2: width - m.r, y1: Y, y2: Y, stroke: "#eee" }));
+      const lab = svgEl("text", { x: m.l - 4, y: Y + 4, "text-anchor": "end", "font-size": 11 });
+      lab.textContent = String(t);
+      layers.grid.appendChild(lab);
+    }
+    layers.bands.replaceChildren();
+    for (const [a, b, color] of bands) {
+      if (!(Number.isFinite(a) && Number.isFinite(b))) continue;
+      const A = Math.max(sx(a), m.l);
+      const B = Math.min(sx(b), width - m.r);
+      if (B > A) layers.bands.appendChild(svgEl("rect", {
+        x: A, y: m.t, width: B - A, height: height - m.t - m.b, fill: color || "#cde", opacity: 0.5, class: "fo-band",
+      }));
+    }
+    while (paths.length < series.length) {
+      const p = svgEl("path", { fill: "none", "stroke-width": 2 });
+      layers.lines.appendChild(p);
+      paths.push(p);
+    }
+    paths.forEach((p, i) => {
+      const s = series[i];
+      if (!s) return p.setAttribute("d", "");
+      p.setAttribute("d", pathData(x, s.y, sx, sy));
+      p.setAttribute("stroke", s.color || COLORS[i % COLORS.length]);
+      p.setAttribute("stroke-dasharray", s.dash || "");
+      p.setAttribute("class", `fo-line fo-line-${i}`);
+    });
+    layers.marks.replaceChildren();
+    for (const [X, color] of vlines) {
+      if (!Number.isFinite(X) || X < x[0] || X > x[x.length - 1]) continue;
+      layers.marks.appendChild(svgEl("line", {
+        x1: sx(X), x2: sx(X), y1: m.t, y2: height - m.b, stroke: color || "#555", "stroke-dasharray": "3 3",
+      }));
+    }
+    for (const [X, Y, color] of points) {
+      if (!Number.isFinite(X) || !Number.isFinite(Y) || X < x[0] || X > x[x.length - 1]) continue;
+      layers.marks.appendChild(svgEl("circle", { cx: sx(X), cy: sy(Y), r: 4, fill: color || "#000" }));
+    }
+  }
+  return { svg, draw };
+}
+
+/** A legend line under a plot. */
+export function legend(parent, items) {
+  const d = el("div", { class: "fo-legend" });
+  d.style.fontSize = "0.85em";
+  for (const [name, color, dash] of items) {
+    const s = el("span", {}, `${dash ? "- - " : "\u2014 "}${name}`);
+    s.style.color = color;
+    s.style.marginRight = "1em";
+    d.appendChild(s);
+  }
+  parent.appendChild(d);
+  return d;
+}
+
+/**
+ * A labelled slider with a number box. Typed values outside [min, max] are clamped
+ * and onMessage(text) is called with the reason. toSlider/fromSlider map a value to
+ * the slider position (e.g. log10 for a log slider).
+ */
+export function slider(parent, { name, label, min, max, step, value, toSlider = (v) => v, fromSlider = (v) => v, digits = 4 },
+  onChange, onMessage) {
+  const row = el("div", { class: "fo-control", "data-name": name });
+  row.style.display = "flex";
+  row.style.flexWrap = "wrap";
+  row.style.alignItems = "center";
+  row.style.gap = "0.5em";
+  row.style.margin = "0.2em 0";
+  const lab = el("label", {}, label);
+  lab.style.minWidth = "5.5em";
+  const range = el("input", {
+    type: "range", min: toSlider(min), max: toSlider(max), step: step, "aria-label": label, "data-name": name,
+  });
+  range.style.flex = "1 1 10em";
+  const box = el("input", { type: "number", step: "any", "aria-label": `${label} value`, "data-name": name });
+  box.style.width = "6.5em";
+  const note = el("span", { class: "fo-note" });
+  note.style.fontSize = "0.85em";
+  note.style.color = "#555";
+  row.append(lab, range, box, note);
+  parent.appendChild(row);
+  const set = (v, text = "") => {
+    range.value = String(toSlider(v));
+    box.value = String(+v.toPrecision(digits + 2));
+    note.textContent = text;
+  };
+  set(value);
+  range.addEventListener("input", () => {
+    const v = fromSlider(parseFloat(range.value));
+    box.value = String(+v.toPrecision(digits + 2));
+    onChange(v);
+  });
+  box.addEventListener("change", () => {
+    const raw = parseFloat(box.value);
+    let v = raw;
+    let msg = "";
+    if (!Number.isFinite(raw)) {
+      v = min;
+      msg = `${name} must be a number; set to ${min}`;
+    } else if (raw < min) {
+      v = min;
+      msg = `${name} = ${raw} is below ${min}; clamped to ${min}`;
+    } else if (raw > max) {
+      v = max;
+      msg = `${name} = ${raw} is above ${max}; clamped to ${max}`;
+    }
+    if (msg) onMessage(msg);
+    set(v);
+    onChange(v, raw);
+  });
+  return { row, range, box, note, set };
+}
+
+/** A row of radio buttons. */
+export function choice(parent, { name, label, options, value }, onChange) {
+  const row = el("div", { class: "fo-control", "data-name": name });
+  row.style.margin = "0.2em 0";
+  row.appendChild(el("span", {}, `${label} `));
+  const inputs = {};
+  const uid = `${name}-${Math.random().toString(36).slice(2)}`;
+  for (const [key, text] of options) {
+    const lab = el("label", {});
+    lab.style.marginRight = "1em";
+    const r = el("input", { type: "radio", name: uid, value: key, "data-name": name });
+    if (key === value) r.checked = true;
+    r.addEventListener("change", () => r.checked && onChange(key));
+    lab.append(r, document.createTextNode(` ${text}`));
+    row.appendChild(lab);
+    inputs[key] = r;
+  }
+  parent.appendChild(row);
+  return { row, set: (key) => { if (inputs[key]) inputs[key].checked = true; } };
+}
+
+/** The live-number table: readout.set({key: [label, text]}). */
+export function readout(parent) {
+  const box = el("div", { class: "fo-readout" });
+  box.style.fontFamily = "monospace";
+  box.style.fontSize = "0.9em";
+  box.style.margin = "0.4em 0";
+  parent.appendChild(box);
+  return {
+    box,
+    set(rows) {
+      box.replaceChildren();
+      for (const [key, [label, text]] of Object.entries(rows)) {
+        const line = el("div", { "data-key": key });
+        line.append(el("span", {}, `${label}: `));
+        const v = el("span", { class: "fo-value", "data-key": key }, text);
+        line.appendChild(v);
+        box.appendChild(line);
+      }
+    },
+  };
+}
+
+/** A line for clamping and validity messages. */
+export function messageLine(parent) {
+  const m = el("div", { class: "fo-message", role: "status" });
+  m.style.color = "#a00";
+  m.style.minHeight = "1.2em";
+  m.style.fontSize = "0.9em";
+  parent.appendChild(m);
+  return m;
+}
+
+/** Outer container with a title. */
+export function frame(elRoot, title) {
+  const root = el("div", { class: "fo-explorer" });
+  root.style.maxWidth = "600px";
+  root.style.fontFamily = "system-ui, sans-serif";
+  const h = el("div", { class: "fo-title" }, title);
+  h.style.fontWeight = "bold";
+  root.appendChild(h);
+  elRoot.appendChild(root);
+  return root;
+}
+
+/** Plain element helper for the widgets. */
+export function div(parent, cls) {
+  const d = el("div", { class: cls || "" });
+  parent.appendChild(d);
+  return d;
+}
+
+/** Deep equality of plain JSON-like values (numbers compared with ===). */
+export function same(a, b) {
+  if (a === b) return true;
+  if (typeof a !== "object" || typeof b !== "object" || a === null || b === null) return false;
+  const ka = Object.keys(a);
+  if (ka.length !== Object.keys(b).length) return false;
+  return ka.every((k) => same(a[k], b[k]));
+}
