@@ -22,6 +22,16 @@ it to ``_static/fotools-vendor/``; ``nb_ipywidgets_js`` and ``mathjax_path``
 point there. Where ``node_modules`` is missing (no Node on the machine), the
 extension leaves myst-nb's and Sphinx's default CDN loaders in place and logs
 that it did.
+
+Two console errors every jupyter-book 1.0.4 page would otherwise raise are
+removed at their cause:
+
+* ``Identifier 'THEBE_JS_URL' has already been declared``: the inline scripts
+  (those with a body and no file, sphinx-thebe's configuration among them) reach
+  the page twice; ``html-page-context`` drops the repeats.
+* ``Got invalid theme mode: .``: pydata-sphinx-theme reads ``default_mode``
+  from ``html_context``, empty unless set; it is set to ``"auto"`` (the theme's
+  own fallback) when the book does not choose one.
 """
 
 from __future__ import annotations
@@ -94,10 +104,12 @@ def setup(app: Sphinx) -> dict:
     # Run before other config-inited handlers: myst-nb reads nb_ipywidgets_js later,
     # at builder-inited, and sphinx.ext.mathjax reads mathjax_path per page.
     app.connect("config-inited", _configure, priority=100)
+    app.connect("html-page-context", _drop_repeated_inline_scripts)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}
 
 
 def _configure(app: Sphinx, config: Config) -> None:
+    config.html_context = {"default_mode": "auto", **(config.html_context or {})}
     root = Path(app.srcdir)
     sources = vendor_sources(root)
     if sources is None:
@@ -117,6 +129,24 @@ def _configure(app: Sphinx, config: Config) -> None:
     }
     config.mathjax_path = f"{VENDOR_DIR}/mathjax/tex-chtml.js"
     _logger.info(f"fotools_site: widget loaders and MathJax served from _static/{VENDOR_DIR}/")
+
+
+def _drop_repeated_inline_scripts(app: Sphinx, pagename, templatename, context, doctree) -> None:
+    scripts = context.get("script_files")
+    if not isinstance(scripts, list):
+        return
+    seen = set()
+    kept = []
+    for js in scripts:
+        attrs = getattr(js, "attributes", {})
+        # the same inline script arrives once with filename None and once with ""
+        if not getattr(js, "filename", "x") and "body" in attrs:
+            key = tuple(sorted(attrs.items()))
+            if key in seen:
+                continue
+            seen.add(key)
+        kept.append(js)
+    scripts[:] = kept
 
 
 def _stage(sources: dict[str, Path], dest: Path) -> None:
