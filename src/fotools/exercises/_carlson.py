@@ -8,6 +8,7 @@ import control as ct
 import numpy as np
 import sympy as sp
 
+from ._api import FO
 from ._core import Exercise, Mistake
 
 __all__ = ["EXERCISES"]
@@ -18,9 +19,7 @@ Q4 = -0.5                # ex-carlson-4: an integrator
 
 
 def _fo():
-    import fotools
-
-    return fotools
+    return FO
 
 
 def _q_of(alpha) -> str:

@@ -301,6 +301,8 @@ def _compare(ex: Exercise, value, ref) -> tuple[bool, str]:
     """(passes, a short gap description appended to a failure message)."""
     if ex.kind == "number":
         ref = float(ref)
+        if math.isinf(ref) or math.isinf(value):  # e.g. K_m = inf: stable for every gain
+            return value == ref, ""
         ok = abs(value - ref) <= ex.atol + ex.rtol * abs(ref)
         return ok, f" (tolerance: {ex.tolerance})"
     if ex.kind == "array":
@@ -359,8 +361,8 @@ def _coerce(ex: Exercise, answer, kind: str | None = None):
             x = x.real
         if isinstance(x, bool) or not isinstance(x, numbers.Real):
             return None, f"{want}; {got}."
-        if not math.isfinite(float(x)):
-            return None, f"{want}; got {x}, which is not finite."
+        if math.isnan(float(x)):
+            return None, f"{want}; got nan, which is not a number."
         return float(x), None
     if kind == "array":
         if isinstance(answer, str | bytes | dict | set) or isinstance(answer, ct.LTI):

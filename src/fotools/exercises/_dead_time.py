@@ -8,6 +8,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import fsolve
 
+from ._api import FO
 from ._core import Exercise, Measure, Mistake
 
 __all__ = ["EXERCISES"]
@@ -22,15 +23,11 @@ DESIGN_WGC, DESIGN_PM_DEG = 0.3, 60.0  # the worked design's crossover and phase
 
 
 def _fo():
-    import fotools
-
-    return fotools
+    return FO
 
 
 def _iso():
-    from fotools import isodamping
-
-    return isodamping
+    return FO
 
 
 def _plant():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._api import FO
 from ._core import Exercise, Mistake
 
 __all__ = ["EXERCISES"]
@@ -14,9 +15,7 @@ Q3, W3 = 0.5, 10.0     # ex-fractional-3: |s**q| in dB at w
 
 
 def _fo():
-    import fotools
-
-    return fotools
+    return FO
 
 
 def _phase_deg(q) -> float:

@@ -6,22 +6,21 @@ import control as ct
 import numpy as np
 import sympy as sp
 
+from ._api import FO
 from ._core import Exercise, Mistake
 
 __all__ = ["EXERCISES"]
 
-ALPHA = 0.5                 # ex-routh-1/2: the shaper parameter of eq. 20
+ALPHA = 20.0                # ex-routh-1/2: an integrating shaper, where K_m is finite
 KP, KI, KD = 1.64, 2.64, 0  # eq. 18
 CUBIC = (1, 2, 3)           # ex-routh-3: s**3 + 2 s**2 + 3 s + K
 
 
 def _fo():
-    import fotools
-
-    return fotools
+    return FO
 
 
-def _eq16_loop(alpha: float, *, inverse_alpha: bool = True) -> ct.TransferFunction:
+def eq16_loop(alpha: float, *, inverse_alpha: bool = True) -> ct.TransferFunction:
     """L(s) of eq. 16 for the DC-motor PI loop: (1/alpha)(s+alpha)/(alpha s+1) G_c G_p."""
     fo = _fo()
     shaper = ct.tf([1.0, alpha], [alpha, 1.0])
@@ -29,8 +28,9 @@ def _eq16_loop(alpha: float, *, inverse_alpha: bool = True) -> ct.TransferFuncti
     return L * (1.0 / alpha) if inverse_alpha else L
 
 
-def _km(alpha: float, *, inverse_alpha: bool = True):
-    return _fo().marginal_gain(_eq16_loop(alpha, inverse_alpha=inverse_alpha))
+def km(alpha: float, *, inverse_alpha: bool = True):
+    """fotools.marginal_gain of the loop of eq. 16 (fields K_m, w_pc)."""
+    return _fo().marginal_gain(eq16_loop(alpha, inverse_alpha=inverse_alpha))
 
 
 def _s1_entry():
@@ -49,17 +49,18 @@ EXERCISES = [
              "what the 1/alpha factor of eq. 16 does to it.",
         kind="number",
         what="K_m",
-        reference=lambda: float(_km(ALPHA).K_m),
+        reference=lambda: float(km(ALPHA).K_m),
         rtol=2e-3,
         mistakes=[
             Mistake("left out the 1/alpha factor of eq. 16 (as the paper's Routh table does)",
                     "You left out the 1/alpha factor of eq. 16 (the paper's Routh table leaves "
                     "it out too); with it, every K in the array is multiplied by 1/alpha.",
-                    wrong=lambda: float(_km(ALPHA, inverse_alpha=False).K_m)),
-            Mistake("used alpha > 1 (the integrator's convention) for the shaper",
-                    "That is the loop with alpha inverted (an integrating shaper): check the "
-                    "sign convention, alpha = 0.5 < 1 is the differentiator of eq. 20.",
-                    wrong=lambda: float(_km(1 / ALPHA).K_m)),
+                    wrong=lambda: float(km(ALPHA, inverse_alpha=False).K_m)),
+            Mistake("inverted alpha (a differentiating shaper, alpha < 1)",
+                    "That is the loop with 1/alpha in place of alpha: with alpha < 1 this loop "
+                    "is stable for every K > 0. Check the sign convention: alpha = 20 > 1 is an "
+                    "integrator (eq. 5-6).",
+                    wrong=lambda: float(km(1 / ALPHA).K_m)),
         ],
     ),
     Exercise(
@@ -71,16 +72,16 @@ EXERCISES = [
              "+-j w_pc.",
         kind="number",
         what="w_pc in rad/s",
-        reference=lambda: float(_km(ALPHA).w_pc),
+        reference=lambda: float(km(ALPHA).w_pc),
         rtol=2e-3,
         mistakes=[
             Mistake("gave Hz instead of rad/s",
                     "That is the frequency in Hz; give w_pc in rad/s (multiply by 2 pi).",
-                    wrong=lambda: float(_km(ALPHA).w_pc) / (2 * np.pi)),
+                    wrong=lambda: float(km(ALPHA).w_pc) / (2 * np.pi)),
             Mistake("gave w_pc**2 (the root of the auxiliary polynomial in s**2)",
                     "That is w_pc**2: the auxiliary polynomial A s**2 + B = 0 gives "
                     "s = +-j sqrt(B/A).",
-                    wrong=lambda: float(_km(ALPHA).w_pc) ** 2),
+                    wrong=lambda: float(km(ALPHA).w_pc) ** 2),
         ],
     ),
     Exercise(

@@ -8,6 +8,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from ._api import FO
 from ._core import Exercise, Measure, Mistake
 
 __all__ = ["EXERCISES"]
@@ -19,9 +20,7 @@ PEAK_RTOL = 0.02     # ex-shaping-3: the peak may sit within 2 % of WR3
 
 
 def _fo():
-    import fotools
-
-    return fotools
+    return FO
 
 
 def _corners(sys: ct.TransferFunction) -> tuple[float, float]:

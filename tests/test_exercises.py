@@ -1,0 +1,309 @@
+"""fotools.exercises: worked solutions pass, typical mistakes get their specific hint.
+
+The worked answers are computed by the registries with fotools; the tests
+below also pin them against independent closed forms (sources in comments),
+so a registry that computes the wrong "solution" fails here.
+"""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+from pathlib import Path
+
+import control as ct
+import numpy as np
+import pytest
+import sympy as sp
+
+import fotools as fo
+from fotools import exercises as E
+
+ROOT = Path(__file__).resolve().parents[1]
+LABELS = E.labels()
+WRONG_VALUE_MISTAKES = [
+    (lab, i) for lab in LABELS for i, m in enumerate(E.exercise(lab).mistakes) if m.wrong
+]
+
+
+# -- every worked solution passes ------------------------------------------------------
+
+
+@pytest.mark.parametrize("label", LABELS)
+def test_worked_solution_passes(label):
+    ex = E.exercise(label)
+    res = E.check(label, ex.solution())
+    assert res.passed, res.message
+    assert res and isinstance(res.message, str) and res.message
+
+
+@pytest.mark.parametrize(("label", "i"), WRONG_VALUE_MISTAKES)
+def test_each_typical_mistake_gets_its_hint(label, i):
+    m = E.exercise(label).mistakes[i]
+    res = E.check(label, m.wrong())
+    assert not res.passed
+    assert m.hint in res.message, res.message
+
+
+# -- the worked answers agree with independent closed forms ---------------------------
+
+def _alpha(q):
+    return (1 - q) / (1 + q)
+
+
+def test_reference_values_match_closed_forms():
+    s = sp.Symbol("s")
+    # eq. 8: alpha = (1 - q)/(1 + q); paper eq. 20: q = 1/3 <-> alpha = 0.5
+    assert E.exercise("ex-carlson-1").solution() == pytest.approx(0.5, rel=1e-12)
+    # constant phase q*90 degrees of s^q (Section II-B)
+    assert E.exercise("ex-fractional-1").solution() == pytest.approx(0.4 * 90, rel=1e-12)
+    # Bode's ideal loop gamma = 1.5: PM = 180 - 1.5*90 = 45 degrees (issue 4's example)
+    assert E.exercise("ex-fractional-2").solution() == pytest.approx(45.0, rel=1e-12)
+    # |(j 10)^0.5| = sqrt(10): 10 dB
+    assert E.exercise("ex-fractional-3").solution() == pytest.approx(10.0, rel=1e-12)
+    # the printed eq. 3 has fixed point H^2 = G (issue 2's note)
+    assert sp.simplify(E.exercise("ex-carlson-2").solution() - sp.Symbol("G", positive=True)) == 0
+    # one Carlson step for 1/3: ((p-1) + (p+1) s)/((p+1) + (p-1) s) = (2 + 4 s)/(4 + 2 s)
+    w = np.logspace(-2, 2, 9)
+    h1 = E.exercise("ex-carlson-3").solution()
+    assert np.allclose(h1(1j * w), (2 + 4j * w) / (4 + 2j * w), rtol=1e-10)
+    # Section II-B: band [1/alpha, alpha] for an integrator; alpha(-1/2) = 3
+    assert np.allclose(E.exercise("ex-carlson-4").solution(), [1 / 3, 3], rtol=1e-12)
+    # s^1 entry of s^3 + 2 s^2 + 3 s + K: (2*3 - 1*K)/2
+    K = sp.Symbol("K")
+    assert sp.simplify(E.exercise("ex-routh-3").solution() - (6 - K) / 2) == 0
+    # eq. 17 from the parameters of Section III-A
+    gp = E.exercise("ex-dc-3").solution()
+    assert np.allclose(gp(1j * w), 0.01 / (0.005 * (1j * w) ** 2 + 0.06j * w + 0.1001))
+    del s
+
+
+def test_shaping_references_match_eq12_eq13():
+    # eq. 13 solved for a: alpha a^2 + (1 + alpha^2) a + alpha (1 - w_r^2) = 0, alpha = 0.5
+    al, wr = 0.5, 3.0
+    a = (-(1 + al**2) + np.sqrt((1 + al**2) ** 2 - 4 * al * al * (1 - wr**2))) / (2 * al)
+    assert E.exercise("ex-shaping-1").solution() == pytest.approx(a, rel=1e-6)
+    # eq. 12: phi_m = atan((1 - alpha^2)/(2 alpha w_r)), in degrees
+    phi = np.degrees(np.arctan((1 - al**2) / (2 * al * wr)))
+    assert E.exercise("ex-shaping-2").solution() == pytest.approx(phi, rel=1e-6)
+
+
+def _km_root_sweep(alpha, *, k_max=1e7):
+    """K_m of eq. 16 (DC motor, 1/alpha included): the smallest K > 0 where a root of
+    den + K num reaches Re s >= 0, by bisection on numpy.roots (independent of the Routh
+    code); inf if none up to k_max. Returns (K_m, den + K_m num)."""
+    L = (ct.tf([1, alpha], [alpha, 1]) * fo.pid(1.64, 2.64, 0) * fo.dc_motor()) * (1 / alpha)
+    num, den = L.num[0][0], L.den[0][0]
+
+    def unstable(K):
+        return np.max(np.roots(np.polyadd(den, K * num)).real) > 0
+
+    lo, hi = 0.0, 1.0
+    while not unstable(hi):
+        hi *= 2
+        if hi > k_max:
+            return np.inf, None
+    for _ in range(80):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
+    return hi, np.polyadd(den, hi * num)
+
+
+def test_routh_references_match_a_root_sweep():
+    k_m, char = _km_root_sweep(20.0)
+    assert E.exercise("ex-routh-1").solution() == pytest.approx(k_m, rel=1e-6)
+    roots = np.roots(char)
+    w_pc = np.max(np.abs(roots[np.abs(roots.real) < 1e-4 * np.abs(roots)].imag))
+    assert E.exercise("ex-routh-2").solution() == pytest.approx(w_pc, rel=1e-4)
+    # the paper's alpha = 0.5: no K up to 1e7 destabilises the loop
+    assert _km_root_sweep(0.5)[0] == np.inf
+    assert E.exercise("ex-dc-5").solution() == np.inf
+    # alpha* of ex-dc-2: K_m infinite just below it, finite just above
+    a_star = E.exercise("ex-dc-2").solution()
+    assert _km_root_sweep(0.97 * a_star, k_max=1e9)[0] == np.inf
+    assert np.isfinite(_km_root_sweep(1.03 * a_star, k_max=1e9)[0])
+
+
+def test_dc_pi_gains_place_the_pair():
+    # ex-dc-1's loop: the PI gains put a pole pair at zeta = 0.8, wn = 3 (roots of den + num)
+    from fotools.exercises._dc_motor import pi_for_pair
+
+    L = fo.pid(*pi_for_pair(0.8, 3.0), 0.0) * fo.dc_motor()
+    roots = np.roots(np.polyadd(L.den[0][0], L.num[0][0]))
+    pair = roots[np.argmin(np.abs(np.abs(roots) - 3.0))]
+    assert abs(pair) == pytest.approx(3.0, rel=1e-9)
+    assert -pair.real / abs(pair) == pytest.approx(0.8, rel=1e-9)
+
+
+def test_dead_time_references_match_sampled_phase():
+    # phase margin and phase slope from a dense sampled, numpy-unwrapped exact response
+    C, P = fo.pid(0.364, 0.22, 0.149), fo.foptd()
+    w = np.logspace(-2, 1, 200001)
+    L = (C * P.rational)(1j * w) * np.exp(-1j * w * P.delay)
+    k = np.argmin(np.abs(np.log(np.abs(L))))
+    ph = np.degrees(np.unwrap(np.angle(L)))
+    ph -= 360 * np.round((ph[0] - np.degrees(np.angle(L[0]))) / 360)
+    assert E.exercise("ex-dead_time-1").solution() == pytest.approx(180 + ph[k], abs=0.01)
+    slope = np.gradient(ph, np.log10(w))[k]
+    assert E.exercise("ex-dead_time-2").solution() == pytest.approx(slope, rel=1e-3)
+    # closed-loop poles of the PI loop: roots of den + num
+    Lm = fo.pid(1.64, 2.64, 0) * fo.dc_motor()
+    poles = np.sort(np.roots(np.polyadd(Lm.den[0][0], Lm.num[0][0])).real)
+    assert np.allclose(np.sort(np.real(E.exercise("ex-dc-4").solution())), poles)
+
+
+# -- specific feedback, in the issue's words --------------------------------------------
+
+
+def test_sign_convention_feedback_names_q_and_eq8():
+    res = E.check("ex-carlson-1", fo.alpha_from_q(-Fraction(1, 3)))  # used eq. 6: alpha = 2
+    assert not res.passed
+    assert "your alpha gives q = -0.3333" in res.message
+    assert "the target was q = 0.3333" in res.message
+    assert "sign convention of eq. 8" in res.message
+
+
+@pytest.mark.parametrize(
+    ("label", "answer", "words"),
+    [
+        ("ex-carlson-1", 0.6, "gives q = 0.25"),  # no known mistake: generic, in q terms
+        ("ex-fractional-1", float(np.radians(36)), "radians"),
+        ("ex-routh-1", None, None),  # replaced below by the 1/alpha answer
+        ("ex-carlson-2", sp.Symbol("G") ** sp.Rational(1, 3), "not equal"),
+        ("ex-carlson-2", sp.Symbol("x"), "it uses x"),
+        ("ex-carlson-3", ct.tf([2, 1], [1, 2]) * ct.tf([1], [1, 1]), "largest relative gap"),
+        ("ex-dc-4", np.array([-2.4 + 1.8j, -2.4 - 1.8j]), "paper's claim implies"),
+        ("ex-dc-4", [1.0, 2.0, 3.0], "not the closed-loop poles"),
+        ("ex-dc-5", 21.64, "K_m = inf"),
+        ("ex-routh-1", np.inf, "1/alpha in place of alpha"),
+        ("ex-shaping-3", ct.tf([1, 2], [1, 12.5]), "peaks at 5 rad/s"),
+        ("ex-shaping-3", ct.tf([1, 1 / 10], [1, 1 / 2.5]), "1/w_r"),
+        ("ex-shaping-3", ct.tf([1, 12.5], [1, 2]), "lag"),
+        ("ex-shaping-3", ct.tf([1, 2], [1, 3, 2]), "one zero and one pole"),
+        ("ex-dead_time-3", ct.tf([1], [1]), "make the phase flat"),
+        ("ex-dead_time-3", ct.tf([0.3], [1]), "overdamped"),
+        ("ex-dead_time-3", ct.tf([1], [1, -1]), "right half-plane"),
+    ],
+)
+def test_specific_feedback(label, answer, words):
+    if answer is None:  # ex-routh-1 without the 1/alpha factor of eq. 16
+        answer = E.exercise(label).mistakes[0].wrong()
+        words = "1/alpha factor of eq. 16"
+    res = E.check(label, answer)
+    assert words in res.message, res.message
+    if label == "ex-shaping-3" and words.startswith("peaks at 5"):
+        assert res.passed, res.message  # zero 2, pole 12.5: peak at sqrt(25) = 5 rad/s
+    else:
+        assert not res.passed, res.message
+
+
+def test_eq24_first_order_shaper_gets_its_hint():
+    res = E.check("ex-dead_time-3", 1 / fo.offset_shaper(0.66, 1.0))
+    assert not res.passed
+    assert "eq. 24" in res.message, res.message
+
+
+def test_design_check_measures_the_spread():
+    res = E.check("ex-dead_time-3", E.exercise("ex-dead_time-3").solution())
+    spread = float(re.search(r"spread ([0-9.]+) points", res.message).group(1))
+    assert res.passed and spread <= 2.0
+
+
+# -- types, labels, empty answers ----------------------------------------------------
+
+BAD_ANSWERS = ["0.5", {"alpha": 0.5}, object(), [[1, 2], [3]], float("nan"), True, 1 + 2j]
+
+
+@pytest.mark.parametrize("label", LABELS)
+@pytest.mark.parametrize("bad", BAD_ANSWERS, ids=lambda b: type(b).__name__)
+def test_wrong_types_get_a_message_not_a_traceback(label, bad):
+    res = E.check(label, bad)
+    assert not res.passed
+    assert "expects" in res.message or "not" in res.message, res.message
+
+
+@pytest.mark.parametrize(
+    ("label", "answer", "words"),
+    [
+        ("ex-carlson-1", ct.tf([1], [1, 1]), "real number"),
+        ("ex-carlson-1", [0.5, 0.5], "a list of 2 items"),
+        ("ex-carlson-3", 0.5, "control.TransferFunction"),
+        ("ex-carlson-3", ct.tf([[[1]], [[1]]], [[[1, 1]], [[1, 2]]]), "MIMO"),
+        ("ex-carlson-3", ct.tf([1], [1, 1], 0.1), "discrete-time"),
+        ("ex-carlson-2", "G", "not from a string"),
+        ("ex-carlson-2", sp.Eq(sp.Symbol("H") ** 2, sp.Symbol("G")), "not an expression"),
+        ("ex-carlson-4", [1, 2, 3], "3 entries"),
+        ("ex-dead_time-3", 1.0, "control.TransferFunction"),
+    ],
+)
+def test_wrong_type_messages_name_the_expected_type(label, answer, words):
+    res = E.check(label, answer)
+    assert not res.passed
+    assert words in res.message, res.message
+
+
+def test_equivalent_forms_are_accepted():
+    ref = E.exercise("ex-carlson-3").solution()
+    assert E.check("ex-carlson-3", ct.ss(ref)).passed                 # state space
+    assert E.check("ex-carlson-3", ct.tf([4, 2], [2, 4])).passed      # unnormalised
+    assert E.check("ex-carlson-1", np.float32(0.5)).passed
+    assert E.check("ex-carlson-1", np.array(0.5)).passed
+    assert E.check("ex-carlson-1", sp.Rational(1, 2)).passed
+    assert E.check("ex-carlson-4", (1 / 3, 3)).passed                 # tuple
+    G = sp.Symbol("G", positive=True)                                   # other assumptions
+    assert E.check("ex-carlson-2", G).passed
+    assert E.check("ex-carlson-2", sp.sqrt(sp.Symbol("G")) ** 2).passed
+    assert E.check("ex-dc-4", E.exercise("ex-dc-4").solution()[::-1]).passed
+
+
+def test_unknown_label_lists_the_valid_ones():
+    with pytest.raises(ValueError, match="ex-carlson-1.*ex-dead_time-3"):
+        E.check("ex-carlson-99", 0.5)
+    with pytest.raises(ValueError, match="label must be one of"):
+        E.check(3, 0.5)
+
+
+@pytest.mark.parametrize("empty", [None, Ellipsis])
+def test_not_answered_raises_only_not_answered(empty):
+    with pytest.raises(E.NotAnsweredError, match="not answered yet"):
+        E.check("ex-carlson-1", empty)
+    err = E.NotAnsweredError("ex-carlson-1")
+    assert err._render_traceback_() == [
+        "NotAnsweredError: not answered yet (ex-carlson-1): replace None with your answer "
+        "and run the cell again"]
+    assert not issubclass(E.NotAnsweredError, (ValueError, TypeError))
+
+
+def test_result_shows_itself_and_never_prints(capsys):
+    ok = E.check("ex-carlson-1", 0.5)
+    bad = E.check("ex-carlson-1", 2.0)
+    assert repr(ok).startswith("ex-carlson-1: correct.")
+    assert repr(bad).startswith("ex-carlson-1: not yet.")
+    assert "&#10004;" in ok._repr_html_() and "not yet" in bad._repr_html_()
+    assert "&lt;" in E.CheckResult("x", False, "a < b")._repr_html_()  # escaped
+    assert bool(ok) and not bool(bad)
+    assert capsys.readouterr() == ("", "")
+
+
+def test_catalogue_covers_every_exercise():
+    rows = E.catalogue()
+    assert [r["label"] for r in rows] == LABELS
+    for r in rows:
+        assert r["goal"] and r["summary"] and r["answer"] and r["tolerance"]
+        assert r["mistakes"], f"{r['label']} recognises no typical mistake"
+    assert E.labels("carlson") == [lab for lab in LABELS if lab.startswith("ex-carlson-")]
+
+
+def test_every_exercise_in_the_book_is_registered():
+    found = set()
+    for md in (ROOT / "book").glob("*.md"):
+        found |= set(re.findall(r"^:label:\s*(ex-[\w-]+)", md.read_text(), flags=re.M))
+    missing = sorted(found - set(LABELS))
+    assert not missing, f"exercises in the book without a check: {missing}"
+
+
+def test_registry_rejects_bad_definitions():
+    with pytest.raises(ValueError, match="kind"):
+        E.Exercise("x", "c", "s", "g", "vector", lambda: 0, "x")
+    with pytest.raises(ValueError, match="omega"):
+        E.Exercise("x", "c", "s", "g", "tf", lambda: 0, "x")
