@@ -1,0 +1,546 @@
+r"""Routh's array for numeric and symbolic polynomials (Section II-D, eq. 19).
+
+:func:`routh_array` builds the array of a real polynomial
+
+.. math:: a_n s^n + a_{n-1} s^{n-1} + \dots + a_1 s + a_0
+
+from its coefficients (highest power first). The coefficients may be numbers
+or :mod:`sympy` expressions in any symbols (``K``, ``alpha``, ...). All
+arithmetic is exact: a float coefficient is read as the decimal it prints as
+(``0.1`` is 1/10), so a row that vanishes for the decimal data vanishes
+exactly instead of leaving round-off whose sign would be a guess.
+
+Both special cases are handled:
+
+* a zero first-column entry in a row that is not all zero is replaced by a
+  small positive :math:`\varepsilon` (the *epsilon method*); the signs of the
+  first column are then read as :math:`\varepsilon \to 0^+`;
+* a whole row of zeros is replaced by the coefficients of the derivative of
+  the *auxiliary polynomial* built from the row above it; the auxiliary
+  polynomial, whose roots are symmetric about the origin, is kept on the
+  result.
+
+The number of sign changes in the first column is the number of roots in the
+open right half plane. Where a sign cannot be decided (a symbolic entry whose
+sign depends on the parameters) the array says so by raising
+:class:`UndecidableSignError`; it never guesses.
+
+:func:`routh_conditions` turns the first column of a polynomial in a gain
+``K`` into the inequalities of eq. 19 (A, B, C > 0) and the set of ``K`` they
+allow.
+"""
+
+from __future__ import annotations
+
+import html
+import numbers
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+import sympy as sp
+from sympy.printing.str import StrPrinter
+
+__all__ = [
+    "RouthArray",
+    "RouthConditions",
+    "UndecidableSignError",
+    "routh_array",
+    "routh_conditions",
+]
+
+EPSILON = sp.Symbol("epsilon", positive=True)
+"""The symbol that stands for the small positive number of the epsilon method."""
+
+
+class UndecidableSignError(ValueError):
+    """A first-column sign depends on parameters whose values are not known."""
+
+
+@dataclass(frozen=True)
+class RouthArray:
+    r"""Routh's array of a real polynomial, rows :math:`s^n` down to :math:`s^0`.
+
+    Build it with :func:`routh_array`. Entries are exact :mod:`sympy`
+    expressions; rows are padded with zeros to a common width.
+
+    Attributes
+    ----------
+    coeffs : tuple of sympy.Expr
+        The polynomial coefficients, highest power first.
+    rows : tuple of tuple of sympy.Expr
+        The array; ``rows[i]`` is the row of :math:`s^{n-i}`.
+    epsilon_rows : tuple of int
+        Powers :math:`k` of the rows whose zero first entry was replaced by
+        :data:`EPSILON`.
+    auxiliary : tuple of (int, sympy.Expr)
+        For each row of zeros: the power :math:`k` of the row above it and the
+        auxiliary polynomial built from that row, as an expression in ``s``.
+    s : sympy.Symbol
+        The variable of the auxiliary polynomials.
+
+    Notes
+    -----
+    The sign-change count of the first column (:meth:`sign_changes`) equals the
+    number of roots with positive real part. After a row of zeros, the roots of
+    the first auxiliary polynomial that lie on the imaginary axis number
+    ``deg(aux) - 2 * (sign changes from the auxiliary row down)``
+    (:attr:`n_imaginary`).
+
+    Examples
+    --------
+    >>> r = routh_array([1, 2, 3, 4, 5])
+    >>> r.first_column
+    (1, 2, 1, -6, 5)
+    >>> r.sign_changes()
+    2
+    """
+
+    coeffs: tuple
+    rows: tuple
+    epsilon_rows: tuple = ()
+    auxiliary: tuple = ()
+    s: sp.Symbol = sp.Symbol("s")
+    _signs: tuple = field(default=(), repr=False, compare=False)
+
+    # -- structure ----------------------------------------------------------
+    @property
+    def degree(self) -> int:
+        """Degree n of the polynomial."""
+        return len(self.coeffs) - 1
+
+    @property
+    def powers(self) -> tuple:
+        """Row labels: the powers n, n-1, ..., 0."""
+        return tuple(range(self.degree, -1, -1))
+
+    @property
+    def first_column(self) -> tuple:
+        """First entry of every row, from :math:`s^n` down to :math:`s^0`."""
+        return tuple(row[0] for row in self.rows)
+
+    @property
+    def free_symbols(self) -> frozenset:
+        """Parameters in the array other than :data:`EPSILON`."""
+        out = set()
+        for row in self.rows:
+            for e in row:
+                out |= e.free_symbols
+        out.discard(EPSILON)
+        return frozenset(out)
+
+    def row(self, power: int) -> tuple:
+        """The row of :math:`s^{power}`."""
+        if not isinstance(power, numbers.Integral) or not 0 <= power <= self.degree:
+            raise ValueError(f"power must be an integer in [0, {self.degree}], got {power!r}")
+        return self.rows[self.degree - int(power)]
+
+    # -- signs ------------------------------------------------------------------
+    def signs(self) -> tuple:
+        """Sign of each first-column entry: +1, -1, or None where undecidable.
+
+        Entries with :data:`EPSILON` are signed in the limit
+        :math:`\\varepsilon \\to 0^+`. A symbolic entry gets a sign only where
+        sympy can prove it from the symbols' assumptions (declare
+        ``sp.Symbol("K", positive=True)`` to help it).
+        """
+        return self._signs
+
+    def sign_changes(self) -> int:
+        """Number of sign changes in the first column = number of right-half-plane roots.
+
+        Raises
+        ------
+        UndecidableSignError
+            If the sign of a first-column entry cannot be decided; substitute
+            values with :meth:`subs` first.
+        """
+        signs = self.signs()
+        bad = [(p, e) for p, e, sg in zip(self.powers, self.first_column, signs, strict=True)
+               if sg is None]
+        if bad:
+            where = ", ".join(f"s^{p}: {_plain(e)}" for p, e in bad)
+            raise UndecidableSignError(
+                f"the sign of the first-column entries cannot be decided ({where}); "
+                "substitute parameter values with .subs({...}) or declare assumptions"
+            )
+        return _count_changes(signs)
+
+    @property
+    def n_rhp(self) -> int:
+        """Number of roots with positive real part (:meth:`sign_changes`)."""
+        return self.sign_changes()
+
+    @property
+    def n_imaginary(self) -> int:
+        """Number of roots on the imaginary axis (0 unless a row of zeros occurred)."""
+        if not self.auxiliary:
+            return 0
+        k, _ = self.auxiliary[0]
+        below = self.signs()[self.degree - k:]
+        if any(sg is None for sg in below):
+            raise UndecidableSignError("the signs below the auxiliary row cannot be decided")
+        return k - 2 * _count_changes(below)
+
+    @property
+    def n_lhp(self) -> int:
+        """Number of roots with negative real part."""
+        return self.degree - self.n_rhp - self.n_imaginary
+
+    def is_stable(self) -> bool:
+        """True when every root lies in the open left half plane."""
+        return self.n_rhp == 0 and self.n_imaginary == 0
+
+    def subs(self, values) -> RouthArray:
+        """Rebuild the array from the coefficients with ``values`` substituted.
+
+        Substituting into the coefficients (not into the finished array) keeps
+        the special cases right at the given values.
+        """
+        return routh_array([sp.sympify(c).subs(values) for c in self.coeffs], s=self.s)
+
+    # -- display ------------------------------------------------------------------
+    def _cells(self, fmt):
+        width = max(len(r) for r in self.rows)
+        trimmed = max(1, max(_last_nonzero(r) for r in self.rows) + 1)
+        width = min(width, trimmed)
+        return [[fmt(e) for e in row[:width]] + [""] * (width - len(row[:width]))
+                for row in self.rows]
+
+    def __str__(self) -> str:
+        cells = self._cells(_plain)
+        labels = [f"s^{p}" for p in self.powers]
+        wl = max(len(x) for x in labels)
+        widths = [max(len(r[j]) for r in cells) for j in range(len(cells[0]))]
+        lines = []
+        for lab, r in zip(labels, cells, strict=True):
+            body = "  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True))
+            lines.append(f"{lab.ljust(wl)} | {body}".rstrip())
+        return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        cells = self._cells(_plain)
+        out = ['<table class="routh-array">']
+        for p, r in zip(self.powers, cells, strict=True):
+            tds = "".join(f"<td>{html.escape(c)}</td>" for c in r)
+            out.append(f"<tr><th>s<sup>{p}</sup></th>{tds}</tr>")
+        out.append("</table>")
+        notes = []
+        if self.epsilon_rows:
+            notes.append("epsilon method in rows " + ", ".join(f"s^{k}" for k in self.epsilon_rows))
+        for k, aux in self.auxiliary:
+            notes.append(f"row of zeros below s^{k}; auxiliary polynomial {_plain(aux)}")
+        if notes:
+            out.append("<p>" + html.escape("; ".join(notes)) + "</p>")
+        return "".join(out)
+
+    def _repr_latex_(self) -> str:
+        cells = self._cells(_latex)
+        cols = "c|" + "c" * len(cells[0])
+        body = r" \\ ".join(f"s^{{{p}}} & " + " & ".join(r)
+                            for p, r in zip(self.powers, cells, strict=True))
+        return rf"$$\begin{{array}}{{{cols}}} {body} \end{{array}}$$"
+
+
+class RouthConditions(NamedTuple):
+    """First-column conditions of eq. 19 and the gains they allow."""
+
+    conditions: tuple
+    """sympy inequalities ``entry > 0``, one per first-column entry that is not a positive number."""
+    interval: sp.Set | None
+    """The set of real gains satisfying all of them, or None if other symbols remain."""
+    array: RouthArray
+    """The symbolic array the conditions come from."""
+
+
+def routh_array(coeffs, *, s=None) -> RouthArray:
+    """Build Routh's array of the polynomial with coefficients ``coeffs``.
+
+    Parameters
+    ----------
+    coeffs : sequence of numbers or sympy expressions, or sympy.Poly
+        Real coefficients, highest power first (numpy's ``np.roots``
+        order); a :class:`sympy.Poly` gives its own. The degree must be at
+        least 1 and the leading coefficient must not be 0.
+    s : sympy.Symbol, optional
+        Variable used for the auxiliary polynomials (default ``s``, or the
+        generator of a Poly).
+
+    Returns
+    -------
+    RouthArray
+
+    Raises
+    ------
+    TypeError
+        If a coefficient is not a real number or a sympy expression.
+    ValueError
+        If the degree is < 1, the leading coefficient is 0, or a coefficient is
+        complex, infinite or NaN.
+
+    Notes
+    -----
+    Entries of row :math:`k-2` come from rows :math:`k` and :math:`k-1` as
+    :math:`b_j = (a_{k-1,0}\\,a_{k,j+1} - a_{k,0}\\,a_{k-1,j+1}) / a_{k-1,0}`.
+    A zero first entry is replaced by :data:`EPSILON`; a row of zeros by the
+    derivative of the auxiliary polynomial of the row above. This is the
+    array the paper tabulates for eq. 16 and constrains with eq. 19.
+
+    Examples
+    --------
+    Epsilon method (two right-half-plane roots):
+
+    >>> r = routh_array([1, 2, 2, 4, 11, 10])
+    >>> r.epsilon_rows, r.sign_changes()
+    ((3,), 2)
+
+    Row of zeros; the auxiliary polynomial has four roots on the imaginary axis:
+
+    >>> r = routh_array([1, 7, 6, 42, 8, 56])
+    >>> r.auxiliary
+    ((4, 7*s**4 + 42*s**2 + 56),)
+    >>> r.sign_changes(), r.n_imaginary
+    (0, 4)
+
+    Symbolic coefficients:
+
+    >>> import sympy as sp
+    >>> K = sp.Symbol("K")
+    >>> routh_array([1, 3, 2, K]).first_column
+    (1, 3, 2 - K/3, K)
+    """
+    if isinstance(coeffs, sp.Poly):
+        if s is None:
+            s = coeffs.gen
+        coeffs = coeffs.all_coeffs()
+    if s is None:
+        s = sp.Symbol("s")
+    cs = _coeff_list(coeffs)
+    n = len(cs) - 1
+    if n < 1:
+        raise ValueError(f"coeffs must describe a polynomial of degree >= 1, got {len(cs)} "
+                         f"coefficient(s): {list(coeffs)!r}")
+    if cs[0] == 0 or sp.cancel(cs[0]) == 0:
+        raise ValueError(f"coeffs: the leading coefficient must not be 0, got {list(coeffs)!r}")
+    params = sorted(set().union(*[c.free_symbols for c in cs]) - {EPSILON}, key=str)
+    fld, els = sp.sfield(cs, EPSILON, *params)
+    zero, eps = fld.zero, fld.gens[0]
+
+    width = n // 2 + 1
+    rows = [_pad(els[0::2], width, zero), _pad(els[1::2], width, zero)]
+    eps_rows, aux = [], []
+    _fix_row(rows, 1, n, s, eps, eps_rows, aux)
+    for i in range(2, n + 1):
+        up, cur = rows[i - 2], rows[i - 1]
+        piv = cur[0]
+        new = [(piv * up[j + 1] - up[0] * cur[j + 1]) / piv for j in range(width - 1)]
+        rows.append(_pad(new, width, zero))
+        _fix_row(rows, i, n, s, eps, eps_rows, aux)
+    signs = tuple(_field_sign(r[0]) for r in rows)
+    return RouthArray(coeffs=tuple(cs),
+                      rows=tuple(tuple(e.as_expr() for e in r) for r in rows),
+                      epsilon_rows=tuple(eps_rows), auxiliary=tuple(aux), s=s, _signs=signs)
+
+
+def routh_conditions(poly, K, *, s=None) -> RouthConditions:
+    """First-column stability conditions of a polynomial in the gain ``K`` (eq. 19).
+
+    Parameters
+    ----------
+    poly : sympy expression in ``s``, sympy.Poly, or sequence of coefficients
+        The characteristic polynomial; coefficients may depend on ``K`` and
+        other symbols.
+    K : sympy.Symbol
+        The gain to solve for.
+    s : sympy.Symbol, optional
+        The polynomial variable when ``poly`` is an expression (default: the
+        free symbol named ``s``).
+
+    Returns
+    -------
+    RouthConditions
+        ``conditions``: inequalities ``entry > 0`` on the first column,
+        normalised so the leading coefficient is positive (entries that are
+        positive numbers are left out); ``interval``: the real ``K`` that
+        satisfy them all (None if other free symbols remain); ``array``.
+
+    Raises
+    ------
+    TypeError
+        If ``K`` is not a sympy Symbol.
+    ValueError
+        If ``poly`` is not a polynomial of degree >= 1 in ``s``.
+
+    Notes
+    -----
+    Eq. 19 asks for A, B, C > 0, the first column of the paper's array for
+    eq. 16. The generic symbolic array is used: at gains where an intermediate
+    entry vanishes, the strict inequalities already exclude the point.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> s, K = sp.symbols("s K")
+    >>> c = routh_conditions(s**3 + 3*s**2 + 2*s + K, K)
+    >>> c.conditions
+    (2 - K/3 > 0, K > 0)
+    >>> c.interval
+    Interval.open(0, 6)
+    """
+    if not isinstance(K, sp.Symbol):
+        raise TypeError(f"K must be a sympy Symbol, got {K!r} of type {type(K).__name__}")
+    if isinstance(poly, sp.Poly):
+        arr = routh_array(poly)
+    elif isinstance(poly, sp.Expr):
+        if s is None:
+            named = [x for x in poly.free_symbols if x.name == "s"]
+            if not named:
+                raise ValueError(f"poly must be a polynomial in s; pass s=..., got {poly}")
+            s = named[0]
+        try:
+            p = sp.Poly(sp.expand(poly), s)
+        except sp.PolynomialError as err:
+            raise ValueError(f"poly must be a polynomial in {s}, got {poly}") from err
+        arr = routh_array(p)
+    else:
+        arr = routh_array(poly, s=s)
+    col = arr.first_column
+    flip = -1 if arr.signs()[0] == -1 else 1
+    conds = []
+    for e in col:
+        e = sp.cancel(flip * e)
+        if e.is_number:
+            if e.is_positive:
+                continue
+            conds.append(sp.false)
+            continue
+        conds.append(sp.StrictGreaterThan(e, 0))
+    interval = None
+    other = set().union(*[c.free_symbols for c in conds]) - {K} if conds else set()
+    if not other:
+        interval = sp.S.Reals
+        for c in conds:
+            if c is sp.false:
+                interval = sp.S.EmptySet
+                break
+            interval = interval.intersect(sp.solveset(c, K, domain=sp.S.Reals))
+    return RouthConditions(conditions=tuple(conds), interval=interval, array=arr)
+
+
+# -- private helpers --------------------------------------------------------------------
+
+
+def _coeff_list(coeffs) -> list:
+    if isinstance(coeffs, str | bytes) or not hasattr(coeffs, "__iter__"):
+        raise TypeError(f"coeffs must be a sequence of coefficients, got {coeffs!r}")
+    arr = list(np.asarray(coeffs, dtype=object).ravel()) if isinstance(coeffs, np.ndarray) \
+        else list(coeffs)
+    out = [_to_sympy(c, i) for i, c in enumerate(arr)]
+    return out
+
+
+def _to_sympy(c, i):
+    if isinstance(c, bool) or c is None:
+        raise TypeError(f"coeffs[{i}] must be a real number or sympy expression, got {c!r}")
+    if isinstance(c, sp.Basic):
+        if not isinstance(c, sp.Expr):
+            raise TypeError(f"coeffs[{i}] must be a sympy expression, got {c!r}")
+        if c.has(sp.I) or c.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
+            raise ValueError(f"coeffs[{i}] must be real and finite, got {c}")
+        return sp.nsimplify(c, rational=True) if c.has(sp.Float) else c
+    if isinstance(c, numbers.Integral | np.integer):
+        return sp.Integer(int(c))
+    if isinstance(c, numbers.Real | np.floating):
+        x = float(c)
+        if not np.isfinite(x):
+            raise ValueError(f"coeffs[{i}] must be finite, got {c!r}")
+        return sp.Rational(repr(x))
+    if isinstance(c, numbers.Complex | np.complexfloating):
+        raise ValueError(f"coeffs[{i}] must be real, got {c!r}")
+    raise TypeError(f"coeffs[{i}] must be a real number or sympy expression, "
+                    f"got {c!r} of type {type(c).__name__}")
+
+
+def _pad(row, width, zero):
+    row = list(row)
+    return row + [zero] * (width - len(row))
+
+
+def _fix_row(rows, i, n, s, eps, eps_rows, aux):
+    """Apply the special cases to row i (power n - i) in place."""
+    row = rows[i]
+    if all(e == 0 for e in row):
+        up = rows[i - 1]
+        k = n - i + 1  # power of the row above
+        terms = [(up[j], k - 2 * j) for j in range(len(up)) if k - 2 * j >= 0]
+        aux.append((k, sp.expand(sum((c.as_expr() * s**p for c, p in terms), sp.Integer(0)))))
+        new = [c * p for c, p in terms if p >= 1]
+        rows[i] = _pad(new, len(row), eps * 0)
+        row = rows[i]
+    if row[0] == 0:
+        rows[i] = [eps] + list(row[1:])
+        eps_rows.append(n - i)
+
+
+def _field_sign(el):
+    """Sign of a rational-function element as EPSILON -> 0+, or None if undecidable."""
+    if el == 0:
+        return 0
+    sg = 1
+    for part in (el.numer, el.denom):
+        low = min(m[0] for m in part.monoms())
+        lead = [(m, c) for m, c in part.terms() if m[0] == low]
+        if len(lead) == 1 and not any(lead[0][0][1:]):
+            s_ = _expr_sign(part.ring.domain.to_sympy(lead[0][1]))
+        else:
+            ring = part.ring
+            expr = sum((ring.domain.to_sympy(c) * sp.Mul(*[g**e for g, e in
+                        zip(ring.symbols[1:], m[1:], strict=True)]) for m, c in lead),
+                       sp.Integer(0))
+            s_ = _expr_sign(expr)
+        if s_ is None or s_ == 0:
+            return None
+        sg *= s_
+    return sg
+
+
+def _expr_sign(e):
+    if e.is_positive:
+        return 1
+    if e.is_negative:
+        return -1
+    if e.is_zero:
+        return 0
+    return None
+
+
+def _count_changes(signs) -> int:
+    nz = [sg for sg in signs if sg != 0]
+    return sum(1 for a, b in zip(nz, nz[1:], strict=False) if a != b)
+
+
+def _last_nonzero(row) -> int:
+    idx = [j for j, e in enumerate(row) if e != 0]
+    return idx[-1] if idx else 0
+
+
+def _rational_to_float(e):
+    reps = {r: sp.Float(r, 6) for r in e.atoms(sp.Rational) if not r.is_Integer}
+    return e.xreplace(reps) if reps else e
+
+
+_PRINTER = StrPrinter({"full_prec": False})
+
+
+def _plain(e) -> str:
+    e = sp.sympify(e)
+    if e.is_Rational and not e.is_Integer:
+        return f"{float(e):.6g}"
+    return _PRINTER.doprint(_rational_to_float(e)).replace("epsilon", "ε")
+
+
+def _latex(e) -> str:
+    e = sp.sympify(e)
+    if e.is_Rational and not e.is_Integer:
+        return f"{float(e):.6g}"
+    return sp.latex(_rational_to_float(e), full_prec=False)
