@@ -1,0 +1,472 @@
+r"""Carlson's Newton iteration for rational approximants of :math:`s^q` (eq. 1-3).
+
+Carlson and Halijak's method (1964) finds the p-th root :math:`H = G^{1/p}` of
+:math:`G(s) = s` by Newton's iteration, started from :math:`H_0 = 1`:
+
+.. math:: H_i = H_{i-1}\,
+          \frac{(p-1)H_{i-1}^p + (p+1)G}{(p+1)H_{i-1}^p + (p-1)G}.
+
+Each step keeps :math:`H_i` rational, stable and minimum phase, and the
+fixed point is :math:`H^p = G`.
+
+**Order.** If :math:`H_{i-1}` has order :math:`d`, the step multiplies it by
+a ratio of two polynomials of degree :math:`pd + 1`, so
+:math:`d_i = (p+1)d_{i-1} + 1` and, after :math:`n` steps,
+
+.. math:: d_n = \frac{(p+1)^n - 1}{p} \qquad (1, 4, 13, 40 \text{ for } p = 2).
+
+**From 1/p to m/p.** For :math:`q = m/p` (in lowest terms) the 1/p
+approximant is raised to the m-th power, which multiplies the order by
+:math:`m`: the order of :func:`carlson` is :math:`m\,d_n`. A negative
+:math:`q` is the reciprocal of the approximant of :math:`|q|`, same order.
+
+**Floats.** A float q is read as the nearest fraction with denominator at
+most ``max_denominator`` (10 by default, ``Fraction(q).limit_denominator``),
+and refused unless that fraction equals q to a relative 1e-9: 0.5, 0.25 and
+``1/3`` pass; 0.66 does not (pass ``Fraction(33, 50)`` to mean it exactly,
+at the price of a large order).
+
+**Exact arithmetic.** The polynomials are built from integer coefficients
+(Python integers, no floating point and no symbolic cancellation), and
+only converted to floats at the end. The coefficients span more than
+:math:`10^{20}` by order 40, and a single expanded polynomial of high order
+overflows or loses accuracy in floating point. :func:`carlson` therefore
+refuses approximants of order above :data:`CARLSON_MAX_ORDER` (50) with a
+:class:`ValueError`; for any order, :func:`carlson_response` evaluates the
+iteration itself at each frequency (accurate to rounding), and
+:func:`carlson_polynomials` gives the exact integer coefficients.
+
+**Eq. 3 as printed.** The paper's eq. 3 replaces :math:`H^p` by
+:math:`H^2` and :math:`p \mp 1` by :math:`p \mp m`. Its first step from
+:math:`H_0 = 1` is the right first-order form (eq. 4-8), but its fixed point
+is :math:`(p-m)H^2 + (p+m)G = (p+m)H^2 + (p-m)G`, i.e. :math:`H^2 = G`:
+iterated further it tends to :math:`\sqrt{s}` whatever q is.
+:func:`carlson_eq3` implements it exactly as printed to show this.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import NamedTuple
+
+import control as ct
+import numpy as np
+
+from . import _validate as _v
+
+__all__ = [
+    "CARLSON_MAX_ORDER",
+    "CarlsonPolynomials",
+    "order_fraction",
+    "carlson_order",
+    "carlson_polynomials",
+    "carlson",
+    "carlson_response",
+    "carlson_eq3",
+    "carlson_eq3_response",
+]
+
+#: Largest order :func:`carlson` returns as a ``TransferFunction``.
+CARLSON_MAX_ORDER = 50
+
+#: Largest order :func:`carlson_polynomials` builds in exact arithmetic.
+_EXACT_MAX_ORDER = 5000
+
+
+class CarlsonPolynomials(NamedTuple):
+    """Exact integer numerator and denominator of a Carlson approximant at 1 rad/s.
+
+    Coefficients are Python integers, highest power of s first, with no common
+    integer factor.
+    """
+
+    num: tuple[int, ...]
+    den: tuple[int, ...]
+    q: Fraction
+
+
+def order_fraction(q, *, max_denominator=10) -> Fraction:
+    """Read a fractional order as an exact ratio m/p.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order in (-1, 1), not 0. A Fraction is used as it is.
+    max_denominator : int, optional
+        Largest p tried for a float q (default 10).
+
+    Returns
+    -------
+    fractions.Fraction
+        m/p in lowest terms, with the sign of q.
+
+    Raises
+    ------
+    ValueError
+        If q is outside (-1, 1), 0 or not finite, or if a float q is not
+        m/p with p <= max_denominator to a relative 1e-9.
+
+    Examples
+    --------
+    >>> order_fraction(0.5), order_fraction(-1 / 3), order_fraction(Fraction(33, 50))
+    (Fraction(1, 2), Fraction(-1, 3), Fraction(33, 50))
+    >>> order_fraction(0.66)
+    Traceback (most recent call last):
+    ...
+    ValueError: q = 0.66 is not m/p with p <= 10 (nearest 2/3); pass a fractions.Fraction ...
+    """
+    value = _v.order_q(q, "q")
+    if isinstance(q, Fraction):
+        return q
+    maxden = _v.integer(max_denominator, "max_denominator", minimum=2)
+    f = Fraction(value).limit_denominator(maxden)
+    if abs(float(f) - value) > 1e-9 * abs(value):
+        raise ValueError(
+            f"q = {q!r} is not m/p with p <= {maxden} (nearest {f}); pass a fractions.Fraction "
+            f"such as Fraction({Fraction(value).limit_denominator(1000)}) or raise max_denominator"
+        )
+    return f
+
+
+def carlson_order(q, n, *, max_denominator=10) -> int:
+    r"""Order :math:`m((p+1)^n - 1)/p` of the n-step Carlson approximant of :math:`s^{m/p}`.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order in (-1, 1), not 0 (see :func:`order_fraction`).
+    n : int
+        Number of Newton steps, >= 1.
+    max_denominator : int, optional
+        As in :func:`order_fraction`.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> [carlson_order(0.5, n) for n in (1, 2, 3, 4)]
+    [1, 4, 13, 40]
+    >>> carlson_order(Fraction(-2, 3), 2)  # (3+1)^2 - 1 = 15, /3 = 5, x2
+    10
+    """
+    f = order_fraction(q, max_denominator=max_denominator)
+    n = _v.integer(n, "n", minimum=1)
+    return _order(abs(f.numerator), f.denominator, n)
+
+
+def carlson_polynomials(q, n, *, max_denominator=10) -> CarlsonPolynomials:
+    r"""Exact integer coefficients of the n-step Carlson approximant of :math:`s^q` at 1 rad/s.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order in (-1, 1), not 0 (see :func:`order_fraction`).
+    n : int
+        Number of Newton steps, >= 1.
+    max_denominator : int, optional
+        As in :func:`order_fraction`.
+
+    Returns
+    -------
+    CarlsonPolynomials
+        ``(num, den, q)``: integer coefficients, highest power first.
+
+    Raises
+    ------
+    ValueError
+        On bad q or n, or if the order exceeds 5000.
+
+    Notes
+    -----
+    Eq. 1-2 with the corrected iteration of the module docstring; centred
+    at 1 rad/s, where num is den reversed (:math:`H(1/s) = 1/H(s)`).
+
+    Examples
+    --------
+    >>> carlson_polynomials(0.5, 2)
+    CarlsonPolynomials(num=(9, 84, 126, 36, 1), den=(1, 36, 126, 84, 9), q=Fraction(1, 2))
+    """
+    f = order_fraction(q, max_denominator=max_denominator)
+    n = _v.integer(n, "n", minimum=1)
+    m, p = abs(f.numerator), f.denominator
+    order = _order(m, p, n)
+    if order > _EXACT_MAX_ORDER:
+        raise ValueError(
+            f"n = {n} gives order {order} for q = {f}; exact polynomials are built up to "
+            f"order {_EXACT_MAX_ORDER}: lower n, or use carlson_response"
+        )
+    num, den = _iterate_polynomials(n, p, p - 1, p + 1)
+    num, den = _pow(num, m), _pow(den, m)
+    if f < 0:
+        num, den = den, num
+    num, den = _reduce(num, den)
+    return CarlsonPolynomials(tuple(reversed(num)), tuple(reversed(den)), f)
+
+
+def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
+    r"""Carlson's rational approximant of :math:`s^q` after n Newton steps, centred at ``about``.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order in (-1, 1), not 0; a float must be m/p with p <= ``max_denominator``
+        (see :func:`order_fraction`).
+    n : int
+        Number of Newton steps, >= 1.
+    about : float, optional
+        Centre frequency in rad/s, > 0: the approximant of :math:`s^q` at 1
+        rad/s with :math:`s \to s/\text{about}`, so its phase is symmetric about
+        ``about`` on a log scale and its gain there is 1 (the exact
+        :math:`s^q` has gain :math:`\text{about}^q`; multiply by it if needed).
+    max_denominator : int, optional
+        Largest p tried for a float q (default 10).
+
+    Returns
+    -------
+    control.TransferFunction
+        Biproper, stable and minimum phase, of order :math:`m((p+1)^n - 1)/p`
+        for :math:`|q| = m/p`.
+
+    Raises
+    ------
+    ValueError
+        If q is outside (-1, 1), 0, not finite or not a small m/p; if n < 1;
+        if about is not finite or <= 0; if the order exceeds
+        :data:`CARLSON_MAX_ORDER` (use :func:`carlson_response` instead).
+
+    Notes
+    -----
+    Eq. 1-2 of the paper with the corrected iteration (eq. 3 as printed is
+    :func:`carlson_eq3`). The 1/p root is iterated, then raised to the m-th
+    power; q < 0 is the reciprocal. Coefficients are exact integers until
+    the final conversion.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> H = carlson(0.5, 3)
+    >>> H.ninputs, len(H.den[0][0]) - 1  # order 13
+    (1, 13)
+    >>> round(float(np.degrees(np.angle(H(1j)))), 6)  # exact: 45 degrees
+    45.0
+    >>> H10 = carlson(-0.5, 2, about=10.0)
+    >>> round(float(np.degrees(np.angle(H10(10j)))), 3)
+    -44.959
+    """
+    poly = carlson_polynomials(q, n, max_denominator=max_denominator)
+    w0 = _v.positive(about, "about")
+    order = len(poly.den) - 1
+    if order > CARLSON_MAX_ORDER:
+        raise ValueError(
+            f"n = {n} gives order {order} for q = {poly.q}, above CARLSON_MAX_ORDER = "
+            f"{CARLSON_MAX_ORDER}: an expanded polynomial of that order is not accurate in "
+            "floating point; lower n, or use carlson_response for the frequency response"
+        )
+    return _to_tf(poly.num, poly.den, w0)
+
+
+def carlson_response(q, n, omega, *, about=1.0, max_denominator=10) -> np.ndarray:
+    r"""Frequency response of :func:`carlson`, evaluated by running the iteration at each frequency.
+
+    Well conditioned at any order (no expanded polynomial is formed), so it
+    also serves orders above :data:`CARLSON_MAX_ORDER`.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order in (-1, 1), not 0 (see :func:`order_fraction`).
+    n : int
+        Number of Newton steps, >= 1.
+    omega : float or array_like
+        Frequencies in rad/s, all > 0.
+    about : float, optional
+        Centre frequency in rad/s, > 0.
+    max_denominator : int, optional
+        As in :func:`order_fraction`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex response :math:`H_n(j\omega)`, 1-D.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> H = carlson_response(Fraction(9, 10), 4, [0.01, 1.0, 100.0])  # order 13176
+    >>> np.round(np.degrees(np.angle(H)), 4)
+    array([80.9984, 81.    , 80.9984])
+    """
+    f = order_fraction(q, max_denominator=max_denominator)
+    n = _v.integer(n, "n", minimum=1)
+    w = _v.omega(omega)
+    w0 = _v.positive(about, "about")
+    m, p = abs(f.numerator), f.denominator
+    H = _iterate_response(1j * w / w0, n, p, p - 1, p + 1) ** m
+    return 1.0 / H if f < 0 else H
+
+
+def carlson_eq3(m, p, n) -> ct.TransferFunction:
+    r"""The paper's eq. 3 exactly as printed, iterated n times from :math:`H_0 = 1` with G = s.
+
+    .. math:: H_i = H_{i-1}\,\frac{(p-m)H_{i-1}^2 + (p+m)G}{(p+m)H_{i-1}^2 + (p-m)G}
+
+    Parameters
+    ----------
+    m, p : int
+        Order q = m/p with 1 <= m < p.
+    n : int
+        Number of steps, 1 <= n <= 4 (order :math:`(3^n - 1)/2 \le 40`).
+
+    Returns
+    -------
+    control.TransferFunction
+
+    Raises
+    ------
+    ValueError
+        If m, p or n is out of range.
+
+    Notes
+    -----
+    For n = 1 this is the first-order form :math:`(s+\alpha)/(\alpha s+1)`,
+    :math:`\alpha = (p-m)/(p+m)` (eq. 4-8), which is right. The fixed point
+    of eq. 3 is :math:`H^2 = G`, so for n >= 2 the phase heads for 45 degrees
+    whatever m/p is. The correct iteration is :func:`carlson`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> [round(float(np.degrees(np.angle(carlson_eq3(1, 3, n)(1j)))), 2) for n in (1, 2, 3, 4)]
+    [36.87, 42.32, 44.11, 44.7]
+    """
+    m, p = _eq3_mp(m, p)
+    n = _v.integer(n, "n", minimum=1, maximum=4)
+    num, den = _iterate_polynomials(n, 2, p - m, p + m)
+    return _to_tf(tuple(reversed(num)), tuple(reversed(den)), 1.0)
+
+
+def carlson_eq3_response(m, p, n, omega) -> np.ndarray:
+    r"""Frequency response of eq. 3 as printed after n steps, for any n.
+
+    Evaluates the recurrence of :func:`carlson_eq3` at each frequency, so n
+    is not limited by the order. At the fixed point :math:`H^2 = G` the
+    derivative of the step map is :math:`1 - 2m/p`, so the phase reaches
+    45 degrees geometrically, at the rate :math:`|1 - 2q|` per step
+    (quadratically only for q = 1/2, where eq. 3 is Carlson's square root).
+
+    Parameters
+    ----------
+    m, p : int
+        Order q = m/p with 1 <= m < p.
+    n : int
+        Number of steps, >= 1.
+    omega : float or array_like
+        Frequencies in rad/s, all > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex response, 1-D.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> H = carlson_eq3_response(1, 10, 60, [0.1, 1.0, 10.0])  # meant to be s^0.1
+    >>> np.round(np.degrees(np.angle(H)), 3)
+    array([45., 45., 45.])
+    """
+    m, p = _eq3_mp(m, p)
+    n = _v.integer(n, "n", minimum=1)
+    return _iterate_response(1j * _v.omega(omega), n, 2, p - m, p + m)
+
+
+# -- private helpers: integer polynomials, lowest power first ---------------------
+
+
+def _order(m: int, p: int, n: int) -> int:
+    return m * ((p + 1) ** n - 1) // p
+
+
+def _eq3_mp(m, p) -> tuple[int, int]:
+    m = _v.integer(m, "m", minimum=1)
+    p = _v.integer(p, "p", minimum=2)
+    if m >= p:
+        raise ValueError(f"m must be < p (q = m/p in (0, 1)), got m = {m}, p = {p}")
+    return m, p
+
+
+def _iterate_polynomials(n: int, k: int, c_lo: int, c_hi: int) -> tuple[list[int], list[int]]:
+    """n steps of H <- H (c_lo H^k + c_hi s)/(c_hi H^k + c_lo s) from H = 1, in integers.
+
+    With H = N/D the step is N <- N (c_lo N^k + c_hi s D^k), D <- D (c_hi N^k + c_lo s D^k).
+    Carlson's 1/p root: k = p, c_lo = p - 1, c_hi = p + 1. Eq. 3: k = 2, p - m, p + m.
+    """
+    num, den = [1], [1]
+    for _ in range(n):
+        num_k, s_den_k = _pow(num, k), [0, *_pow(den, k)]
+        num, den = (
+            _mul(num, _add(_scale(c_lo, num_k), _scale(c_hi, s_den_k))),
+            _mul(den, _add(_scale(c_hi, num_k), _scale(c_lo, s_den_k))),
+        )
+        num, den = _reduce(num, den)
+    return num, den
+
+
+def _iterate_response(G: np.ndarray, n: int, k: int, c_lo: int, c_hi: int) -> np.ndarray:
+    """The same n steps evaluated pointwise at the complex values G."""
+    H = np.ones_like(G)
+    for _ in range(n):
+        Hk = H**k
+        H = H * (c_lo * Hk + c_hi * G) / (c_hi * Hk + c_lo * G)
+    return H
+
+
+def _mul(a: list[int], b: list[int]) -> list[int]:
+    out = [0] * (len(a) + len(b) - 1)
+    for i, x in enumerate(a):
+        if x:
+            for j, y in enumerate(b):
+                out[i + j] += x * y
+    return out
+
+
+def _pow(a: list[int], k: int) -> list[int]:
+    out, base = [1], a
+    while k:  # binary powering
+        if k & 1:
+            out = _mul(out, base)
+        k >>= 1
+        if k:
+            base = _mul(base, base)
+    return out
+
+
+def _add(a: list[int], b: list[int]) -> list[int]:
+    if len(a) < len(b):
+        a, b = b, a
+    return [x + (b[i] if i < len(b) else 0) for i, x in enumerate(a)]
+
+
+def _scale(c: int, a: list[int]) -> list[int]:
+    return [c * x for x in a]
+
+
+def _reduce(num: list[int], den: list[int]) -> tuple[list[int], list[int]]:
+    """Divide out the common integer content of num and den."""
+    g = 0
+    for c in (*num, *den):
+        g = math.gcd(g, c)
+    return [c // g for c in num], [c // g for c in den]
+
+
+def _to_tf(num: tuple[int, ...], den: tuple[int, ...], about: float) -> ct.TransferFunction:
+    """Float transfer function of exact coefficients (highest power first), s -> s/about."""
+    big = max(abs(c) for c in den)
+    d = len(den) - 1
+    # coefficient of s^k is c / (big * about^k); exact ratio first, then one rounding
+    num_f = [float(Fraction(c, big)) / about ** (len(num) - 1 - i) for i, c in enumerate(num)]
+    den_f = [float(Fraction(c, big)) / about ** (d - i) for i, c in enumerate(den)]
+    return ct.tf(num_f, den_f)
