@@ -7,6 +7,17 @@ public API explicitly.
 """
 
 from . import exercises, widgets  # checked exercises; the anywidget explorers
+from .carlson import (
+    CARLSON_MAX_ORDER,
+    CarlsonPolynomials,
+    carlson,
+    carlson_eq3,
+    carlson_eq3_response,
+    carlson_order,
+    carlson_polynomials,
+    carlson_response,
+    order_fraction,
+)
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
 from .pid import ClosedLoopModes, closed_loop_modes, pid
@@ -25,6 +36,15 @@ __version__ = "0.1.0"
 __all__ = [
     "exercises",
     "widgets",
+    "CARLSON_MAX_ORDER",
+    "CarlsonPolynomials",
+    "carlson",
+    "carlson_eq3",
+    "carlson_eq3_response",
+    "carlson_order",
+    "carlson_polynomials",
+    "carlson_response",
+    "order_fraction",
     "Band",
     "alpha_from_q",
     "carlson_first_order",
