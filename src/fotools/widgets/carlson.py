@@ -140,15 +140,14 @@ class CarlsonExplorer(Explorer):
         """
         import matplotlib.pyplot as plt
 
-        from .. import carlson as carlson_module  # written alongside; optional here
+        from ..carlson import carlson_response
 
         ax = ax if ax is not None else plt.figure(figsize=(6.4, 3.2)).add_subplot()
         w = np.geomspace(*self.omega_range, self.n_freq)
         m, p = self.m_p
         for n in range(1, self.n + 1):
-            H = carlson_module.carlson(Fraction(m, p), n)
-            ax.semilogx(w, np.degrees(np.angle(H(1j * w))), label=f"n = {n}",
-                        lw=2 if n == self.n else 1)
+            H = carlson_response(Fraction(m, p), n, w, max_denominator=self.p_max)
+            ax.semilogx(w, np.degrees(np.angle(H)), label=f"n = {n}", lw=2 if n == self.n else 1)
         ax.axhline(90 * self.q, color="k", ls="--", label=f"exact: {90 * self.q:.1f} deg")
         ax.axvspan(*sorted((alpha := (1 - self.q) / (1 + self.q), 1 / alpha)), color="C2",
                    alpha=0.15, label="first-order band [alpha, 1/alpha]")
@@ -160,13 +159,10 @@ class CarlsonExplorer(Explorer):
         return ax
 
     def kernel_numbers(self) -> dict:
-        """Phase at 1 rad/s of :func:`fotools.carlson` (q, n), where fotools has it."""
-        from .. import carlson as carlson_module  # written alongside; optional here
+        """Order and phase at 1 rad/s of Carlson's approximant, from :mod:`fotools.carlson`."""
+        from ..carlson import carlson_order, carlson_response
 
-        m, p = self.m_p
-        order = abs(m) * ((p + 1) ** self.n - 1) // p
-        if order > 60:
-            return {"order": order}
-        H = carlson_module.carlson(Fraction(m, p), self.n)
-        value = complex(H(1j))
-        return {"order": order, "phase_at_1_deg": float(np.degrees(np.angle(value)))}
+        q = Fraction(*self.m_p)
+        H = carlson_response(q, self.n, 1.0, max_denominator=self.p_max)
+        return {"order": carlson_order(q, self.n, max_denominator=self.p_max),
+                "phase_at_1_deg": float(np.degrees(np.angle(H[0])))}

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import math
 
+import control as ct
 import traitlets as t
 
 from .. import _validate as _v
-from ..firstorder import alpha_from_q, q_from_alpha
+from ..firstorder import alpha_from_q, carlson_first_order, q_from_alpha
 from ._base import Explorer, within
 from ._esm import bundle
 
@@ -105,9 +106,19 @@ class ShaperExplorer(Explorer):
         return self._clamped(proposal["value"], SHAPER_LIMITS["K_min"], SHAPER_LIMITS["K_max"], "K")
 
     def realisation(self):
-        """The first-order realisation as a ``control.TransferFunction`` (fotools.shapers)."""
-        from .. import shapers  # written alongside; optional here
+        """The first-order realisation as a ``control.TransferFunction``.
 
+        From :mod:`fotools.shapers` where it is installed; otherwise built from
+        :func:`fotools.carlson_first_order`: eq. 9 is ``K*(carlson_first_order(q) + a)``,
+        eq. 11 substitutes s + a for s in it.
+        """
+        try:
+            from .. import shapers
+        except ImportError:
+            alpha = self.alpha
+            if self.form == "offset":
+                return self.K * (carlson_first_order(self.q) + self.a)
+            return ct.tf([self.K, self.K * (alpha + self.a)], [alpha, 1 + alpha * self.a])
         build = shapers.offset_shaper if self.form == "offset" else shapers.shifted_shaper
         return build(self.q, self.a, K=self.K)
 

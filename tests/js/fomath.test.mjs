@@ -1,0 +1,137 @@
+// The widgets' JS math against fotools, on the vectors that tests/test_widgets.py
+// generates from fotools (tests/data/widget_vectors.json). Run: node --test tests/js/
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
+import * as fm from "../../src/fotools/widgets/fomath.js";
+import * as carlsonUi from "../../src/fotools/widgets/carlson.js";
+import * as shaperUi from "../../src/fotools/widgets/shaper.js";
+import * as loopUi from "../../src/fotools/widgets/loop.js";
+
+const V = JSON.parse(readFileSync(new URL("../data/widget_vectors.json", import.meta.url)));
+const REL = 1e-9;
+
+function close(actual, expected, what, rel = REL) {
+  const scale = Math.max(Math.abs(expected), Math.abs(actual));
+  assert.ok(Math.abs(actual - expected) <= rel * scale || actual === expected,
+    `${what}: got ${actual}, fotools ${expected} (rel ${Math.abs(actual - expected) / scale})`);
+}
+
+// complex values: relative to the modulus
+function closeC(actual, expected, what, rel = REL) {
+  const scale = Math.hypot(expected[0], expected[1]);
+  const err = Math.hypot(actual[0] - expected[0], actual[1] - expected[1]);
+  assert.ok(err <= rel * scale, `${what}: got ${actual}, fotools ${expected} (rel ${err / scale})`);
+}
+
+test("alpha, q and the first-order band (eq. 4-8)", () => {
+  for (const v of V.first_order) {
+    close(fm.alphaFromQ(v.q), v.alpha, `alpha(${v.q})`);
+    close(fm.qFromAlpha(v.alpha), v.q, `q(${v.alpha})`);
+    const band = fm.validBand(v.q);
+    close(band[0], v.band[0], "band low");
+    close(band[1], v.band[1], "band high");
+  }
+});
+
+test("exact K (jw + a)^q (fotools.fractional_response)", () => {
+  for (const v of V.fractional) {
+    v.omega.forEach((w, i) => closeC(fm.fractionalAt(v.q, v.a, v.K, w), v.value[i], `q=${v.q} w=${w}`));
+  }
+});
+
+test("Carlson's approximant, pointwise iteration (fotools.carlson_response)", () => {
+  for (const v of V.carlson) {
+    assert.equal(fm.carlsonOrder(v.m, v.p, v.n), v.order);
+    v.omega.forEach((w, i) => {
+      const r = fm.carlsonAt(v.m, v.p, v.n, w, v.sign);
+      const what = `${v.sign * v.m}/${v.p} n=${v.n} w=${w}`;
+      closeC(r.value, v.value[i], what);
+      close(r.phaseRad, v.phase_rad[i], `${what} phase`);
+    });
+  }
+});
+
+test("first-order shapers: coefficients (eq. 9, 11) and closed-form peaks (eq. 10, 12, 13)", () => {
+  for (const v of V.shapers) {
+    const tf = v.form === "offset" ? fm.offsetShaperTf(v.alpha, v.a, v.K) : fm.shiftedShaperTf(v.alpha, v.a, v.K);
+    // compare the normalised sections (fotools may scale numerator and denominator together)
+    const norm = (c, d) => c.map((x) => x / d[1]);
+    norm(tf.num, tf.den).forEach((x, i) => close(x, norm(v.num, v.den)[i], `${v.form} num[${i}]`));
+    norm(tf.den, tf.den).forEach((x, i) => close(x, norm(v.den, v.den)[i], `${v.form} den[${i}]`));
+    const peak = v.form === "offset" ? fm.offsetPeak(v.alpha, v.a) : fm.shiftedPeak(v.alpha, v.a);
+    close(peak.omega, v.peak.omega, `${v.form} q=${v.q} a=${v.a} peak frequency`);
+    close(peak.phaseRad, v.peak.phase_rad, `${v.form} q=${v.q} a=${v.a} peak phase`);
+  }
+});
+
+test("open loops: response, continuous phase, log-derivative (fotools.ExactLoop)", () => {
+  for (const [name, v] of Object.entries(V.loops)) {
+    const loop = fm.makeLoop(loopUi.loopSpec(v.state));
+    v.omega.forEach((w, i) => {
+      closeC(fm.loopAt(loop, w), v.value[i], `${name} L(j${w})`);
+      close(fm.loopPhase(loop, w), v.phase_rad[i], `${name} phase(${w})`);
+      closeC(fm.loopLogDerivative(loop, w), v.log_derivative[i], `${name} dlnL/dlnw(${w})`, 1e-8);
+    });
+  }
+});
+
+test("open loops: crossover, phase margin, slope and flat band (LoopExplorer.numbers)", () => {
+  for (const [name, v] of Object.entries(V.loops)) {
+    const omega = fm.logspace(v.state.omega_range[0], v.state.omega_range[1], v.state.n_freq);
+    const r = loopUi.compute(v.state, omega);
+    close(r.wgc, v.numbers.wgc, `${name} wgc`);
+    close(r.pm, v.numbers.pm_deg, `${name} PM`);
+    close(r.slope, v.numbers.slope_deg_per_decade, `${name} slope`, 1e-8);
+    close(r.band[0], v.numbers.band[0], `${name} band low`);
+    close(r.band[1], v.numbers.band[1], `${name} band high`);
+  }
+});
+
+test("polynomial roots: closed forms and Durand-Kerner", () => {
+  const roots = fm.polyRoots([1, -6, 11, -6]).map((r) => r[0]).sort((a, b) => a - b);
+  [1, 2, 3].forEach((x, i) => close(roots[i], x, `root ${x}`, 1e-12));
+  const withZero = fm.polyRoots([1, 3, 2, 0]);
+  assert.deepEqual(withZero[0], [0, 0]);
+  const cplx = fm.polyRoots([1, 0, 4]);
+  close(Math.abs(cplx[0][1]), 2, "imaginary root");
+});
+
+test("Carlson band: the phase error equals the tolerance at both edges", () => {
+  for (const [m, p, n, sign] of [[1, 2, 2, 1], [2, 3, 3, 1], [1, 3, 2, -1]]) {
+    const [lo, hi] = fm.carlsonBand(m, p, n, sign, 1.0, 1e-3, 1e3);
+    const exact = (sign * m * 90) / p;
+    for (const w of [lo, hi]) {
+      const err = Math.abs((fm.carlsonAt(m, p, n, w, sign).phaseRad * 180) / Math.PI - exact);
+      close(err, 1.0, `band edge ${w} of ${m}/${p}, n=${n}`, 1e-8);
+    }
+    assert.ok(lo < 1 && hi > 1);
+  }
+});
+
+test("explorer compute() functions follow the state", () => {
+  const grid = [[-1, 1, 2], [1, 1, 3], [1, 1, 2]];
+  const c = carlsonUi.compute({ grid, q: 0.49, n: 3, omega_range: [1e-3, 1e3], n_freq: 100, tol_deg: 1 });
+  assert.equal(c.q, 0.5);
+  assert.equal(c.order, 13);
+  close(c.phaseAt1Deg, (fm.carlsonAt(1, 2, 3, 1).phaseRad * 180) / Math.PI, "phase at 1");
+  for (const v of V.shapers) {
+    const s = shaperUi.compute({ q: v.q, a: v.a, K: v.K, form: v.form, omega_range: [1e-3, 1e3], n_freq: 400 });
+    close(s.peakOmega, v.peak.omega, `${v.form} peak`);
+    // the drawn curve's own maximum (golden-section search) agrees with the closed form
+    close(s.curve.omega, v.peak.omega, `${v.form} q=${v.q} a=${v.a} curve peak`, 1e-6);
+  }
+});
+
+test("clamp: values outside the bounds are clamped with a message", () => {
+  assert.deepEqual(fm.clamp(0.5, 0, 1, "q"), { value: 0.5, message: "" });
+  const hi = fm.clamp(2, 0, 1, "q");
+  assert.equal(hi.value, 1);
+  assert.match(hi.message, /clamped/);
+  assert.equal(fm.clamp(NaN, 0, 1, "a").value, 0);
+});
+
+test("Carlson band: none where even 1 rad/s misses the tolerance (first order, q = 1/2)", () => {
+  // one step gives 2 atan(1/2) = 53.13 deg at 1 rad/s against the exact 45 deg
+  assert.ok(fm.carlsonBand(1, 2, 1, 1, 1.0, 1e-3, 1e3).every(Number.isNaN));
+});

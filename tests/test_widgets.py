@@ -1,0 +1,334 @@
+"""fotools.widgets: the explorers' Python side, and the shared vectors their JS math is tested on.
+
+The JS port of the formulas (src/fotools/widgets/fomath.js) is checked by
+``node --test tests/js/`` against tests/data/widget_vectors.json, which this
+module generates from fotools (``python tests/test_widgets.py`` rewrites it;
+``test_vectors_are_current`` regenerates it and compares with the checked-in file).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from fractions import Fraction
+from pathlib import Path
+
+import control as ct
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import fotools as fo
+from fotools.carlson import carlson_response
+from fotools.fractional import ExactLoop, fractional_response
+from fotools.widgets import CarlsonExplorer, LoopExplorer, ShaperExplorer, Stage
+from fotools.widgets._esm import bundle
+
+ROOT = Path(__file__).resolve().parents[1]
+VECTORS = ROOT / "tests" / "data" / "widget_vectors.json"
+OMEGA = [1e-3, 0.037, 0.5, 1.0, 2.3, 17.0, 450.0]
+
+
+# ---- shared test vectors ------------------------------------------------------
+
+def _c(z) -> list[float]:
+    return [float(np.real(z)), float(np.imag(z))]
+
+
+def _peak(tf: ct.TransferFunction, sign: float) -> dict:
+    """Phase extremum of a first-order section: root of d(phase)/d ln w (independent
+    of the closed forms of eq. 10, 12, 13)."""
+    loop = ExactLoop(rational=tf)
+    slope = lambda x: float(np.imag(loop.log_derivative(math.exp(x)))[0])  # noqa: E731
+    x = brentq(slope, math.log(1e-6), math.log(1e6), xtol=1e-15, rtol=1e-15)
+    w = math.exp(x)
+    return {"omega": w, "phase_rad": float(loop.phase_rad(w)[0]), "sign": sign}
+
+
+def _shaper_tf(form: str, q: float, a: float, K: float) -> ct.TransferFunction:
+    """First-order realisations built from fotools' first-order form of s^q."""
+    if form == "offset":  # K (s^q + a), s^q -> (s + alpha)/(alpha s + 1)   (eq. 9)
+        return K * (fo.carlson_first_order(q) + a)
+    alpha = fo.alpha_from_q(q)  # K (s + a)^q: s -> s + a in the first-order form (eq. 11)
+    return ct.tf([K, K * (alpha + a)], [alpha, 1 + alpha * a])
+
+
+LOOPS = {
+    "dc_motor_eq21": dict(plant=fo.dc_motor(), controller=fo.pid(1.64, 2.64, 0.0),
+                          stages=[(0.33, 0.0), (-0.8, 5.8), (-0.99, 58.0)], K=300.0),
+    "dc_motor_first_order": dict(plant=fo.dc_motor(), controller=fo.pid(1.64, 2.64, 0.0),
+                                 stages=[(0.33, 0.0), (-0.8, 5.8), (-0.99, 58.0)], K=300.0,
+                                 realisation="first-order"),
+    "foptd_eq24": dict(plant=fo.foptd(), controller=fo.pid(0.364, 0.22, 0.149),
+                       stages=[Stage(0.66, 1.0, form="offset", power=-1)]),
+    "foptd_eq24_first_order": dict(plant=fo.foptd(), controller=fo.pid(0.364, 0.22, 0.149),
+                                   stages=[Stage(0.66, 1.0, form="offset", power=-1)],
+                                   realisation="first-order"),
+    "foptd_two_stages": dict(plant=fo.foptd(), controller=fo.pid(0.364, 0.22, 0.149),
+                             stages=[(-0.3, 0.2), Stage(0.4, 0.5, form="offset")], K=0.5),
+}
+
+
+def make_vectors() -> dict:
+    """Every vector the JS tests read, computed with fotools."""
+    qs = [-0.8, -0.5, -1 / 3, 0.1, 1 / 3, 0.5, 0.9]
+    first_order = [{"q": q, "alpha": fo.alpha_from_q(q), "band": list(fo.valid_band(q))}
+                   for q in qs]
+    fractional = [{"q": q, "a": a, "K": K, "omega": OMEGA,
+                   "value": [_c(z) for z in fractional_response(q, OMEGA, a=a, K=K)]}
+                  for q, a, K in [(0.5, 0.0, 1.0), (-0.8, 5.8, 1.0), (-0.99, 58.0, 2.5),
+                                  (0.66, 1.0, -1.0)]]
+    carlson = []
+    for sign, m, p, n in [(1, 1, 2, 1), (1, 1, 2, 3), (1, 1, 2, 4), (-1, 1, 3, 2), (1, 2, 3, 2),
+                          (1, 3, 5, 3), (-1, 5, 6, 2), (1, 1, 10, 2)]:
+        q = Fraction(sign * m, p)
+        H = carlson_response(q, n, OMEGA)
+        carlson.append({"sign": sign, "m": m, "p": p, "n": n, "omega": OMEGA,
+                        "order": fo.carlson_order(q, n),
+                        "value": [_c(z) for z in H],
+                        "phase_rad": [float(x) for x in np.angle(H)]})
+    shapers = []
+    for form in ("offset", "shifted"):
+        for q, a, K in [(0.5, 1.0, 1.0), (1 / 3, 0.2, 2.0), (-0.5, 3.0, 0.5), (0.9, 0.0, 1.0),
+                        (-0.2, 10.0, 1.0)]:
+            tf = _shaper_tf(form, q, a, K)
+            num = [float(x) for x in np.atleast_1d(tf.num[0][0])]
+            den = [float(x) for x in np.atleast_1d(tf.den[0][0])]
+            shapers.append({"form": form, "q": q, "a": a, "K": K, "alpha": fo.alpha_from_q(q),
+                            "num": num, "den": den, "peak": _peak(tf, math.copysign(1, q))})
+    loops = {}
+    for name, kw in LOOPS.items():
+        w = LoopExplorer(**kw)
+        nums = w.numbers()
+        loops[name] = {
+            "state": {k: getattr(w, k) for k in (
+                "plant_num", "plant_den", "ctrl_num", "ctrl_den", "delay", "stages", "n_stages",
+                "K", "realisation", "tol_deg", "omega_range", "n_freq")},
+            "omega": OMEGA,
+            "value": [_c(z) for z in w.response(OMEGA)],
+            "phase_rad": [float(x) for x in w.phase_rad(OMEGA)],
+            "log_derivative": [_c(z) for z in w.log_derivative(OMEGA)],
+            "numbers": {"wgc": nums.wgc, "pm_deg": nums.pm_deg,
+                        "slope_deg_per_decade": nums.slope_deg_per_decade,
+                        "band": list(nums.band)},
+        }
+    return {"_about": "Generated by tests/test_widgets.py from fotools; read by tests/js.",
+            "first_order": first_order, "fractional": fractional, "carlson": carlson,
+            "shapers": shapers, "loops": loops}
+
+
+def _dump(data: dict) -> str:
+    return json.dumps(data, indent=1, sort_keys=True) + "\n"
+
+
+def test_vectors_are_current():
+    # The checked-in vectors must be what fotools computes now (to 1e-12 relative:
+    # floating-point noise across machines is allowed, a changed formula is not).
+    stored = json.loads(VECTORS.read_text())
+    fresh = json.loads(_dump(make_vectors()))
+
+    def close(a, b, path="$"):
+        if isinstance(a, dict):
+            assert set(a) == set(b), path
+            for k in a:
+                close(a[k], b[k], f"{path}.{k}")
+        elif isinstance(a, list):
+            assert len(a) == len(b), path
+            for i, (x, y) in enumerate(zip(a, b, strict=True)):
+                close(x, y, f"{path}[{i}]")
+        elif isinstance(a, float) and isinstance(b, float | int):
+            assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-300) or (
+                math.isnan(a) and math.isnan(b)), f"{path}: {a} != {b}"
+        else:
+            assert a == b, f"{path}: {a!r} != {b!r}"
+
+    close(fresh, stored)
+
+
+def test_js_math_matches_fotools_under_node():
+    """Runs ``node --test tests/js/``: fomath.js against the vectors, to 1e-9 relative."""
+    node = shutil.which("node")
+    if node is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("node is required under CI to test the widgets' JS math")
+        pytest.skip("node not found: the JS math of the widgets is not tested (install Node.js)")
+    proc = subprocess.run([node, "--test", str(ROOT / "tests" / "js")], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+
+
+# ---- the esm bundles ----------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["carlson.js", "shaper.js", "loop.js"])
+def test_bundle_is_self_contained(name):
+    js = bundle(name)
+    code = "\n".join(ln for ln in js.splitlines() if not ln.lstrip().startswith("//"))
+    assert "import " not in code and "require(" not in code
+    assert "export default" in code
+    assert "function carlsonAt" in code and "function makePlot" in code
+
+
+@pytest.mark.parametrize("cls", [CarlsonExplorer, ShaperExplorer, LoopExplorer])
+def test_esm_is_the_bundle(cls):
+    assert cls._esm == bundle(
+        {"CarlsonExplorer": "carlson.js", "ShaperExplorer": "shaper.js",
+         "LoopExplorer": "loop.js"}[cls.__name__])
+
+
+# ---- CarlsonExplorer ----------------------------------------------------------
+
+def test_carlson_grid_and_snap():
+    w = CarlsonExplorer(q=0.37, n=1)
+    assert w.q == 0.4 and "2/5" in w.message
+    assert w.grid[0] == [-1, 5, 6] and w.grid[-1] == [1, 5, 6]
+    assert CarlsonExplorer(q=Fraction(1, 3), n=2, p_max=3).message == ""
+
+
+def test_carlson_kernel_numbers_follow_the_sliders():
+    w = CarlsonExplorer(q=0.5, n=1)
+    # first-order form at 1 rad/s: phase 2 atan(q) (fotools.firstorder docstring)
+    assert w.kernel["phase_at_1_deg"] == pytest.approx(math.degrees(2 * math.atan(0.5)), rel=1e-12)
+    w.n = 4
+    assert w.kernel["state"] == {"q": 0.5, "n": 4} and w.kernel["order"] == 40
+    assert w.kernel["phase_at_1_deg"] == pytest.approx(45.0, abs=1e-6)  # converges to q*90
+
+
+@pytest.mark.parametrize("value, clamped", [(0.95, 5 / 6), (-2.0, -5 / 6)])
+def test_carlson_clamps_typed_q(value, clamped):
+    w = CarlsonExplorer()
+    w.q = value
+    assert w.q == pytest.approx(clamped) and "clamped" in w.message
+
+
+def test_carlson_clamps_n():
+    w = CarlsonExplorer()
+    w.n = 9
+    assert w.n == 4 and "n = 9" in w.message
+
+
+@pytest.mark.parametrize("kw, match", [({"q": 1.2}, "q"), ({"q": 0.0}, "q"), ({"n": 0}, "n"),
+                                       ({"n": 5}, "n"), ({"omega": (10, 1)}, "omega"),
+                                       ({"tol_deg": -1}, "tol_deg")])
+def test_carlson_rejects(kw, match):
+    with pytest.raises(ValueError, match=match):
+        CarlsonExplorer(**kw)
+
+
+def test_carlson_plot_returns_axes():
+    ax = CarlsonExplorer(q=0.5, n=2).plot()
+    assert len(ax.get_lines()) == 3
+
+
+# ---- ShaperExplorer -----------------------------------------------------------
+
+@pytest.mark.parametrize("form", ["offset", "shifted"])
+@pytest.mark.parametrize("q, a", [(0.5, 1.0), (-0.5, 3.0), (1 / 3, 0.0)])
+def test_shaper_kernel_peak_matches_numerical_argmax(form, q, a):
+    # reference: root of d(phase)/d ln w of the realisation (independent of eq. 10-13)
+    w = ShaperExplorer(q=q, a=a, form=form)
+    ref = _peak(_shaper_tf(form, q, a, 1.0), 1.0)
+    assert w.kernel["peak_omega"] == pytest.approx(ref["omega"], rel=1e-9)
+    assert w.kernel["peak_phase_deg"] == pytest.approx(math.degrees(ref["phase_rad"]), rel=1e-9)
+
+
+def test_shaper_alpha_parameter():
+    w = ShaperExplorer(alpha=0.5)
+    assert w.q == pytest.approx(1 / 3) and w.alpha == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("name, value, expect", [("a", -1.0, 0.0), ("a", 50.0, 10.0),
+                                                 ("K", 100.0, 10.0), ("q", 0.001, 0.01),
+                                                 ("q", -0.999, -0.95)])
+def test_shaper_clamps_with_message(name, value, expect):
+    w = ShaperExplorer()
+    setattr(w, name, value)
+    assert getattr(w, name) == pytest.approx(expect) and "clamped" in w.message
+
+
+@pytest.mark.parametrize("kw, match", [({"q": 0.0}, "q"), ({"a": -0.1}, "a"), ({"K": 0.0}, "K"),
+                                       ({"alpha": 1.0}, "alpha"), ({"alpha": -2.0}, "alpha"),
+                                       ({"form": "other"}, "form"), ({"a": 11.0}, "a")])
+def test_shaper_rejects(kw, match):
+    with pytest.raises(ValueError, match=match):
+        ShaperExplorer(**kw)
+
+
+# ---- LoopExplorer -------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["dc_motor_eq21", "foptd_eq24_first_order"])
+def test_loop_numbers_match_isodamping(name):
+    # fotools.isodamping is an independent implementation (grid search + its own flat band)
+    iso = pytest.importorskip("fotools.isodamping")
+    w = LoopExplorer(**LOOPS[name])
+    loop, offsets = w.exact_parts()
+    assert not offsets
+    nums = w.numbers()
+    assert nums.wgc == pytest.approx(iso.gain_crossover(loop, w_range=(1e-2, 1e3)), rel=1e-6)
+    assert nums.pm_deg == pytest.approx(iso.phase_margin_deg(loop, nums.wgc), rel=1e-9)
+    assert nums.slope_deg_per_decade == pytest.approx(
+        iso.phase_slope_deg_per_decade(loop, nums.wgc), rel=1e-9)
+
+
+def test_loop_phase_margin_from_ct_margin():
+    # python-control's margin on the sampled exact response, a second method
+    w = LoopExplorer(**LOOPS["dc_motor_first_order"])
+    loop, _ = w.exact_parts()
+    grid = np.geomspace(1e-2, 1e3, 20001)
+    _, pm, _, wgc = ct.margin(loop.magnitude(grid), loop.phase_deg(grid), grid)
+    nums = w.numbers()
+    assert nums.wgc == pytest.approx(wgc, rel=1e-3) and nums.pm_deg == pytest.approx(pm, abs=0.05)
+
+
+def test_loop_flat_band_edges_are_at_the_tolerance():
+    w = LoopExplorer(**LOOPS["foptd_eq24"])
+    nums = w.numbers()
+    p0 = w.phase_rad(nums.wgc)[0]
+    for edge in nums.band:
+        assert abs(w.phase_rad(edge)[0] - p0) == pytest.approx(math.radians(w.tol_deg), rel=1e-9)
+
+
+def test_loop_offset_stage_is_exact():
+    w = LoopExplorer(**LOOPS["foptd_eq24"])
+    s = np.array([0.3, 3.0])
+    expected = (fo.foptd().loop.response(s) * fo.pid(0.364, 0.22, 0.149)(1j * s)
+                / ((1j * s) ** 0.66 + 1))
+    assert np.allclose(w.response(s), expected, rtol=1e-12)
+
+
+def test_loop_kernel_updates_on_gain_change():
+    w = LoopExplorer(**LOOPS["dc_motor_eq21"])
+    before = w.kernel["wgc"]
+    w.K = 1000.0
+    assert w.kernel["state"]["K"] == 1000.0 and w.kernel["wgc"] > before
+    assert w.last_kernel_update_s < 1.0
+
+
+def test_loop_clamps_stages():
+    w = LoopExplorer(**LOOPS["dc_motor_eq21"])
+    w.stages = [{**w.stages[0], "q": 1.5}, {**w.stages[1], "a": -2.0}, w.stages[2]]
+    assert w.stages[0]["q"] == 0.99 and w.stages[1]["a"] == 0.0 and w.message
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"stages": []}, "stages"), ({"stages": [(0.5, 1.0)] * 4}, "stages"),
+    ({"stages": [(0.0, 1.0)]}, "q"), ({"stages": [(0.5, -1.0)]}, "a"),
+    ({"stages": [Stage(0.5, 1.0, power=2)]}, "power"), ({"K": 0.0}, "K"),
+    ({"K": 1e9}, "K"), ({"realisation": "pade"}, "realisation")])
+def test_loop_rejects(kw, match):
+    base = dict(plant=fo.dc_motor(), controller=fo.pid(1.64, 2.64, 0.0), stages=[(0.33, 0.0)])
+    with pytest.raises(ValueError, match=match):
+        LoopExplorer(**{**base, **kw})
+
+
+def test_loop_plot_returns_axes():
+    ax = LoopExplorer(**LOOPS["foptd_eq24"]).plot()
+    assert ax.get_xscale() == "log"
+
+
+if __name__ == "__main__":
+    VECTORS.write_text(_dump(make_vectors()))
+    print(f"wrote {VECTORS}", file=sys.stderr)
