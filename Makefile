@@ -46,3 +46,7 @@ pdf: $(STAMP)
 
 clean:
 	rm -rf _build .jupyter_cache
+
+.PHONY: student
+student: $(STAMP)
+	$(BIN)/python tools/student.py
