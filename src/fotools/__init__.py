@@ -7,6 +7,13 @@ public API explicitly.
 """
 
 from . import exercises, widgets  # checked exercises; the anywidget explorers
+from .bodeideal import (
+    bode_ideal,
+    ideal_overshoot_pct,
+    ideal_peak,
+    ideal_phase_margin_deg,
+    ideal_step,
+)
 from .carlson import (
     CARLSON_MAX_ORDER,
     CarlsonPolynomials,
@@ -20,6 +27,20 @@ from .carlson import (
 )
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
+from .isodamping import (
+    FlatBand,
+    OvershootSpread,
+    Realisation,
+    StepMetrics,
+    flat_band,
+    gain_crossover,
+    overshoot_spread,
+    phase_margin_deg,
+    phase_slope,
+    phase_slope_deg_per_decade,
+    realise,
+    step_metrics,
+)
 from .pid import ClosedLoopModes, closed_loop_modes, pid
 from .plants import DeadTimePlant, dc_motor, foptd
 from .simulate import (
@@ -67,4 +88,21 @@ __all__ = [
     "closed_loop_step",
     "closed_loop_step_pade",
     "closed_loop_steps",
+    "bode_ideal",
+    "ideal_overshoot_pct",
+    "ideal_peak",
+    "ideal_phase_margin_deg",
+    "ideal_step",
+    "FlatBand",
+    "OvershootSpread",
+    "Realisation",
+    "StepMetrics",
+    "flat_band",
+    "gain_crossover",
+    "overshoot_spread",
+    "phase_margin_deg",
+    "phase_slope",
+    "phase_slope_deg_per_decade",
+    "realise",
+    "step_metrics",
 ]

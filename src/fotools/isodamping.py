@@ -1,0 +1,735 @@
+r"""Iso-damping metrics: phase slope, flat band, gain crossover, overshoot spread.
+
+A loop is iso-damped when its phase is flat around the gain crossover
+(:math:`d\angle L/d\ln\omega = 0` at :math:`\omega_{gc}`), so that the phase
+margin, and with it the step overshoot, does not change with the loop gain.
+This module measures both sides of that claim:
+
+* frequency domain, from the *exact* response (rational part, fractional
+  factors, dead time): :func:`phase_slope` (analytic), :func:`gain_crossover`,
+  :func:`phase_margin_deg`, :func:`flat_band`;
+* time domain: :func:`overshoot_spread` runs step responses over a range of
+  gains with the dead time held exactly (:func:`fotools.closed_loop_step`).
+  A fractional factor cannot be simulated as it is: :func:`realise` replaces
+  each factor :math:`K(s + a)^q` by a Carlson approximant of stated order and
+  reports the error of the realised loop against the exact one over a stated
+  band, so the time response always says which rational model produced it.
+
+Units: ``phase_slope`` is in rad per neper (per unit of :math:`\ln\omega`);
+:func:`phase_slope_deg_per_decade` gives degrees per decade.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import NamedTuple
+
+import control as ct
+import mpmath
+import numpy as np
+from scipy.optimize import brentq
+
+from . import _validate as _v
+from .fractional import ExactLoop, FractionalFactor
+from .simulate import closed_loop_steps
+
+__all__ = [
+    "phase_slope",
+    "phase_slope_deg_per_decade",
+    "gain_crossover",
+    "phase_margin_deg",
+    "flat_band",
+    "FlatBand",
+    "realise",
+    "Realisation",
+    "step_metrics",
+    "StepMetrics",
+    "overshoot_spread",
+    "OvershootSpread",
+]
+
+_DEG_PER_DECADE = 180.0 / math.pi * math.log(10.0)  # rad/neper -> deg/decade
+
+
+def phase_slope(L, w):
+    r"""Phase slope :math:`d\angle L(j\omega)/d\ln\omega` in rad per neper.
+
+    Parameters
+    ----------
+    L : control.TransferFunction, control.StateSpace or ExactLoop
+        The open loop (any object with ``log_derivative(w)`` also works).
+    w : float or array_like
+        Frequencies in rad/s, > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        The slope at each frequency, from the analytic logarithmic derivative
+        (:math:`\mathrm{Im}\, d\ln L/d\ln\omega`), no finite differences.
+
+    Notes
+    -----
+    Flat phase at the gain crossover is the iso-damping condition of the
+    paper (abstract, Section I). A dead time :math:`e^{-s\tau}` contributes
+    :math:`-\omega\tau`; :math:`s^q` contributes 0.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> round(float(phase_slope(ct.tf([1], [1, 1]), 1.0)[0]), 6)  # -w/(1+w^2) at w = 1
+    -0.5
+    """
+    return np.imag(_as_loop(L).log_derivative(_v.omega(w, "w")))
+
+
+def phase_slope_deg_per_decade(L, w):
+    """Phase slope in degrees per decade (:func:`phase_slope` times 180 ln10 / pi).
+
+    Examples
+    --------
+    >>> import fotools as fo
+    >>> L = fo.exact_loop(delay=1.0)                   # e^{-s}: slope -w rad/neper
+    >>> round(float(phase_slope_deg_per_decade(L, 1.0)[0]), 3)
+    -131.928
+    """
+    return phase_slope(L, w) * _DEG_PER_DECADE
+
+
+def gain_crossover(L, *, w_range=(1e-4, 1e4), points_per_decade=200):
+    """All gain crossover frequencies (:math:`|L(j\\omega)| = 1`) inside ``w_range``.
+
+    Parameters
+    ----------
+    L : control.TransferFunction, control.StateSpace or ExactLoop
+        Open loop.
+    w_range : (float, float), optional
+        Search interval in rad/s.
+    points_per_decade : int, optional
+        Density of the scan that brackets each crossing (refined by Brent's
+        method to machine precision).
+
+    Returns
+    -------
+    numpy.ndarray
+        Crossover frequencies in rad/s, ascending (empty if none); the
+        first is ``gain_crossover(L)[0]``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> [round(float(w), 6) for w in gain_crossover(ct.tf([2], [1, 0]))]
+    [2.0]
+    """
+    loop = _as_loop(L)
+    lo, hi = _w_range(w_range)
+    ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
+    x = np.linspace(math.log(lo), math.log(hi), int(ppd * math.log10(hi / lo)) + 2)
+
+    def f(lnw):
+        return np.log(loop.magnitude(np.exp(lnw)))
+
+    g = f(x)
+    idx = np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) <= 0)[0]
+    out = []
+    for i in idx:
+        if g[i] == 0:
+            out.append(math.exp(x[i]))
+        elif g[i + 1] != 0:
+            out.append(math.exp(brentq(lambda v: float(f(v)[0]), x[i], x[i + 1], xtol=1e-14)))
+    return np.unique(np.array(out, dtype=float))
+
+
+def phase_margin_deg(L, wgc):
+    """Phase margin :math:`180 + \\angle L(j\\omega_{gc})` in degrees, from the continuous phase.
+
+    Examples
+    --------
+    >>> import fotools as fo
+    >>> L = fo.exact_loop(fo.FractionalFactor(-1.5))     # s^-1.5: -135 deg everywhere
+    >>> round(float(phase_margin_deg(L, 1.0)), 6)
+    45.0
+    """
+    w = _v.positive(wgc, "wgc")
+    return float(180.0 + _as_loop(L).phase_deg(np.array([w]))[0])
+
+
+class FlatBand(NamedTuple):
+    """The interval around ``wgc`` where the phase stays within ``tol_deg``.
+
+    Attributes
+    ----------
+    w_low, w_high : float
+        Ends of the band in rad/s.
+    width_decades : float
+        :math:`\\log_{10}(w_{high}/w_{low})`.
+    phase_deg : float
+        Phase at ``wgc`` in degrees.
+    tol_deg : float
+        The tolerance used.
+    clipped : bool
+        True if the band reached an end of the search range (then it is at
+        least this wide).
+    """
+
+    w_low: float
+    w_high: float
+    width_decades: float
+    phase_deg: float
+    tol_deg: float
+    clipped: bool
+
+
+def flat_band(L, wgc, tol_deg, *, decades=4.0, points_per_decade=400) -> FlatBand:
+    r"""The widest interval around ``wgc`` where the phase stays within ``tol_deg``.
+
+    Parameters
+    ----------
+    L : control.TransferFunction, control.StateSpace or ExactLoop
+        Open loop.
+    wgc : float
+        Centre frequency in rad/s (normally the gain crossover).
+    tol_deg : float
+        Allowed deviation of the continuous phase from its value at ``wgc``,
+        in degrees, > 0.
+    decades : float, optional
+        Search at most this many decades on each side.
+    points_per_decade : int, optional
+        Scan density; each edge is refined by Brent's method.
+
+    Returns
+    -------
+    FlatBand
+
+    Notes
+    -----
+    This makes the paper's "flat phase about a wide range of frequency"
+    (Section I, II-C) a number: the band is the connected set of
+    frequencies containing ``wgc`` with :math:`|\angle L(j\omega) -
+    \angle L(j\omega_{gc})| \le` ``tol_deg``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> fb = flat_band(ct.tf([1], [1, 1]), 1.0, 5.0)   # -atan(w) within 5 deg of -45
+    >>> round(fb.w_low, 4), round(fb.w_high, 4)      # tan(40 deg), tan(50 deg)
+    (0.8391, 1.1918)
+    """
+    loop = _as_loop(L)
+    wgc = _v.positive(wgc, "wgc")
+    tol = _v.positive(tol_deg, "tol_deg")
+    decades = _v.positive(decades, "decades")
+    ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
+    phi0 = float(loop.phase_deg(np.array([wgc]))[0])
+
+    def excess(lnw):
+        return float(abs(loop.phase_deg(np.array([math.exp(lnw)]))[0] - phi0) - tol)
+
+    n = int(math.ceil(ppd * decades))
+    edges, clipped = [], False
+    for sign in (-1.0, 1.0):
+        x = math.log(wgc) + sign * np.linspace(0.0, decades * math.log(10.0), n + 1)
+        dev = np.abs(loop.phase_deg(np.exp(x)) - phi0) - tol
+        out = np.nonzero(dev > 0)[0]
+        if out.size == 0:
+            edges.append(math.exp(x[-1]))
+            clipped = True
+        else:
+            k = out[0]
+            a, b = sorted((x[k - 1], x[k]))
+            edges.append(math.exp(brentq(excess, a, b, xtol=1e-13)))
+    w_low, w_high = edges
+    return FlatBand(w_low, w_high, math.log10(w_high / w_low), phi0, tol, clipped)
+
+
+@dataclass(frozen=True)
+class Realisation:
+    """A rational realisation of an exact loop, with its error.
+
+    Attributes
+    ----------
+    system : control.StateSpace
+        The realised rational part (factored cascade, well conditioned).
+    delay : float
+        Dead time in s, kept exact (not realised).
+    n : int
+        Carlson iterations used for every fractional factor.
+    factor_orders : tuple of int
+        Order of each realised factor.
+    order : int
+        Number of states of ``system``.
+    band : tuple of float
+        (w_low, w_high) in rad/s over which the error is measured.
+    max_gain_error_db : float
+        Largest :math:`|20\\log_{10}|L_r/L||` over the band.
+    max_phase_error_deg : float
+        Largest phase difference over the band in degrees.
+    """
+
+    system: ct.StateSpace
+    delay: float
+    n: int
+    factor_orders: tuple
+    order: int
+    band: tuple
+    max_gain_error_db: float
+    max_phase_error_deg: float
+
+
+def realise(L, n, *, band, about=None) -> Realisation:
+    r"""Replace each fractional factor :math:`K(s+a)^q` of an exact loop by a Carlson approximant.
+
+    Parameters
+    ----------
+    L : ExactLoop, control.TransferFunction or control.StateSpace
+        Exact loop. Rational inputs are passed through (order of the
+        rational part, zero error).
+    n : int
+        Carlson iterations per factor, 1 to 4.
+    band : (float, float)
+        Frequency band in rad/s over which the realisation error is measured
+        (normally a few decades around the gain crossover).
+    about : float, optional
+        Centre frequency in rad/s. Default: the geometric centre of
+        ``band``. The factor :math:`(s+a)^q` is realised as :math:`H(s+a)`,
+        with :math:`H` the approximant of :math:`s^q` centred at
+        :math:`|j\,\mathrm{about} + a|`.
+
+    Returns
+    -------
+    Realisation
+
+    Raises
+    ------
+    ValueError
+        If n is out of range or the band is not an increasing positive pair.
+
+    Notes
+    -----
+    :math:`q` is rounded to the nearest fraction ``m/p`` with ``p <= 10``
+    (e.g. 0.33 -> 1/3, 0.66 -> 2/3, -0.8 -> -4/5, -0.99 -> -1, realised
+    exactly); the rounding error is part of the reported error. Carlson's
+    iteration for :math:`H^p = G = s` (Newton step :math:`H \leftarrow
+    H\frac{(p-1)H^p + (p+1)G}{(p+1)H^p + (p-1)G}`, :math:`H_0 = 1`, eq. 3
+    with its exponent corrected) is run in exact rational arithmetic and the
+    result raised to the m-th power; zeros and poles are found with
+    50-digit precision and the realisation is a cascade of first- and
+    second-order sections, so orders of several tens stay accurate. The
+    order after ``n`` steps is :math:`m((p+1)^n - 1)/p` per factor
+    (1, 4, 13 for q = 1/2).
+
+    Examples
+    --------
+    >>> import fotools as fo
+    >>> L = fo.exact_loop(fo.FractionalFactor(0.5))
+    >>> r = realise(L, 2, band=(0.1, 10.0))
+    >>> r.factor_orders, round(r.max_phase_error_deg, 2)
+    ((4,), 2.0)
+    """
+    n = _v.integer(n, "n", minimum=1, maximum=4)
+    lo, hi = _w_range(band, "band")
+    centre = math.sqrt(lo * hi) if about is None else _v.positive(about, "about")
+    if isinstance(L, ct.TransferFunction | ct.StateSpace):
+        L = ExactLoop(rational=_v.siso_tf(L, "L"))
+    if not isinstance(L, ExactLoop):
+        raise TypeError(f"L must be an ExactLoop or a rational system, got {type(L).__name__}")
+    sections = [_tf_ss(L.rational)]
+    orders = []
+    for f in L.factors:
+        z, p, k = _factor_zpk(f, n, centre)
+        orders.append(len(p))
+        sections.append(_zpk_ss(z, p, k))
+    system = _series(sections)
+    w = np.logspace(math.log10(lo), math.log10(hi), 400)
+    gain_db, phase_deg = _errors(system, L, w)
+    return Realisation(system, L.delay, n, tuple(orders), system.nstates, (lo, hi),
+                       gain_db, phase_deg)
+
+
+class StepMetrics(NamedTuple):
+    """Overshoot (%), 2 % settling time (s) and peak time (s) of one step response."""
+
+    overshoot_pct: float
+    settling_time: float
+    peak_time: float
+    final_value: float
+
+
+def step_metrics(t, y, final_value, *, settle_tol=0.02) -> StepMetrics:
+    """Overshoot, settling time and peak time of a sampled step response.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Sample times (s) and output.
+    final_value : float
+        Steady-state value (not read from the tail of ``y``), not 0.
+    settle_tol : float, optional
+        Settling band as a fraction of ``final_value`` (0.02 = 2 %).
+
+    Returns
+    -------
+    StepMetrics
+        Overshoot is :math:`100 (\\max y - y_\\infty)/|y_\\infty|`, at least 0;
+        the settling time is the first sample after which ``y`` stays within
+        the band (NaN if it leaves it at the last sample).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 10, 10001)
+    >>> m = step_metrics(t, 1 - np.exp(-t), 1.0)
+    >>> m.overshoot_pct, round(m.settling_time, 2)              # ln 50 = 3.91
+    (0.0, 3.91)
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    yf = _v.nonzero(final_value, "final_value")
+    tol = _v.positive(settle_tol, "settle_tol")
+    k = int(np.argmax(y * np.sign(yf)))
+    over = max(0.0, 100.0 * (y[k] - yf) / abs(yf) * np.sign(yf))
+    outside = np.nonzero(np.abs(y - yf) > tol * abs(yf))[0]
+    if outside.size == 0:
+        ts = float(t[0])
+    elif outside[-1] == y.size - 1:
+        ts = math.nan
+    else:
+        ts = float(t[outside[-1] + 1])
+    return StepMetrics(float(over), ts, float(t[k]), yf)
+
+
+@dataclass(frozen=True)
+class OvershootSpread:
+    """Step-response metrics of one loop over a range of gains.
+
+    Attributes
+    ----------
+    gains : numpy.ndarray
+        Loop gains K.
+    overshoot_pct, settling_time, peak_time : numpy.ndarray
+        Per gain (NaN where the loop is unstable).
+    stable : numpy.ndarray
+        Per gain.
+    spread_pct : float
+        max - min of the overshoot over the stable gains (percentage points;
+        NaN if fewer than one is stable).
+    t_final, dt : float
+        Simulation horizon and step (s).
+    delay : float
+        Dead time (s), exact.
+    realisation : Realisation or None
+        The rational model used for fractional factors (None if L was
+        rational already).
+    """
+
+    gains: np.ndarray
+    overshoot_pct: np.ndarray
+    settling_time: np.ndarray
+    peak_time: np.ndarray
+    stable: np.ndarray
+    spread_pct: float
+    t_final: float
+    dt: float
+    delay: float
+    realisation: Realisation | None
+
+
+def overshoot_spread(L, gains, *, delay=0.0, t_final, dt=None, n=None, band=None,
+                     settle_tol=0.02) -> OvershootSpread:
+    r"""Overshoot, settling and peak time of :math:`KL e^{-s\tau}` for each gain, and their spread.
+
+    Parameters
+    ----------
+    L : control.TransferFunction, control.StateSpace, ExactLoop or Realisation
+        Open loop. An :class:`~fotools.fractional.ExactLoop` with fractional
+        factors is realised with :func:`realise` (``n`` and ``band`` then
+        required); its own delay is used.
+    gains : array_like
+        Loop gains (e.g. ``np.linspace(0.8, 1.2, 21)`` for the paper's 20 %).
+    delay : float, optional
+        Dead time in s for a rational ``L`` (must be 0 if L carries one).
+    t_final, dt
+        As in :func:`fotools.closed_loop_step`.
+    n : int, optional
+        Carlson iterations for fractional factors.
+    band : (float, float), optional
+        Band for the realisation error, rad/s.
+    settle_tol : float, optional
+        Settling band (0.02 = 2 %).
+
+    Returns
+    -------
+    OvershootSpread
+
+    Raises
+    ------
+    ValueError
+        If a delay is given twice, or fractional factors come without ``n``
+        and ``band``.
+
+    Notes
+    -----
+    The final value is the exact closed-loop DC gain :math:`KL(0)/(1+KL(0))`
+    (1 for a loop with an integrator), not the tail of the simulation. A
+    constant overshoot over the gains is the paper's iso-damping claim
+    (Fig. 2 and Fig. 4, "constant overshoot for ... 20 %" gain variation).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> res = overshoot_spread(ct.tf([1], [1, 1, 0]), [1.0, 4.0], t_final=30.0, dt=0.01)
+    >>> [round(float(x), 1) for x in res.overshoot_pct]   # zeta = 0.5, 0.25
+    [16.3, 44.4]
+    >>> round(res.spread_pct, 1)
+    28.1
+    """
+    real = None
+    if isinstance(L, Realisation):
+        real = L
+    elif isinstance(L, ExactLoop) and L.factors:
+        if n is None or band is None:
+            raise ValueError("L has fractional factors: give n (Carlson iterations) and band")
+        real = realise(L, n, band=band)
+    if real is not None:
+        if delay:
+            raise ValueError(f"L already carries its delay ({real.delay} s); got delay={delay}")
+        system, total_delay = real.system, real.delay
+    else:
+        system, total_delay = L, _v.nonnegative(delay, "delay")
+        if isinstance(L, ExactLoop):
+            if delay and L.delay:
+                raise ValueError(f"L already carries its delay ({L.delay} s); got delay={delay}")
+            system, total_delay = L.rational, L.delay + total_delay
+    sweep = closed_loop_steps(system, gains, delay=total_delay, t_final=t_final, dt=dt)
+    l0 = _dc_gain(system)
+    rows = []
+    for K, y, ok in zip(sweep.gains, sweep.y, sweep.stable, strict=True):
+        if not ok:
+            rows.append((math.nan, math.nan, math.nan))
+            continue
+        yf = 1.0 if math.isinf(l0) else K * l0 / (1.0 + K * l0)
+        m = step_metrics(sweep.t, y, yf, settle_tol=settle_tol)
+        rows.append((m.overshoot_pct, m.settling_time, m.peak_time))
+    over, ts, tp = (np.array(c) for c in zip(*rows, strict=True))
+    good = over[sweep.stable]
+    spread = float(good.max() - good.min()) if good.size else math.nan
+    return OvershootSpread(sweep.gains, over, ts, tp, sweep.stable, spread,
+                           float(t_final), sweep.dt, total_delay, real)
+
+
+# -- private helpers ---------------------------------------------------------
+
+
+def _as_loop(L):
+    if isinstance(L, ExactLoop):
+        return L
+    if isinstance(L, ct.TransferFunction | ct.StateSpace):
+        return ExactLoop(rational=_v.siso_tf(L, "L"))
+    if all(hasattr(L, a) for a in ("response", "phase_deg", "log_derivative", "magnitude")):
+        return L  # any exact-response object with the ExactLoop interface
+    raise TypeError(
+        f"L must be a control.TransferFunction, StateSpace or ExactLoop, got {type(L).__name__}"
+    )
+
+
+def _w_range(w_range, name="w_range"):
+    try:
+        lo, hi = (float(v) for v in w_range)
+    except (TypeError, ValueError) as err:
+        raise TypeError(f"{name} must be a pair (w_low, w_high) in rad/s, got {w_range!r}") from err
+    if not (0 < lo < hi < math.inf):
+        raise ValueError(f"{name} must satisfy 0 < w_low < w_high < inf, got {w_range!r}")
+    return lo, hi
+
+
+def _dc_gain(system):
+    """L(0), inf for a pole at the origin."""
+    if isinstance(system, ct.StateSpace):
+        A, B, C, D = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+        if A.size == 0:
+            return float(D[0, 0])
+        if np.min(np.abs(np.linalg.eigvals(A))) < 1e-12 * max(1.0, np.abs(A).max()):
+            return math.inf
+        return float(D[0, 0] - (C @ np.linalg.solve(A, B))[0, 0])
+    num = np.asarray(system.num[0][0], dtype=float)
+    den = np.asarray(system.den[0][0], dtype=float)
+    if abs(den[-1]) < 1e-14 * np.max(np.abs(den)):
+        return math.inf
+    return float(num[-1] / den[-1])
+
+
+def _carlson_polys(p: int, n: int):
+    """Carlson's iteration for H^p = s, exact: (num, den) ascending Fractions, den monic."""
+    G = [Fraction(0), Fraction(1)]
+    num, den = [Fraction(1)], [Fraction(1)]
+    for _ in range(n):
+        nump, denp = _ppow(num, p), _ppow(den, p)
+        gd = _pmul(G, denp)
+        new_num = _pmul(num, _padd(_pscale(nump, p - 1), _pscale(gd, p + 1)))
+        new_den = _pmul(den, _padd(_pscale(nump, p + 1), _pscale(gd, p - 1)))
+        lead = new_den[-1]
+        num, den = [c / lead for c in new_num], [c / lead for c in new_den]
+    return num, den
+
+
+def _carlson_zpk(q: float, n: int, about: float):
+    """Zeros, poles, gain of Carlson's approximant of s^q centred at ``about`` rad/s.
+
+    q is rounded to m/p (p <= 10); the approximant of s^(1/p) is raised to the m-th power.
+    """
+    frac = Fraction(q).limit_denominator(10)
+    if frac == 0:
+        return np.zeros(0), np.zeros(0), 1.0
+    m, p = abs(frac.numerator), frac.denominator
+    if p == 1:  # integer order: exact
+        z, po = np.zeros(0), np.zeros(0)
+        gain = 1.0
+    else:
+        num, den = _carlson_polys(p, n)
+        z, zk = _roots(num)
+        po, pk = _roots(den)
+        gain = zk / pk
+    z, po = np.tile(z, m), np.tile(po, m)
+    if p == 1:
+        z = np.zeros(m)
+    gain = gain ** m
+    if frac < 0:
+        z, po, gain = po, z, 1.0 / gain
+    # H(s/about) * about^q: roots scale by about, gain by about^(q - deg num + deg den)
+    gain = gain * about ** (float(frac) - len(z) + len(po))
+    return z * about, po * about, gain
+
+
+def _factor_zpk(f: FractionalFactor, n: int, centre: float):
+    """K (s + a)^q ~ K H(s + a) with H centred at |j centre + a|."""
+    about = abs(1j * centre + f.a)
+    z, p, k = _carlson_zpk(f.q, n, about)
+    return z - f.a, p - f.a, f.K * k
+
+
+def _roots(coeffs_ascending):
+    """Roots (50-digit precision) and leading coefficient of an exact polynomial."""
+    c = list(coeffs_ascending)
+    while len(c) > 1 and c[-1] == 0:
+        c.pop()
+    lead = float(c[-1])
+    if len(c) == 1:
+        return np.zeros(0, dtype=complex), lead
+    with mpmath.workdps(50):
+        desc = [mpmath.mpf(x.numerator) / x.denominator for x in reversed(c)]
+        r = mpmath.polyroots(desc, maxsteps=400, extraprec=400)
+    r = np.array([complex(v) for v in r])
+    return np.where(np.abs(r.imag) < 1e-12 * np.maximum(1.0, np.abs(r)), r.real, r), lead
+
+
+def _groups(roots):
+    """Monic real polynomials of degree <= 2, in order of root magnitude.
+
+    Conjugate pairs stay together; real roots are paired with their
+    neighbour in magnitude, so that matching pole and zero groups nearly
+    cancel and every section of the cascade stays close to unit gain.
+    """
+    roots = np.asarray(roots, dtype=complex)
+    items = sorted([(abs(r), np.array([1.0, -2 * r.real, abs(r) ** 2])) for r in roots
+                    if r.imag > 0] + [(abs(r.real), np.array([1.0, -r.real])) for r in roots
+                                      if r.imag == 0], key=lambda x: x[0])
+    out, pending = [], None
+    for _, poly in items:
+        if len(poly) == 3:
+            out.append(poly)
+        elif pending is None:
+            pending = poly
+        else:
+            out.append(np.polymul(pending, poly))
+            pending = None
+    if pending is not None:
+        out.append(pending)
+    return out
+
+
+def _zpk_ss(zeros, poles, gain) -> ct.StateSpace:
+    """Well-conditioned cascade of first/second-order sections for a proper zpk."""
+    dens = _groups(poles)
+    nums = [np.array([1.0]) for _ in dens]
+    room = [len(d) - 1 for d in dens]
+    for zg in _groups(zeros):  # in magnitude order: each group goes to the first free section
+        deg = len(zg) - 1
+        for i in range(len(dens)):
+            if room[i] >= deg:
+                nums[i] = np.polymul(nums[i], zg)
+                room[i] -= deg
+                break
+        else:
+            raise ValueError("cannot fit the zeros into proper sections (more zeros than poles?)")
+    parts = [_tf_ss(ct.tf(nu, de)) for nu, de in zip(nums, dens, strict=True)]
+    if not parts:
+        return ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[gain]])
+    parts[-1] = parts[-1] * gain
+    return _series(parts)
+
+
+def _tf_ss(sys):
+    return sys if isinstance(sys, ct.StateSpace) else ct.ss(_v.proper_tf(sys, "L"))
+
+
+def _series(parts):
+    """Series connection u -> parts[0] -> parts[1] -> ... (plain matrices, no naming)."""
+    A = np.zeros((0, 0))
+    B = np.zeros((0, 1))
+    C = np.zeros((1, 0))
+    D = np.ones((1, 1))
+    for s in parts:
+        A2, B2, C2, D2 = (np.atleast_2d(np.asarray(m, dtype=float))
+                          for m in (s.A, s.B, s.C, s.D))
+        n1, n2 = A.shape[0], A2.shape[0] if A2.size else 0
+        if n2 == 0:
+            C, D = D2 @ C, D2 @ D
+            continue
+        A = np.block([[A, np.zeros((n1, n2))], [B2.reshape(n2, 1) @ C, A2]])
+        B = np.vstack([B, B2.reshape(n2, 1) @ D])
+        C = np.hstack([D2 @ C, C2.reshape(1, n2)])
+        D = D2 @ D
+    return ct.ss(A, B, C, D)
+
+
+def _ss_response(sys: ct.StateSpace, w):
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    out = np.empty(w.size, dtype=complex)
+    for i, wi in enumerate(w):
+        out[i] = D[0, 0] + (C @ np.linalg.solve(1j * wi * np.eye(n) - A, B))[0, 0] if n else D[0, 0]
+    return out
+
+
+def _errors(system, loop: ExactLoop, w):
+    exact = loop.response(w) * np.exp(1j * w * loop.delay)  # compare the rational parts
+    ratio = _ss_response(system, w) / exact
+    gain_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
+    phase_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
+    return gain_db, phase_deg
+
+
+def _padd(a, b):
+    n = max(len(a), len(b))
+    return [(a[i] if i < len(a) else 0) + (b[i] if i < len(b) else 0) for i in range(n)]
+
+
+def _pmul(a, b):
+    out = [Fraction(0)] * (len(a) + len(b) - 1)
+    for i, x in enumerate(a):
+        if x:
+            for j, y in enumerate(b):
+                out[i + j] += x * y
+    return out
+
+
+def _pscale(a, k):
+    return [k * x for x in a]
+
+
+def _ppow(a, p):
+    out = [Fraction(1)]
+    for _ in range(p):
+        out = _pmul(out, a)
+    return out
