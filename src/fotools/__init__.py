@@ -43,6 +43,19 @@ from .isodamping import (
 )
 from .pid import ClosedLoopModes, closed_loop_modes, pid
 from .plants import DeadTimePlant, dc_motor, foptd
+from .shapers import (
+    PhasePeak,
+    bilinear_phase_peak,
+    offset_a_for_peak,
+    offset_band,
+    offset_peak_frequency,
+    offset_peak_phase_deg,
+    offset_shaper,
+    shifted_a_for_peak,
+    shifted_peak_frequency,
+    shifted_peak_phase_deg,
+    shifted_shaper,
+)
 from .simulate import (
     StepResult,
     StepSweep,
@@ -67,6 +80,17 @@ __all__ = [
     "carlson_response",
     "order_fraction",
     "Band",
+    "PhasePeak",
+    "bilinear_phase_peak",
+    "offset_a_for_peak",
+    "offset_band",
+    "offset_peak_frequency",
+    "offset_peak_phase_deg",
+    "offset_shaper",
+    "shifted_a_for_peak",
+    "shifted_peak_frequency",
+    "shifted_peak_phase_deg",
+    "shifted_shaper",
     "alpha_from_q",
     "carlson_first_order",
     "q_from_alpha",
