@@ -109,7 +109,8 @@ def test_every_exercise_has_an_answer_cell(edition, md):
 def test_solution_blocks_are_found_in_a_sample():
     sample = "a\n```{solution-start} ex-x-1\n:class: dropdown\n```\nsecret line here\n" \
              "```{solution-end}\n```\nb\n"
-    assert student.solution_blocks(sample) == [("ex-x-1", ":class: dropdown\n```\nsecret line here")]
+    blocks = student.solution_blocks(sample)
+    assert blocks == [("ex-x-1", ":class: dropdown\n```\nsecret line here")]
 
 
 def test_zip_holds_notebooks_readme_and_the_library(edition):
