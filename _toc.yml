@@ -15,6 +15,9 @@ parts:
   - caption: Checking the paper
     chapters:
       - file: book/ledger
+  - caption: Teaching
+    chapters:
+      - file: book/lecturer
   - caption: Reference
     chapters:
       - file: book/api
