@@ -26,3 +26,153 @@ def built_site():
     spec.loader.exec_module(mod)
     proc = mod.build()
     return proc, root / "_build" / "html"
+
+
+# ---- browser tests: a local server for the built site and headless Chromium ----------
+# (tests/test_browser.py, bench/bench_widgets.py). Debian's Chromium, driven by the
+# Python playwright package; `playwright install` is never needed.
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--no-first-run", "--disable-sync"]
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "jupyterlab: starts JupyterLab and drives a notebook headless (slow; "
+        "deselect with -m 'not jupyterlab')")
+
+
+def _skip_or_fail(reason: str):
+    """Skip with a visible reason; under CI=true, fail instead."""
+    import os
+
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"{reason} (CI=true: browser tests must run)")
+    pytest.skip(reason)
+
+
+def free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="session")
+def site_html(request):
+    """The built site's html folder, from the session ``built_site`` build.
+
+    For development only, ``FOTOOLS_SITE_HTML=/path/to/_build/html`` points the
+    browser tests at a site built elsewhere (``tools/build_book.py --path-output``).
+    """
+    import os
+    from pathlib import Path
+
+    override = os.environ.get("FOTOOLS_SITE_HTML")
+    if override:
+        return Path(override)
+    proc, html = request.getfixturevalue("built_site")
+    if proc.returncode != 0 or not (html / "index.html").exists():
+        pytest.fail("the book did not build, so its pages cannot be tested:\n"
+                    + (proc.stdout + proc.stderr)[-3000:])
+    return html
+
+
+@pytest.fixture(scope="session")
+def site_url(site_html):
+    """Serve the site with ``python -m http.server`` on 127.0.0.1; stop it afterwards."""
+    import socket
+    import subprocess
+    import sys
+    import time
+
+    port = free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "http.server", "--bind", "127.0.0.1", str(port)],
+        cwd=site_html, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+            break
+        except OSError:
+            time.sleep(0.1)
+    else:  # pragma: no cover - the server did not come up
+        proc.terminate()
+        pytest.fail("the local http.server did not start")
+    yield f"http://127.0.0.1:{port}"
+    proc.terminate()
+    proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    """Headless Debian Chromium through playwright (skips, or fails under CI, if missing)."""
+    import shutil
+    from pathlib import Path
+
+    if not Path(CHROMIUM).exists() and shutil.which("chromium") is None:
+        _skip_or_fail(f"Chromium not found at {CHROMIUM}: browser tests skipped "
+                      "(install it with `apt-get install chromium`)")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        _skip_or_fail("the playwright package is not installed: browser tests skipped")
+    pw = sync_playwright().start()
+    browser = pw.chromium.launch(executable_path=CHROMIUM if Path(CHROMIUM).exists()
+                                 else shutil.which("chromium"), args=CHROMIUM_ARGS)
+    yield browser
+    browser.close()
+    pw.stop()
+
+
+class PageLog:
+    """What happened while a page was open: blocked, failed requests and console errors."""
+
+    def __init__(self):
+        self.blocked: list[str] = []
+        self.failed: list[str] = []
+        self.errors: list[str] = []
+
+    def problems(self) -> list[str]:
+        return ([f"external request blocked: {u}" for u in self.blocked]
+                + [f"request failed: {u}" for u in self.failed]
+                + [f"console error: {e}" for e in self.errors])
+
+
+@pytest.fixture
+def open_page(chromium, site_url):
+    """``open_page(path)`` -> (page, PageLog); every request not for 127.0.0.1 is aborted."""
+    contexts = []
+    local = site_url + "/"
+
+    def _open(path: str, *, width: int = 1280, settle_ms: int = 300):
+        ctx = chromium.new_context(viewport={"width": width, "height": 900})
+        contexts.append(ctx)
+        log = PageLog()
+
+        def route(r):
+            if r.request.url.startswith(local) or r.request.url.startswith(("blob:", "data:")):
+                r.continue_()
+            else:
+                log.blocked.append(r.request.url)
+                r.abort()
+
+        ctx.route("**/*", route)
+        page = ctx.new_page()
+        page.on("console", lambda m: m.type == "error" and log.errors.append(m.text))
+        page.on("pageerror", lambda e: log.errors.append(f"uncaught: {e}"))
+        page.on("requestfailed", lambda r: r.url.startswith(local) and log.failed.append(
+            f"{r.url} ({r.failure})"))
+        page.on("response", lambda r: r.status >= 400 and log.failed.append(
+            f"{r.url} (HTTP {r.status})"))
+        page.goto(local + path, wait_until="load")
+        page.wait_for_load_state("networkidle")
+        page.wait_for_timeout(settle_ms)
+        return page, log
+
+    yield _open
+    for ctx in contexts:
+        ctx.close()

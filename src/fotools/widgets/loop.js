@@ -99,6 +99,7 @@ function render({ model, el }) {
   ui.legend(root, [["open loop K L(jw)", ui.COLORS[0]], ["gain crossover", "#555", true],
     [`flat band (within tol of the phase at crossover)`, "#7a9"]]);
 
+  let magLim = null;
   function redraw() {
     const t0 = performance.now();
     const st = state();
@@ -113,7 +114,9 @@ function render({ model, el }) {
     });
     const bands = [[r.band[0], r.band[1], "#bdd"]];
     phasePlot.draw({ series: [{ y: r.phaseDeg }], bands, vlines: [[r.wgc, "#555"]] });
-    magPlot.draw({ series: [{ y: r.magDb }], bands, vlines: [[r.wgc, "#555"]] });
+    magLim = magLim || ui.paddedLimits([r.magDb], 30);
+    magPlot.draw({ series: [{ y: r.magDb }, { y: Array.from(omega, () => 0), dash: "2 3", color: "#888" }],
+      bands, vlines: [[r.wgc, "#555"]], ylim: magLim });
     const rows = {
       wgc: ["gain crossover omega_gc (rad/s)", Number.isFinite(r.wgc) ? ui.fmt(r.wgc, 6) : "none in range"],
       pm: ["phase margin (deg)", ui.fmt(r.pm, 6)],

@@ -88,6 +88,7 @@ function render({ model, el }) {
   ui.legend(root, [["first-order realisation", ui.COLORS[0]], ["exact fractional form", ui.COLORS[1], true],
     ["closed-form peak", "#000"]]);
 
+  let magLim = null;
   function redraw() {
     const t0 = performance.now();
     const st = {
@@ -108,7 +109,8 @@ function render({ model, el }) {
       series: [{ y: r.phaseDeg }, { y: r.exactPhase, dash: "6 4" }],
       vlines: [[r.peakOmega, "#000"]], points: [[r.peakOmega, r.peakPhaseDeg, "#000"]],
     });
-    magPlot.draw({ series: [{ y: r.magDb }, { y: r.exactMag, dash: "6 4" }], vlines: [[r.peakOmega, "#000"]] });
+    magLim = magLim || ui.paddedLimits([r.magDb, r.exactMag], 20);
+    magPlot.draw({ series: [{ y: r.magDb }, { y: r.exactMag, dash: "6 4" }], vlines: [[r.peakOmega, "#000"]], ylim: magLim });
     const eqs = r.form === "offset" ? "eq. 10" : "eq. 13";
     const rows = {
       alpha: ["alpha = (1 - q)/(1 + q)", ui.fmt(r.alpha, 6)],

@@ -73,9 +73,14 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
   const lx0 = Math.log10(x[0]);
   const lx1 = Math.log10(x[x.length - 1]);
   const sx = (v) => m.l + ((Math.log10(v) - lx0) / (lx1 - lx0)) * (width - m.l - m.r);
+  const clipId = `fo-clip-${Math.random().toString(36).slice(2)}`;
+  const clip = svgEl("clipPath", { id: clipId });
+  clip.appendChild(svgEl("rect", { x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b }));
+  svg.appendChild(clip);
   const layers = {};
   for (const name of ["bands", "grid", "axes", "lines", "marks"]) {
     layers[name] = svgEl("g", { class: `fo-${name}` });
+    if (name === "lines" || name === "marks") layers[name].setAttribute("clip-path", `url(#${clipId})`);
     svg.appendChild(layers[name]);
   }
   // static x grid: decades
@@ -109,7 +114,9 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
       lo -= pad;
       hi += pad;
     }
-    const sy = (v) => m.t + ((hi - Math.min(Math.max(v, lo - 1e6), hi + 1e6)) / (hi - lo)) * (height - m.t - m.b);
+    const span = hi - lo;
+    // values far outside the axes are pinned just beyond them (the clip path hides them)
+    const sy = (v) => m.t + ((hi - Math.min(Math.max(v, lo - span), hi + span)) / span) * (height - m.t - m.b);
     layers.grid.replaceChildren();
     for (const t of linTicks(lo, hi)) {
       const Y = sy(t);
@@ -153,6 +160,16 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
     }
   }
   return { svg, draw };
+}
+
+/** Fixed y-limits around the first data drawn, padded by pad (dB): a gain slider then
+ * moves the curve against the axes instead of relabelling them. */
+export function paddedLimits(ys, pad) {
+  let lo = Infinity;
+  let hi = -Infinity;
+  for (const y of ys) for (const v of y) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  if (!Number.isFinite(lo)) return [-pad, pad];
+  return [Math.floor((lo - pad) / 10) * 10, Math.ceil((hi + pad) / 10) * 10];
 }
 
 /** A legend line under a plot. */

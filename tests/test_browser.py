@@ -1,0 +1,267 @@
+"""The built site in headless Chromium, served from 127.0.0.1 with every other request blocked.
+
+Uses the session ``built_site`` build (through the ``site_html`` fixture of
+conftest). Checks that every page of the table of contents loads with no
+failed request and no console error, that math renders with the site's own
+MathJax, that every internal link resolves, that search works, and that each
+explorer is live: its sliders redraw the curve and its numbers match fotools.
+Where Chromium is missing the tests skip with the reason; under CI=true they fail.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from fractions import Fraction
+from html.parser import HTMLParser
+from pathlib import Path
+from urllib.parse import unquote, urldefrag
+
+import numpy as np
+import pytest
+import yaml
+
+import fotools as fo
+from fotools.carlson import carlson_response
+from fotools.widgets import LoopExplorer, ShaperExplorer, Stage
+
+pytestmark = pytest.mark.browser
+
+ROOT = Path(__file__).resolve().parents[1]
+EXPLORERS = "book/explorers.html"
+
+
+def _toc_pages() -> list[str]:
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    pages = [toc["root"]]
+    for part in toc.get("parts", []):
+        pages += [ch["file"] for ch in part.get("chapters", [])]
+    return [f"{p}.html" for p in pages]
+
+
+PAGES = _toc_pages()
+
+
+# ---- every page -------------------------------------------------------------------
+
+@pytest.mark.parametrize("path", PAGES)
+def test_page_loads_offline_without_errors(open_page, path):
+    page, log = open_page(path)
+    assert page.title(), path
+    assert not log.problems(), f"{path}:\n" + "\n".join(log.problems())
+
+
+@pytest.mark.parametrize("path", PAGES)
+def test_math_renders(open_page, path):
+    page, log = open_page(path)
+    n_math = page.locator(".math").count()
+    if n_math == 0:
+        pytest.skip(f"{path} has no math")
+    page.wait_for_selector("mjx-container", timeout=15000)
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('.math')].every(e => e.querySelector('mjx-container'))",
+        timeout=15000)
+    raw = page.evaluate("""() => [...document.querySelectorAll('article p, article li, article td')]
+        .filter(e => !e.closest('pre, code, .highlight, .cell_output'))
+        .map(e => e.innerText).filter(t => t.includes('$$') || /\\\\\\(|\\\\\\[/.test(t))""")
+    assert not raw, f"raw TeX left in {path}: {raw[:3]}"
+    assert not [u for u in log.blocked if "mathjax" in u.lower()]
+
+
+class _Links(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.hrefs: list[str] = []
+        self.ids: set[str] = set()
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if a.get("id"):
+            self.ids.add(a["id"])
+        if tag == "a" and a.get("name"):
+            self.ids.add(a["name"])
+        if tag == "a" and a.get("href"):
+            self.hrefs.append(a["href"])
+
+
+def test_internal_links_resolve(site_html):
+    parsed: dict[Path, _Links] = {}
+
+    def parse(p: Path) -> _Links:
+        if p not in parsed:
+            parser = _Links()
+            parser.feed(p.read_text(encoding="utf-8", errors="replace"))
+            parsed[p] = parser
+        return parsed[p]
+
+    pages = [p for p in site_html.rglob("*.html") if "_static" not in p.parts]
+    bad = []
+    for page in pages:
+        for href in parse(page).hrefs:
+            if re.match(r"^[a-z][a-z0-9+.-]*:", href, re.I):  # http:, mailto:, javascript:
+                continue
+            target, frag = urldefrag(href)
+            path = page if not target else (page.parent / unquote(target)).resolve()
+            if path.is_dir():
+                path = path / "index.html"
+            if not path.exists():
+                bad.append(f"{page.relative_to(site_html)}: {href} (no such file)")
+            elif frag and path.suffix == ".html" and unquote(frag) not in parse(path).ids:
+                bad.append(f"{page.relative_to(site_html)}: {href} (no such anchor)")
+    assert pages and not bad, "\n".join(bad[:40])
+
+
+@pytest.mark.parametrize("word", ["Routh", "Carlson"])
+def test_search_finds(open_page, word):
+    page, log = open_page(f"search.html?q={word}")
+    page.wait_for_selector("#search-results li", timeout=15000)
+    assert page.locator("#search-results li").count() > 0
+    assert not log.problems()
+
+
+def test_pages_fit_a_phone_screen(open_page):
+    page, _ = open_page(EXPLORERS, width=390)
+    page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+    overflow = page.evaluate(
+        "() => [...document.querySelectorAll('.fo-explorer')].map(e => e.scrollWidth - e.clientWidth)")
+    assert len(overflow) == 4 and max(overflow) <= 1
+    wide = page.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
+    assert wide <= 1, f"the page scrolls sideways by {wide}px on a 390px screen"
+
+
+# ---- the explorers -----------------------------------------------------------------
+
+def _explorer(page, i):
+    return page.locator(".fo-explorer").nth(i)
+
+
+def _paths(box) -> list[str]:
+    return box.locator("path.fo-line").evaluate_all("els => els.map(e => e.getAttribute('d'))")
+
+
+def _value(box, key) -> str:
+    return box.locator(f".fo-value[data-key='{key}']").inner_text()
+
+
+def _numbers(text: str) -> list[float]:
+    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]
+
+
+def _type(box, name, value):
+    """Type a value into a control's number box (as a reader would) and commit it."""
+    inp = box.locator(f"input[type=number][data-name='{name}']")
+    inp.fill(str(value))
+    inp.dispatch_event("change")
+
+
+def _choose(box, name, value):
+    box.locator(f"input[type=radio][data-name='{name}'][value='{value}']").check()
+
+
+@pytest.fixture
+def explorers(open_page):
+    page, log = open_page(EXPLORERS, settle_ms=500)
+    page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+    assert page.locator(".fo-explorer").count() == 4
+    return page, log
+
+
+@pytest.mark.parametrize("index", [0, 1, 2, 3])
+def test_every_slider_redraws(explorers, index):
+    page, log = explorers
+    box = _explorer(page, index)
+    sliders = box.locator("input[type=range]")
+    assert sliders.count() >= 2
+    moved = 0
+    for k in range(sliders.count()):
+        s = sliders.nth(k)
+        # ShaperExplorer shows the q or the alpha slider; one stage has no stage count
+        if not s.is_visible() or s.get_attribute("min") == s.get_attribute("max"):
+            continue
+        before = _paths(box)
+        s.evaluate(_MOVE)
+        page.wait_for_timeout(50)
+        assert _paths(box) != before, f"explorer {index}: slider {s.get_attribute('data-name')}"
+        moved += 1
+        if s.get_attribute("data-name") == "n_stages":  # switch every stage back on
+            s.evaluate("el => { el.value = el.max; el.dispatchEvent(new Event('input')); }")
+    assert moved >= 2
+    assert not log.problems(), "\n".join(log.problems())
+
+
+# Move a range input to another value inside its bounds, as dragging it would.
+_MOVE = """el => {
+    const lo = +el.min, hi = +el.max, v = +el.value;
+    let t = lo + 0.37 * (hi - lo);
+    if (el.step === "1") t = Math.round(t) === v ? (v === lo ? hi : lo) : Math.round(t);
+    else if (Math.abs(t - v) < 0.05 * (hi - lo)) t = lo + 0.81 * (hi - lo);
+    el.value = String(t);
+    el.dispatchEvent(new Event('input', {bubbles: true}));
+}"""
+
+
+@pytest.mark.parametrize("q, n", [("0.5", 2), ("-0.6666666666666666", 3)])
+def test_carlson_numbers_match_fotools(explorers, q, n):
+    page, log = explorers
+    box = _explorer(page, 0)
+    _type(box, "q", q)
+    _type(box, "n", n)
+    H = carlson_response(Fraction(q).limit_denominator(6), n, 1.0)
+    got = _numbers(_value(box, "phase1"))[0]
+    assert got == pytest.approx(math.degrees(np.angle(H[0])), rel=1e-5)
+    assert int(_value(box, "order")) == fo.carlson_order(Fraction(q).limit_denominator(6), n)
+    assert not log.problems()
+
+
+@pytest.mark.parametrize("form, q, a", [("shifted", 0.5, 1.0), ("offset", -0.4, 2.5)])
+def test_shaper_numbers_match_fotools(explorers, form, q, a):
+    page, log = explorers
+    box = _explorer(page, 1)
+    _choose(box, "form", form)
+    _type(box, "q", q)
+    _type(box, "a", a)
+    ref = ShaperExplorer(q=q, a=a, form=form).kernel_numbers()
+    assert _numbers(_value(box, "peak_omega"))[0] == pytest.approx(ref["peak_omega"], rel=1e-5)
+    assert _numbers(_value(box, "peak_phase"))[0] == pytest.approx(ref["peak_phase_deg"], rel=1e-5)
+    assert not log.problems()
+
+
+@pytest.mark.parametrize("K, n_stages", [(300.0, 3), (1000.0, 2)])
+def test_loop_numbers_match_fotools(explorers, K, n_stages):
+    page, log = explorers
+    box = _explorer(page, 2)
+    _type(box, "K", K)
+    _type(box, "n_stages", n_stages)
+    ref = LoopExplorer(fo.dc_motor(), fo.pid(1.64, 2.64, 0.0),
+                       stages=[(0.33, 0.0), (-0.8, 5.8), (-0.99, 58.0)], K=K,
+                       n_stages=n_stages).numbers()
+    assert _numbers(_value(box, "wgc"))[0] == pytest.approx(ref.wgc, rel=1e-5)
+    assert _numbers(_value(box, "pm"))[0] == pytest.approx(ref.pm_deg, rel=1e-5)
+    assert _numbers(_value(box, "slope"))[0] == pytest.approx(ref.slope_deg_per_decade, rel=1e-4)
+    assert not log.problems()
+
+
+def test_dead_time_loop_numbers_match_fotools(explorers):
+    page, log = explorers
+    box = _explorer(page, 3)
+    _choose(box, "realisation", "first-order")
+    ref = LoopExplorer(fo.foptd(), fo.pid(0.364, 0.22, 0.149),
+                       stages=[Stage(0.66, 1.0, form="offset", power=-1)],
+                       realisation="first-order").numbers()
+    assert _numbers(_value(box, "wgc"))[0] == pytest.approx(ref.wgc, rel=1e-5)
+    assert _numbers(_value(box, "pm"))[0] == pytest.approx(ref.pm_deg, rel=1e-5)
+    band = _numbers(_value(box, "band"))
+    assert band[:2] == pytest.approx(list(ref.band), rel=1e-3)  # shown to 4 digits
+    assert not log.problems()
+
+
+@pytest.mark.parametrize("index, name, typed, shown", [
+    (1, "q", 5, "0.95"), (1, "a", -3, "0"), (2, "K", 1e9, "100000"), (0, "n", 17, "4")])
+def test_typed_values_outside_the_bounds_are_clamped_with_a_message(explorers, index, name,
+                                                                    typed, shown):
+    page, log = explorers
+    box = _explorer(page, index)
+    _type(box, name, typed)
+    assert "clamped" in box.locator(".fo-message").inner_text()
+    assert box.locator(f"input[type=number][data-name='{name}']").input_value() == shown
+    assert not log.problems()
