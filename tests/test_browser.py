@@ -59,8 +59,8 @@ def test_math_renders(open_page, path):
         pytest.skip(f"{path} has no math")
     page.wait_for_selector("mjx-container", timeout=15000)
     page.wait_for_function(
-        "() => [...document.querySelectorAll('.math')].every(e => e.querySelector('mjx-container'))",
-        timeout=15000)
+        "() => [...document.querySelectorAll('.math')]"
+        ".every(e => e.querySelector('mjx-container'))", timeout=15000)
     raw = page.evaluate("""() => [...document.querySelectorAll('article p, article li, article td')]
         .filter(e => !e.closest('pre, code, .highlight, .cell_output'))
         .map(e => e.innerText).filter(t => t.includes('$$') || /\\\\\\(|\\\\\\[/.test(t))""")
@@ -123,7 +123,8 @@ def test_pages_fit_a_phone_screen(open_page):
     page, _ = open_page(EXPLORERS, width=390)
     page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
     overflow = page.evaluate(
-        "() => [...document.querySelectorAll('.fo-explorer')].map(e => e.scrollWidth - e.clientWidth)")
+        "() => [...document.querySelectorAll('.fo-explorer')]"
+        ".map(e => e.scrollWidth - e.clientWidth)")
     assert len(overflow) == 4 and max(overflow) <= 1
     wide = page.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
     assert wide <= 1, f"the page scrolls sideways by {wide}px on a 390px screen"
