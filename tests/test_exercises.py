@@ -52,40 +52,65 @@ def _alpha(q):
 
 
 def test_reference_values_match_closed_forms():
-    s = sp.Symbol("s")
-    # eq. 8: alpha = (1 - q)/(1 + q); paper eq. 20: q = 1/3 <-> alpha = 0.5
-    assert E.exercise("ex-carlson-1").solution() == pytest.approx(0.5, rel=1e-12)
-    # constant phase q*90 degrees of s^q (Section II-B)
-    assert E.exercise("ex-fractional-1").solution() == pytest.approx(0.4 * 90, rel=1e-12)
-    # Bode's ideal loop gamma = 1.5: PM = 180 - 1.5*90 = 45 degrees (issue 4's example)
-    assert E.exercise("ex-fractional-2").solution() == pytest.approx(45.0, rel=1e-12)
-    # |(j 10)^0.5| = sqrt(10): 10 dB
-    assert E.exercise("ex-fractional-3").solution() == pytest.approx(10.0, rel=1e-12)
+    # s^q: 20 q dB/decade, q*90 degrees (Section II-B); q = -0.66
+    assert np.allclose(E.exercise("ex-fractional-1").solution(), [20 * -0.66, 90 * -0.66])
+    # Bode's ideal loop: 180 - 90 gamma = 60 -> gamma = 4/3
+    assert E.exercise("ex-fractional-2").solution()[0] == pytest.approx(4 / 3, rel=1e-9)
+    # lead (s + 1/3)/(s/3 + 1): phase peak at sqrt(1/3 * 3) = 1 rad/s
+    assert E.exercise("ex-fractional-3").solution() == pytest.approx(1.0, rel=1e-6)
+    # eq. 8: alpha = (1 - q)/(1 + q)
+    assert np.allclose(E.exercise("ex-carlson-1").solution(), [_alpha(-0.66), _alpha(0.25)])
     # the printed eq. 3 has fixed point H^2 = G (issue 2's note)
-    assert sp.simplify(E.exercise("ex-carlson-2").solution() - sp.Symbol("G", positive=True)) == 0
-    # one Carlson step for 1/3: ((p-1) + (p+1) s)/((p+1) + (p-1) s) = (2 + 4 s)/(4 + 2 s)
-    w = np.logspace(-2, 2, 9)
-    h1 = E.exercise("ex-carlson-3").solution()
-    assert np.allclose(h1(1j * w), (2 + 4j * w) / (4 + 2j * w), rtol=1e-10)
+    G = sp.Symbol("G", positive=True)
+    assert sp.simplify(E.exercise("ex-carlson-2").solution() - sp.sqrt(G)) == 0
+    # the order formula agrees with the exact polynomials of fotools.carlson for p = 2..5
+    n, p = sp.symbols("n p", positive=True, integer=True)
+    order = E.exercise("ex-carlson-3").solution()
+    for pp in range(2, 6):
+        for nn in range(1, 4):
+            degree = len(fo.carlson_polynomials(Fraction(1, pp), nn).den) - 1
+            assert order.subs({n: nn, p: pp}) == degree == ((pp + 1) ** nn - 1) // pp
     # Section II-B: band [1/alpha, alpha] for an integrator; alpha(-1/2) = 3
     assert np.allclose(E.exercise("ex-carlson-4").solution(), [1 / 3, 3], rtol=1e-12)
+    # one Carlson step for 1/3: ((p-1) + (p+1) s)/((p+1) + (p-1) s) = (2 + 4 s)/(4 + 2 s)
+    w = np.logspace(-2, 2, 9)
+    h1 = E.exercise("ex-carlson-5").solution()
+    assert np.allclose(h1(1j * w), (2 + 4j * w) / (4 + 2j * w), rtol=1e-10)
     # s^1 entry of s^3 + 2 s^2 + 3 s + K: (2*3 - 1*K)/2
     K = sp.Symbol("K")
     assert sp.simplify(E.exercise("ex-routh-3").solution() - (6 - K) / 2) == 0
     # eq. 17 from the parameters of Section III-A
     gp = E.exercise("ex-dc-3").solution()
     assert np.allclose(gp(1j * w), 0.01 / (0.005 * (1j * w) ** 2 + 0.06j * w + 0.1001))
-    del s
 
 
-def test_shaping_references_match_eq12_eq13():
-    # eq. 13 solved for a: alpha a^2 + (1 + alpha^2) a + alpha (1 - w_r^2) = 0, alpha = 0.5
-    al, wr = 0.5, 3.0
-    a = (-(1 + al**2) + np.sqrt((1 + al**2) ** 2 - 4 * al * al * (1 - wr**2))) / (2 * al)
-    assert E.exercise("ex-shaping-1").solution() == pytest.approx(a, rel=1e-6)
-    # eq. 12: phi_m = atan((1 - alpha^2)/(2 alpha w_r)), in degrees
-    phi = np.degrees(np.arctan((1 - al**2) / (2 * al * wr)))
-    assert E.exercise("ex-shaping-2").solution() == pytest.approx(phi, rel=1e-6)
+def _eq13_a(alpha, wr):
+    """eq. 13 squared, solved for a: alpha a^2 + (1 + alpha^2) a + alpha (1 - w_r^2) = 0."""
+    return (-(1 + alpha**2) + np.sqrt((1 + alpha**2) ** 2 - 4 * alpha**2 * (1 - wr**2))) \
+        / (2 * alpha)
+
+
+def _eq12_deg(alpha, wr):
+    return np.degrees(np.arctan((1 - alpha**2) / (2 * alpha * wr)))
+
+
+def test_shaping_references_match_eq10_eq12_eq13():
+    al = _alpha(-0.5)
+    a, ph = E.exercise("ex-shaping-1").solution()
+    assert a == pytest.approx(_eq13_a(al, 10.0), rel=1e-6)
+    assert ph == pytest.approx(_eq12_deg(al, 10.0), rel=1e-6)
+    # eq. 10 for large a tends to 1/alpha: compare with fotools' closed form at a = 1e8
+    lim = E.exercise("ex-shaping-2").solution()
+    numeric = fo.offset_peak_frequency(1 / 3, 1e8)  # alpha(1/3) = 0.5
+    assert float(lim.subs({x: 0.5 for x in lim.free_symbols})) == pytest.approx(numeric, rel=1e-6)
+    # G_ph3: peak at sqrt((alpha + a)(1 + alpha a)/alpha) (eq. 13), exact phase q atan(w/a)
+    al3, a3 = _alpha(-0.99), 58.0
+    w_r = np.sqrt((al3 + a3) * (1 + al3 * a3) / al3)
+    assert np.allclose(E.exercise("ex-shaping-3").solution(),
+                       [w_r, _eq12_deg(al3, w_r), np.degrees(-0.99 * np.arctan(w_r / a3))],
+                       rtol=1e-6)
+    # the design reference of ex-shaping-4 peaks at 5 rad/s
+    assert E.check("ex-shaping-4", E.exercise("ex-shaping-4").solution()).passed
 
 
 def _km_root_sweep(alpha, *, k_max=1e7):
@@ -156,30 +181,38 @@ def test_dead_time_references_match_sampled_phase():
 
 
 def test_sign_convention_feedback_names_q_and_eq8():
-    res = E.check("ex-carlson-1", fo.alpha_from_q(-Fraction(1, 3)))  # used eq. 6: alpha = 2
+    res = E.check("ex-carlson-1", [fo.alpha_from_q(0.66), fo.alpha_from_q(-0.25)])  # eq. 6
     assert not res.passed
-    assert "your alpha gives q = -0.3333" in res.message
-    assert "the target was q = 0.3333" in res.message
+    assert "your alphas give q = 0.66, q = -0.25" in res.message
+    assert "the targets were q = -0.66, q = 0.25" in res.message
     assert "sign convention of eq. 8" in res.message
 
 
 @pytest.mark.parametrize(
     ("label", "answer", "words"),
     [
-        ("ex-carlson-1", 0.6, "gives q = 0.25"),  # no known mistake: generic, in q terms
-        ("ex-fractional-1", float(np.radians(36)), "radians"),
+        ("ex-carlson-1", [5.0, 0.6], "give q = -0.6667, q = 0.25"),  # generic, in q terms
+        ("ex-fractional-1", [-13.2, np.radians(-59.4)], "radians"),
+        ("ex-fractional-2", [2 / 3, 15.9], "180 - 90 gamma"),
+        ("ex-fractional-3", 3.0, "geometric mean"),
         ("ex-routh-1", None, None),  # replaced below by the 1/alpha answer
-        ("ex-carlson-2", sp.Symbol("G") ** sp.Rational(1, 3), "not equal"),
-        ("ex-carlson-2", sp.Symbol("x"), "it uses x"),
-        ("ex-carlson-3", ct.tf([2, 1], [1, 2]) * ct.tf([1], [1, 1]), "largest relative gap"),
+        ("ex-carlson-2", [sp.sqrt(sp.Symbol("G"))], "matches"),  # sympy.solve's list
+        ("ex-carlson-2", sp.Symbol("G") ** (sp.Symbol("m") / sp.Symbol("p")), "H**p"),
+        ("ex-carlson-2", -sp.sqrt(sp.Symbol("G")), "positive root"),
+        ("ex-carlson-2", sp.Symbol("G") ** 3, "neither"),
+        ("ex-carlson-3", 2 ** sp.Symbol("n"), "not equal"),
+        ("ex-carlson-3", (sp.Symbol("p") + 1) ** sp.Symbol("x"), "it uses x"),
+        ("ex-carlson-5", ct.tf([2, 1], [1, 2]) * ct.tf([1], [1, 1]), "largest relative gap"),
+        ("ex-shaping-1", [_eq13_a(3.0, np.sqrt(10.0)), -7.59], "sqrt(w_r)"),
+        ("ex-shaping-1", [-1.0, -7.59], "negative"),
         ("ex-dc-4", np.array([-2.4 + 1.8j, -2.4 - 1.8j]), "paper's claim implies"),
         ("ex-dc-4", [1.0, 2.0, 3.0], "not the closed-loop poles"),
         ("ex-dc-5", 21.64, "K_m = inf"),
         ("ex-routh-1", np.inf, "1/alpha in place of alpha"),
-        ("ex-shaping-3", ct.tf([1, 2], [1, 12.5]), "peaks at 5 rad/s"),
-        ("ex-shaping-3", ct.tf([1, 1 / 10], [1, 1 / 2.5]), "1/w_r"),
-        ("ex-shaping-3", ct.tf([1, 12.5], [1, 2]), "lag"),
-        ("ex-shaping-3", ct.tf([1, 2], [1, 3, 2]), "one zero and one pole"),
+        ("ex-shaping-4", ct.tf([1, 2], [1, 12.5]), "peaks at 5 rad/s"),
+        ("ex-shaping-4", ct.tf([1, 1 / 10], [1, 1 / 2.5]), "1/w_r"),
+        ("ex-shaping-4", ct.tf([1, 12.5], [1, 2]), "lag"),
+        ("ex-shaping-4", ct.tf([1, 2], [1, 3, 2]), "one zero and one pole"),
         ("ex-dead_time-3", ct.tf([1], [1]), "make the phase flat"),
         ("ex-dead_time-3", ct.tf([0.3], [1]), "overdamped"),
         ("ex-dead_time-3", ct.tf([1], [1, -1]), "right half-plane"),
@@ -191,7 +224,7 @@ def test_specific_feedback(label, answer, words):
         words = "1/alpha factor of eq. 16"
     res = E.check(label, answer)
     assert words in res.message, res.message
-    if label == "ex-shaping-3" and words.startswith("peaks at 5"):
+    if words in ("matches",) or words.startswith("peaks at 5"):
         assert res.passed, res.message  # zero 2, pole 12.5: peak at sqrt(25) = 5 rad/s
     else:
         assert not res.passed, res.message
@@ -225,13 +258,16 @@ def test_wrong_types_get_a_message_not_a_traceback(label, bad):
 @pytest.mark.parametrize(
     ("label", "answer", "words"),
     [
-        ("ex-carlson-1", ct.tf([1], [1, 1]), "real number"),
-        ("ex-carlson-1", [0.5, 0.5], "a list of 2 items"),
-        ("ex-carlson-3", 0.5, "control.TransferFunction"),
-        ("ex-carlson-3", ct.tf([[[1]], [[1]]], [[[1, 1]], [[1, 2]]]), "MIMO"),
-        ("ex-carlson-3", ct.tf([1], [1, 1], 0.1), "discrete-time"),
-        ("ex-carlson-2", "G", "not from a string"),
-        ("ex-carlson-2", sp.Eq(sp.Symbol("H") ** 2, sp.Symbol("G")), "not an expression"),
+        ("ex-fractional-3", ct.tf([1], [1, 1]), "real number"),
+        ("ex-fractional-3", [0.5, 0.5], "a list of 2 items"),
+        ("ex-carlson-1", ct.tf([1], [1, 1]), "array of numbers"),
+        ("ex-carlson-5", 0.5, "control.TransferFunction"),
+        ("ex-carlson-5", ct.tf([[[1]], [[1]]], [[[1, 1]], [[1, 2]]]), "MIMO"),
+        ("ex-carlson-5", ct.tf([1], [1, 1], 0.1), "discrete-time"),
+        ("ex-carlson-3", "n", "not from a string"),
+        ("ex-carlson-3", sp.Eq(sp.Symbol("n"), sp.Symbol("p")), "not an expression"),
+        ("ex-carlson-2", "G", "sympy expression"),
+        ("ex-carlson-2", [1, 2], "one fixed point"),
         ("ex-carlson-4", [1, 2, 3], "3 entries"),
         ("ex-dead_time-3", 1.0, "control.TransferFunction"),
     ],
@@ -243,16 +279,18 @@ def test_wrong_type_messages_name_the_expected_type(label, answer, words):
 
 
 def test_equivalent_forms_are_accepted():
-    ref = E.exercise("ex-carlson-3").solution()
-    assert E.check("ex-carlson-3", ct.ss(ref)).passed                 # state space
-    assert E.check("ex-carlson-3", ct.tf([4, 2], [2, 4])).passed      # unnormalised
-    assert E.check("ex-carlson-1", np.float32(0.5)).passed
-    assert E.check("ex-carlson-1", np.array(0.5)).passed
-    assert E.check("ex-carlson-1", sp.Rational(1, 2)).passed
+    ref = E.exercise("ex-carlson-5").solution()
+    assert E.check("ex-carlson-5", ct.ss(ref)).passed                 # state space
+    assert E.check("ex-carlson-5", ct.tf([4, 2], [2, 4])).passed      # unnormalised
+    assert E.check("ex-fractional-3", np.float32(1.0)).passed
+    assert E.check("ex-fractional-3", np.array(1.0)).passed
+    assert E.check("ex-fractional-3", sp.Integer(1)).passed
     assert E.check("ex-carlson-4", (1 / 3, 3)).passed                 # tuple
     G = sp.Symbol("G", positive=True)                                   # other assumptions
-    assert E.check("ex-carlson-2", G).passed
-    assert E.check("ex-carlson-2", sp.sqrt(sp.Symbol("G")) ** 2).passed
+    assert E.check("ex-carlson-2", G).passed                            # H**2 = G
+    assert E.check("ex-carlson-2", sp.sqrt(sp.Symbol("G"))).passed      # H = sqrt(G)
+    n, p = sp.symbols("n p")
+    assert E.check("ex-carlson-3", (p + 1) ** n / p - 1 / p).passed
     assert E.check("ex-dc-4", E.exercise("ex-dc-4").solution()[::-1]).passed
 
 
@@ -275,10 +313,10 @@ def test_not_answered_raises_only_not_answered(empty):
 
 
 def test_result_shows_itself_and_never_prints(capsys):
-    ok = E.check("ex-carlson-1", 0.5)
-    bad = E.check("ex-carlson-1", 2.0)
-    assert repr(ok).startswith("ex-carlson-1: correct.")
-    assert repr(bad).startswith("ex-carlson-1: not yet.")
+    ok = E.check("ex-fractional-3", 1.0)
+    bad = E.check("ex-fractional-3", 2.0)
+    assert repr(ok).startswith("ex-fractional-3: correct.")
+    assert repr(bad).startswith("ex-fractional-3: not yet.")
     assert "&#10004;" in ok._repr_html_() and "not yet" in bad._repr_html_()
     assert "&lt;" in E.CheckResult("x", False, "a < b")._repr_html_()  # escaped
     assert bool(ok) and not bool(bad)

@@ -16,10 +16,10 @@ for a label that is not registered.
 Examples
 --------
 >>> from fotools import exercises
->>> exercises.check("ex-carlson-1", 0.5).passed
+>>> exercises.check("ex-carlson-1", [4.882, 0.6]).passed
 True
->>> r = exercises.check("ex-carlson-1", 2.0)
->>> r.passed, "eq. 8" in r.message
+>>> r = exercises.check("ex-carlson-1", [0.2048, 1.667])   # eq. 6 used for both
+>>> r.passed, "sign convention of eq. 8" in r.message
 (False, True)
 >>> exercises.check("ex-carlson-1", None)
 Traceback (most recent call last):
@@ -66,8 +66,9 @@ def check(label, answer) -> CheckResult:
 
     Examples
     --------
-    >>> print(check("ex-carlson-1", 1 / 3).message)
-    your alpha gives q = 0.5, the target was q = 0.3333. You entered the order q itself; ...
+    >>> print(check("ex-carlson-1", [5.0, 0.6]).message)  # doctest: +NORMALIZE_WHITESPACE
+    your alphas give q = -0.6667, q = 0.25, the targets were q = -0.66, q = 0.25;
+    entries 0 (counting from 0) are off (tolerance: relative 0.001).
     """
     return run_check(exercise(label), answer)
 

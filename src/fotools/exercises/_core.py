@@ -37,7 +37,8 @@ import control as ct
 import numpy as np
 import sympy as sp
 
-__all__ = ["CheckResult", "Exercise", "Measure", "Mistake", "NotAnsweredError", "run_check"]
+__all__ = ["CheckResult", "Exercise", "Measure", "Mistake", "NotAnsweredError", "plain_symbols",
+           "run_check"]
 
 KINDS = ("number", "array", "tf", "sympy", "custom")
 
@@ -282,8 +283,9 @@ def _matches(ex: Exercise, m: Mistake, value) -> bool:
     if m.test is not None:
         try:
             return bool(m.test(value))
-        except (ValueError, TypeError, ArithmeticError):
-            return False
+        except (ValueError, TypeError, ArithmeticError, AttributeError, IndexError,
+                sp.SympifyError):
+            return False  # the answer is not of the shape this mistake looks at
     if m.wrong is None:
         return False
     key = ("wrong", m.description)
@@ -322,7 +324,7 @@ def _compare(ex: Exercise, value, ref) -> tuple[bool, str]:
                     f"{_fmt(w[k])} rad/s (tolerance: {ex.tolerance}, grid "
                     f"{_fmt(w[0])}..{_fmt(w[-1])} rad/s)")
     if ex.kind == "sympy":
-        a, r = _plain(value), _plain(ref)
+        a, r = plain_symbols(value), plain_symbols(ref)
         extra = sorted(str(s) for s in a.free_symbols - r.free_symbols)
         if extra:
             return False, f" (it uses {', '.join(extra)}, not among the symbols " \
@@ -335,7 +337,7 @@ def _response(sys: ct.TransferFunction, w: np.ndarray) -> np.ndarray:
     return np.asarray(sys(1j * w), dtype=complex).reshape(-1)
 
 
-def _plain(expr) -> sp.Expr:
+def plain_symbols(expr) -> sp.Expr:
     """Replace every free symbol by a plain Symbol of the same name."""
     expr = sp.sympify(expr)
     return expr.xreplace({s: sp.Symbol(s.name) for s in expr.free_symbols

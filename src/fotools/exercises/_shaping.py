@@ -1,4 +1,7 @@
-"""Exercises of the chapter "Shaping the phase" (book/shaping.md, eq. 9-13)."""
+"""Exercises of the chapter "Shaping the phase" (book/shaping.md, eq. 9-13).
+
+ex-shaping-1 to -3 are the chapter's; ex-shaping-4 (a design) is proposed for it.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +9,7 @@ from fractions import Fraction
 
 import control as ct
 import numpy as np
+import sympy as sp
 from scipy.optimize import brentq, minimize_scalar
 
 from ._api import FO
@@ -13,10 +17,11 @@ from ._core import Exercise, Measure, Mistake
 
 __all__ = ["EXERCISES"]
 
-Q = Fraction(1, 3)   # the order of the paper's G_ph1 (alpha = 0.5)
-WR = 3.0             # ex-shaping-1/2: the peak frequency asked for, rad/s
-WR3 = 5.0            # ex-shaping-3: the design target, rad/s
-PEAK_RTOL = 0.02     # ex-shaping-3: the peak may sit within 2 % of WR3
+Q1, WR1 = -0.5, 10.0     # ex-shaping-1: order and extremum frequency (rad/s)
+Q3, A3 = -0.99, 58.0     # ex-shaping-3: G_ph3 of eq. 21
+Q = Fraction(1, 3)       # ex-shaping-4: the order of the paper's G_ph1 (alpha = 0.5)
+WR3 = 5.0                # ex-shaping-4: the design target, rad/s
+PEAK_RTOL = 0.02         # ex-shaping-4: the peak may sit within 2 % of WR3
 
 
 def _fo():
@@ -39,16 +44,38 @@ def _peak(sys: ct.TransferFunction) -> tuple[float, float]:
     return w, float(np.degrees(np.angle(sys(1j * w))))
 
 
-def _a_for_peak(wr: float) -> float:
-    """The shift a >= 0 that puts the peak of K(s + a)**q (eq. 11) at wr, found numerically."""
+def _a_for_peak(q, wr: float) -> float:
+    """The shift a >= 0 that puts the extremum of K(s + a)**q (eq. 11) at wr, found numerically
+    from the measured extremum of fotools.shifted_shaper."""
     shaper = _fo().shifted_shaper
-    return float(brentq(lambda a: _peak(shaper(Q, a))[0] - wr, 0.0, 10 * wr**2, xtol=1e-12))
+    return float(brentq(lambda a: _peak(shaper(q, a))[0] - wr, 0.0, 10 * wr**2, xtol=1e-12))
 
 
-def _describe_a(a: float) -> str:
+def _a_and_peak() -> np.ndarray:
+    a = _a_for_peak(Q1, WR1)
+    return np.array([a, _peak(_fo().shifted_shaper(Q1, a))[1]])
+
+
+def _describe_a_peak(v) -> str:
+    a = float(v[0])
     if a < 0:
         return f"your a = {a:.4g} is negative (eq. 11 needs a >= 0)"
-    return f"your a puts the peak phase at w = {_peak(_fo().shifted_shaper(Q, a))[0]:.4g} rad/s"
+    w, ph = _peak(_fo().shifted_shaper(Q1, a))
+    return (f"your a puts the extremum at w = {w:.4g} rad/s (where the phase is {ph:.4g} "
+            f"degrees; you gave {float(v[1]):.4g})")
+
+
+def _offset_peak_limit():
+    """lim_{a -> oo} of eq. 10, w_r = sqrt((alpha + a)/(alpha (1 + alpha a))), by sympy."""
+    al, a = sp.symbols("alpha a", positive=True)
+    return sp.limit(sp.sqrt((al + a) / (al * (1 + al * a))), a, sp.oo)
+
+
+def _gph3() -> np.ndarray:
+    fo = _fo()
+    w, ph = _peak(fo.shifted_shaper(Q3, A3))
+    exact = np.degrees(fo.FractionalFactor(Q3, a=A3).phase_rad(np.array([w]))[0])
+    return np.array([w, ph, exact])
 
 
 def _first_order(sys: ct.TransferFunction) -> str:
@@ -85,49 +112,76 @@ EXERCISES = [
     Exercise(
         label="ex-shaping-1",
         chapter="shaping",
-        summary=f"For q = 1/3 (alpha = 0.5), find the shift a of K(s + a)**q (eq. 11) that puts "
-                f"the peak phase at w_r = {WR:g} rad/s (eq. 13).",
-        goal="Move the phase peak with the shift a: the peak sits at the geometric mean of the "
-             "zero and pole corners, eq. 13.",
-        kind="number",
-        what="the shift a",
-        reference=lambda: _a_for_peak(WR),
-        rtol=1e-3,
-        describe=_describe_a,
-        target=lambda: f"the target was w_r = {WR:g} rad/s",
+        summary=f"Design a shifted shaper K(s + a)**q with q = {Q1:g} whose phase extremum lies "
+                f"at w_r = {WR1:g} rad/s: answer [a, peak phase in degrees] (eq. 12, 13).",
+        goal="Move the phase extremum with the shift a: it sits at the geometric mean of the "
+             "zero and pole corners (eq. 13), and its size follows from alpha and w_r (eq. 12).",
+        kind="array",
+        what="[a, peak phase in degrees]",
+        reference=_a_and_peak,
+        rtol=2e-3,
+        describe=_describe_a_peak,
+        target=lambda: f"the target was w_r = {WR1:g} rad/s",
         mistakes=[
-            Mistake("put the zero corner (alpha + a), not the peak, at w_r",
-                    "You placed the zero at w_r; the peak is at the geometric mean of the "
-                    "zero and the pole, sqrt((alpha + a)(1 + alpha a)/alpha), eq. 13.",
-                    wrong=lambda: WR - float(_fo().alpha_from_q(Q))),
-            Mistake("solved eq. 13 without the square root (peak at w_r**2)",
-                    "Your peak sits at w_r**2: eq. 13 gives w_r as a square root.",
-                    wrong=lambda: _a_for_peak(WR**2)),
+            Mistake("gave the peak phase in radians",
+                    "Your peak phase is in radians; give it in degrees.",
+                    wrong=lambda: _a_and_peak() * [1, np.pi / 180]),
+            Mistake("lost the sign of the phase (q < 0 gives a phase dip)",
+                    "With q < 0 the shaper is a lag: its extremum is a phase *minimum*, a "
+                    "negative angle.",
+                    wrong=lambda: _a_and_peak() * [1, -1]),
+            Mistake("solved eq. 13 without squaring (peak at sqrt(w_r))",
+                    "Your a puts the extremum at sqrt(w_r): square eq. 13 before solving for a.",
+                    test=lambda v: v[0] >= 0 and abs(_peak(_fo().shifted_shaper(Q1, v[0]))[0]
+                                                     - np.sqrt(WR1)) < 1e-2 * np.sqrt(WR1)),
         ],
     ),
     Exercise(
         label="ex-shaping-2",
         chapter="shaping",
-        summary="Give the peak phase, in degrees, of the shaper of ex-shaping-1 (eq. 12).",
-        goal="The peak phase of a first-order shaper follows from alpha and w_r (eq. 12) and is "
-             "less than the exact q*90 degrees.",
-        kind="number",
-        what="peak phase in degrees",
-        reference=lambda: _peak(_fo().shifted_shaper(Q, _a_for_peak(WR)))[1],
-        rtol=2e-3,
+        summary="Give the limit, as a -> oo, of the offset shaper's peak frequency (eq. 10) "
+                "as a sympy expression in alpha.",
+        goal="See that K(s**q + a) cannot move its peak beyond the pole corner 1/alpha, however "
+             "large a is.",
+        kind="sympy",
+        what="the limit of w_r",
+        reference=_offset_peak_limit,
+        answer_hint="built from the sympy symbol alpha",
         mistakes=[
-            Mistake("gave radians instead of degrees",
-                    "That is the peak phase in radians; give it in degrees.",
-                    wrong=lambda: float(np.radians(_peak(_fo().shifted_shaper(
-                        Q, _a_for_peak(WR)))[1]))),
-            Mistake("gave the exact operator's phase q*90 degrees",
-                    "q*90 degrees is the phase of the exact s**q; the first-order realisation "
-                    "reaches less. Use eq. 12.",
-                    wrong=lambda: 90.0 * float(Q)),
+            Mistake("gave the limit of w_r**2 (forgot the square root of eq. 10)",
+                    "That is the limit of w_r**2; eq. 10 has a square root.",
+                    wrong=lambda: _offset_peak_limit() ** 2),
+            Mistake("gave the zero corner alpha instead of the pole corner",
+                    "As a grows the zero corner (a + alpha)/(1 + a alpha) tends to 1/alpha as "
+                    "well, and the peak is squeezed against the pole at 1/alpha.",
+                    wrong=lambda: sp.Symbol("alpha")),
         ],
     ),
     Exercise(
         label="ex-shaping-3",
+        chapter="shaping",
+        summary=f"For G_ph3 = (s + {A3:g})**({Q3:g}) of eq. 21: where does its first-order "
+                "realisation (eq. 11) peak, how much phase does it give there, and how much the "
+                "exact factor at that frequency? Answer [w_r in rad/s, phase of the realisation "
+                "in degrees, exact phase in degrees].",
+        goal="Compare a first-order realisation with the exact factor it stands for, at the "
+             "frequency where the realisation acts most.",
+        kind="array",
+        what="[w_r, realisation phase in degrees, exact phase in degrees]",
+        reference=_gph3,
+        rtol=2e-3,
+        mistakes=[
+            Mistake("gave the phases in radians",
+                    "Your phases are in radians; give them in degrees.",
+                    wrong=lambda: _gph3() * [1, np.pi / 180, np.pi / 180]),
+            Mistake("took the exact phase as q*90 degrees (the unshifted s**q)",
+                    "q*90 degrees is the phase of s**q; the exact (s + a)**q gives "
+                    "q*atan(w/a) at w.",
+                    wrong=lambda: _gph3() * [1, 1, 0] + [0, 0, 90 * Q3]),
+        ],
+    ),
+    Exercise(
+        label="ex-shaping-4",
         chapter="shaping",
         summary=f"Design a first-order shaper (one zero, one pole, stable, minimum phase) that "
                 f"adds phase lead with its peak at w_r = {WR3:g} rad/s (within "
@@ -137,7 +191,7 @@ EXERCISES = [
         kind="custom",
         what="your shaper",
         expected="a control.TransferFunction (first order)",
-        reference=lambda: _fo().shifted_shaper(Q, _a_for_peak(WR3)),
+        reference=lambda: _fo().shifted_shaper(Q, _a_for_peak(Q, WR3)),
         evaluate=_evaluate_design,
         mistakes=[
             Mistake("placed the peak at 1/w_r (inverted frequency)",
