@@ -6,7 +6,7 @@ Control System". Each module holds one concept; this file re-exports the
 public API explicitly.
 """
 
-from . import exercises, widgets  # checked exercises; the anywidget explorers
+from . import cases, exercises, widgets  # case studies; checked exercises; anywidget explorers
 from .bodeideal import (
     bode_ideal,
     ideal_overshoot_pct,
@@ -68,6 +68,7 @@ from .simulate import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "cases",
     "exercises",
     "widgets",
     "CARLSON_MAX_ORDER",

@@ -373,7 +373,8 @@ def step_metrics(t, y, final_value, *, settle_tol=0.02) -> StepMetrics:
     StepMetrics
         Overshoot is :math:`100 (\\max y - y_\\infty)/|y_\\infty|`, at least 0;
         the settling time is the first sample after which ``y`` stays within
-        the band (NaN if it leaves it at the last sample).
+        the band (NaN if it leaves it at the last sample); the peak time is
+        the time of the maximum, NaN when there is no overshoot.
 
     Examples
     --------
@@ -396,7 +397,10 @@ def step_metrics(t, y, final_value, *, settle_tol=0.02) -> StepMetrics:
         ts = math.nan
     else:
         ts = float(t[outside[-1] + 1])
-    return StepMetrics(float(over), ts, float(t[k]), yf)
+    if over < 1e-9:  # rounding noise of a monotone response that reaches its final value
+        over = 0.0
+    tp = float(t[k]) if over > 0 else math.nan  # no overshoot: no peak
+    return StepMetrics(float(over), ts, tp, yf)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,620 @@
+r"""The paper's two case studies as tested data (Section III, eq. 17-24, Fig. 1-4).
+
+Chapters and tests import the *same* loops and measurements from here.
+
+**DC motor (Section III-A).** Plant eq. 17 (:func:`fotools.dc_motor`), PI
+controller eq. 18, and four loops (:func:`dc_motor_loop`):
+
+* ``"pi"`` -- :math:`G_c G_p` alone;
+* ``"gph1"`` -- with :math:`G_{ph1} = (s+0.5)/(0.5s+1)` (eq. 20), the
+  first-order form of :math:`s^{1/3}`;
+* ``"cascade_exact"`` -- with the exact cascade of eq. 21,
+  :math:`s^{0.33}(s+5.8)^{-0.8}(s+58)^{-0.99}`;
+* ``"cascade_first_order"`` -- eq. 21 in the first-order realisations the
+  paper uses: :math:`G_{ph1}` times the eq. 11 forms of
+  :math:`(s+5.8)^{-0.8}` and :math:`(s+58)^{-0.99}`
+  (:func:`fotools.shapers.shifted_shaper`).
+
+The paper gives no loop gain for Fig. 2. :func:`dc_motor_case` offers the
+loop as printed (``K = 1``), ``K`` normalised so that every shaped loop
+crosses over where the PI loop does (0.265 rad/s, the default: the shaper
+is added without changing the bandwidth), or any chosen crossover. As
+printed, the cascade attenuates the loop by about 45 dB and moves the
+crossover to :math:`4\cdot 10^{-5}` rad/s.
+
+**Dead-time plant (Section III-B).** Plant eq. 22 (exact delay), PID eq. 23
+(ideal derivative, as printed) and the shaper of eq. 24,
+:math:`G_{ph} = 1/(s^{0.66} + 1)`, read as the inverse of the offset
+shaper :math:`K(s^q + a)` of eq. 9 with :math:`q = 0.66`, :math:`a = 1`,
+:math:`K = 1` (:func:`foptd_loop`):
+
+* ``"pid"`` -- :math:`G_c G e^{-s}`;
+* ``"first_order"`` -- with :math:`1/\mathrm{offset\_shaper}(0.66, 1)`, the
+  first-order realisation of eq. 9 inverted (the paper's Fig. 3);
+* ``"exact"`` -- with the exact :math:`1/((j\omega)^{0.66} + 1)`
+  (:class:`OffsetShapedLoop`);
+* ``"carlson1"``, ``"carlson2"``, ``"carlson3"`` -- with
+  :math:`1/(H_n(s) + 1)`, :math:`H_n` Carlson's n-step approximant of
+  :math:`s^{2/3}` at 1 rad/s (:func:`fotools.carlson_polynomials`; 0.66 is
+  read as 2/3), orders 2, 10, 42 (the paper's Fig. 4 "higher order
+  realized model").
+
+For every loop, :func:`dc_motor_case` / :func:`foptd_case` measure the gain
+crossover, phase margin, phase slope and 5-degree flat band at the
+crossover, and the overshoot spread over the paper's 20 % gain range
+(0.8x-1.2x, 21 gains) and over 0.5x-2x. A loop with fractional factors is
+simulated through a rational model whose order and frequency-response error
+(over one decade either side of the crossover) are part of the result.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import warnings
+from dataclasses import dataclass
+from fractions import Fraction
+
+import control as ct
+import numpy as np
+
+from . import _validate as _v
+from .carlson import carlson_polynomials
+from .fractional import ExactLoop, FractionalFactor, _root_angle, exact_loop
+from .isodamping import (
+    FlatBand,
+    OvershootSpread,
+    _series,
+    _tf_ss,
+    _zpk_ss,
+    flat_band,
+    gain_crossover,
+    overshoot_spread,
+    phase_margin_deg,
+    phase_slope,
+    realise,
+)
+from .pid import pid
+from .plants import dc_motor, foptd
+from .shapers import offset_shaper, shifted_shaper
+from .simulate import UnstableLoopWarning
+
+__all__ = [
+    "PAPER_GAINS",
+    "WIDE_GAINS",
+    "FLAT_TOL_DEG",
+    "DC_MOTOR_VARIANTS",
+    "FOPTD_VARIANTS",
+    "OffsetShapedLoop",
+    "ZpkShapedLoop",
+    "LoopCase",
+    "dc_motor_controller",
+    "foptd_controller",
+    "g_ph1",
+    "dc_motor_loop",
+    "foptd_loop",
+    "carlson_offset_inverse",
+    "dc_motor_case",
+    "foptd_case",
+]
+
+#: Gain multipliers of the paper's "20 %" range (Fig. 4): 0.8x to 1.2x, 21 values.
+PAPER_GAINS = tuple(float(x) for x in np.round(np.linspace(0.8, 1.2, 21), 12))
+#: The wider range: 0.5x to 2x, 21 values spaced evenly on a log scale.
+WIDE_GAINS = tuple(float(x) for x in np.round(np.geomspace(0.5, 2.0, 21), 12))
+#: Tolerance of the flat band reported for every case, degrees.
+FLAT_TOL_DEG = 5.0
+DC_MOTOR_VARIANTS = ("pi", "gph1", "cascade_exact", "cascade_first_order")
+FOPTD_VARIANTS = ("pid", "first_order", "exact", "carlson1", "carlson2", "carlson3")
+
+_CARLSON_N_DC = 2  # Carlson iterations used to simulate the exact eq. 21 cascade
+
+
+class _Derived:
+    """Evaluation methods shared by loops built on an ExactLoop ``base``."""
+
+    @property
+    def delay(self) -> float:
+        """Dead time of the loop in s."""
+        return self.base.delay
+
+    def phase_deg(self, omega) -> np.ndarray:
+        """Continuous phase in degrees."""
+        return np.degrees(self.phase_rad(omega))
+
+    def magnitude(self, omega) -> np.ndarray:
+        """Magnitude at ``omega``."""
+        return np.abs(self.response(omega))
+
+    def frd(self, omega) -> ct.FrequencyResponseData:
+        """The response as :class:`control.FrequencyResponseData`."""
+        w = np.sort(_v.omega(omega))
+        return ct.frd(self.response(w), w)
+
+
+@dataclass(frozen=True)
+class OffsetShapedLoop(_Derived):
+    r"""An exact loop divided by an offset factor: :math:`L(s)/(K(s^q + a))`.
+
+    Eq. 24's shaper :math:`1/(s^{0.66} + 1)` is not a product of
+    :math:`(s+a)^q` factors, so :class:`~fotools.fractional.ExactLoop` cannot
+    hold it; this class has the same evaluation interface (``response``,
+    ``phase_rad``, ``phase_deg``, ``magnitude``, ``log_derivative``,
+    ``frd``), so every function of :mod:`fotools.isodamping` accepts it.
+
+    Parameters
+    ----------
+    base : ExactLoop
+        The rest of the loop (controller, plant, delay).
+    q : float
+        Order of the offset factor, in (-1, 1), not 0.
+    a : float
+        Offset, >= 0.
+    K : float, optional
+        Gain, > 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> L = OffsetShapedLoop(exact_loop(), 0.5, 1.0)          # 1/(sqrt(s) + 1)
+    >>> bool(np.isclose(L.response(4.0)[0], 1 / (np.sqrt(4j) + 1)))
+    True
+    """
+
+    base: ExactLoop
+    q: float
+    a: float
+    K: float = 1.0
+
+    def __post_init__(self):
+        if not isinstance(self.base, ExactLoop):
+            raise TypeError(f"base must be an ExactLoop, got {type(self.base).__name__}")
+        object.__setattr__(self, "q", _v.order_q(self.q))
+        object.__setattr__(self, "a", _v.nonnegative(self.a, "a"))
+        object.__setattr__(self, "K", _v.positive(self.K, "K"))
+
+    def _offset(self, w):
+        return self.K * (np.exp(self.q * np.log(1j * w)) + self.a)
+
+    def response(self, omega) -> np.ndarray:
+        """Complex response at ``omega`` (rad/s)."""
+        w = _v.omega(omega)
+        return self.base.response(w) / self._offset(w)
+
+    def phase_rad(self, omega) -> np.ndarray:
+        """Continuous phase in rad (the offset factor's angle stays in (0, q pi/2))."""
+        w = _v.omega(omega)
+        return self.base.phase_rad(w) - np.angle(self._offset(w))
+
+    def log_derivative(self, omega) -> np.ndarray:
+        r"""Analytic :math:`d\ln L/d\ln\omega`; the offset factor gives :math:`q s^q/(s^q + a)`."""
+        w = _v.omega(omega)
+        sq = np.exp(self.q * np.log(1j * w))
+        return self.base.log_derivative(w) - self.q * sq / (sq + self.a)
+
+    def scaled(self, gain) -> OffsetShapedLoop:
+        """The same loop times a gain."""
+        return OffsetShapedLoop(self.base * gain, self.q, self.a, self.K)
+
+
+@dataclass(frozen=True, eq=False)
+class ZpkShapedLoop(_Derived):
+    r"""An exact loop times a rational shaper kept in zero-pole-gain form.
+
+    For high-order realised shapers (Carlson approximants of order 10-40),
+    whose expanded polynomials are inaccurate in floating point. Same
+    evaluation interface as :class:`~fotools.fractional.ExactLoop`; the phase
+    is continuous (summed root angles) and ``system`` is a well-conditioned
+    state-space cascade of base and shaper, for simulation.
+
+    Parameters
+    ----------
+    base : ExactLoop
+        The rest of the loop (rational part and delay; no fractional factors).
+    zeros, poles : array_like
+        Zeros and poles of the shaper (left half-plane).
+    gain : float
+        Its gain: shaper = gain * prod(s - z)/prod(s - p).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> L = ZpkShapedLoop(exact_loop(), [-1.0], [-2.0], 3.0)      # 3 (s+1)/(s+2)
+    >>> bool(np.isclose(L.response(1.0)[0], 3 * (1j + 1) / (1j + 2)))
+    True
+    """
+
+    base: ExactLoop
+    zeros: np.ndarray
+    poles: np.ndarray
+    gain: float
+
+    def __post_init__(self):
+        if not isinstance(self.base, ExactLoop) or self.base.factors:
+            raise TypeError("base must be an ExactLoop without fractional factors")
+        object.__setattr__(self, "zeros", np.asarray(self.zeros, dtype=complex))
+        object.__setattr__(self, "poles", np.asarray(self.poles, dtype=complex))
+        object.__setattr__(self, "gain", _v.nonzero(self.gain, "gain"))
+        if self.zeros.size > self.poles.size:
+            raise ValueError("the shaper must be proper: more zeros than poles")
+
+    @functools.cached_property
+    def system(self) -> ct.StateSpace:
+        """Rational part (base times shaper) as a state-space cascade, without the delay."""
+        return _series([_tf_ss(self.base.rational), _zpk_ss(self.zeros, self.poles, self.gain)])
+
+    def response(self, omega) -> np.ndarray:
+        """Complex response at ``omega`` (rad/s)."""
+        w = _v.omega(omega)
+        jw = 1j * w[:, None]
+        shaper = self.gain * np.prod(jw - self.zeros, axis=1) / np.prod(jw - self.poles, axis=1)
+        return self.base.response(w) * shaper
+
+    def phase_rad(self, omega) -> np.ndarray:
+        """Continuous phase in rad."""
+        w = _v.omega(omega)
+        ph = self.base.phase_rad(w) + (np.pi if self.gain < 0 else 0.0)
+        for z in self.zeros:
+            ph = ph + _root_angle(z, w)
+        for p in self.poles:
+            ph = ph - _root_angle(p, w)
+        return ph
+
+    def log_derivative(self, omega) -> np.ndarray:
+        r"""Analytic :math:`d\ln L/d\ln\omega`."""
+        w = _v.omega(omega)
+        jw = 1j * w[:, None]
+        d = np.sum(jw / (jw - self.zeros), axis=1) - np.sum(jw / (jw - self.poles), axis=1)
+        return self.base.log_derivative(w) + d
+
+    def scaled(self, gain) -> ZpkShapedLoop:
+        """The same loop times a gain."""
+        return ZpkShapedLoop(self.base * gain, self.zeros, self.poles, self.gain)
+
+
+@dataclass(frozen=True)
+class LoopCase:
+    """Measured iso-damping figures of one loop of a case study.
+
+    Attributes
+    ----------
+    name : str
+        Variant name (e.g. ``"cascade_exact"``).
+    loop : ExactLoop or OffsetShapedLoop
+        The exact loop at gain 1 (the frequency-domain metrics use it).
+    gain : float
+        Nominal loop gain K the metrics refer to.
+    model_order : int
+        States of the rational model that was simulated.
+    model_error_db, model_error_deg : float
+        Largest gain (dB) and phase (deg) error of that model against
+        ``loop`` over ``model_band`` (0 where the loop is rational).
+    model_band : tuple of float
+        Band of the error, rad/s (one decade either side of ``wgc``).
+    wgc : float
+        Gain crossover of ``gain * loop`` in rad/s.
+    pm_deg : float
+        Phase margin in degrees.
+    slope_deg_per_decade : float
+        Phase slope at ``wgc``.
+    flat : FlatBand
+        Band around ``wgc`` where the phase stays within ``FLAT_TOL_DEG``.
+    spread_paper : OvershootSpread
+        Over ``PAPER_GAINS`` times ``gain``.
+    spread_wide : OvershootSpread
+        Over ``WIDE_GAINS`` times ``gain``.
+    """
+
+    name: str
+    loop: object
+    gain: float
+    model_order: int
+    model_error_db: float
+    model_error_deg: float
+    model_band: tuple
+    wgc: float
+    pm_deg: float
+    slope_deg_per_decade: float
+    flat: FlatBand
+    spread_paper: OvershootSpread
+    spread_wide: OvershootSpread
+
+
+def dc_motor_controller() -> ct.TransferFunction:
+    """The PI controller of eq. 18, :math:`1.64 + 2.64/s`.
+
+    Examples
+    --------
+    >>> [float(c) for c in dc_motor_controller().num[0][0]]
+    [1.64, 2.64]
+    """
+    return pid(1.64, 2.64, 0.0)
+
+
+def foptd_controller() -> ct.TransferFunction:
+    """The PID controller of eq. 23, :math:`0.364 + 0.22/s + 0.149 s` (ideal derivative).
+
+    Examples
+    --------
+    >>> [float(c) for c in foptd_controller().num[0][0]]
+    [0.149, 0.364, 0.22]
+    """
+    return pid(0.364, 0.22, 0.149)
+
+
+def g_ph1() -> ct.TransferFunction:
+    """The phase shaper of eq. 20, :math:`(s + 0.5)/(0.5 s + 1)` (first-order :math:`s^{1/3}`).
+
+    Examples
+    --------
+    >>> [float(c) for c in g_ph1().den[0][0]]
+    [0.5, 1.0]
+    """
+    return ct.tf([1.0, 0.5], [0.5, 1.0])
+
+
+def dc_motor_loop(variant):
+    """One loop of the DC-motor case at gain 1 (see the module docstring).
+
+    Parameters
+    ----------
+    variant : {"pi", "gph1", "cascade_exact", "cascade_first_order"}
+
+    Returns
+    -------
+    ExactLoop
+
+    Raises
+    ------
+    ValueError
+        For an unknown variant.
+
+    Examples
+    --------
+    >>> L = dc_motor_loop("cascade_exact")
+    >>> [f.q for f in L.factors], [f.a for f in L.factors]
+    ([0.33, -0.8, -0.99], [0.0, 5.8, 58.0])
+    """
+    base = dc_motor_controller() * dc_motor()
+    if variant == "pi":
+        return exact_loop(base)
+    if variant == "gph1":
+        return exact_loop(base * g_ph1())
+    if variant == "cascade_exact":
+        return exact_loop(base, FractionalFactor(0.33), FractionalFactor(-0.8, a=5.8),
+                          FractionalFactor(-0.99, a=58.0))
+    if variant == "cascade_first_order":
+        return exact_loop(base * g_ph1() * shifted_shaper(-0.8, 5.8) * shifted_shaper(-0.99, 58.0))
+    raise ValueError(f"variant must be one of {DC_MOTOR_VARIANTS}, got {variant!r}")
+
+
+def carlson_offset_inverse(q, a, n, *, about=1.0) -> ct.StateSpace:
+    r"""Rational model of :math:`1/(s^q + a)` with :math:`s^q` replaced by Carlson's approximant.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order, a small fraction m/p (see :func:`fotools.carlson_polynomials`);
+        pass ``Fraction(2, 3)`` for the paper's 0.66.
+    a : float
+        Offset, >= 0.
+    n : int
+        Carlson iterations, >= 1.
+    about : float, optional
+        Centre frequency of the approximant :math:`H(s) = \text{about}^q
+        H_1(s/\text{about})`, rad/s.
+
+    Returns
+    -------
+    control.StateSpace
+        :math:`D/(N + aD)` for :math:`H = N/D`, as a cascade of first- and
+        second-order sections with poles from 50-digit root finding, so
+        orders of several tens stay accurate.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> H = carlson_offset_inverse(Fraction(2, 3), 1.0, 2)
+    >>> H.nstates, round(abs(complex(H(1j))), 4)    # exact |1/(j^(2/3) + 1)| = 0.5774
+    (10, 0.577)
+    """
+    return _zpk_ss(*_carlson_offset_zpk(q, a, n, about))
+
+
+def foptd_loop(variant):
+    """One loop of the dead-time case at gain 1 (see the module docstring).
+
+    Parameters
+    ----------
+    variant : {"pid", "first_order", "exact", "carlson1", "carlson2", "carlson3"}
+
+    Returns
+    -------
+    ExactLoop, OffsetShapedLoop or ZpkShapedLoop
+        With the exact 1 s dead time; the Carlson variants keep their
+        high-order shaper in zero-pole form (:class:`ZpkShapedLoop`).
+
+    Raises
+    ------
+    ValueError
+        For an unknown variant.
+
+    Examples
+    --------
+    >>> foptd_loop("exact").delay, foptd_loop("carlson2").system.nstates   # 2 + 10 states
+    (1.0, 12)
+    """
+    P = foptd()
+    base = foptd_controller() * P.rational
+    if variant == "pid":
+        return exact_loop(base, delay=P.delay)
+    if variant == "first_order":
+        return exact_loop(base / offset_shaper(0.66, 1.0), delay=P.delay)
+    if variant == "exact":
+        return OffsetShapedLoop(exact_loop(base, delay=P.delay), 0.66, 1.0)
+    if variant in ("carlson1", "carlson2", "carlson3"):
+        z, p, k = _carlson_offset_zpk(Fraction(2, 3), 1.0, int(variant[-1]), 1.0)
+        return ZpkShapedLoop(exact_loop(base, delay=P.delay), z, p, k)
+    raise ValueError(f"variant must be one of {FOPTD_VARIANTS}, got {variant!r}")
+
+
+@functools.lru_cache(maxsize=32)
+def dc_motor_case(variant, *, crossover="pi") -> LoopCase:
+    """Iso-damping measurements of one DC-motor loop.
+
+    Parameters
+    ----------
+    variant : str
+        One of :data:`DC_MOTOR_VARIANTS`.
+    crossover : "pi", None or float, optional
+        Nominal gain. ``"pi"`` (default): K set so that the loop crosses over
+        where the PI loop does (0.265 rad/s), i.e. the shaper is added
+        without changing the bandwidth. ``None``: K = 1, the loop as printed
+        (the paper gives no gain for Fig. 2). A float: K set so that the loop
+        crosses over at that frequency (rad/s).
+
+    Returns
+    -------
+    LoopCase
+
+    Raises
+    ------
+    ValueError
+        For an unknown variant or a non-positive crossover.
+
+    Notes
+    -----
+    The exact cascade (eq. 21) is simulated through Carlson realisations
+    (n = 2) of its three factors; 0.33 is read as 1/3 and -0.99 as -1, and
+    the resulting error is in ``model_error_deg``.
+
+    Examples
+    --------
+    >>> c = dc_motor_case("pi")
+    >>> round(c.wgc, 4), round(c.pm_deg, 1)
+    (0.2649, 90.3)
+    """
+    loop = dc_motor_loop(variant)
+    if crossover is None:
+        gain = 1.0
+    else:
+        w_ref = (_first_crossover(dc_motor_loop("pi")) if crossover == "pi"
+                 else _v.positive(crossover, "crossover"))
+        gain = float(1.0 / loop.magnitude(w_ref)[0])
+    return _measure(variant, loop, gain, n=_CARLSON_N_DC)
+
+
+@functools.lru_cache(maxsize=16)
+def foptd_case(variant) -> LoopCase:
+    """Iso-damping measurements of one loop of the dead-time case (nominal gain 1).
+
+    Parameters
+    ----------
+    variant : str
+        One of :data:`FOPTD_VARIANTS`. ``"exact"`` is simulated through
+        ``"carlson3"``'s model; its error against the exact shaper is reported.
+
+    Returns
+    -------
+    LoopCase
+
+    Examples
+    --------
+    >>> c = foptd_case("pid")
+    >>> round(c.wgc, 3), round(c.pm_deg, 1)
+    (1.033, 54.4)
+    """
+    loop = foptd_loop(variant)
+    if variant == "exact":
+        model = foptd_loop("carlson3")
+        return _measure(variant, loop, 1.0, model=model)
+    if isinstance(loop, ZpkShapedLoop):
+        return _measure(variant, loop, 1.0, model=loop, reference=foptd_loop("exact"))
+    return _measure(variant, loop, 1.0)
+
+
+# -- private helpers ---------------------------------------------------------
+
+
+def _carlson_offset_zpk(q, a, n, about):
+    """Zeros, poles, gain of D/(N + a D), H = N/D Carlson's approximant of s^q at ``about``.
+
+    The integer coefficients are exact; the roots come from the float companion matrix.
+    Checked against 50-digit roots (mpmath) for n = 3 (order 42): the response agrees to
+    5e-12 relative, because the product form is insensitive to the splitting of the double
+    roots of D (D is a square for q = 2/3).
+    """
+    a = _v.nonnegative(a, "a")
+    about = _v.positive(about, "about")
+    poly = carlson_polynomials(q, n)
+    deg = len(poly.den) - 1
+    scale = about ** -np.arange(deg, -1, -1.0)  # s -> s/about, highest power first
+    num = np.array([float(c) for c in poly.num]) * scale * about ** float(poly.q)
+    den = np.array([float(c) for c in poly.den]) * scale
+    char = num + a * den
+    return _clean(np.roots(den)), _clean(np.roots(char)), float(den[0] / char[0])
+
+
+def _clean(roots):
+    r = np.asarray(roots, dtype=complex)
+    real = np.abs(r.imag) <= 1e-12 * np.maximum(1.0, np.abs(r))
+    r = np.where(real, r.real + 0j, r)
+    # keep exact conjugate pairs (np.roots returns them up to rounding)
+    upper = r[r.imag > 0]
+    return np.concatenate([r[r.imag == 0], upper, upper.conj()])
+
+
+def _first_crossover(loop):
+    w = gain_crossover(loop, w_range=(1e-7, 1e4))
+    if w.size == 0:
+        raise ValueError("the loop has no gain crossover in (1e-7, 1e4) rad/s")
+    return float(w[0])
+
+
+def _measure(name, loop, gain, *, n=None, model=None, reference=None) -> LoopCase:
+    scaled = loop * gain if isinstance(loop, ExactLoop) else loop.scaled(gain)
+    wgc = _first_crossover(scaled)
+    band = (wgc / 10.0, wgc * 10.0)
+    pm = phase_margin_deg(scaled, wgc)
+    slope = float(phase_slope(scaled, wgc)[0] * 180.0 / math.pi * math.log(10.0))
+    flat = flat_band(scaled, wgc, FLAT_TOL_DEG)
+    # the rational model that is simulated, and its error against the exact loop
+    if model is not None:  # simulated through a rational model given in zero-pole form
+        system, delay = model.system, model.delay
+        err_db, err_deg = _model_error(model, reference if reference is not None else loop, band)
+    elif isinstance(loop, ExactLoop) and loop.factors:
+        real = realise(loop, n, band=band)
+        system, delay = real.system, real.delay
+        err_db, err_deg = real.max_gain_error_db, real.max_phase_error_deg
+    else:
+        system, delay = loop.rational, loop.delay
+        err_db, err_deg = 0.0, 0.0
+    order = system.nstates if isinstance(system, ct.StateSpace) else len(system.den[0][0]) - 1
+    t_final = _horizon(wgc, delay)
+    spreads = []
+    for mult in (PAPER_GAINS, WIDE_GAINS):
+        gains = gain * np.array(mult)
+        spreads.append(_spread(system, gains, delay, t_final))
+    return LoopCase(name, loop, float(gain), int(order), float(err_db), float(err_deg), band,
+                    wgc, pm, slope, flat, spreads[0], spreads[1])
+
+
+def _model_error(model_loop, exact, band):
+    w = np.logspace(math.log10(band[0]), math.log10(band[1]), 400)
+    ratio = model_loop.response(w) / exact.response(w)
+    return (float(np.max(np.abs(20 * np.log10(np.abs(ratio))))),
+            float(np.max(np.abs(np.degrees(np.angle(ratio))))))
+
+
+def _horizon(wgc, delay):
+    """Simulation horizon: 60/wgc, at least 20 delays, rounded up to one significant digit."""
+    t = max(60.0 / wgc, 20.0 * delay)
+    unit = 10.0 ** math.floor(math.log10(t))
+    return float(math.ceil(t / unit) * unit)
+
+
+def _spread(system, gains, delay, t_final):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnstableLoopWarning)  # recorded in .stable instead
+        dt = None if delay == 0 else delay / max(1, round(delay / (t_final / 3000.0)))
+        return overshoot_spread(system, gains, delay=delay, t_final=t_final, dt=dt)
