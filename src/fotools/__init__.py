@@ -7,6 +7,13 @@ public API explicitly.
 """
 
 from . import cases, exercises, widgets  # case studies; checked exercises; anywidget explorers
+from .alphasearch import (
+    AlphaSearch,
+    alpha_search,
+    characteristic_polynomial,
+    paper_routh_rows,
+    shaped_loop,
+)
 from .bodeideal import (
     bode_ideal,
     ideal_overshoot_pct,
@@ -43,6 +50,7 @@ from .isodamping import (
 )
 from .pid import ClosedLoopModes, closed_loop_modes, pid
 from .plants import DeadTimePlant, dc_motor, foptd
+from .routh import RouthArray, RouthConditions, UndecidableSignError, routh_array, routh_conditions
 from .shapers import (
     PhasePeak,
     bilinear_phase_peak,
@@ -63,6 +71,13 @@ from .simulate import (
     closed_loop_step,
     closed_loop_step_pade,
     closed_loop_steps,
+)
+from .stability import (
+    CrossoverEstimate,
+    MarginalGain,
+    gain_crossover_estimate,
+    marginal_gain,
+    stability_ratio,
 )
 
 __version__ = "0.1.0"
@@ -130,4 +145,19 @@ __all__ = [
     "phase_slope_deg_per_decade",
     "realise",
     "step_metrics",
+    "RouthArray",
+    "RouthConditions",
+    "UndecidableSignError",
+    "routh_array",
+    "routh_conditions",
+    "CrossoverEstimate",
+    "MarginalGain",
+    "gain_crossover_estimate",
+    "marginal_gain",
+    "stability_ratio",
+    "AlphaSearch",
+    "alpha_search",
+    "characteristic_polynomial",
+    "paper_routh_rows",
+    "shaped_loop",
 ]

@@ -246,7 +246,7 @@ class RouthConditions(NamedTuple):
     """First-column conditions of eq. 19 and the gains they allow."""
 
     conditions: tuple
-    """sympy inequalities ``entry > 0``, one per first-column entry that is not a positive number."""
+    """sympy inequalities ``entry > 0``, one per first-column entry not already positive."""
     interval: sp.Set | None
     """The set of real gains satisfying all of them, or None if other symbols remain."""
     array: RouthArray

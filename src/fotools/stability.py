@@ -395,7 +395,8 @@ def _phase_crossings(loop, w_a, w_b):
     out = []
     for i in np.nonzero(np.diff(level))[0]:
         lo, hi = w[i], w[i + 1]
-        for lev in range(int(min(level[i], level[i + 1])) + 1, int(max(level[i], level[i + 1])) + 1):
+        lev_a, lev_b = sorted((int(level[i]), int(level[i + 1])))
+        for lev in range(lev_a + 1, lev_b + 1):
             target = 2 * np.pi * lev - np.pi
 
             def f(x, target=target):
