@@ -122,6 +122,7 @@ def test_zip_holds_notebooks_readme_and_the_library(edition):
     assert not list(unpacked.rglob("__pycache__"))
 
 
+@pytest.mark.book  # executes every chapter: deselect with -m "not book" for a quick run
 @pytest.mark.parametrize("md", CHAPTERS, ids=lambda p: p.stem)
 def test_student_notebook_runs_raising_only_not_answered(edition, md):
     _, _, unpacked = edition
