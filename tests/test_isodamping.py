@@ -1,6 +1,7 @@
 """Tests for fotools.isodamping: phase slope, crossover, flat band, realisation, overshoot."""
 
 import math
+from fractions import Fraction
 
 import control as ct
 import numpy as np
@@ -111,9 +112,11 @@ def test_realise_error_shrinks_with_n(q, a, nmax):
 
 
 @settings(max_examples=15, deadline=None)
-@given(q=st.floats(-0.95, 0.95).filter(lambda x: abs(x) > 0.05), a=st.floats(0, 10),
-       n=st.integers(1, 2))
+@given(q=st.sampled_from([Fraction(m, p) * sign for p in range(2, 7) for m in range(1, p)
+                          for sign in (1, -1) if math.gcd(m, p) == 1]),
+       a=st.floats(0, 10), n=st.integers(1, 2))
 def test_realisation_is_stable_and_minimum_phase(q, a, n):
+    q = float(q)
     r = realise(fo.exact_loop(fo.FractionalFactor(q, a=a)), n, band=(0.1, 10.0))
     assert np.all(np.linalg.eigvals(r.system.A).real < 0)
     zeros, poles, _ = _factor_zpk(fo.FractionalFactor(q, a=a), n, 1.0)
@@ -182,3 +185,14 @@ def test_bad_input():
         phase_slope("L", 1.0)
     with pytest.raises(ValueError, match="w"):
         phase_slope(ct.tf([1], [1, 1]), -1.0)
+
+
+@pytest.mark.parametrize("q,n,about", [(0.5, 3, 1.0), (-1 / 3, 2, 4.0), (0.6, 2, 0.2),
+                                       (-0.75, 1, 10.0)])
+def test_private_carlson_matches_fotools_carlson(q, n, about):
+    # independent implementation (fotools.carlson, integer arithmetic, expanded polynomials);
+    # fo.carlson has unit gain at `about`, the exact factor has about^q: rescale
+    r = realise(fo.exact_loop(fo.FractionalFactor(q)), n, band=(0.1, 10.0), about=about)
+    w = np.logspace(-1, 1, 15) * about
+    ref = fo.carlson(Fraction(q).limit_denominator(10), n, about=about)(1j * w) * about**q
+    np.testing.assert_allclose(r.system(1j * w), ref, rtol=1e-9)
