@@ -299,6 +299,8 @@ def test_unknown_label_lists_the_valid_ones():
         E.check("ex-carlson-99", 0.5)
     with pytest.raises(ValueError, match="label must be one of"):
         E.check(3, 0.5)
+    with pytest.raises(ValueError, match="did you mean 'ex-carlson-1'"):
+        E.check("ex_carlson-1", 0.5)
 
 
 @pytest.mark.parametrize("empty", [None, Ellipsis])

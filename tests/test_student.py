@@ -117,7 +117,8 @@ def test_zip_holds_notebooks_readme_and_the_library(edition):
     out, notebooks, unpacked = edition
     for p in notebooks:
         assert (unpacked / p.name).read_bytes() == p.read_bytes()
-    assert (unpacked / "README.md").exists() and (unpacked / "requirements.txt").exists()
+    for name in ("README.md", "requirements.txt", "constraints.txt"):
+        assert (unpacked / name).exists(), name
     assert (unpacked / "fotools" / "exercises" / "__init__.py").exists()
     assert not list(unpacked.rglob("__pycache__"))
 

@@ -12,7 +12,8 @@ notes), this writes ``_build/student/<chapter>.ipynb`` (via jupytext) with
       fo.exercises.check("ex-carlson-1", answer)
 
 and a zip, ``_build/student/fotools-student.zip``, that a lecturer can hand
-out: the notebooks, a README, ``requirements.txt`` and the ``fotools`` package
+out: the notebooks, a README, ``requirements.txt`` (with its
+``constraints.txt``) and the ``fotools`` package
 itself (so that ``import fotools`` works next to the notebooks).
 
 Design of the empty answers: ``fotools.exercises.check`` raises
@@ -194,10 +195,12 @@ def build(out: Path = OUT, root: Path = ROOT) -> tuple[list[Path], Path]:
         notebooks.append(path)
     readme = out / "README.md"
     readme.write_text(_README)
-    shutil.copy(root / "requirements.txt", out / "requirements.txt")
+    pins = [out / name for name in ("requirements.txt", "constraints.txt")]
+    for p in pins:  # requirements.txt reads its transitive pins from constraints.txt
+        shutil.copy(root / p.name, p)
     zpath = out / ZIP_NAME
     with zipfile.ZipFile(zpath, "w", zipfile.ZIP_DEFLATED) as z:
-        for p in [*notebooks, readme, out / "requirements.txt"]:
+        for p in [*notebooks, readme, *pins]:
             z.write(p, f"fotools-student/{p.name}")
         pkg = root / "src" / "fotools"
         for p in sorted(pkg.rglob("*")):

@@ -29,6 +29,8 @@ fotools.exercises._core.NotAnsweredError: not answered yet (ex-carlson-1)
 
 from __future__ import annotations
 
+import difflib
+
 from . import _carlson, _dc_motor, _dead_time, _fractional, _routh, _shaping
 from ._core import CheckResult, Exercise, Mistake, NotAnsweredError, run_check
 
@@ -76,7 +78,9 @@ def check(label, answer) -> CheckResult:
 def exercise(label) -> Exercise:
     """The registered :class:`Exercise` for ``label`` (raises ValueError listing valid labels)."""
     if not isinstance(label, str) or label not in _REGISTRY:
-        raise ValueError(f"label must be one of {', '.join(labels())}; got {label!r}")
+        close = difflib.get_close_matches(str(label), labels(), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ValueError(f"label must be one of {', '.join(labels())}; got {label!r}{hint}")
     return _REGISTRY[label]
 
 
