@@ -52,12 +52,18 @@ def _skip_or_fail(reason: str):
     pytest.skip(reason)
 
 
-def free_port() -> int:
+def _free_port() -> int:
     import socket
 
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+@pytest.fixture(scope="session")
+def free_port():
+    """A function returning a free TCP port on 127.0.0.1."""
+    return _free_port
 
 
 @pytest.fixture(scope="session")
@@ -88,7 +94,7 @@ def site_url(site_html):
     import sys
     import time
 
-    port = free_port()
+    port = _free_port()
     proc = subprocess.Popen(
         [sys.executable, "-m", "http.server", "--bind", "127.0.0.1", str(port)],
         cwd=site_html, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -307,6 +307,13 @@ def test_loop_kernel_updates_on_gain_change():
     assert w.last_kernel_update_s < 1.0
 
 
+def test_loop_kernel_sends_no_nan():
+    w = LoopExplorer(**LOOPS["dc_motor_eq21"])
+    w.K = 1.0  # no gain crossover in the range: the numbers are missing, sent as null
+    assert w.kernel["wgc"] is None and w.kernel["band"] == [None, None]
+    json.dumps(w.kernel, allow_nan=False)
+
+
 def test_loop_clamps_stages():
     w = LoopExplorer(**LOOPS["dc_motor_eq21"])
     w.stages = [{**w.stages[0], "q": 1.5}, {**w.stages[1], "a": -2.0}, w.stages[2]]

@@ -9,6 +9,7 @@ own when they belong to the current state.
 
 from __future__ import annotations
 
+import math
 import time
 
 import anywidget
@@ -64,8 +65,19 @@ class Explorer(anywidget.AnyWidget):
             numbers = self.kernel_numbers()
         except (ValueError, ArithmeticError, ImportError) as err:
             numbers = {"error": str(err)}
-        self.kernel = {"state": self.state_dict(), **numbers}
+        self.kernel = {"state": self.state_dict(), **_finite_or_none(numbers)}
         self.last_kernel_update_s = time.perf_counter() - t0
+
+
+def _finite_or_none(x):
+    """JSON has no NaN or inf: send them as null."""
+    if isinstance(x, dict):
+        return {k: _finite_or_none(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_finite_or_none(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
 
 
 def clamp(value: float, lo: float, hi: float, name: str) -> tuple[float, str]:
