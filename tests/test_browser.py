@@ -289,12 +289,12 @@ def jupyterlab(tmp_path_factory, free_port):
     env = {**os.environ, "JUPYTER_CONFIG_DIR": str(work / "config"),
            "JUPYTER_RUNTIME_DIR": str(work / "runtime")}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--LabApp.expose_app_in_browser=True",
-         "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={port}", "--ServerApp.port_retries=0",
-         "--IdentityProvider.token=", "--ServerApp.password=", "--ServerApp.disable_check_xsrf=True",
+        [sys.executable, "-m", "jupyter", "lab", "--no-browser",
+         "--LabApp.expose_app_in_browser=True", "--ServerApp.ip=127.0.0.1",
+         f"--ServerApp.port={port}", "--ServerApp.port_retries=0", "--IdentityProvider.token=",
+         "--ServerApp.password=", "--ServerApp.disable_check_xsrf=True",
          f"--ServerApp.root_dir={work}", "--allow-root", "--LabApp.news_url=",
-         "--LabApp.check_for_updates_class="
-         "jupyterlab.NeverCheckForUpdate"],
+         "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"],
         cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=(work / "lab.log").open("w"))
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
@@ -327,7 +327,8 @@ def test_jupyterlab_runs_the_explorers_and_the_kernel_follows_a_slider(chromium,
     page.on("pageerror", lambda e: errors.append(str(e)))
     try:
         page.goto(f"{jupyterlab}/lab/tree/explorers.ipynb", wait_until="load")
-        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.started", timeout=60000)
+        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.started",
+                               timeout=60000)
         page.wait_for_selector(".jp-Notebook", timeout=60000)
         page.wait_for_function(  # the kernel is up
             "() => document.querySelector('.jp-Notebook') && "
@@ -341,7 +342,8 @@ def test_jupyterlab_runs_the_explorers_and_the_kernel_follows_a_slider(chromium,
         box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)
         before = _paths(box)
         slider = box.locator("input[type=range][data-name='K']")
-        slider.evaluate("el => { el.value = '3'; el.dispatchEvent(new Event('input')); }")  # K = 1e3
+        # log slider: position 3 is K = 1e3, where the loop has a gain crossover
+        slider.evaluate("el => { el.value = '3'; el.dispatchEvent(new Event('input')); }")
         page.wait_for_timeout(100)
         assert _paths(box) != before
         # the Python observer recomputes the numbers with fotools; they come back for the
