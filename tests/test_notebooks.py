@@ -3,7 +3,8 @@
 This is what a reader does who downloads a chapter's notebook and runs it with
 only ``requirements.txt`` installed: the MyST source is converted with jupytext
 into a temporary ``.ipynb`` and executed with nbclient, working directory
-``book/``, solutions included. One test per chapter, each bounded by a
+``book/``, solutions included; a solution cell that ends in
+``fo.exercises.check(...)`` must show a passed check. One test per chapter, each bounded by a
 120 s wall-clock limit (and 120 s per cell). Marked ``book`` so that
 ``pytest -m "not book"`` leaves it out.
 """
@@ -67,4 +68,17 @@ def test_chapter_runs_in_a_fresh_kernel(md, tmp_path):
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
               if o.output_type == "error"]
     assert not errors, [f"{e.ename}: {e.evalue}" for e in errors]
+    if md.stem != "lecturer":  # the lecturer's page shows a wrong answer on purpose
+        _worked_checks_pass(nb)
     print(f"{md.stem}: executed in {elapsed:.1f} s")
+
+
+def _worked_checks_pass(nb):
+    """A solution cell ending in fo.exercises.check(...) must show a passed check."""
+    for c in nb.cells:
+        lines = c.source.strip().splitlines() if c.cell_type == "code" else []
+        if not lines or not lines[-1].startswith("fo.exercises.check("):
+            continue
+        shown = [o["data"].get("text/plain", "") for o in c.outputs
+                 if o.output_type == "execute_result"]
+        assert shown and ": correct." in shown[0], f"worked solution fails its check: {shown}"
