@@ -1,0 +1,186 @@
+"""Benchmark: the explorers' update time per slider event, measured in the page.
+
+Figures:
+
+* in-page time per slider event of the LoopExplorer (DC-motor cascade of
+  eq. 21, 400 frequencies), from ``performance.now()`` in headless Chromium:
+  the event handler (JS math + SVG update), and the handler plus a forced
+  style/layout pass. Target: a median under 16 ms, one frame at 60 Hz (the 95th
+  percentile and maximum are reported beside it). Measured on the
+  built static site (``_build/html``, or ``FOTOOLS_SITE_HTML``) when it exists;
+  otherwise on a bare page that loads the same ``_esm`` from a Blob URL, as
+  anywidget does, with a minimal model (said in the report);
+* the kernel-side update time in JupyterLab: the Python observer that
+  recomputes the live numbers with fotools after each slider event
+  (``LoopExplorer.numbers``), timed in Python (the comm round trip is not in it).
+
+Run: ``python bench/run.py --only widgets``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import fotools as fo
+from fotools.widgets import LoopExplorer
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--no-first-run", "--disable-sync"]
+EVENTS = 200
+TARGET_MS = 16.0
+
+_HARNESS = """<!doctype html><meta charset="utf-8"><title>LoopExplorer harness</title>
+<div id="root"></div>
+<script type="module">
+const esm = await (await fetch("loop.esm.js")).text();
+const mod = await import(URL.createObjectURL(new Blob([esm], {type: "text/javascript"})));
+const state = await (await fetch("state.json")).json();
+const listeners = {};
+const model = {
+  get: (k) => state[k],
+  set: (k, v) => { state[k] = v; (listeners["change:" + k] || []).forEach((f) => f()); },
+  on: (e, f) => { (listeners[e] = listeners[e] || []).push(f); },
+  save_changes() {},
+};
+mod.default.render({model, el: document.getElementById("root")});
+window.harnessReady = true;
+</script>
+"""
+
+# Move one slider through 20 positions, EVENTS times; time each event in the page.
+_MEASURE = """([index, name, events]) => {
+  const box = document.querySelectorAll(".fo-explorer")[index];
+  const el = box.querySelector(`input[type=range][data-name='${name}']`);
+  const lo = +el.min, hi = +el.max;
+  const handler = [], layout = [];
+  for (let i = 0; i < events; i++) {
+    const v = lo + ((hi - lo) * (i % 20)) / 19;
+    const t0 = performance.now();
+    el.value = String(v);
+    el.dispatchEvent(new Event("input", {bubbles: true}));
+    const t1 = performance.now();
+    box.getBoundingClientRect();
+    void document.body.offsetHeight;
+    const t2 = performance.now();
+    handler.push(t1 - t0);
+    layout.push(t2 - t0);
+  }
+  return {handler, layout};
+}"""
+
+
+def _explorer() -> LoopExplorer:
+    return LoopExplorer(fo.dc_motor(), fo.pid(1.64, 2.64, 0.0),
+                        stages=[(0.33, 0.0), (-0.8, 5.8), (-0.99, 58.0)], K=300.0, n_freq=400)
+
+
+def _site() -> Path | None:
+    html = Path(os.environ.get("FOTOOLS_SITE_HTML", ROOT / "_build" / "html"))
+    return html if (html / "book" / "explorers.html").exists() else None
+
+
+def _measure_in_browser(folder: Path, path: str, index: int, ready_js: str) -> dict:
+    import socket
+
+    from playwright.sync_api import sync_playwright
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = subprocess.Popen([sys.executable, "-m", "http.server", "--bind", "127.0.0.1",
+                               str(port)], cwd=folder, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(0.5)
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            ctx = browser.new_context()
+            local = f"http://127.0.0.1:{port}/"
+            ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
+                (local, "blob:")) else r.abort())
+            page = ctx.new_page()
+            page.goto(local + path)
+            page.wait_for_function(ready_js, timeout=30000)
+            out = {}
+            for name in ("K", "q1"):
+                page.evaluate(_MEASURE, [index, name, 20])  # warm up the JIT
+                out[name] = page.evaluate(_MEASURE, [index, name, EVENTS])
+            browser.close()
+        return out
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+
+
+def _stats(xs: list[float]) -> tuple[float, float, float]:
+    xs = sorted(xs)
+    return statistics.median(xs), xs[int(0.95 * (len(xs) - 1))], xs[-1]
+
+
+def _kernel_update_ms() -> float:
+    w = _explorer()
+    gains = [100.0 * 1.1 ** k for k in range(30)]
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for g in gains:
+            w.K = g  # the observer recomputes w.kernel with fotools
+        best = min(best, (time.perf_counter() - t0) / len(gains))
+    return best * 1e3
+
+
+def run() -> list[str]:
+    lines = ["## Widgets: update time per slider event", ""]
+    if not Path(CHROMIUM).exists():
+        lines += [f"Chromium not found at {CHROMIUM}: the in-page figures are not measured.", ""]
+        results, where = None, ""
+    else:
+        site = _site()
+        if site is not None:
+            where = f"the built static site ({site}, book/explorers.html, explorer 3)"
+            results = _measure_in_browser(
+                site, "book/explorers.html", 2,
+                "() => document.querySelectorAll('.fo-explorer path.fo-line').length > 4")
+        else:
+            where = ("a bare page loading the same _esm from a Blob URL (the static site is not "
+                     "built; run `make book` to measure on it)")
+            w = _explorer()
+            with tempfile.TemporaryDirectory() as tmp:
+                folder = Path(tmp)
+                (folder / "index.html").write_text(_HARNESS)
+                (folder / "loop.esm.js").write_text(w._esm)
+                state = {k: v for k, v in w.get_state().items() if not k.startswith("_")}
+                (folder / "state.json").write_text(json.dumps(state, allow_nan=False))
+                results = _measure_in_browser(folder, "index.html", 0, "() => window.harnessReady")
+    lines += [f"LoopExplorer, DC-motor cascade of eq. 21, 400 frequencies; measured in {where}; "
+              f"{EVENTS} events per slider, times from performance.now() in the page. "
+              f"Load average during the run: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
+              "the 95th percentile and the maximum grow with other work on the machine, the "
+              "median is the typical event.", "",
+              "| figure | median | 95th pct | max | target | result |",
+              "|---|---|---|---|---|---|"]
+    if results:
+        for name, label in (("K", "loop gain K"), ("q1", "stage 1 order q1")):
+            for key, what in (("handler", "event handler (math + SVG)"),
+                              ("layout", "handler + forced layout")):
+                med, p95, mx = _stats(results[name][key])
+                ok = "pass" if med < TARGET_MS else "FAIL"
+                lines.append(f"| {label}: {what} | {med:.2f} ms | {p95:.2f} ms | {mx:.2f} ms "
+                             f"| < {TARGET_MS:g} ms (median) | {ok} |")
+    kernel = _kernel_update_ms()
+    lines.append(f"| kernel side: Python observer (fotools numbers) per K change | {kernel:.2f} ms "
+                 f"| | | (none; JupyterLab only) | info |")
+    return lines
+
+
+if __name__ == "__main__":
+    print("\n".join(run()))
