@@ -15,6 +15,8 @@ import control as ct
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import fotools as fo
 from fotools import exercises as E
@@ -347,3 +349,19 @@ def test_registry_rejects_bad_definitions():
         E.Exercise("x", "c", "s", "g", "vector", lambda: 0, "x")
     with pytest.raises(ValueError, match="omega"):
         E.Exercise("x", "c", "s", "g", "tf", lambda: 0, "x")
+
+
+_ANY = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),
+    st.text(max_size=4), st.booleans(), st.complex_numbers(allow_nan=False, max_magnitude=1e6),
+    st.lists(st.floats(-1e6, 1e6), max_size=4), st.tuples(st.floats(-1e3, 1e3)),
+    st.dictionaries(st.text(max_size=2), st.integers(), max_size=2),
+)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(answer=_ANY, label=st.sampled_from(LABELS))
+def test_check_never_raises_on_any_answer(label, answer):
+    # property: any non-empty answer gives a CheckResult with a message, never an exception
+    res = E.check(label, answer)
+    assert isinstance(res, E.CheckResult) and res.message

@@ -26,10 +26,11 @@ def _fo():
 
 
 def _q_of(alpha) -> str:
-    try:
-        return f"q = {_fo().q_from_alpha(alpha):.4g}"
-    except ValueError:
-        return f"no admissible order (alpha = {alpha:.4g} is not > 0, or is 1)"
+    if alpha == 1:
+        return "q = 0 (alpha = 1 is no fractional order)"
+    if alpha <= 0:
+        return f"no order (alpha = {alpha:.4g} is not > 0)"
+    return f"q = {_fo().q_from_alpha(alpha):.4g}"
 
 
 def _G():

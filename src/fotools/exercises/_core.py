@@ -227,13 +227,14 @@ def run_check(ex: Exercise, answer) -> CheckResult:
 def _said(ex: Exercise, value) -> str:
     if ex.describe is not None:
         return ex.describe(value)
+    what = ex.what.removeprefix("the ")
     if ex.kind == "number":
-        return f"your {ex.what} is {_fmt(value)}"
+        return f"your {what} is {_fmt(value)}"
     if ex.kind == "array":
-        return f"your {ex.what} is {np.array2string(np.asarray(value), precision=4)}"
+        return f"your {what} is {np.array2string(np.asarray(value), precision=4)}"
     if ex.kind == "sympy":
-        return f"your {ex.what} is {value}"
-    return f"your {ex.what} = {_tf_str(value)}"
+        return f"your {what} is {value}"
+    return f"your {what} = {_tf_str(value)}"
 
 
 def _tf_str(sys: ct.TransferFunction) -> str:
