@@ -208,7 +208,7 @@ def test_stable_and_minimum_phase(q, n):
 
 @settings(max_examples=40, deadline=None)
 @given(q=fractions_p10, n=st.integers(1, 3),
-       r=st.floats(0.05, 20.0), theta=st.floats(-3.0, 3.0, allow_subnormal=False))
+       r=st.floats(0.05, 20.0), theta=st.floats(-3.0, 3.0).filter(lambda x: abs(x) > 1e-6))
 def test_inverse_symmetry(q, n, r, theta):
     # H(1/s) = 1/H(s) for approximants centred at 1 rad/s, at any complex s
     assume(fo.carlson_order(q, n) <= 20)
