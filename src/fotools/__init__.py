@@ -32,6 +32,7 @@ from .carlson import (
     carlson_response,
     order_fraction,
 )
+from .controllers import ClosedLoopModes, closed_loop_modes, pid
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
 from .isodamping import (
@@ -48,7 +49,7 @@ from .isodamping import (
     realise,
     step_metrics,
 )
-from .pid import ClosedLoopModes, closed_loop_modes, pid
+from .oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .plants import DeadTimePlant, dc_motor, foptd
 from .routh import RouthArray, RouthConditions, UndecidableSignError, routh_array, routh_conditions
 from .shapers import (
@@ -160,4 +161,8 @@ __all__ = [
     "characteristic_polynomial",
     "paper_routh_rows",
     "shaped_loop",
+    "OUSTALOUP_MAX_TF_ORDER",
+    "OustaloupZpk",
+    "oustaloup",
+    "oustaloup_zpk",
 ]

@@ -60,6 +60,7 @@ import numpy as np
 
 from . import _validate as _v
 from .carlson import carlson_polynomials
+from .controllers import pid
 from .fractional import ExactLoop, FractionalFactor, _root_angle, exact_loop
 from .isodamping import (
     FlatBand,
@@ -74,7 +75,6 @@ from .isodamping import (
     phase_slope,
     realise,
 )
-from .pid import pid
 from .plants import dc_motor, foptd
 from .shapers import offset_shaper, shifted_shaper
 from .simulate import UnstableLoopWarning

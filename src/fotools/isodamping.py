@@ -156,22 +156,7 @@ def phase_margin_deg(L, wgc):
 
 
 class FlatBand(NamedTuple):
-    """The interval around ``wgc`` where the phase stays within ``tol_deg``.
-
-    Attributes
-    ----------
-    w_low, w_high : float
-        Ends of the band in rad/s.
-    width_decades : float
-        :math:`\\log_{10}(w_{high}/w_{low})`.
-    phase_deg : float
-        Phase at ``wgc`` in degrees.
-    tol_deg : float
-        The tolerance used.
-    clipped : bool
-        True if the band reached an end of the search range (then it is at
-        least this wide).
-    """
+    """The interval around ``wgc`` where the phase stays within ``tol_deg``."""
 
     w_low: float
     w_high: float
@@ -179,6 +164,17 @@ class FlatBand(NamedTuple):
     phase_deg: float
     tol_deg: float
     clipped: bool
+
+
+FlatBand.w_low.__doc__ = 'Ends of the band in rad/s (float).'
+FlatBand.w_high.__doc__ = 'Ends of the band in rad/s (float).'
+FlatBand.width_decades.__doc__ = r":math:`\log_{10}(w_{high}/w_{low})` (float)."
+FlatBand.phase_deg.__doc__ = 'Phase at ``wgc`` in degrees (float).'
+FlatBand.tol_deg.__doc__ = 'The tolerance used (float).'
+FlatBand.clipped.__doc__ = (
+    'True if the band reached an end of the search range (then it is at least this '
+    'wide) (bool).'
+)
 
 
 def flat_band(L, wgc, tol_deg, *, decades=4.0, points_per_decade=400) -> FlatBand:

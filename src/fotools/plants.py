@@ -73,15 +73,7 @@ def dc_motor(*, J=0.01, b=0.1, K=0.01, R=1.0, L=0.5) -> ct.TransferFunction:
 
 
 class DeadTimePlant(NamedTuple):
-    """A rational plant followed by an exact dead time.
-
-    Attributes
-    ----------
-    rational : control.TransferFunction
-        The delay-free part.
-    delay : float
-        Dead time in seconds.
-    """
+    """A rational plant followed by an exact dead time."""
 
     rational: ct.TransferFunction
     delay: float
@@ -90,6 +82,10 @@ class DeadTimePlant(NamedTuple):
     def loop(self) -> ExactLoop:
         """The plant as an :class:`~fotools.fractional.ExactLoop` (exact dead time)."""
         return exact_loop(self.rational, delay=self.delay)
+
+
+DeadTimePlant.rational.__doc__ = 'The delay-free part (control.TransferFunction).'
+DeadTimePlant.delay.__doc__ = 'Dead time in seconds (float).'
 
 
 def foptd(*, K=5.0, T=1.5, L=1.0) -> DeadTimePlant:

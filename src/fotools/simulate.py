@@ -51,24 +51,7 @@ class UnstableLoopWarning(RuntimeWarning):
 
 
 class StepResult(NamedTuple):
-    """Closed-loop unit-step response.
-
-    Attributes
-    ----------
-    t : numpy.ndarray
-        Sample times in s, ``t[k] = k * dt``.
-    y : numpy.ndarray
-        Output (right limits at jumps).
-    e : numpy.ndarray
-        Error ``r - y`` (right limits).
-    dt : float
-        Step size used, in s.
-    delay_steps : int
-        Dead time in samples (``delay = delay_steps * dt``).
-    stable : bool
-        Whether the simulated loop is asymptotically stable (see Notes of
-        :func:`closed_loop_step`).
-    """
+    """Closed-loop unit-step response."""
 
     t: np.ndarray
     y: np.ndarray
@@ -78,24 +61,19 @@ class StepResult(NamedTuple):
     stable: bool
 
 
-class StepSweep(NamedTuple):
-    """Step responses of one loop at several gains (rows follow ``gains``).
+StepResult.t.__doc__ = 'Sample times in s, ``t[k] = k * dt`` (numpy.ndarray).'
+StepResult.y.__doc__ = 'Output (right limits at jumps) (numpy.ndarray).'
+StepResult.e.__doc__ = 'Error ``r - y`` (right limits) (numpy.ndarray).'
+StepResult.dt.__doc__ = 'Step size used, in s (float).'
+StepResult.delay_steps.__doc__ = 'Dead time in samples (``delay = delay_steps * dt``) (int).'
+StepResult.stable.__doc__ = (
+    'Whether the simulated loop is asymptotically stable (see Notes of '
+    ':func:`closed_loop_step`) (bool).'
+)
 
-    Attributes
-    ----------
-    gains : numpy.ndarray
-        Loop gains K.
-    t : numpy.ndarray
-        Sample times in s.
-    y : numpy.ndarray
-        Outputs, shape ``(len(gains), len(t))``.
-    dt : float
-        Step size in s.
-    delay_steps : int
-        Dead time in samples.
-    stable : numpy.ndarray
-        One bool per gain.
-    """
+
+class StepSweep(NamedTuple):
+    """Step responses of one loop at several gains (rows follow ``gains``)."""
 
     gains: np.ndarray
     t: np.ndarray
@@ -103,6 +81,14 @@ class StepSweep(NamedTuple):
     dt: float
     delay_steps: int
     stable: np.ndarray
+
+
+StepSweep.gains.__doc__ = 'Loop gains K (numpy.ndarray).'
+StepSweep.t.__doc__ = 'Sample times in s (numpy.ndarray).'
+StepSweep.y.__doc__ = 'Outputs, shape ``(len(gains), len(t))`` (numpy.ndarray).'
+StepSweep.dt.__doc__ = 'Step size in s (float).'
+StepSweep.delay_steps.__doc__ = 'Dead time in samples (int).'
+StepSweep.stable.__doc__ = 'One bool per gain (numpy.ndarray).'
 
 
 def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:

@@ -1,4 +1,4 @@
-"""Tests for fotools.pid: eq. 18, eq. 23, the derivative filter and the eq. 18 claim."""
+"""Tests for fotools.controllers (fo.pid): eq. 18, eq. 23, derivative filter, eq. 18 claim."""
 
 import control as ct
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fotools.pid import closed_loop_modes, pid
+from fotools.controllers import closed_loop_modes, pid
 from fotools.plants import dc_motor
 
 gain = st.floats(-10, 10).filter(lambda x: abs(x) > 1e-3)

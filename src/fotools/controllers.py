@@ -1,5 +1,9 @@
 r"""PID controllers (eq. 18 and eq. 23) and the modes of a unity-feedback loop.
 
+The module is called ``controllers`` (not ``pid``) so that ``fotools.pid`` is always the
+function: a submodule of the same name would replace it whenever the module is imported
+by path (pytest --import-mode=importlib does that for doctests).
+
 :func:`pid` builds the parallel PID controller
 
 .. math:: C(s) = K_p + \frac{K_i}{s} + \frac{K_d s}{1 + s T_d/N},
@@ -94,21 +98,18 @@ def pid(Kp, Ki, Kd, *, N=None) -> ct.TransferFunction:
 
 
 class ClosedLoopModes(NamedTuple):
-    """Poles of a closed loop with their natural frequencies and damping ratios.
-
-    Attributes
-    ----------
-    poles : numpy.ndarray
-        Complex poles, sorted by natural frequency.
-    wn : numpy.ndarray
-        Natural frequencies :math:`|p|` in rad/s.
-    zeta : numpy.ndarray
-        Damping ratios :math:`-\\mathrm{Re}(p)/|p|` (NaN for a pole at 0).
-    """
+    """Poles of a closed loop with their natural frequencies and damping ratios."""
 
     poles: np.ndarray
     wn: np.ndarray
     zeta: np.ndarray
+
+
+ClosedLoopModes.poles.__doc__ = 'Complex poles, sorted by natural frequency (numpy.ndarray).'
+ClosedLoopModes.wn.__doc__ = 'Natural frequencies :math:`|p|` in rad/s (numpy.ndarray).'
+ClosedLoopModes.zeta.__doc__ = (
+    r"Damping ratios :math:`-\mathrm{Re}(p)/|p|` (NaN for a pole at 0) (numpy.ndarray)."
+)
 
 
 def closed_loop_modes(L, *, K=1.0) -> ClosedLoopModes:
