@@ -329,10 +329,10 @@ def test_result_shows_itself_and_never_prints(capsys):
 
 def test_catalogue_covers_every_exercise():
     rows = E.catalogue()
-    assert [r["label"] for r in rows] == LABELS
+    assert [r.label for r in rows] == LABELS
     for r in rows:
-        assert r["goal"] and r["summary"] and r["answer"] and r["tolerance"]
-        assert r["mistakes"], f"{r['label']} recognises no typical mistake"
+        assert r.goal and r.summary and r.answer and r.tolerance
+        assert r.mistakes, f"{r.label} recognises no typical mistake"
     assert E.labels("carlson") == [lab for lab in LABELS if lab.startswith("ex-carlson-")]
 
 

@@ -30,12 +30,13 @@ fotools.exercises._core.NotAnsweredError: not answered yet (ex-carlson-1)
 from __future__ import annotations
 
 import difflib
+from typing import NamedTuple
 
 from . import _carlson, _dc_motor, _dead_time, _fractional, _routh, _shaping
 from ._core import CheckResult, Exercise, Mistake, NotAnsweredError, run_check
 
-__all__ = ["CheckResult", "Exercise", "Mistake", "NotAnsweredError", "check", "exercise",
-           "labels", "catalogue"]
+__all__ = ["CatalogueRow", "CheckResult", "Exercise", "Mistake", "NotAnsweredError", "check",
+           "exercise", "labels", "catalogue"]
 
 _CHAPTERS = (_fractional, _carlson, _shaping, _routh, _dc_motor, _dead_time)
 _REGISTRY: dict[str, Exercise] = {ex.label: ex for mod in _CHAPTERS for ex in mod.EXERCISES}
@@ -89,18 +90,23 @@ def labels(chapter: str | None = None) -> list[str]:
     return [lab for lab, ex in _REGISTRY.items() if chapter is None or ex.chapter == chapter]
 
 
-def catalogue() -> list[dict]:
-    """One row per exercise for the lecturer's notes: label, chapter, summary, goal,
-    answer type, tolerance and the typical mistakes the checker recognises."""
+class CatalogueRow(NamedTuple):
+    """One exercise as the lecturer's notes show it."""
+
+    label: str
+    chapter: str
+    summary: str
+    goal: str
+    answer: str
+    tolerance: str
+    mistakes: tuple[str, ...]
+
+
+def catalogue() -> list[CatalogueRow]:
+    """One row per exercise, in book order: label, chapter, summary, learning goal, answer
+    type, tolerance and the typical mistakes the checker recognises."""
     return [
-        {
-            "label": ex.label,
-            "chapter": ex.chapter,
-            "summary": ex.summary,
-            "goal": ex.goal,
-            "answer": ex.expected_type,
-            "tolerance": ex.tolerance,
-            "mistakes": [m.description for m in ex.mistakes],
-        }
+        CatalogueRow(ex.label, ex.chapter, ex.summary, ex.goal, ex.expected_type, ex.tolerance,
+                     tuple(m.description for m in ex.mistakes))
         for ex in _REGISTRY.values()
     ]
