@@ -102,6 +102,7 @@ class RouthArray:
     auxiliary: tuple = ()
     s: sp.Symbol = sp.Symbol("s")
     _signs: tuple = field(default=(), repr=False, compare=False)
+    _exact: tuple | None = field(default=None, repr=False, compare=False)
 
     # -- structure ----------------------------------------------------------
     @property
@@ -147,7 +148,10 @@ class RouthArray:
         return self._signs
 
     def sign_changes(self) -> int:
-        """Number of sign changes in the first column = number of right-half-plane roots.
+        """Number of sign changes in the first column.
+
+        It equals the number of right-half-plane roots whenever no root lies
+        on the imaginary axis (see :attr:`n_rhp` for the one exception).
 
         Raises
         ------
@@ -168,12 +172,24 @@ class RouthArray:
 
     @property
     def n_rhp(self) -> int:
-        """Number of roots with positive real part (:meth:`sign_changes`)."""
+        """Number of roots with positive real part.
+
+        This is :meth:`sign_changes`, except when the epsilon method met a
+        polynomial with roots on the imaginary axis: the small
+        :math:`\varepsilon` then pushes those roots to one side and the count
+        of the table is off. For numeric coefficients that case is detected
+        exactly (the imaginary-axis roots are the common roots of the even and
+        odd parts) and the count is taken from the factors instead.
+        """
+        if self._exact is not None:
+            return self._exact[0]
         return self.sign_changes()
 
     @property
     def n_imaginary(self) -> int:
-        """Number of roots on the imaginary axis (0 unless a row of zeros occurred)."""
+        """Number of roots on the imaginary axis (0 unless a special case occurred)."""
+        if self._exact is not None:
+            return self._exact[1]
         if not self.auxiliary:
             return 0
         k, _ = self.auxiliary[0]
@@ -337,9 +353,13 @@ def routh_array(coeffs, *, s=None) -> RouthArray:
         rows.append(_pad(new, width, zero))
         _fix_row(rows, i, n, s, eps, eps_rows, aux)
     signs = tuple(_field_sign(r[0]) for r in rows)
+    exact = None
+    if (eps_rows or aux) and not params:
+        exact = _exact_counts(cs, s, _count_changes(signs), bool(eps_rows))
     return RouthArray(coeffs=tuple(cs),
                       rows=tuple(tuple(e.as_expr() for e in r) for r in rows),
-                      epsilon_rows=tuple(eps_rows), auxiliary=tuple(aux), s=s, _signs=signs)
+                      epsilon_rows=tuple(eps_rows), auxiliary=tuple(aux), s=s, _signs=signs,
+                      _exact=exact)
 
 
 def routh_conditions(poly, K, *, s=None) -> RouthConditions:
@@ -512,6 +532,66 @@ def _expr_sign(e):
     if e.is_zero:
         return 0
     return None
+
+
+def _exact_counts(cs, s, table_changes, used_epsilon):
+    """(n_rhp, n_imaginary) of a numeric polynomial, exact, for the special cases.
+
+    The roots shared by p(s) and p(-s) (symmetric about the origin, imaginary
+    axis included) are the roots of g = gcd(even part, odd part); g = s^m G(s^2)
+    and its imaginary-axis roots are s = 0 (m of them) and the negative real
+    roots x = -w^2 of G.
+    """
+    p = sp.Poly(cs, s, domain=sp.QQ)
+    even = sp.Poly([c if (len(cs) - 1 - i) % 2 == 0 else 0 for i, c in enumerate(cs)], s,
+                   domain=sp.QQ)
+    g = sp.gcd(even, p - even)
+    if g.degree() < 1:
+        return (_rhp_cauchy(p) if used_epsilon else table_changes), 0
+    m = min(mon[0] for mon in g.monoms())
+    x = sp.Symbol("x")
+    G = sp.Poly(sum((c * x ** ((mon[0] - m) // 2) for mon, c in g.terms()), sp.Integer(0)),
+                x, domain=sp.QQ)
+    n_imag = m + 2 * sum(k * f.count_roots(None, 0) for f, k in G.sqf_list()[1]
+                         if f.degree() > 0)
+    if not used_epsilon:
+        return table_changes, n_imag
+    h = sp.div(p, g)[0]
+    return _rhp_cauchy(h) + (g.degree() - n_imag) // 2, n_imag
+
+
+def _rhp_cauchy(p):
+    """Right-half-plane roots of p (no roots symmetric about 0) from a Cauchy index.
+
+    With p(jw) = R(w) + j I(w), the argument principle gives
+    n_lhp - n_rhp = Ind(I/R) for even degree and -Ind(R/I) for odd degree
+    (sign fixed on s + 1 and s^2 + 3 s + 2); the Cauchy index over the real
+    line is the drop in sign variations of the Sturm chain of the pair.
+    """
+    n = p.degree()
+    if n < 1:
+        return 0
+    w = sp.Symbol("w", real=True)
+    pj = sp.expand(p.as_expr().subs(p.gen, sp.I * w))
+    R = sp.Poly(sp.re(pj), w, domain=sp.QQ)
+    I_ = sp.Poly(sp.im(pj), w, domain=sp.QQ)
+    f, g = (R, I_) if n % 2 == 0 else (I_, R)
+    chain = [f, g]
+    while not chain[-1].is_zero:
+        chain.append(-sp.rem(chain[-2], chain[-1]))
+    chain = [c for c in chain if not c.is_zero]
+
+    def variations(sign_at):
+        return _count_changes([sign_at(c) for c in chain])
+
+    def at_plus(c):
+        return int(sp.sign(c.LC()))
+
+    def at_minus(c):
+        return int(sp.sign(c.LC())) * (-1) ** c.degree()
+
+    index = variations(at_minus) - variations(at_plus)
+    return (n + index) // 2 if n % 2 == 0 else (n - index) // 2
 
 
 def _count_changes(signs) -> int:
