@@ -168,3 +168,11 @@ def test_bad_variants():
         cases.foptd_loop("carlson4")
     with pytest.raises(ValueError, match="crossover"):
         cases.dc_motor_case("pi", crossover=-1.0)
+
+
+def test_case_steps_reproduce_the_measurement():
+    c = cases.foptd_case("carlson2")
+    sweep = c.steps()
+    over = [fo.step_metrics(sweep.t, y, 1.0).overshoot_pct for y in sweep.y]  # integrator: y -> 1
+    np.testing.assert_allclose(over, c.spread_paper.overshoot_pct, atol=1e-12)
+    assert c.model.nstates == c.model_order == 12

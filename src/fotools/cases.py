@@ -77,7 +77,7 @@ from .isodamping import (
 )
 from .plants import dc_motor, foptd
 from .shapers import offset_shaper, shifted_shaper
-from .simulate import UnstableLoopWarning
+from .simulate import UnstableLoopWarning, closed_loop_steps
 
 __all__ = [
     "PAPER_GAINS",
@@ -303,6 +303,16 @@ class LoopCase:
         Over ``PAPER_GAINS`` times ``gain``.
     spread_wide : OvershootSpread
         Over ``WIDE_GAINS`` times ``gain``.
+    model : control.StateSpace or control.TransferFunction
+        The rational model that was simulated (the dead time is kept apart,
+        exact: ``spread_paper.delay``).
+
+    Examples
+    --------
+    >>> c = foptd_case("first_order")
+    >>> sweep = c.steps()                       # the 21 responses behind spread_paper
+    >>> sweep.y.shape, bool(sweep.gains[10] == c.gain)
+    ((21, 2971), True)
     """
 
     name: str
@@ -318,6 +328,20 @@ class LoopCase:
     flat: FlatBand
     spread_paper: OvershootSpread
     spread_wide: OvershootSpread
+    model: object
+
+    def steps(self, multipliers=PAPER_GAINS):
+        """Step responses of ``model`` (exact delay) at ``gain`` times ``multipliers``.
+
+        Same horizon and step as the measurements; returns a
+        :class:`fotools.StepSweep`.
+        """
+        sp = self.spread_paper
+        gains = self.gain * np.asarray(multipliers, dtype=float)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UnstableLoopWarning)  # see .stable
+            return closed_loop_steps(self.model, gains, delay=sp.delay, t_final=sp.t_final,
+                                     dt=sp.dt)
 
 
 def dc_motor_controller() -> ct.TransferFunction:
@@ -596,7 +620,7 @@ def _measure(name, loop, gain, *, n=None, model=None, reference=None) -> LoopCas
         gains = gain * np.array(mult)
         spreads.append(_spread(system, gains, delay, t_final))
     return LoopCase(name, loop, float(gain), int(order), float(err_db), float(err_deg), band,
-                    wgc, pm, slope, flat, spreads[0], spreads[1])
+                    wgc, pm, slope, flat, spreads[0], spreads[1], system)
 
 
 def _model_error(model_loop, exact, band):
