@@ -57,7 +57,7 @@ def test_math_renders(open_page, path):
     n_math = page.locator(".math").count()
     if n_math == 0:
         pytest.skip(f"{path} has no math")
-    page.wait_for_selector("mjx-container", timeout=15000)
+    page.wait_for_selector("mjx-container", state="attached", timeout=15000)
     page.wait_for_function(
         "() => [...document.querySelectorAll('.math')]"
         ".every(e => e.querySelector('mjx-container'))", timeout=15000)
