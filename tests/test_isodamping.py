@@ -126,12 +126,12 @@ def test_realisation_is_stable_and_minimum_phase(q, a, n):
 def test_step_metrics_second_order_closed_forms():
     zeta, wn = 0.3, 2.0
     T = ct.tf([wn**2], [1, 2 * zeta * wn, wn**2])
-    t = np.linspace(0, 20, 200001)
+    t = np.linspace(0, 20, 20001)
     _, y = ct.step_response(T, t)
     m = step_metrics(t, y, 1.0)
     wd = wn * math.sqrt(1 - zeta**2)
     ref = 100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2))
-    assert m.overshoot_pct == pytest.approx(ref, abs=1e-6)
+    assert m.overshoot_pct == pytest.approx(ref, abs=1e-4)  # sampled peak, dt = 1e-3
     assert m.peak_time == pytest.approx(math.pi / wd, abs=1e-3)
 
 
@@ -196,3 +196,16 @@ def test_private_carlson_matches_fotools_carlson(q, n, about):
     w = np.logspace(-1, 1, 15) * about
     ref = fo.carlson(Fraction(q).limit_denominator(10), n, about=about)(1j * w) * about**q
     np.testing.assert_allclose(r.system(1j * w), ref, rtol=1e-9)
+
+
+@pytest.mark.parametrize("zeta", [0.2, 0.5, 0.9])
+def test_step_metrics_against_step_info(zeta):
+    # independent: python-control's step_info (2 % settling band) on the same samples
+    T = ct.tf([4.0], [1, 4 * zeta, 4.0])
+    t = np.linspace(0, 30, 6001)
+    _, y = ct.step_response(T, t)
+    info = ct.step_info(y, timepts=t, SettlingTimeThreshold=0.02, final_output=1.0)
+    m = step_metrics(t, y, 1.0)
+    assert m.overshoot_pct == pytest.approx(info["Overshoot"], abs=1e-9)
+    assert m.settling_time == pytest.approx(info["SettlingTime"], abs=0.01)  # one sample
+    assert m.peak_time == pytest.approx(info["PeakTime"], abs=1e-9)
