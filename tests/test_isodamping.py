@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fotools as fo
+from fotools.carlson import carlson  # fo.carlson is replaced by the submodule under doctests
 from fotools.isodamping import (
     _factor_zpk,  # zeros/poles of one realised factor
     flat_band,
@@ -194,7 +195,7 @@ def test_private_carlson_matches_fotools_carlson(q, n, about):
     # fo.carlson has unit gain at `about`, the exact factor has about^q: rescale
     r = realise(fo.exact_loop(fo.FractionalFactor(q)), n, band=(0.1, 10.0), about=about)
     w = np.logspace(-1, 1, 15) * about
-    ref = fo.carlson(Fraction(q).limit_denominator(10), n, about=about)(1j * w) * about**q
+    ref = carlson(Fraction(q).limit_denominator(10), n, about=about)(1j * w) * about**q
     np.testing.assert_allclose(r.system(1j * w), ref, rtol=1e-9)
 
 
