@@ -358,17 +358,23 @@ def _delay_marginal(num, den, T) -> MarginalGain:
     poles = np.roots(den)
     zeros = np.roots(num) if num.size > 1 else np.array([])
     breaks = [abs(x) for x in np.concatenate([poles, zeros]) if abs(x) > 1e-12] + [1.0 / T]
-    w_lo, w_hi = min(breaks) * 1e-4, max(breaks) * 1e3
+    w_lo, w_hi = min(breaks) * 1e-4, max(breaks) * 1e2
     crossings = []
     if abs(np.polyval(den, 0.0)) > 1e-300:
         L0 = np.polyval(num, 0.0) / np.polyval(den, 0.0)
         if L0 < 0:
             dL0 = _dlds0(num, den)
-            crossings.append((-1.0 / L0, 0.0, 1 if dL0 - T * L0 > 0 else -1))
+            crossings.append([-1.0 / L0, 0.0, 1 if dL0 - T * L0 > 0 else -1, None])
     found_to = w_lo
     for _ in range(12):
         crossings += _phase_crossings(loop, found_to, w_hi)
         found_to = w_hi
+        K_m, w_pc = _walk(crossings, z)
+        # polish every crossing that can come before the marginal gain, then walk again
+        bound = 1.5 * K_m if math.isfinite(K_m) and K_m > 0 else math.inf
+        for c in crossings:
+            if c[3] is not None and c[0] <= bound:
+                _refine(loop, c)
         K_m, w_pc = _walk(crossings, z)
         # any crossing above w_hi needs K >= 1/max|L| there; |L| decreases past all breaks
         w_tail = np.geomspace(w_hi, 10 * w_hi, 50)
@@ -384,7 +390,11 @@ def _delay_marginal(num, den, T) -> MarginalGain:
 
 
 def _phase_crossings(loop, w_a, w_b):
-    """-180 - 360 k crossings of the continuous phase on (w_a, w_b): (K, w, direction)."""
+    """-180 - 360 k crossings of the continuous phase on (w_a, w_b): (K, w, direction).
+
+    Located on a grid (linear interpolation); :func:`_refine` polishes the ones
+    that matter.
+    """
     T = loop.delay
     n_log = int(200 * max(1.0, math.log10(w_b / w_a)))
     n_lin = int(min(2e5, 4 * w_b * T / math.pi)) + 2
@@ -394,32 +404,37 @@ def _phase_crossings(loop, w_a, w_b):
     level = np.floor((ph + np.pi) / (2 * np.pi))  # integer changes at phase = -pi - 2 pi k
     out = []
     for i in np.nonzero(np.diff(level))[0]:
-        lo, hi = w[i], w[i + 1]
         lev_a, lev_b = sorted((int(level[i]), int(level[i + 1])))
         for lev in range(lev_a + 1, lev_b + 1):
             target = 2 * np.pi * lev - np.pi
-
-            def f(x, target=target):
-                return float(loop.phase_rad([x])[0] - target)
-
-            try:
-                wc = brentq(f, lo, hi, xtol=1e-14 * hi, rtol=4 * np.finfo(float).eps)
-            except ValueError:
-                continue
-            slope = float(np.imag(loop.log_derivative([wc])[0]))
-            if abs(slope) < 1e-9:
-                raise ValueError(f"the phase touches -180 deg tangentially at w = {wc:.6g} "
-                                 "rad/s; the crossing direction cannot be decided")
+            t = (target - ph[i]) / (ph[i + 1] - ph[i])
+            wc = float(w[i] + t * (w[i + 1] - w[i]))
             k = 1.0 / float(loop.magnitude([wc])[0])
-            out.append((k, wc, 2 if slope < 0 else -2))
+            out.append([k, wc, 2 if ph[i + 1] < ph[i] else -2, (float(w[i]), float(w[i + 1]),
+                                                                  target)])
     return out
+
+
+def _refine(loop, c):
+    """Polish one grid crossing [K, w, dz, (lo, hi, target)] in place."""
+    lo, hi, target = c[3]
+
+    def f(x):
+        return float(loop.phase_rad([x])[0] - target)
+
+    wc = brentq(f, lo, hi, xtol=1e-14 * hi, rtol=4 * np.finfo(float).eps)
+    slope = float(np.imag(loop.log_derivative([wc])[0]))
+    if abs(slope) < 1e-9:
+        raise ValueError(f"the phase touches -180 deg tangentially at w = {wc:.6g} "
+                         "rad/s; the crossing direction cannot be decided")
+    c[0], c[1], c[2], c[3] = 1.0 / float(loop.magnitude([wc])[0]), wc, 2 if slope < 0 else -2, None
 
 
 def _walk(crossings, z):
     """Walk the crossings in order of gain from the K = 0+ count z of RHP roots."""
     if z < 0:
         raise ValueError("internal: negative right-half-plane root count")
-    for k, w, dz in sorted(crossings, key=lambda c: c[0]):
+    for k, w, dz, _ in sorted(crossings, key=lambda c: c[0]):
         before, z = z, z + dz
         if z < 0:
             raise ValueError("inconsistent root count while walking the -180 deg crossings; "
