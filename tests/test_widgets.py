@@ -50,11 +50,8 @@ def _peak(tf: ct.TransferFunction, sign: float) -> dict:
 
 
 def _shaper_tf(form: str, q: float, a: float, K: float) -> ct.TransferFunction:
-    """First-order realisations built from fotools' first-order form of s^q."""
-    if form == "offset":  # K (s^q + a), s^q -> (s + alpha)/(alpha s + 1)   (eq. 9)
-        return K * (fo.carlson_first_order(q) + a)
-    alpha = fo.alpha_from_q(q)  # K (s + a)^q: s -> s + a in the first-order form (eq. 11)
-    return ct.tf([K, K * (alpha + a)], [alpha, 1 + alpha * a])
+    """First-order realisations of eq. 9 and eq. 11 (fotools.shapers)."""
+    return (fo.offset_shaper if form == "offset" else fo.shifted_shaper)(q, a, K=K)
 
 
 LOOPS = {
@@ -98,8 +95,12 @@ def make_vectors() -> dict:
             tf = _shaper_tf(form, q, a, K)
             num = [float(x) for x in np.atleast_1d(tf.num[0][0])]
             den = [float(x) for x in np.atleast_1d(tf.den[0][0])]
+            closed = ((fo.offset_peak_frequency, fo.offset_peak_phase_deg) if form == "offset"
+                      else (fo.shifted_peak_frequency, fo.shifted_peak_phase_deg))
             shapers.append({"form": form, "q": q, "a": a, "K": K, "alpha": fo.alpha_from_q(q),
-                            "num": num, "den": den, "peak": _peak(tf, math.copysign(1, q))})
+                            "num": num, "den": den, "peak": _peak(tf, math.copysign(1, q)),
+                            "closed_form": {"omega": closed[0](q, a),
+                                            "phase_rad": math.radians(closed[1](q, a))}})
     loops = {}
     for name, kw in LOOPS.items():
         w = LoopExplorer(**kw)

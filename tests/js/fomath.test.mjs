@@ -60,8 +60,12 @@ test("first-order shapers: coefficients (eq. 9, 11) and closed-form peaks (eq. 1
     norm(tf.num, tf.den).forEach((x, i) => close(x, norm(v.num, v.den)[i], `${v.form} num[${i}]`));
     norm(tf.den, tf.den).forEach((x, i) => close(x, norm(v.den, v.den)[i], `${v.form} den[${i}]`));
     const peak = v.form === "offset" ? fm.offsetPeak(v.alpha, v.a) : fm.shiftedPeak(v.alpha, v.a);
+    // against the numerical extremum of the fotools realisation ...
     close(peak.omega, v.peak.omega, `${v.form} q=${v.q} a=${v.a} peak frequency`);
     close(peak.phaseRad, v.peak.phase_rad, `${v.form} q=${v.q} a=${v.a} peak phase`);
+    // ... and against fotools.shapers' closed forms
+    close(peak.omega, v.closed_form.omega, `${v.form} q=${v.q} a=${v.a} closed-form frequency`);
+    close(peak.phaseRad, v.closed_form.phase_rad, `${v.form} q=${v.q} a=${v.a} closed-form phase`);
   }
 });
 

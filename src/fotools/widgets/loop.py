@@ -11,7 +11,7 @@ import traitlets as t
 from scipy.optimize import brentq
 
 from .. import _validate as _v
-from ..firstorder import alpha_from_q
+from .. import shapers
 from ..fractional import ExactLoop, FractionalFactor, fractional_response
 from ._base import Explorer, within
 from ._esm import bundle
@@ -272,18 +272,9 @@ def _coeffs(sys: ct.TransferFunction) -> tuple[list[float], list[float]]:
 
 
 def _first_order(st: dict) -> ct.TransferFunction:
-    """First-order realisation of one stage (eq. 9 or eq. 11), from fotools.shapers."""
-    try:
-        from .. import shapers
-    except ImportError:  # pragma: no cover - shapers.py is written alongside
-        shapers = None
-    if shapers is not None:
-        build = shapers.offset_shaper if st["form"] == "offset" else shapers.shifted_shaper
-        return build(st["q"], st["a"])
-    alpha, a = alpha_from_q(st["q"]), st["a"]
-    if st["form"] == "offset":
-        return ct.tf([1 + a * alpha, a + alpha], [alpha, 1.0])
-    return ct.tf([1.0, alpha + a], [alpha, 1 + alpha * a])
+    """First-order realisation of one stage (eq. 9 or eq. 11), from :mod:`fotools.shapers`."""
+    build = shapers.offset_shaper if st["form"] == "offset" else shapers.shifted_shaper
+    return build(st["q"], st["a"])
 
 
 def _log_root(f, lo: float, hi: float) -> float:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import math
 
-import control as ct
 import traitlets as t
 
 from .. import _validate as _v
-from ..firstorder import alpha_from_q, carlson_first_order, q_from_alpha
+from .. import shapers
+from ..firstorder import alpha_from_q, q_from_alpha
 from ._base import Explorer, within
 from ._esm import bundle
 
@@ -106,19 +106,7 @@ class ShaperExplorer(Explorer):
         return self._clamped(proposal["value"], SHAPER_LIMITS["K_min"], SHAPER_LIMITS["K_max"], "K")
 
     def realisation(self):
-        """The first-order realisation as a ``control.TransferFunction``.
-
-        From :mod:`fotools.shapers` where it is installed; otherwise built from
-        :func:`fotools.carlson_first_order`: eq. 9 is ``K*(carlson_first_order(q) + a)``,
-        eq. 11 substitutes s + a for s in it.
-        """
-        try:
-            from .. import shapers
-        except ImportError:
-            alpha = self.alpha
-            if self.form == "offset":
-                return self.K * (carlson_first_order(self.q) + self.a)
-            return ct.tf([self.K, self.K * (alpha + self.a)], [alpha, 1 + alpha * self.a])
+        """The first-order realisation: :func:`fotools.offset_shaper` or ``shifted_shaper``."""
         build = shapers.offset_shaper if self.form == "offset" else shapers.shifted_shaper
         return build(self.q, self.a, K=self.K)
 
@@ -149,13 +137,9 @@ class ShaperExplorer(Explorer):
         return ax
 
     def kernel_numbers(self) -> dict:
-        """Peak of the fotools realisation, from its zero and pole.
-
-        A section (s + z)/(s + p) has its phase extremum at sqrt(z p), of
-        atan((p - z)/(2 sqrt(z p))).
-        """
-        H = self.realisation()
-        num, den = H.num[0][0], H.den[0][0]
-        z, p = num[1] / num[0], den[1] / den[0]
-        w = math.sqrt(z * p)
-        return {"peak_omega": w, "peak_phase_deg": math.degrees(math.atan((p - z) / (2 * w)))}
+        """Peak frequency and phase from the closed forms in :mod:`fotools.shapers`."""
+        if self.form == "offset":
+            w, phase = shapers.offset_peak_frequency, shapers.offset_peak_phase_deg
+        else:
+            w, phase = shapers.shifted_peak_frequency, shapers.shifted_peak_phase_deg
+        return {"peak_omega": w(self.q, self.a), "peak_phase_deg": phase(self.q, self.a)}
