@@ -151,3 +151,14 @@ def test_bad_input():
         closed_loop_step("1/s", t_final=1.0)
     with pytest.raises(ValueError, match="ill-posed"):
         closed_loop_step(ct.tf([1.0], [1.0]), K=-1.0, t_final=1.0)
+
+
+@settings(max_examples=20, deadline=None)
+@given(p1=st.floats(0.2, 5.0), p2=st.floats(0.2, 5.0), z=st.floats(0.1, 5.0),
+       K=st.floats(0.1, 10.0))
+def test_no_delay_matches_python_control_step_response(p1, p2, z, K):
+    # independent: ct.step_response of ct.feedback(K L, 1) on the same samples
+    L = ct.tf([1.0, z], [1.0, p1 + p2, p1 * p2])
+    res = closed_loop_step(L, K=K, t_final=10.0, dt=0.01)
+    _, ref = ct.step_response(ct.feedback(K * L, 1), res.t)
+    np.testing.assert_allclose(res.y, ref, atol=1e-9)
