@@ -340,3 +340,79 @@ def test_loop_plot_returns_axes():
 if __name__ == "__main__":
     VECTORS.write_text(_dump(make_vectors()))
     print(f"wrote {VECTORS}", file=sys.stderr)
+
+
+# ---- the offline site: book/_ext/fotools_site.py and tools/build_book.py ---------------
+
+def _load(name: str, path: Path):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def site_ext():
+    return _load("fotools_site", ROOT / "book" / "_ext" / "fotools_site.py")
+
+
+def _fake_sphinx(srcdir: Path, outdir: Path):
+    from types import SimpleNamespace
+
+    app = SimpleNamespace(srcdir=str(srcdir), outdir=str(outdir))
+    config = SimpleNamespace(html_static_path=["_static"], html_context={},
+                             nb_ipywidgets_js={"https://cdn.example/require.js": {}},
+                             mathjax_path="https://cdn.example/mathjax.js")
+    return app, config
+
+
+def test_without_node_modules_the_site_keeps_the_cdn_loaders(site_ext, tmp_path):
+    assert site_ext.vendor_sources(tmp_path) is None
+    app, config = _fake_sphinx(tmp_path, tmp_path / "_build" / "html")
+    site_ext._configure(app, config)
+    assert config.nb_ipywidgets_js == {"https://cdn.example/require.js": {}}
+    assert config.mathjax_path == "https://cdn.example/mathjax.js"
+    assert config.html_static_path == ["_static"]
+
+
+def test_with_node_modules_every_loader_is_served_locally(site_ext, tmp_path):
+    if not (ROOT / "node_modules" / ".package-lock.json").exists():
+        if os.environ.get("CI") == "true":
+            pytest.fail("node_modules missing under CI (npm ci did not run)")
+        pytest.skip("node_modules not installed (run `npm ci`)")
+    app, config = _fake_sphinx(ROOT, tmp_path / "_build" / "html")
+    site_ext._configure(app, config)
+    stage = Path(config.html_static_path[-1])
+    assert stage.parent == tmp_path / "_build" and config.html_static_path[0] == "_static"
+    vendor = stage / site_ext.VENDOR_DIR
+    # the RequireJS configuration comes first, then RequireJS, then the widget manager
+    assert list(config.nb_ipywidgets_js) == [
+        "fotools-vendor/require-config.js", "fotools-vendor/require.js",
+        "fotools-vendor/html-manager/dist/embed-amd.js"]
+    for rel in config.nb_ipywidgets_js:
+        assert (stage / rel).exists(), rel
+    assert (stage / config.mathjax_path).exists()
+    assert (vendor / "mathjax" / "output" / "chtml" / "fonts" / "woff-v2").is_dir()
+    assert list((vendor / "html-manager" / "dist").glob("*.woff2"))  # the widget fonts
+    assert (vendor / "anywidget" / "index.js").exists()
+    cfg = (vendor / "require-config.js").read_text()
+    assert '"anywidget"' in cfg and '"@jupyter-widgets/html-manager/dist"' in cfg
+    assert config.html_context["default_mode"] == "auto"
+
+
+def test_build_says_when_npm_is_missing(tmp_path, monkeypatch):
+    build_book = _load("build_book", ROOT / "tools" / "build_book.py")
+    (tmp_path / "package-lock.json").write_text("{}")
+    monkeypatch.setattr(build_book.shutil, "which", lambda name: None)
+    note = build_book.ensure_node_modules(tmp_path)
+    assert "npm not found" in note and "CDN" in note
+
+
+def test_package_json_pins_the_front_end():
+    pkg = json.loads((ROOT / "package.json").read_text())
+    assert pkg["dependencies"] == {"@jupyter-widgets/html-manager": "1.0.15", "mathjax": "3.2.2",
+                                   "requirejs": "2.3.8"}
+    lock = json.loads((ROOT / "package-lock.json").read_text())
+    assert lock["packages"]["node_modules/requirejs"]["version"] == "2.3.8"
