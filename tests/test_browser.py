@@ -119,7 +119,14 @@ def test_search_finds(open_page, word):
     assert not log.problems()
 
 
-def test_pages_fit_a_phone_screen(open_page):
+@pytest.mark.parametrize("path", PAGES)
+def test_page_does_not_scroll_sideways_on_a_phone(open_page, path):
+    page, _ = open_page(path, width=390)
+    wide = page.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
+    assert wide <= 1, f"{path} scrolls sideways by {wide}px on a 390px screen"
+
+
+def test_explorers_fit_a_phone_screen(open_page):
     page, _ = open_page(EXPLORERS, width=390)
     page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
     overflow = page.evaluate(
