@@ -96,8 +96,9 @@ function render({ model, el }) {
       q: ["q", `${r.sign < 0 ? "-" : ""}${r.m}/${r.p} = ${ui.fmt(r.q)}`],
       order: ["order of the approximant", String(r.order)],
       phase1: ["phase at 1 rad/s (deg)", `${ui.fmt(r.phaseAt1Deg, 6)} (exact ${ui.fmt(r.exactPhase, 6)})`],
-      band: [`band |phase error| < ${model.get("tol_deg")} deg (rad/s)`,
-        `[${ui.fmt(r.band[0])}, ${ui.fmt(r.band[1])}], ${ui.fmt(r.bandDecades, 3)} decades`],
+      band: [`band |phase error| < ${model.get("tol_deg")} deg (rad/s)`, Number.isFinite(r.band[0])
+        ? `[${ui.fmt(r.band[0])}, ${ui.fmt(r.band[1])}], ${ui.fmt(r.bandDecades, 3)} decades`
+        : "none: the error exceeds the tolerance even at 1 rad/s"],
       firstorder: ["first-order band [alpha, 1/alpha] (dashed)", `[${ui.fmt(Math.min(r.alpha, 1 / r.alpha))}, ${ui.fmt(Math.max(r.alpha, 1 / r.alpha))}]`],
     };
     const k = model.get("kernel") || {};
