@@ -6,7 +6,7 @@ Control System". Each module holds one concept; this file re-exports the
 public API explicitly.
 """
 
-from . import cases, exercises, widgets  # case studies; checked exercises; anywidget explorers
+from . import cases, design, exercises, widgets  # case studies; designer; exercises; explorers
 from .alphasearch import (
     AlphaSearch,
     alpha_search,
@@ -33,6 +33,17 @@ from .carlson import (
     order_fraction,
 )
 from .controllers import ClosedLoopModes, closed_loop_modes, pid
+from .design import (
+    DesignWarning,
+    FlatPhaseDesign,
+    OffsetStagesLoop,
+    ShaperStage,
+    ShaperTargets,
+    flat_phase,
+    shaper_reachable,
+    shaper_targets,
+    single_stage_shaper,
+)
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
 from .isodamping import (
@@ -85,6 +96,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "cases",
+    "design",
     "exercises",
     "widgets",
     "CARLSON_MAX_ORDER",
@@ -165,4 +177,13 @@ __all__ = [
     "OustaloupZpk",
     "oustaloup",
     "oustaloup_zpk",
+    "DesignWarning",
+    "FlatPhaseDesign",
+    "OffsetStagesLoop",
+    "ShaperStage",
+    "ShaperTargets",
+    "flat_phase",
+    "shaper_reachable",
+    "shaper_targets",
+    "single_stage_shaper",
 ]

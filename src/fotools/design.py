@@ -1,0 +1,785 @@
+r"""Automatic flat-phase shaper design: the cascade the paper builds by hand.
+
+Given a plant and a PID controller, :func:`flat_phase` finds a cascade of
+``stages`` fractional stages and one overall gain,
+
+.. math::
+
+   L(s) = K \prod_{i=1}^{n} S_i(s)\; G_c(s)\, G_p(s)\, e^{-s\tau}, \qquad
+   S_i(s) = (s + a_i)^{q_i} \ \text{("shifted", eq. 11)} \quad\text{or}\quad
+   S_i(s) = s^{q_i} + a_i \ \text{("offset", eq. 9)},
+
+so that at the chosen gain crossover :math:`\omega_{gc}`
+
+* the phase slope :math:`d\angle L/d\ln\omega` is zero (iso-damping),
+* the phase margin equals ``pm_deg`` (where given),
+* :math:`|L(j\omega_{gc})| = 1` (K in closed form),
+* the band where the phase stays within :math:`\pm 2` degrees of its value at
+  :math:`\omega_{gc}` is as wide as possible.
+
+**Why the shifted form is easy.** At :math:`\omega_{gc}`, with
+:math:`u = a/\omega_{gc}`, a shifted stage adds the phase
+:math:`q\arctan(1/u)` and the slope :math:`q\,u/(1+u^2)` (rad per neper):
+both are *linear in q*. The two equality targets are therefore linear
+equations in the orders once the corners are fixed; the designer solves them
+for some of the orders and searches the corners (and the remaining orders)
+for the widest flat band with :func:`scipy.optimize.differential_evolution`,
+started from the slope-matching point (every corner at :math:`\omega_{gc}`,
+where a stage's slope per unit order is largest). With one stage and a
+phase margin there is nothing left to search: :func:`single_stage_shaper` solves the
+two equations in closed form.
+
+**Reachability.** One shifted stage supplies the pair (phase, slope) =
+:math:`q\,(t, \tfrac12\sin 2t)`, :math:`t = \arctan(\omega_{gc}/a) \in (0,
+\pi/2)`, :math:`|q| < 1`. The set of such pairs is the region under the arch
+:math:`y = \tfrac12 \sin 2x` and its mirror image through the origin.
+The loop needs the pair :math:`(\Delta, -\sigma_0)`, :math:`\Delta` the phase
+to add for the target margin and :math:`\sigma_0` the phase slope of
+:math:`G_cG_p e^{-s\tau}` at :math:`\omega_{gc}`, so one stage reaches the
+target if and only if :math:`\sigma_0\Delta \le 0`, :math:`|\Delta| < \pi/2`
+and :math:`|\sigma_0| < \tfrac12 \sin 2|\Delta|` (with :math:`|q| < 1`;
+:func:`shaper_reachable` with ``stages=1``). With ``n`` stages the shaper_reachable set is
+the Minkowski sum of ``n`` copies, tested exactly with support functions.
+
+When the targets cannot all be met, the result says so (``met`` is False,
+``message`` gives the misses) and :class:`DesignWarning` is issued; the
+returned design is then the least-squares compromise, never a silent
+poor design.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from scipy.optimize import differential_evolution, least_squares, minimize
+
+from . import _validate as _v
+from .cases import WIDE_GAINS, ZpkShapedLoop, _horizon, _spread
+from .fractional import ExactLoop, FractionalFactor, exact_loop
+from .isodamping import (
+    FlatBand,
+    OvershootSpread,
+    flat_band,
+    gain_crossover,
+    phase_margin_deg,
+    phase_slope,
+)
+from .oustaloup import oustaloup_zpk
+from .plants import DeadTimePlant
+
+__all__ = [
+    "Q_MAX",
+    "FLAT_TOL_DEG",
+    "DesignWarning",
+    "ShaperStage",
+    "ShaperTargets",
+    "FlatPhaseDesign",
+    "OffsetStagesLoop",
+    "flat_phase",
+    "shaper_targets",
+    "single_stage_shaper",
+    "shaper_reachable",
+]
+
+#: Largest |q| a stage may use (the paper's own stages go up to 0.99).
+Q_MAX = 0.99
+#: Half-width of the flat band the designer widens, degrees.
+FLAT_TOL_DEG = 2.0
+_FORMS = ("shifted", "offset")
+_DECADES = 4.0  # flat band searched this far either side of wgc
+_PPD = 100  # points per decade of the designer's internal band estimate
+_MAG_STRIDE = 4  # the crossover check uses every 4th grid point (25 per decade)
+_V_BOUND = 3.0  # corners within 3 decades of wgc
+_OUSTALOUP_ORDER = 4  # 9 zero-pole pairs per stage, over 6 decades around the corner
+_OUSTALOUP_DECADES = 3.0
+_ROLL_OFF_MARGIN = 0.01  # sum of the orders must stay this far below the relative degree
+_TOL_SLOPE = 1e-6  # rad per neper
+_TOL_PM_DEG = 1e-4
+_TOL_GAIN_DB = 1e-6
+
+
+class DesignWarning(UserWarning):
+    """The flat-phase targets could not all be met; the design reports the misses."""
+
+
+class ShaperStage(NamedTuple):
+    """One shaper stage: order ``q`` and corner/offset ``a``.
+
+    ``(s + a)^q`` for the shifted form (``a`` in rad/s), ``s^q + a`` for the
+    offset form (``a`` dimensionless, in units of rad/s to the power q).
+    """
+
+    q: float
+    a: float
+
+
+class ShaperTargets(NamedTuple):
+    """What the shaper must add at ``wgc``: ``phase_change_rad`` and ``-base_slope``."""
+
+    wgc: float
+    base_slope: float
+    """Phase slope of the unshaped loop at wgc, rad per neper."""
+    base_pm_deg: float
+    """Phase margin of the unshaped loop if it crossed over at wgc, degrees."""
+    phase_change_rad: float
+    """Phase the shaper must add for the target margin (nan without a target)."""
+
+
+@dataclass(frozen=True, eq=False)
+class OffsetStagesLoop:
+    r"""An exact loop times offset stages: :math:`L_0(s)\prod_i (s^{q_i} + a_i)`.
+
+    Same evaluation interface as :class:`~fotools.fractional.ExactLoop`
+    (``response``, ``phase_rad``, ``phase_deg``, ``magnitude``,
+    ``log_derivative``), so :mod:`fotools.isodamping` measures it.
+
+    Examples
+    --------
+    >>> import numpy as np, fotools as fo
+    >>> L = OffsetStagesLoop(fo.exact_loop(), (ShaperStage(0.5, 1.0),))
+    >>> bool(np.isclose(L.response(4.0)[0], np.sqrt(4j) + 1))
+    True
+    """
+
+    base: ExactLoop
+    stages: tuple
+
+    @property
+    def delay(self) -> float:
+        """Dead time of the loop in s."""
+        return self.base.delay
+
+    def response(self, omega) -> np.ndarray:
+        """Complex response at ``omega`` (rad/s)."""
+        w = _v.omega(omega)
+        out = self.base.response(w)
+        for st in self.stages:
+            out = out * (np.exp(st.q * np.log(1j * w)) + st.a)
+        return out
+
+    def phase_rad(self, omega) -> np.ndarray:
+        """Continuous phase in rad (each offset factor's angle lies between 0 and q pi/2)."""
+        w = _v.omega(omega)
+        ph = self.base.phase_rad(w)
+        for st in self.stages:
+            ph = ph + np.angle(np.exp(st.q * np.log(1j * w)) + st.a)
+        return ph
+
+    def phase_deg(self, omega) -> np.ndarray:
+        """Continuous phase in degrees."""
+        return np.degrees(self.phase_rad(omega))
+
+    def magnitude(self, omega) -> np.ndarray:
+        """Magnitude at ``omega``."""
+        return np.abs(self.response(omega))
+
+    def log_derivative(self, omega) -> np.ndarray:
+        r"""Analytic :math:`d\ln L/d\ln\omega`; a stage adds :math:`q s^q/(s^q + a)`."""
+        w = _v.omega(omega)
+        d = self.base.log_derivative(w)
+        for st in self.stages:
+            z = np.exp(st.q * np.log(1j * w))
+            d = d + st.q * z / (z + st.a)
+        return d
+
+    def __mul__(self, gain):
+        return OffsetStagesLoop(self.base * gain, self.stages)
+
+    __rmul__ = __mul__
+
+
+@dataclass(frozen=True, eq=False)
+class FlatPhaseDesign:
+    """Result of :func:`flat_phase`: the design, its loops, its metrics, whether it met the targets.
+
+    Every metric is measured independently of the optimiser, on ``loop``
+    with :mod:`fotools.isodamping`.
+    """
+
+    form: str
+    """"shifted" or "offset"."""
+    stages: tuple
+    """The stages, tuple of :class:`ShaperStage`."""
+    K: float
+    """Overall gain (> 0), from :math:`|L(j\\omega_{gc})| = 1`."""
+    wgc: float
+    """Target gain crossover, rad/s."""
+    pm_target_deg: float
+    """Target phase margin, degrees (nan if none was given)."""
+    loop: object
+    """The exact shaped loop (ExactLoop or OffsetStagesLoop), gain K included."""
+    realised: ZpkShapedLoop
+    """Rational loop: each stage replaced by Oustaloup's filter, delay kept exact."""
+    shaper_order: int
+    """States of the realised shaper (9 per stage)."""
+    realisation_error_deg: float
+    """Largest phase error of ``realised`` against ``loop`` over wgc/10..10 wgc, degrees."""
+    realisation_error_db: float
+    """Largest gain error over the same band, dB."""
+    slope_deg_per_decade: float
+    """Phase slope of ``loop`` at wgc."""
+    pm_deg: float
+    """Phase margin of ``loop`` at wgc."""
+    gain_error_db: float
+    """:math:`20\\log_{10}|L(j\\omega_{gc})|`."""
+    flat: FlatBand
+    """The 2-degree flat band of ``loop`` around wgc (:func:`fotools.flat_band`)."""
+    crossovers: np.ndarray
+    """Every gain crossover of ``loop`` within 3 decades of wgc, rad/s (met needs wgc alone)."""
+    gain_band: tuple
+    """Gain crossover of 0.5 L and of 2 L (nearest to wgc), rad/s: where the crossover moves
+    over the 0.5x-2x gain range; iso-damping needs it inside ``flat``."""
+    spread: OvershootSpread | None
+    """Overshoot over 0.5x-2x of K (21 gains, realised loop), or None if not asked for."""
+    met: bool
+    """True if slope, PM and gain targets are met to tolerance and wgc is the only crossover."""
+    message: str
+    """Plain statement of what was met, or by how much each target was missed."""
+
+
+def shaper_targets(plant, controller, *, wgc, pm_deg=None, delay=None) -> ShaperTargets:
+    r"""Slope and phase the shaper must supply at ``wgc``.
+
+    Parameters
+    ----------
+    plant : control.TransferFunction, DeadTimePlant or ExactLoop
+        :math:`G_p` (a :class:`~fotools.DeadTimePlant` brings its delay).
+    controller : control.TransferFunction
+        :math:`G_c`.
+    wgc : float
+        Gain crossover in rad/s, > 0.
+    pm_deg : float, optional
+        Target phase margin in degrees, in (0, 180).
+    delay : float, optional
+        Extra dead time in s.
+
+    Returns
+    -------
+    ShaperTargets
+
+    Examples
+    --------
+    >>> import fotools as fo
+    >>> t = shaper_targets(fo.foptd(), fo.cases.foptd_controller(), wgc=1.033, pm_deg=54.4)
+    >>> round(t.base_slope, 3), round(math.degrees(t.phase_change_rad), 2)
+    (-0.507, -0.04)
+    """
+    base = _base_loop(plant, controller, delay)
+    wgc = _v.positive(wgc, "wgc")
+    pm = _pm(pm_deg)
+    w = np.array([wgc])
+    sigma = float(phase_slope(base, w)[0])
+    base_pm = float(180.0 + base.phase_deg(w)[0])
+    delta = math.radians(pm - base_pm) if pm is not None else math.nan
+    return ShaperTargets(wgc, sigma, base_pm, delta)
+
+
+def single_stage_shaper(base_slope, phase_change_rad, *, q_max=Q_MAX) -> ShaperStage | None:
+    r"""Closed-form single shifted stage that zeroes the slope and adds the phase, at 1 rad/s.
+
+    Parameters
+    ----------
+    base_slope : float
+        :math:`\sigma_0`, the slope to cancel, rad per neper.
+    phase_change_rad : float
+        :math:`\Delta`, the phase to add, rad.
+    q_max : float, optional
+        Largest allowed :math:`|q|`, in (0, 1].
+
+    Returns
+    -------
+    ShaperStage or None
+        ``ShaperStage(q, u)`` with :math:`u = a/\omega_{gc}` (multiply by wgc to get
+        a), or None when no stage with :math:`|q| \le` ``q_max`` exists.
+
+    Notes
+    -----
+    With :math:`t = \arctan(1/u)` the equations are :math:`q t = \Delta` and
+    :math:`\tfrac12 q \sin 2t = -\sigma_0`. Their ratio
+    :math:`2t/\sin 2t = -\Delta/\sigma_0` rises from 1 to infinity on
+    :math:`(0, \pi/2)`, so it has one root when :math:`-\Delta/\sigma_0 > 1`;
+    then :math:`q = \Delta/t` (feasible if :math:`|q| \le q_{max}`). For
+    :math:`\sigma_0 = 0` the stage is :math:`s^q` (u = 0).
+
+    Examples
+    --------
+    >>> st = single_stage_shaper(-0.2, 0.5)
+    >>> round(st.q, 4), round(st.a, 4)
+    (0.4705, 0.5569)
+    >>> t = math.atan(1 / st.a)                    # check: q t = 0.5, q sin(2t)/2 = 0.2
+    >>> round(st.q * t, 9), round(st.q * math.sin(2 * t) / 2, 9)
+    (0.5, 0.2)
+    >>> single_stage_shaper(-0.6, 0.5) is None       # |slope| > 1/2: no single stage
+    True
+    """
+    sigma = _v.real_scalar(base_slope, "base_slope")
+    delta = _v.real_scalar(phase_change_rad, "phase_change_rad")
+    q_max = _qmax(q_max)
+    if sigma == 0.0:
+        q = delta / (math.pi / 2)
+        return ShaperStage(q, 0.0) if 0 < abs(q) <= q_max else None
+    ratio = -delta / sigma
+    if not ratio > 1.0:
+        return None
+    lo, hi = 1e-12, math.pi / 2
+    for _ in range(200):  # bisection on 2t/sin 2t = ratio (monotone)
+        mid = 0.5 * (lo + hi)
+        if 2 * mid / math.sin(2 * mid) < ratio:
+            lo = mid
+        else:
+            hi = mid
+    t = 0.5 * (lo + hi)
+    q = delta / t
+    if abs(q) > q_max:
+        return None
+    return ShaperStage(q, 1.0 / math.tan(t))
+
+
+def shaper_reachable(base_slope, phase_change_rad, *, stages, q_max=Q_MAX) -> np.ndarray:
+    r"""Whether ``stages`` shifted stages can zero the slope and add the phase (exact test).
+
+    Parameters
+    ----------
+    base_slope, phase_change_rad : float or array_like
+        :math:`\sigma_0` (rad per neper) and :math:`\Delta` (rad), broadcast together.
+    stages : int
+        1 to 3.
+    q_max : float, optional
+        Largest allowed :math:`|q|`.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+
+    Notes
+    -----
+    One stage supplies :math:`q(t, \tfrac12\sin 2t)`; the set :math:`A` of
+    these pairs for :math:`q \in (0, q_{max}]` is the region between the axis
+    and the arch :math:`q_{max}(t, \tfrac12\sin 2t)`, which is convex; the
+    set for :math:`q < 0` is :math:`-A`. ``n`` stages, ``k`` of them with
+    :math:`q > 0`, reach :math:`kA \oplus (n-k)(-A)`, a convex set whose
+    support function is :math:`k h_A(d) + (n-k) h_A(-d)`; a point belongs to
+    it if :math:`d \cdot p \le` that for every direction :math:`d` (720
+    directions, :math:`h_A` from 4001 points of the arch). Up to the grid this
+    is exact. It is the phase algebra at :math:`\omega_{gc}` only: the
+    designer also asks the loop to roll off (sum of the orders below the
+    relative degree) and to cross over once, which :func:`flat_phase` checks.
+
+    Examples
+    --------
+    >>> [bool(shaper_reachable(sigma, 0.5, stages=1)[()]) for sigma in (-0.2, -0.6)]
+    [True, False]
+    >>> [bool(shaper_reachable(-0.6, 0.5, stages=n)[()]) for n in (2, 3)]
+    [False, True]
+    """
+    n = _v.integer(stages, "stages", minimum=1, maximum=3)
+    q_max = _qmax(q_max)
+    sigma, delta = np.broadcast_arrays(np.asarray(base_slope, float), np.asarray(phase_change_rad,
+                                                                                  float))
+    px, py = delta.ravel(), -sigma.ravel()
+    theta = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)
+    d = np.stack([np.cos(theta), np.sin(theta)])  # (2, D)
+    t = np.linspace(0.0, np.pi / 2, 4001)
+    arch = q_max * np.stack([t, 0.5 * np.sin(2 * t)])  # (2, T), plus the origin
+    h_pos = np.maximum(0.0, (d.T @ arch).max(axis=1))  # support of A
+    h_neg = np.maximum(0.0, (-d.T @ arch).max(axis=1))  # support of A at -d
+    proj = px[:, None] * d[0] + py[:, None] * d[1]  # (P, D)
+    ok = np.zeros(px.shape, dtype=bool)
+    slack = 1e-9
+    for k in range(n + 1):
+        h = k * h_pos + (n - k) * h_neg
+        ok |= np.all(proj <= h + slack, axis=1)
+    return ok.reshape(sigma.shape)
+
+
+def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted", delay=None,
+               spread=True, q_max=Q_MAX) -> FlatPhaseDesign:
+    r"""Flat-phase shaper: zero slope, target PM and unit gain at ``wgc``, widest flat band.
+
+    Parameters
+    ----------
+    plant : control.TransferFunction, DeadTimePlant or ExactLoop
+        :math:`G_p`; a :class:`~fotools.DeadTimePlant` brings its delay.
+    controller : control.TransferFunction
+        :math:`G_c` (PID).
+    wgc : float
+        Gain crossover in rad/s, > 0.
+    pm_deg : float, optional
+        Target phase margin in degrees, in (0, 180). Without it the phase
+        margin is free and the flat band alone is widened.
+    stages : int, optional
+        Number of stages, 1 to 3.
+    form : {"shifted", "offset"}, optional
+        ``"shifted"``: :math:`(s + a)^q` per stage (eq. 11, the paper's
+        eq. 21 cascade); ``"offset"``: :math:`s^q + a` per stage (eq. 9).
+    delay : float, optional
+        Extra dead time in s (added to a DeadTimePlant's).
+    spread : bool, optional
+        Also simulate the overshoot over 0.5x-2x of K (21 gains) on the
+        realised loop (about 0.5-1 s).
+    q_max : float, optional
+        Largest allowed :math:`|q|` per stage, in (0, 1].
+
+    Returns
+    -------
+    FlatPhaseDesign
+
+    Raises
+    ------
+    ValueError
+        If wgc <= 0, stages is not in 1..3, pm_deg is outside (0, 180), or
+        form is unknown.
+
+    Warns
+    -----
+    DesignWarning
+        When the targets cannot all be met; ``met`` is then False and
+        ``message`` gives the misses.
+
+    Notes
+    -----
+    The shifted form uses the closed form (:func:`single_stage_shaper`) for one
+    stage with a target margin, otherwise differential evolution over the
+    corners (and the orders left free by the linear equality targets), from
+    the slope-matching start. The offset form uses SLSQP with the two
+    equality constraints from a grid of starts. The internal flat-band
+    estimate (100 points per decade, interpolated edges) is only the
+    objective; the reported ``flat`` is :func:`fotools.flat_band`. The
+    realisation uses :func:`fotools.oustaloup_zpk` (order 4: 9 states per
+    stage, band 3 decades either side of :math:`|j\omega_{gc} + a|`).
+
+    Examples
+    --------
+    >>> import fotools as fo
+    >>> d = flat_phase(fo.dc_motor(), fo.cases.dc_motor_controller(), wgc=0.265,
+    ...                pm_deg=60.0, spread=False)
+    >>> d.met, len(d.stages), round(d.pm_deg, 6), abs(d.slope_deg_per_decade) < 1e-9
+    (True, 1, 60.0, True)
+    >>> round(d.stages[0].q, 3), d.shaper_order
+    (-0.339, 9)
+    """
+    base = _base_loop(plant, controller, delay)
+    wgc = _v.positive(wgc, "wgc")
+    n = _v.integer(stages, "stages", minimum=1, maximum=3)
+    pm = _pm(pm_deg)
+    if form not in _FORMS:
+        raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
+    q_max = _qmax(q_max)
+    problem = _Problem(base, wgc, pm, n, form, q_max)
+    if form == "shifted":
+        stages_found = _solve_shifted(problem)
+    else:
+        stages_found = _solve_offset(problem)
+    return _finish(problem, stages_found, spread)
+
+
+# -- private helpers ---------------------------------------------------------
+
+
+def _base_loop(plant, controller, delay) -> ExactLoop:
+    extra = 0.0 if delay is None else _v.nonnegative(delay, "delay")
+    ctrl = _v.siso_tf(controller, "controller")
+    if isinstance(plant, DeadTimePlant):
+        return exact_loop(ctrl, plant.rational, delay=plant.delay + extra)
+    if isinstance(plant, ExactLoop):
+        if plant.factors:
+            raise ValueError("plant must not carry fractional factors")
+        return exact_loop(ctrl, plant, delay=extra)
+    return exact_loop(ctrl, _v.siso_tf(plant, "plant"), delay=extra)
+
+
+def _pm(pm_deg):
+    if pm_deg is None:
+        return None
+    pm = _v.real_scalar(pm_deg, "pm_deg")
+    if not 0.0 < pm < 180.0:
+        raise ValueError(f"pm_deg must lie in (0, 180) degrees, got {pm_deg!r}")
+    return pm
+
+
+def _qmax(q_max):
+    q = _v.real_scalar(q_max, "q_max")
+    if not 0.0 < q <= 1.0:
+        raise ValueError(f"q_max must lie in (0, 1], got {q_max!r}")
+    return q
+
+
+class _Problem:
+    """Precomputed base loop data on the designer's grid."""
+
+    def __init__(self, base, wgc, pm, n, form, q_max):
+        self.base, self.wgc, self.pm, self.n, self.form, self.q_max = base, wgc, pm, n, form, q_max
+        m = int(_DECADES * _PPD)
+        self.lnw = math.log(wgc) + np.linspace(-_DECADES, _DECADES, 2 * m + 1) * math.log(10.0)
+        self.w = np.exp(self.lnw)
+        self.centre = m
+        self.w[m] = wgc
+        self.base_phase = base.phase_rad(self.w)
+        self.base_lnmag = np.log(base.magnitude(self.w))
+        num, den = (np.trim_zeros(np.atleast_1d(np.asarray(c, float)), "f")
+                    for c in (base.rational.num[0][0], base.rational.den[0][0]))
+        self.rel_degree = len(den) - len(num)
+        self.sigma = float(phase_slope(base, np.array([wgc]))[0])
+        self.base_pm = float(180.0 + math.degrees(self.base_phase[m]))
+        self.delta = math.radians(pm - self.base_pm) if pm is not None else None
+        self.tol = math.radians(FLAT_TOL_DEG)
+
+    # stage phase on the grid, for a population: q, a of shape (S, n)
+    def stage_phase(self, q, a):
+        if self.form == "shifted":
+            return np.sum(q[:, :, None] * np.arctan2(self.w[None, None, :], a[:, :, None]), axis=1)
+        z = np.exp(q[:, :, None] * np.log(1j * self.w[None, None, :]))
+        return np.sum(np.angle(z + a[:, :, None]), axis=1)
+
+    def crossover_violation(self, q, a):
+        """How far |L| rises back to 1 above wgc or falls to 1 below it, on the grid (S,), nepers.
+
+        Zero when wgc is the only gain crossover within the grid (4 decades each side)
+        and the loop rolls off beyond it: sum(q) <= relative degree - 0.01, so that
+        |L| cannot come back to 1 at higher frequencies.
+        """
+        k = _MAG_STRIDE  # every k-th grid point; the centre is one of them
+        w = self.w[::k]
+        if self.form == "shifted":
+            mag = 0.5 * np.sum(q[:, :, None] * np.log(w[None, None, :] ** 2
+                                                       + a[:, :, None] ** 2), axis=1)
+        else:
+            z = np.exp(q[:, :, None] * np.log(1j * w[None, None, :]))
+            mag = np.sum(np.log(np.abs(z + a[:, :, None])), axis=1)
+        c = self.centre // k
+        rel = self.base_lnmag[None, ::k] + mag
+        rel = rel - rel[:, [c]]
+        roll_off = np.sum(q, axis=1) - (self.rel_degree - _ROLL_OFF_MARGIN)
+        return (np.maximum(0.0, rel[:, c + 1:].max(axis=1) + 1e-3)
+                + np.maximum(0.0, (-rel[:, :c]).max(axis=1) + 1e-3)
+                + np.maximum(0.0, roll_off))
+
+    def width(self, q, a):
+        """Internal flat-band width in decades for each member (S,)."""
+        phase = self.base_phase[None, :] + self.stage_phase(q, a)
+        dev = np.abs(phase - phase[:, [self.centre]]) - self.tol
+        c = self.centre
+        total = np.zeros(q.shape[0])
+        rows = np.arange(q.shape[0])
+        for dv in (dev[:, c:], dev[:, c::-1]):
+            out = dv > 0
+            j = np.argmax(out, axis=1)
+            hit = out[rows, j]
+            j = np.maximum(j, 1)
+            d0, d1 = dv[rows, j - 1], dv[rows, j]
+            frac = np.where(hit, -d0 / np.where(d1 - d0 == 0, 1.0, d1 - d0), 0.0)
+            total += np.where(hit, j - 1 + frac, dv.shape[1] - 1.0)
+        return total * (self.lnw[1] - self.lnw[0]) / math.log(10.0)
+
+    def residuals(self, q, a):
+        """(slope rad/neper, PM error rad) at wgc for one design."""
+        w = np.array([self.wgc])
+        if self.form == "shifted":
+            slope = self.sigma + float(np.sum(q * self.wgc * a / (self.wgc**2 + a**2)))
+            phase = float(np.sum(q * np.arctan2(self.wgc, a)))
+        else:
+            z = np.exp(q * np.log(1j * w[0]))
+            slope = self.sigma + float(np.sum(np.imag(q * z / (z + a))))
+            phase = float(np.sum(np.angle(z + a)))
+        res = [slope]
+        if self.delta is not None:
+            res.append(phase - self.delta)
+        return np.array(res)
+
+
+def _solve_shifted(pb: _Problem):
+    n, m = pb.n, (1 if pb.delta is None else 2)
+    if n == 1 and m == 2:
+        st = single_stage_shaper(pb.sigma, pb.delta, q_max=pb.q_max)
+        if st is not None:
+            return [ShaperStage(st.q, st.a * pb.wgc)]
+        return _least_squares(pb)
+    n_free_q = n - m
+
+    def unpack(x):  # x: (D, S) -> q, a (S, n), violation (S,)
+        x = np.atleast_2d(x.T) if x.ndim == 2 else x[None, :]
+        u = 10.0 ** x[:, :n]
+        s_i, p_i = u / (1 + u**2), np.arctan(1.0 / u)
+        q = np.zeros_like(u)
+        q[:, m:] = x[:, n:]
+        rhs_s = -pb.sigma - np.sum(q[:, m:] * s_i[:, m:], axis=1)
+        if m == 1:
+            q[:, 0] = rhs_s / s_i[:, 0]
+        else:
+            rhs_p = pb.delta - np.sum(q[:, m:] * p_i[:, m:], axis=1)
+            det = s_i[:, 0] * p_i[:, 1] - s_i[:, 1] * p_i[:, 0]
+            det = np.where(np.abs(det) < 1e-12, 1e-12, det)
+            q[:, 0] = (rhs_s * p_i[:, 1] - s_i[:, 1] * rhs_p) / det
+            q[:, 1] = (s_i[:, 0] * rhs_p - rhs_s * p_i[:, 0]) / det
+        viol = np.sum(np.maximum(0.0, np.abs(q) - pb.q_max), axis=1)
+        a = u * pb.wgc
+        safe = np.where(np.isfinite(q), q, 0.0)
+        viol = viol + pb.crossover_violation(np.clip(safe, -1, 1), a)
+        return q, a, viol
+
+    def objective(x):
+        q, a, viol = unpack(x)
+        bad = ~np.isfinite(q).all(axis=1) | (viol > 0)
+        val = np.where(bad, 0.0, -pb.width(np.where(bad[:, None], 0.0, q), a)) + 10.0 * viol
+        return np.where(np.isfinite(val), val, 1e3)
+
+    bounds = [(-_V_BOUND, _V_BOUND)] * n + [(-pb.q_max, pb.q_max)] * n_free_q
+    x0 = np.concatenate([np.linspace(-0.5, 0.5, n) if n > 1 else [0.0], np.zeros(n_free_q)])
+    res = differential_evolution(objective, bounds, x0=x0, seed=1, popsize=12, maxiter=120,
+                                 tol=1e-7, polish=False, vectorized=True, updating="deferred")
+    q, a, viol = unpack(res.x)
+    if viol[0] > 0 or not np.isfinite(q).all():
+        return _least_squares(pb)
+    return [ShaperStage(float(qi), float(ai)) for qi, ai in zip(q[0], a[0], strict=True)]
+
+
+def _solve_offset(pb: _Problem):
+    n = pb.n
+
+    def split(x):
+        q = np.asarray(x[:n])
+        a = 10.0 ** np.asarray(x[n:]) * pb.wgc ** q
+        return q, a
+
+    def neg_width(x):
+        q, a = split(x)
+        return -float(pb.width(q[None, :], a[None, :])[0])
+
+    cons = [{"type": "eq", "fun": lambda x: pb.residuals(*split(x))},
+            {"type": "ineq",
+             "fun": lambda x: -pb.crossover_violation(*(v[None, :] for v in split(x)))}]
+    bounds = [(-pb.q_max, pb.q_max)] * n + [(-_V_BOUND, _V_BOUND)] * n
+    best = None
+    signs = [np.array(s) for s in np.ndindex(*(2,) * n)]
+    for sgn in signs:
+        for v0 in (-1.0, 0.0, 1.0):
+            x0 = np.concatenate([np.where(sgn == 1, 0.5, -0.5), np.full(n, v0)])
+            r = minimize(neg_width, x0, method="SLSQP", bounds=bounds, constraints=cons,
+                         options={"maxiter": 200, "ftol": 1e-9})
+            q, a = split(r.x)
+            ok = (np.all(np.abs(pb.residuals(q, a)) < 1e-7)
+                  and pb.crossover_violation(q[None, :], a[None, :])[0] == 0)
+            score = (ok, -r.fun if ok else -np.linalg.norm(pb.residuals(q, a)))
+            if best is None or score > best[0]:
+                best = (score, q, a)
+    if not best[0][0]:
+        return _least_squares(pb)
+    return [ShaperStage(float(qi), float(ai)) for qi, ai in zip(best[1], best[2], strict=True)]
+
+
+def _least_squares(pb: _Problem):
+    """Least-squares compromise on the equality targets (used when they cannot all be met)."""
+    n = pb.n
+
+    def split(x):
+        q = np.asarray(x[:n])
+        a = 10.0 ** np.asarray(x[n:]) * (pb.wgc if pb.form == "shifted" else pb.wgc ** q)
+        return q, a
+
+    best = None
+    lo = np.concatenate([np.full(n, -pb.q_max), np.full(n, -_V_BOUND)])
+    hi = np.concatenate([np.full(n, pb.q_max), np.full(n, _V_BOUND)])
+    for q0 in (-0.5, 0.5, -0.95, 0.95):
+        for v0 in (-1.0, 1.0):
+            x0 = np.concatenate([np.full(n, q0), np.full(n, v0) + np.linspace(0, 0.3, n)])
+            r = least_squares(lambda x: _penalised(pb, *split(x)), x0, bounds=(lo, hi))
+            if best is None or r.cost < best.cost:
+                best = r
+    q, a = split(best.x)
+    return [ShaperStage(float(qi), float(ai)) for qi, ai in zip(q, a, strict=True)]
+
+
+def _penalised(pb: _Problem, q, a):
+    """Equality residuals plus the crossover/roll-off violation as one more residual."""
+    viol = pb.crossover_violation(q[None, :], a[None, :])[0]
+    return np.append(pb.residuals(q, a), 10.0 * viol)
+
+
+def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
+    wgc = pb.wgc
+    w = np.array([wgc])
+    if pb.form == "shifted":
+        unit = pb.base * ExactLoop(factors=tuple(FractionalFactor(s.q, a=s.a) for s in stage_list))
+    else:
+        unit = OffsetStagesLoop(pb.base, tuple(stage_list))
+    K = float(1.0 / unit.magnitude(w)[0])
+    loop = unit * K
+    slope = float(phase_slope(loop, w)[0]) * 180.0 / math.pi * math.log(10.0)
+    pm = phase_margin_deg(loop, wgc)
+    gain_db = float(20.0 * np.log10(loop.magnitude(w)[0]))
+    flat = flat_band(loop, wgc, FLAT_TOL_DEG, decades=_DECADES)
+    crossings = gain_crossover(loop, w_range=(wgc / 1e3, wgc * 1e3))
+    gain_band = tuple(_nearest_crossover(loop * g, wgc) for g in (0.5, 2.0))
+    realised, order, err_db, err_deg = _realise(pb, stage_list, K, loop)
+    misses = []
+    if abs(slope) > _TOL_SLOPE * 180.0 / math.pi * math.log(10.0):
+        misses.append(f"phase slope {slope:+.3g} deg/decade instead of 0")
+    if pb.pm is not None and abs(pm - pb.pm) > _TOL_PM_DEG:
+        misses.append(f"phase margin {pm:.3f} deg instead of {pb.pm:.3f} (miss {pm - pb.pm:+.3g})")
+    if abs(gain_db) > _TOL_GAIN_DB:
+        misses.append(f"|L(j wgc)| = {gain_db:+.3g} dB instead of 0")
+    roll = sum(st.q for st in stage_list) - pb.rel_degree
+    if pb.form == "shifted" and roll > -_ROLL_OFF_MARGIN:
+        misses.append(f"the loop does not roll off: sum of the orders minus the relative "
+                      f"degree is {roll:+.3g} (must be < -{_ROLL_OFF_MARGIN}), so |L| "
+                      "returns to 1 above wgc")
+    others = crossings[np.abs(np.log(crossings / wgc)) > 1e-6]
+    if others.size:
+        misses.append(f"wgc is not the only gain crossover: also at "
+                      f"{', '.join(f'{x:.4g}' for x in others)} rad/s")
+    met = not misses
+    if met:
+        msg = (f"met: slope 0, |L| = 1 at wgc = {wgc:.4g} rad/s, PM {pm:.3f} deg; "
+               f"2-deg flat band {flat.width_decades:.3f} decades")
+    else:
+        why = ""
+        if pb.delta is not None and pb.form == "shifted" and not shaper_reachable(
+                pb.sigma, pb.delta, stages=pb.n, q_max=pb.q_max)[()]:
+            why = f" ({pb.n} shifted stage(s) with |q| <= {pb.q_max} cannot reach this target)"
+        msg = "targets not met" + why + ": " + "; ".join(misses)
+        warnings.warn(msg, DesignWarning, stacklevel=3)
+    sp = None
+    if spread:
+        t_final = _horizon(wgc, pb.base.delay)
+        sp = _spread(realised.system, np.array(WIDE_GAINS), pb.base.delay, t_final)
+    return FlatPhaseDesign(pb.form, tuple(stage_list), K, wgc,
+                           math.nan if pb.pm is None else pb.pm, loop, realised, order,
+                           err_deg, err_db, slope, pm, gain_db, flat, crossings, gain_band,
+                           sp, met, msg)
+
+
+def _nearest_crossover(loop, wgc):
+    w = gain_crossover(loop, w_range=(wgc / 1e4, wgc * 1e4))
+    return float(w[np.argmin(np.abs(np.log(w / wgc)))]) if w.size else math.nan
+
+
+def _realise(pb: _Problem, stage_list, K, loop):
+    """Oustaloup realisation of every stage, in zero-pole form around the base loop."""
+    zeros, poles, gain = [], [], K
+    for s in stage_list:
+        if pb.form == "shifted":
+            c = abs(1j * pb.wgc + s.a)
+            H = oustaloup_zpk(s.q, w_low=c / 10**_OUSTALOUP_DECADES,
+                              w_high=c * 10**_OUSTALOUP_DECADES, order=_OUSTALOUP_ORDER)
+            zeros.append(H.zeros - s.a)
+            poles.append(H.poles - s.a)
+            gain *= H.gain
+        else:
+            H = oustaloup_zpk(s.q, w_low=pb.wgc / 10**_OUSTALOUP_DECADES,
+                              w_high=pb.wgc * 10**_OUSTALOUP_DECADES, order=_OUSTALOUP_ORDER)
+            num = H.gain * np.poly(H.zeros) + s.a * np.poly(H.poles)  # H + a = (N + aD)/D
+            zeros.append(np.roots(num))
+            poles.append(H.poles)
+            gain *= num[0]
+    base = ExactLoop(rational=pb.base.rational, delay=pb.base.delay)
+    realised = ZpkShapedLoop(base, np.concatenate(zeros), np.concatenate(poles), gain)
+    band = np.geomspace(pb.wgc / 10, pb.wgc * 10, 400)
+    ratio = realised.response(band) / loop.response(band)
+    err_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
+    err_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
+    return realised, int(sum(len(p) for p in poles)), err_db, err_deg
+
