@@ -118,7 +118,8 @@ def test_dc_motor_as_printed_cascade_moves_crossover():
 
 # ---- measured results, dead-time plant (eq. 22-24, Fig. 3-4), nominal gain 1 ----
 FOPTD = {  # variant: (wgc, PM, slope deg/dec, overshoot 0.8x, 1x, 1.2x (%), spread 0.8-1.2x)
-    "pid": (1.0328, 54.44, -66.80, 13.44, 41.80, 70.16, 56.72),
+    # PID alone: the peak is the left limit y(2-) just before the derivative jump at t = 2
+    "pid": (1.0328, 54.44, -66.80, 15.02, 43.77, 72.53, 57.51),
     "first_order": (0.6976, 36.82, -87.72, 25.06, 33.88, 42.86, 17.80),
     "exact": (0.6620, 39.29, -66.92, 24.53, 31.34, 39.14, 14.61),
     "carlson1": (0.7304, 34.57, -110.18, 26.69, 36.84, 46.47, 19.78),
@@ -145,7 +146,7 @@ def test_foptd_shaper_does_not_flatten_phase_but_narrows_overshoot():
     pid, shaped = cases.foptd_case("pid"), cases.foptd_case("carlson3")
     # the phase slope at crossover is NOT reduced (about -67 deg/decade with and without)
     assert abs(shaped.slope_deg_per_decade) > 0.95 * abs(pid.slope_deg_per_decade)
-    # but the overshoot spread over +-20 % falls from 56.7 to 14.6 points: reduced, not constant
+    # but the overshoot spread over +-20 % falls from 57.5 to 14.6 points: reduced, not constant
     assert shaped.spread_paper.spread_pct < 0.3 * pid.spread_paper.spread_pct
     assert shaped.spread_paper.spread_pct > 10.0
     # wide range: PID alone loses stability above 1.74x; the shaped loop stays stable to 2x
@@ -171,9 +172,20 @@ def test_bad_variants():
         cases.dc_motor_case("pi", crossover=-1.0)
 
 
-def test_case_steps_reproduce_the_measurement():
-    c = cases.foptd_case("carlson2")
+@pytest.mark.parametrize("variant", ["carlson2", "pid"])
+def test_case_steps_reproduce_the_measurement(variant):
+    c = cases.foptd_case(variant)
     sweep = c.steps()
-    over = [fo.step_metrics(sweep.t, y, 1.0).overshoot_pct for y in sweep.y]  # integrator: y -> 1
+    over = [fo.step_metrics(sweep.t, y, 1.0, y_left=yl).overshoot_pct  # integrator: y -> 1
+            for y, yl in zip(sweep.y, sweep.y_left, strict=True)]
     np.testing.assert_allclose(over, c.spread_paper.overshoot_pct, atol=1e-12)
-    assert c.model.nstates == c.model_order == 12
+    assert ct.ss(c.model).nstates == c.model_order
+
+
+def test_pid_peak_is_the_left_limit_and_step_independent():
+    # the PID loop's peak is y(2-), exact at any step: same overshoot at dt and dt/4
+    c = cases.foptd_case("pid")
+    a = fo.overshoot_spread(c.model, [1.0], delay=1.0, t_final=10.0, dt=0.02)
+    b = fo.overshoot_spread(c.model, [1.0], delay=1.0, t_final=10.0, dt=0.005)
+    assert a.overshoot_pct[0] == pytest.approx(b.overshoot_pct[0], abs=1e-9)
+    assert a.peak_time[0] == pytest.approx(2.0)

@@ -69,6 +69,7 @@ def test_biproper_loop_half_gain_converges():
     res = closed_loop_step(ct.tf([0.5], [1.0]), delay=1.0, t_final=40.0, dt=1.0)
     assert res.stable
     np.testing.assert_allclose(res.y[:4], [0.0, 0.5, 0.25, 0.375])
+    np.testing.assert_allclose(res.y_left[:4], [0.0, 0.0, 0.5, 0.25])  # limits before the jumps
     np.testing.assert_allclose(res.y[-1], 1 / 3, atol=1e-9)
 
 

@@ -352,7 +352,7 @@ class StepMetrics(NamedTuple):
     final_value: float
 
 
-def step_metrics(t, y, final_value, *, settle_tol=0.02) -> StepMetrics:
+def step_metrics(t, y, final_value, *, settle_tol=0.02, y_left=None) -> StepMetrics:
     """Overshoot, settling time and peak time of a sampled step response.
 
     Parameters
@@ -363,6 +363,11 @@ def step_metrics(t, y, final_value, *, settle_tol=0.02) -> StepMetrics:
         Steady-state value (not read from the tail of ``y``), not 0.
     settle_tol : float, optional
         Settling band as a fraction of ``final_value`` (0.02 = 2 %).
+    y_left : array_like, optional
+        Left limits of the output at the samples (``StepResult.y_left``).
+        A response with jumps can peak just *before* a jump; with
+        ``y_left`` the peak and the settling test use both limits, so the
+        peak is exact instead of one sample late.
 
     Returns
     -------
@@ -384,9 +389,14 @@ def step_metrics(t, y, final_value, *, settle_tol=0.02) -> StepMetrics:
     y = np.asarray(y, dtype=float)
     yf = _v.nonzero(final_value, "final_value")
     tol = _v.positive(settle_tol, "settle_tol")
-    k = int(np.argmax(y * np.sign(yf)))
-    over = max(0.0, 100.0 * (y[k] - yf) / abs(yf) * np.sign(yf))
-    outside = np.nonzero(np.abs(y - yf) > tol * abs(yf))[0]
+    yl = y if y_left is None else np.asarray(y_left, dtype=float)
+    sgn = np.sign(yf)
+    reach = np.maximum(sgn * y, sgn * yl)  # the larger of the two limits, in the step direction
+    k = int(np.argmax(reach))
+    over = max(0.0, 100.0 * (reach[k] - abs(yf)) / abs(yf))
+    dev = np.maximum(np.abs(y - yf), np.abs(yl - yf))
+    dev[0] = abs(y[0] - yf)  # the left limit at t = 0 is the initial rest, not a deviation
+    outside = np.nonzero(dev > tol * abs(yf))[0]
     if outside.size == 0:
         ts = float(t[0])
     elif outside[-1] == y.size - 1:
@@ -504,12 +514,12 @@ def overshoot_spread(L, gains, *, delay=0.0, t_final, dt=None, n=None, band=None
     sweep = closed_loop_steps(system, gains, delay=total_delay, t_final=t_final, dt=dt)
     l0 = _dc_gain(system)
     rows = []
-    for K, y, ok in zip(sweep.gains, sweep.y, sweep.stable, strict=True):
+    for K, y, yl, ok in zip(sweep.gains, sweep.y, sweep.y_left, sweep.stable, strict=True):
         if not ok:
             rows.append((math.nan, math.nan, math.nan))
             continue
         yf = 1.0 if math.isinf(l0) else K * l0 / (1.0 + K * l0)
-        m = step_metrics(sweep.t, y, yf, settle_tol=settle_tol)
+        m = step_metrics(sweep.t, y, yf, settle_tol=settle_tol, y_left=yl)
         rows.append((m.overshoot_pct, m.settling_time, m.peak_time))
     over, ts, tp = (np.array(c) for c in zip(*rows, strict=True))
     good = over[sweep.stable]

@@ -59,6 +59,7 @@ class StepResult(NamedTuple):
     dt: float
     delay_steps: int
     stable: bool
+    y_left: np.ndarray
 
 
 StepResult.t.__doc__ = 'Sample times in s, ``t[k] = k * dt`` (numpy.ndarray).'
@@ -69,6 +70,11 @@ StepResult.delay_steps.__doc__ = 'Dead time in samples (``delay = delay_steps * 
 StepResult.stable.__doc__ = (
     'Whether the simulated loop is asymptotically stable (see Notes of '
     ':func:`closed_loop_step`) (bool).'
+)
+StepResult.y_left.__doc__ = (
+    'Output left limits at the samples (numpy.ndarray): equal to ``y`` where the output is '
+    'continuous, different just before a jump (at t = 0 and, for a biproper loop with '
+    'delay, at multiples of the delay). A peak can sit at a left limit.'
 )
 
 
@@ -81,6 +87,7 @@ class StepSweep(NamedTuple):
     dt: float
     delay_steps: int
     stable: np.ndarray
+    y_left: np.ndarray
 
 
 StepSweep.gains.__doc__ = 'Loop gains K (numpy.ndarray).'
@@ -89,6 +96,7 @@ StepSweep.y.__doc__ = 'Outputs, shape ``(len(gains), len(t))`` (numpy.ndarray).'
 StepSweep.dt.__doc__ = 'Step size in s (float).'
 StepSweep.delay_steps.__doc__ = 'Dead time in samples (int).'
 StepSweep.stable.__doc__ = 'One bool per gain (numpy.ndarray).'
+StepSweep.y_left.__doc__ = 'Output left limits, like ``y`` (see ``StepResult.y_left``).'
 
 
 def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
@@ -160,7 +168,8 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
     """
     sweep = closed_loop_steps(L, [K], delay=delay, t_final=t_final, dt=dt)
     y = sweep.y[0]
-    return StepResult(sweep.t, y, 1.0 - y, sweep.dt, sweep.delay_steps, bool(sweep.stable[0]))
+    return StepResult(sweep.t, y, 1.0 - y, sweep.dt, sweep.delay_steps, bool(sweep.stable[0]),
+                      sweep.y_left[0])
 
 
 def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
@@ -208,8 +217,10 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
         raise ValueError(f"loop is ill-posed: 1 + K*D = 0 for D={D} and gains={gains}")
     if m == 0:
         y, stable = _no_delay(A, B, C, D, gains, dt, n_steps)
+        y_left = y.copy()
+        y_left[:, 0] = 0.0  # y(0-) = 0; y(0+) = D K/(1 + D K)
     else:
-        y, stable = _with_delay(A, B, C, D, gains, dt, m, n_steps)
+        y, y_left, stable = _with_delay(A, B, C, D, gains, dt, m, n_steps)
     if not np.all(stable):
         warnings.warn(
             f"closed loop is unstable for gains {gains[~stable].tolist()}"
@@ -217,7 +228,7 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
             UnstableLoopWarning,
             stacklevel=2,
         )
-    return StepSweep(gains, t, y, dt, m, stable)
+    return StepSweep(gains, t, y, dt, m, stable, y_left)
 
 
 def closed_loop_step_pade(L, *, K=1.0, delay, order, t_final, dt=None) -> StepResult:
@@ -260,7 +271,7 @@ def closed_loop_step_pade(L, *, K=1.0, delay, order, t_final, dt=None) -> StepRe
     dt = t_final / _DEFAULT_STEPS if dt is None else _v.positive(dt, "dt")
     sweep = closed_loop_steps(G, [K], t_final=t_final, dt=dt)
     y = sweep.y[0]
-    return StepResult(sweep.t, y, 1.0 - y, sweep.dt, 0, bool(sweep.stable[0]))
+    return StepResult(sweep.t, y, 1.0 - y, sweep.dt, 0, bool(sweep.stable[0]), sweep.y_left[0])
 
 
 # -- private helpers ---------------------------------------------------------
@@ -399,7 +410,9 @@ def _with_delay(A, B, C, D, gains, dt, m, n_steps):
         y[k + 1] = yk
         e_plus[k + 1] = 1.0 - yk
     stable = np.array([_delay_radius(Phi, G0, G1, c, D, K, m) <= 1.0 + 1e-9 for K in gains])
-    return y.T.copy(), stable
+    y_left = 1.0 - e_minus
+    y_left[0] = 0.0  # e(0-) = 0 as r(0-) = 0, so y(0-) = 0
+    return y.T.copy(), y_left.T.copy(), stable
 
 
 def _delay_radius(Phi, G0, G1, c, D, K, m):
