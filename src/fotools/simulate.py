@@ -124,7 +124,9 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
     Returns
     -------
     StepResult
-        ``t``, ``y``, ``e``, ``dt``, ``delay_steps`` and ``stable``.
+        ``t``, ``y`` (right limits), ``e``, ``dt``, ``delay_steps``, ``stable``
+        and ``y_left`` (left limits: a response with jumps can peak just
+        before one).
 
     Raises
     ------
