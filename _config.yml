@@ -53,6 +53,7 @@ sphinx:
     bibtex_reference_style: author_year
     napoleon_google_docstring: false
     napoleon_numpy_docstring: true
+    napoleon_use_ivar: true
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
     suppress_warnings: ["mystnb.unknown_mime_type"]
