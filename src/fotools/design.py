@@ -539,8 +539,9 @@ class _Problem:
         """How far |L| rises back to 1 above wgc or falls to 1 below it, on the grid (S,), nepers.
 
         Zero when wgc is the only gain crossover within the grid (4 decades each side)
-        and the loop rolls off beyond it: sum(q) <= relative degree - 0.01, so that
-        |L| cannot come back to 1 at higher frequencies.
+        and the loop rolls off beyond it: the shaper's high-frequency order (sum of q,
+        max(q, 0) for offset stages) is below the relative degree minus 0.01, or equal
+        to it exactly, so that |L| cannot come back to 1 at higher frequencies.
         """
         k = _MAG_STRIDE  # every k-th grid point; the centre is one of them
         w = self.w[::k]
@@ -553,7 +554,13 @@ class _Problem:
         c = self.centre // k
         rel = self.base_lnmag[None, ::k] + mag
         rel = rel - rel[:, [c]]
-        roll_off = np.sum(q, axis=1) - (self.rel_degree - _ROLL_OFF_MARGIN)
+        # order of the shaper at high frequency: q per shifted stage, max(q, 0) per offset stage
+        high = q if self.form == "shifted" else np.maximum(q, 0.0)
+        order = np.sum(high, axis=1)
+        # exactly the relative degree (offset stages with q < 0): |L| tends to a constant,
+        # which the grid check above covers; otherwise the orders must stay below it
+        roll_off = np.where(order == self.rel_degree, 0.0,
+                            order - (self.rel_degree - _ROLL_OFF_MARGIN))
         return (np.maximum(0.0, rel[:, c + 1:].max(axis=1) + 1e-3)
                 + np.maximum(0.0, (-rel[:, :c]).max(axis=1) + 1e-3)
                 + np.maximum(0.0, roll_off))
@@ -654,12 +661,12 @@ def _solve_offset(pb: _Problem):
              "fun": lambda x: -pb.crossover_violation(*(v[None, :] for v in split(x)))}]
     bounds = [(-pb.q_max, pb.q_max)] * n + [(-_V_BOUND, _V_BOUND)] * n
     best = None
-    signs = [np.array(s) for s in np.ndindex(*(2,) * n)]
-    for sgn in signs:
-        for v0 in (-1.0, 0.0, 1.0):
-            x0 = np.concatenate([np.where(sgn == 1, 0.5, -0.5), np.full(n, v0)])
+    starts = [np.full(n, 0.5), np.full(n, -0.5), np.where(np.arange(n) % 2 == 0, 0.5, -0.5)]
+    for q0 in starts[: 2 if n == 1 else 3]:
+        for v0 in (-1.0, 1.0):
+            x0 = np.concatenate([q0, np.full(n, v0)])
             r = minimize(neg_width, x0, method="SLSQP", bounds=bounds, constraints=cons,
-                         options={"maxiter": 200, "ftol": 1e-9})
+                         options={"maxiter": 100, "ftol": 1e-9})
             q, a = split(r.x)
             ok = (np.all(np.abs(pb.residuals(q, a)) < 1e-7)
                   and pb.crossover_violation(q[None, :], a[None, :])[0] == 0)
@@ -722,8 +729,9 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
         misses.append(f"phase margin {pm:.3f} deg instead of {pb.pm:.3f} (miss {pm - pb.pm:+.3g})")
     if abs(gain_db) > _TOL_GAIN_DB:
         misses.append(f"|L(j wgc)| = {gain_db:+.3g} dB instead of 0")
-    roll = sum(st.q for st in stage_list) - pb.rel_degree
-    if pb.form == "shifted" and roll > -_ROLL_OFF_MARGIN:
+    roll = sum(st.q if pb.form == "shifted" else max(st.q, 0.0) for st in stage_list)
+    roll -= pb.rel_degree
+    if roll != 0.0 and roll > -_ROLL_OFF_MARGIN:
         misses.append(f"the loop does not roll off: sum of the orders minus the relative "
                       f"degree is {roll:+.3g} (must be < -{_ROLL_OFF_MARGIN}), so |L| "
                       "returns to 1 above wgc")
