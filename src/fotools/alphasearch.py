@@ -160,7 +160,9 @@ def characteristic_polynomial(plant, controller, *, include_inverse_alpha=True,
     The numerator of :math:`1 + K\alpha^{-1}\frac{s+\alpha}{\alpha s+1}G_cG_p`,
     cleared of denominators (multiplied by :math:`\alpha` when the factor is
     kept), so the leading coefficient is the one of the paper's table.
-    Float coefficients are read as the decimals they print as.
+    Float coefficients are read as decimals rounded to 12 significant digits, so
+    a plant computed from physical parameters (0.005000000000000001) gives the
+    paper's exact decimals.
 
     Parameters
     ----------
@@ -227,6 +229,7 @@ def paper_routh_rows(K=None, alpha=None) -> dict:
 
 
 def _sym_poly(coeffs, s):
-    cs = [sp.Rational(repr(float(c))) for c in np.atleast_1d(coeffs)]
+    # 12 significant digits: drops the binary round-off of computed coefficients
+    cs = [sp.Rational(f"{float(c):.12g}") for c in np.atleast_1d(coeffs)]
     n = len(cs) - 1
     return sum((c * s ** (n - i) for i, c in enumerate(cs)), sp.Integer(0))

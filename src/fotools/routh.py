@@ -172,14 +172,14 @@ class RouthArray:
 
     @property
     def n_rhp(self) -> int:
-        """Number of roots with positive real part.
+        r"""Number of roots with positive real part.
 
-        This is :meth:`sign_changes`, except when the epsilon method met a
-        polynomial with roots on the imaginary axis: the small
-        :math:`\varepsilon` then pushes those roots to one side and the count
-        of the table is off. For numeric coefficients that case is detected
-        exactly (the imaginary-axis roots are the common roots of the even and
-        odd parts) and the count is taken from the factors instead.
+        This is :meth:`sign_changes`, except when the epsilon method was used
+        on a polynomial with numeric coefficients: there the count is computed
+        exactly, because one :math:`\varepsilon` used in two rows, or roots on
+        the imaginary axis, can make the table's count wrong. The exact count
+        takes the roots symmetric about the origin from the common factor of
+        the even and odd parts, and the others from a Cauchy index.
         """
         if self._exact is not None:
             return self._exact[0]

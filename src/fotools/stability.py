@@ -60,7 +60,7 @@ class CrossoverEstimate(NamedTuple):
     w_gc_eq15: float
     """Eq. 15: w_pc * sqrt(K / K_m), rad/s."""
     w_gc: float
-    """True gain crossover, |K L(j w)| = 1, rad/s."""
+    """True gain crossover (where the magnitude of K L(jw) is 1), rad/s."""
     w_pc: float
     """Phase crossover at the marginal gain, rad/s."""
     K_m: float
