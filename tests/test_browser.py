@@ -108,7 +108,8 @@ def test_internal_links_resolve(site_html):
                 bad.append(f"{page.relative_to(site_html)}: {href} (no such file)")
             elif frag and path.suffix == ".html" and unquote(frag) not in parse(path).ids:
                 bad.append(f"{page.relative_to(site_html)}: {href} (no such anchor)")
-    assert pages and not bad, "\n".join(bad[:40])
+    assert pages
+    assert not bad, "broken internal links:\n" + "\n".join(bad[:40])
 
 
 @pytest.mark.parametrize("word", ["Routh", "Carlson"])
