@@ -690,7 +690,7 @@ def _least_squares(pb: _Problem):
     best = None
     lo = np.concatenate([np.full(n, -pb.q_max), np.full(n, -_V_BOUND)])
     hi = np.concatenate([np.full(n, pb.q_max), np.full(n, _V_BOUND)])
-    for q0 in (-0.5, 0.5, -0.95, 0.95):
+    for q0 in (-0.5, 0.5):
         for v0 in (-1.0, 1.0):
             x0 = np.concatenate([np.full(n, q0), np.full(n, v0) + np.linspace(0, 0.3, n)])
             r = least_squares(lambda x: _penalised(pb, *split(x)), x0, bounds=(lo, hi))
@@ -731,7 +731,7 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
         misses.append(f"|L(j wgc)| = {gain_db:+.3g} dB instead of 0")
     roll = sum(st.q if pb.form == "shifted" else max(st.q, 0.0) for st in stage_list)
     roll -= pb.rel_degree
-    if roll != 0.0 and roll > -_ROLL_OFF_MARGIN:
+    if roll != 0.0 and roll > -_ROLL_OFF_MARGIN + 1e-4:  # 1e-4: slack of the penalty
         misses.append(f"the loop does not roll off: sum of the orders minus the relative "
                       f"degree is {roll:+.3g} (must be < -{_ROLL_OFF_MARGIN}), so |L| "
                       "returns to 1 above wgc")
