@@ -101,7 +101,8 @@ def test_biproper_loop_without_roll_off_is_not_met():
     # the single stage that flattens the phase there must lead, so the designer says so
     with pytest.warns(fo.DesignWarning):
         d = fo.flat_phase(*FOPTD, wgc=0.3, stages=1, spread=False)
-    assert not d.met and ("roll off" in d.message or "crossover" in d.message)
+    # the compromise keeps the roll-off (a lag stage) and reports the slope it cannot cancel
+    assert not d.met and "phase slope" in d.message and d.stages[0].q < 0
 
 
 @pytest.mark.parametrize("sigma, delta", [(-0.2, 0.5), (-0.3, 0.4), (0.1, -0.6), (-0.01, 1.2)])
