@@ -182,3 +182,89 @@ def open_page(chromium, site_url):
     yield _open
     for ctx in contexts:
         ctx.close()
+
+
+# ---- JupyterLab, headless (tests/test_browser.py, bench/bench_widgets.py) -------------
+
+def jupyterlab_server(work, notebook_md, *, timeout_s: float = 60.0):
+    """Context manager: JupyterLab on 127.0.0.1 (free port, no token) serving ``work``.
+
+    ``notebook_md`` (a MyST notebook with kernelspec metadata, so no kernel picker
+    blocks the run) is converted with jupytext to ``work/<stem>.ipynb``. Yields the
+    base URL; raises RuntimeError if the server does not come up.
+    """
+    import contextlib
+    import os
+    import socket
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    import jupytext
+
+    @contextlib.contextmanager
+    def _serve():
+        work_ = Path(work)
+        nb = jupytext.read(notebook_md)
+        if not nb.metadata.get("kernelspec"):
+            raise RuntimeError(f"{notebook_md} has no kernelspec metadata")
+        jupytext.write(nb, work_ / (Path(notebook_md).stem + ".ipynb"))
+        port = _free_port()
+        env = {**os.environ, "JUPYTER_CONFIG_DIR": str(work_ / "config"),
+               "JUPYTER_RUNTIME_DIR": str(work_ / "runtime")}
+        log = work_ / "lab.log"
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "jupyter", "lab", "--no-browser",
+             "--LabApp.expose_app_in_browser=True", "--ServerApp.ip=127.0.0.1",
+             f"--ServerApp.port={port}", "--ServerApp.port_retries=0",
+             "--IdentityProvider.token=", "--ServerApp.password=",
+             "--ServerApp.disable_check_xsrf=True", f"--ServerApp.root_dir={work_}",
+             "--allow-root", "--LabApp.news_url=",
+             "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"],
+            cwd=work_, env=env, stdout=subprocess.DEVNULL, stderr=log.open("w"))
+        try:
+            deadline = time.monotonic() + timeout_s
+            while True:
+                try:
+                    socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+                    break
+                except OSError:
+                    if proc.poll() is not None or time.monotonic() > deadline:
+                        raise RuntimeError("JupyterLab did not start:\n"
+                                           + log.read_text()[-3000:]) from None
+                    time.sleep(0.2)
+            yield f"http://127.0.0.1:{port}"
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+    return _serve()
+
+
+def run_notebook_in_lab(page, base_url: str, notebook: str, selector: str, count: int):
+    """Open ``notebook`` in JupyterLab, wait for its kernel, run all cells, and wait until
+    ``count`` elements match ``selector`` (bounded: at most a few minutes)."""
+    page.goto(f"{base_url}/lab/tree/{notebook}", wait_until="load")
+    page.wait_for_function("() => window.jupyterapp && window.jupyterapp.started",
+                           timeout=60000)
+    page.wait_for_selector(".jp-Notebook", timeout=60000)
+    page.wait_for_function(  # the kernel is up
+        "() => window.jupyterapp.shell.currentWidget?.sessionContext?.session?.kernel",
+        timeout=60000)
+    page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-all-cells')")
+    page.wait_for_function(f"() => document.querySelectorAll({selector!r}).length === {count}",
+                           timeout=120000)
+
+
+@pytest.fixture(scope="session")
+def lab_server():
+    return jupyterlab_server
+
+
+@pytest.fixture(scope="session")
+def run_in_lab():
+    return run_notebook_in_lab

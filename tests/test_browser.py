@@ -279,53 +279,19 @@ def test_typed_values_outside_the_bounds_are_clamped_with_a_message(explorers, i
 # ---- JupyterLab: the same widget, with a kernel behind it -----------------------------
 
 @pytest.fixture(scope="module")
-def jupyterlab(tmp_path_factory, free_port):
+def jupyterlab(tmp_path_factory, lab_server):
     """JupyterLab on 127.0.0.1 (random port, no token) with book/explorers.md as a notebook."""
-    import os
-    import socket
-    import subprocess
-    import sys
-    import time
-
-    import jupytext
-
     work = tmp_path_factory.mktemp("lab")
-    nb = jupytext.read(ROOT / "book" / "explorers.md")
-    assert nb.metadata["kernelspec"]["name"] == "python3"  # or a kernel picker blocks the run
-    jupytext.write(nb, work / "explorers.ipynb")
-    port = free_port()
-    env = {**os.environ, "JUPYTER_CONFIG_DIR": str(work / "config"),
-           "JUPYTER_RUNTIME_DIR": str(work / "runtime")}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "jupyter", "lab", "--no-browser",
-         "--LabApp.expose_app_in_browser=True", "--ServerApp.ip=127.0.0.1",
-         f"--ServerApp.port={port}", "--ServerApp.port_retries=0", "--IdentityProvider.token=",
-         "--ServerApp.password=", "--ServerApp.disable_check_xsrf=True",
-         f"--ServerApp.root_dir={work}", "--allow-root", "--LabApp.news_url=",
-         "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"],
-        cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=(work / "lab.log").open("w"))
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
-            break
-        except OSError:
-            if proc.poll() is not None:
-                pytest.fail("JupyterLab did not start:\n" + (work / "lab.log").read_text()[-3000:])
-            time.sleep(0.2)
-    else:
-        proc.terminate()
-        pytest.fail("JupyterLab did not start within 60 s")
-    yield f"http://127.0.0.1:{port}"
-    proc.terminate()
     try:
-        proc.wait(timeout=20)
-    except subprocess.TimeoutExpired:
-        proc.kill()
+        with lab_server(work, ROOT / "book" / "explorers.md") as url:
+            yield url
+    except RuntimeError as err:
+        pytest.fail(str(err))
 
 
 @pytest.mark.jupyterlab
-def test_jupyterlab_runs_the_explorers_and_the_kernel_follows_a_slider(chromium, jupyterlab):
+def test_jupyterlab_runs_the_explorers_and_the_kernel_follows_a_slider(chromium, jupyterlab,
+                                                                       run_in_lab):
     ctx = chromium.new_context(viewport={"width": 1280, "height": 900})
     blocked = []
     ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(jupyterlab)
@@ -334,17 +300,7 @@ def test_jupyterlab_runs_the_explorers_and_the_kernel_follows_a_slider(chromium,
     errors = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     try:
-        page.goto(f"{jupyterlab}/lab/tree/explorers.ipynb", wait_until="load")
-        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.started",
-                               timeout=60000)
-        page.wait_for_selector(".jp-Notebook", timeout=60000)
-        page.wait_for_function(  # the kernel is up
-            "() => document.querySelector('.jp-Notebook') && "
-            "window.jupyterapp.shell.currentWidget?.sessionContext?.session?.kernel",
-            timeout=60000)
-        page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-all-cells')")
-        page.wait_for_function("() => document.querySelectorAll('.fo-explorer').length === 4",
-                               timeout=120000)
+        run_in_lab(page, jupyterlab, "explorers.ipynb", ".fo-explorer", 4)
         box = page.locator(".fo-explorer").nth(2)  # the DC-motor loop
         box.scroll_into_view_if_needed()
         box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)
