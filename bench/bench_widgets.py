@@ -12,13 +12,16 @@ Figures:
   anywidget does, with a minimal model (said in the report);
 * the kernel-side update time in JupyterLab: the Python observer that
   recomputes the live numbers with fotools after each slider event
-  (``LoopExplorer.numbers``), timed in Python (the comm round trip is not in it).
+  (``LoopExplorer.numbers``), timed in Python; and the whole round trip in a
+  headless JupyterLab (book/explorers.md run as a notebook), from the slider
+  event to the kernel's numbers shown in the page, timed in the page.
 
 Run: ``python bench/run.py --only widgets``.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import statistics
@@ -32,10 +35,8 @@ import fotools as fo
 from fotools.widgets import LoopExplorer
 
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--no-first-run", "--disable-sync"]
 EVENTS = 200
+LAB_EVENTS = 20
 TARGET_MS = 16.0
 
 _HARNESS = """<!doctype html><meta charset="utf-8"><title>LoopExplorer harness</title>
@@ -78,6 +79,57 @@ _MEASURE = """([index, name, events]) => {
 }"""
 
 
+def _conftest():
+    """tests/conftest.py: the Chromium settings and JupyterLab helpers the tests use."""
+    path = ROOT / "tests" / "conftest.py"
+    spec = importlib.util.spec_from_file_location("fotools_conftest", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# In JupyterLab: move the K slider, then time until the kernel's fotools numbers for the
+# new state are shown (slider event -> comm -> Python observer -> comm -> redraw).
+_LAB_ROUND_TRIP = """async ([index, events]) => {
+  const box = document.querySelectorAll(".fo-explorer")[index];
+  const el = box.querySelector("input[type=range][data-name='K']");
+  const out = [];
+  for (let i = 0; i < events; i++) {
+    const shown = new Promise((resolve) => {
+      const obs = new MutationObserver(() => {
+        if (box.querySelector(".fo-value[data-key='kernel']")) { obs.disconnect(); resolve(); }
+      });
+      obs.observe(box, {childList: true, subtree: true});
+    });
+    const t0 = performance.now();
+    el.value = String(2.4 + (i % 10) * 0.12);  // log10 K in [2.4, 3.5]: a crossover exists
+    el.dispatchEvent(new Event("input", {bubbles: true}));
+    await shown;
+    out.push(performance.now() - t0);
+    await new Promise((r) => setTimeout(r, 50));
+  }
+  return out;
+}"""
+
+
+def _lab_round_trip_ms(cf) -> list[float] | None:
+    """Round trips in JupyterLab for the DC-motor LoopExplorer, or None if Lab fails."""
+    from playwright.sync_api import sync_playwright
+
+    with tempfile.TemporaryDirectory() as tmp, cf.jupyterlab_server(
+            Path(tmp), ROOT / "book" / "explorers.md") as url, sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=cf.CHROMIUM, args=cf.CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            cf.run_notebook_in_lab(page, url, "explorers.ipynb", ".fo-explorer", 4)
+            box = page.locator(".fo-explorer").nth(2)
+            box.scroll_into_view_if_needed()
+            box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)
+            return page.evaluate(_LAB_ROUND_TRIP, [2, LAB_EVENTS])
+        finally:
+            browser.close()
+
+
 def _explorer() -> LoopExplorer:
     return LoopExplorer(fo.dc_motor(), fo.pid(1.64, 2.64, 0.0),
                         stages=[(0.33, 0.0), (-0.8, 5.8), (-0.99, 58.0)], K=300.0, n_freq=400)
@@ -88,7 +140,7 @@ def _site() -> Path | None:
     return html if (html / "book" / "explorers.html").exists() else None
 
 
-def _measure_in_browser(folder: Path, path: str, index: int, ready_js: str) -> dict:
+def _measure_in_browser(cf, folder: Path, path: str, index: int, ready_js: str) -> dict:
     import socket
 
     from playwright.sync_api import sync_playwright
@@ -102,7 +154,7 @@ def _measure_in_browser(folder: Path, path: str, index: int, ready_js: str) -> d
     try:
         time.sleep(0.5)
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            browser = pw.chromium.launch(executable_path=cf.CHROMIUM, args=cf.CHROMIUM_ARGS)
             ctx = browser.new_context()
             local = f"http://127.0.0.1:{port}/"
             ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
@@ -139,16 +191,19 @@ def _kernel_update_ms() -> float:
 
 
 def run() -> list[str]:
+    cf = _conftest()
     lines = ["## Widgets: update time per slider event", ""]
-    if not Path(CHROMIUM).exists():
-        lines += [f"Chromium not found at {CHROMIUM}: the in-page figures are not measured.", ""]
+    have_chromium = Path(cf.CHROMIUM).exists()
+    if not have_chromium:
+        lines += [f"Chromium not found at {cf.CHROMIUM}: the in-page figures are not measured.",
+                  ""]
         results, where = None, ""
     else:
         site = _site()
         if site is not None:
             where = f"the built static site ({site}, book/explorers.html, explorer 3)"
             results = _measure_in_browser(
-                site, "book/explorers.html", 2,
+                cf, site, "book/explorers.html", 2,
                 "() => document.querySelectorAll('.fo-explorer path.fo-line').length > 4")
         else:
             where = ("a bare page loading the same _esm from a Blob URL (the static site is not "
@@ -160,7 +215,8 @@ def run() -> list[str]:
                 (folder / "loop.esm.js").write_text(w._esm)
                 state = {k: v for k, v in w.get_state().items() if not k.startswith("_")}
                 (folder / "state.json").write_text(json.dumps(state, allow_nan=False))
-                results = _measure_in_browser(folder, "index.html", 0, "() => window.harnessReady")
+                results = _measure_in_browser(cf, folder, "index.html", 0,
+                                              "() => window.harnessReady")
     lines += [f"LoopExplorer, DC-motor cascade of eq. 21, 400 frequencies; measured in {where}; "
               f"{EVENTS} events per slider, times from performance.now() in the page. "
               f"Load average during the run: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
@@ -179,6 +235,16 @@ def run() -> list[str]:
     kernel = _kernel_update_ms()
     lines.append(f"| kernel side: Python observer (fotools numbers) per K change | {kernel:.2f} ms "
                  f"| | | (none; JupyterLab only) | info |")
+    if have_chromium:
+        try:
+            trips = _lab_round_trip_ms(cf)
+        except (RuntimeError, TimeoutError, OSError) as err:
+            lines += ["", f"JupyterLab round trip not measured: {type(err).__name__}: {err}"]
+        else:
+            med, p95, mx = _stats(trips)
+            lines.append(f"| JupyterLab round trip: K slider event to the kernel's numbers shown "
+                         f"({LAB_EVENTS} events) | {med:.1f} ms | {p95:.1f} ms | {mx:.1f} ms "
+                         f"| (none; the curve redraws in the browser first) | info |")
     return lines
 
 
