@@ -12,6 +12,7 @@ A chapter embeds one in one line::
 """
 
 from .carlson import CarlsonExplorer, fraction_grid
+from .gain import GAIN_LIMITS, GainExplorer, GainNumbers
 from .loop import LOOP_LIMITS, LoopExplorer, LoopNumbers, Stage
 from .shaper import SHAPER_LIMITS, ShaperExplorer
 
@@ -24,4 +25,7 @@ __all__ = [
     "fraction_grid",
     "SHAPER_LIMITS",
     "LOOP_LIMITS",
+    "GainExplorer",
+    "GainNumbers",
+    "GAIN_LIMITS",
 ]

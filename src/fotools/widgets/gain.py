@@ -1,0 +1,339 @@
+r"""GainExplorer: drag the loop gain and watch the step responses (chapters 6 and 7).
+
+The loop gain only scales the open loop, so each loop is discretised once, in
+Python, and the browser re-runs the unity-feedback loop for the current gain.
+The widget state carries what :func:`fotools.closed_loop_step` itself uses:
+
+* with a dead time, the first-order-hold matrices ``Phi, G0, G1`` of the
+  rational part, ``c``, ``D`` and the delay in steps; the front end runs the
+  same delay-line recursion (left and right limits of the error at jumps);
+* without a dead time, the continuous ``A, B, C, D``; the front end forms the
+  closed loop for the current gain and discretises it exactly (zero-order hold
+  by a matrix exponential), as :func:`fotools.closed_loop_step` does.
+
+Stability is decided in Python with the same test as
+:func:`fotools.closed_loop_step` and shipped as the intervals of stable gains,
+so the page never draws a diverging curve as if it were a response.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import NamedTuple
+
+import control as ct
+import numpy as np
+import traitlets as t
+
+from .. import _validate as _v
+from ..isodamping import _dc_gain, overshoot_spread
+from ..simulate import (
+    UnstableLoopWarning,
+    _delay_radius,
+    _foh,
+    _rational_ss,
+    _step_size,
+    closed_loop_steps,
+)
+from ._base import Explorer
+from ._esm import bundle
+
+__all__ = ["GainExplorer", "GainNumbers", "GAIN_LIMITS"]
+
+GAIN_LIMITS = {"K_min": 0.5, "K_max": 2.0}
+"""Slider bounds of the relative gain K/K_n (0.5x to 2x of nominal)."""
+
+#: Relative gains of the spread shown beside the slider: 21 values, log-spaced over 0.5x-2x.
+SPREAD_GAINS = tuple(float(x) for x in np.round(np.geomspace(0.5, 2.0, 21), 12))
+_GRID = 121  # relative gains scanned for a change of stability (then bisected)
+
+
+class GainNumbers(NamedTuple):
+    """Live numbers at the current gain (NaN overshoot where the loop is unstable)."""
+
+    unshaped_pct: float
+    shaped_pct: float
+    unshaped_stable: bool
+    shaped_stable: bool
+
+
+class GainExplorer(Explorer):
+    r"""A slider for the loop gain, with the step responses of an unshaped and a shaped loop.
+
+    The front end draws both closed-loop step responses at :math:`K K_n`
+    (each loop has its own nominal gain :math:`K_n`), faint traces at the ends
+    of the range (0.5 and 2 times), the overshoot of each loop at the current
+    gain and the overshoot spread over the range (21 log-spaced gains, from
+    :func:`fotools.overshoot_spread`). No kernel is needed: the simulation is
+    the algorithm of :func:`fotools.closed_loop_step`, run in the page.
+
+    Parameters
+    ----------
+    unshaped, shaped : control.TransferFunction or control.StateSpace
+        Proper rational open loops at unit gain (a high-order realised shaper
+        is best passed as a state-space cascade).
+    delay : float, optional
+        Dead time in s, >= 0, held exactly (a delay line of ``delay/dt`` steps).
+    nominal : (float, float), optional
+        Nominal gains :math:`K_n` of the two loops.
+    t_final : float
+        Horizon in s.
+    dt : float, optional
+        Step in s (default: about ``t_final/3000``, a whole fraction of the delay).
+    K : float, optional
+        Initial relative gain :math:`K/K_n`, in [0.5, 2].
+    labels : (str, str), optional
+        Names of the two loops.
+    shaper_order : int, optional
+        Order of the realised shaper (default: the difference of the two
+        models' orders), stated by the widget.
+    shaper : str, optional
+        What the shaper is and how it was realised, stated by the widget.
+
+    Raises
+    ------
+    ValueError
+        For gains outside the slider bounds, a bad step or horizon, or an
+        ill-posed loop (as :func:`fotools.closed_loop_step`).
+
+    Notes
+    -----
+    Iso-damping (Fig. 2 and Fig. 4 of the paper): the overshoot should stay
+    constant as the gain moves. With the realised shaper of eq. 21 or eq. 24.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> w = GainExplorer(ct.tf([1], [1, 1, 0]), ct.tf([1], [1, 2, 0]), t_final=30.0, dt=0.01)
+    >>> w.n_steps, w.loops[0]["kind"], w.loops[0]["order"]
+    (3000, 'zoh', 2)
+    >>> nums = w.numbers()                  # zeta = 0.5: 16.3 % overshoot
+    >>> round(nums.unshaped_pct, 1), nums.shaped_stable
+    (16.3, True)
+    """
+
+    _esm = bundle("gain.js")
+    _state_names = ("K",)
+
+    K = t.Float(1.0).tag(sync=True)
+    loops = t.List(t.Dict()).tag(sync=True)
+    dt = t.Float(0.01).tag(sync=True)
+    n_steps = t.Int(1).tag(sync=True)
+    delay = t.Float(0.0).tag(sync=True)
+    delay_steps = t.Int(0).tag(sync=True)
+    shaper = t.Unicode("").tag(sync=True)
+    spread_gains = t.List(t.Float()).tag(sync=True)
+
+    def __init__(self, unshaped, shaped, *, delay=0.0, nominal=(1.0, 1.0), t_final, dt=None,
+                 K=1.0, labels=("unshaped", "shaped"), shaper_order=None, shaper=""):
+        delay = _v.nonnegative(delay, "delay")
+        t_final = _v.positive(t_final, "t_final")
+        dt, m = _step_size(dt, delay, t_final)
+        n_steps = max(int(math.ceil(t_final / dt - 1e-9)), 1)
+        K = _v.positive(K, "K")
+        if not GAIN_LIMITS["K_min"] <= K <= GAIN_LIMITS["K_max"]:
+            raise ValueError(f"K must be in [{GAIN_LIMITS['K_min']}, {GAIN_LIMITS['K_max']}] "
+                             f"(relative to nominal), got {K!r}")
+        try:
+            k_n = [_v.positive(g, "nominal") for g in nominal]
+            names = [str(s) for s in labels]
+        except TypeError as err:
+            raise TypeError("nominal and labels must be pairs") from err
+        if len(k_n) != 2 or len(names) != 2:
+            raise ValueError(f"nominal and labels must be pairs, got {nominal!r}, {labels!r}")
+        self._models = []
+        loops = []
+        for i, (L, name) in enumerate(((unshaped, "unshaped"), (shaped, "shaped"))):
+            if isinstance(L, ct.TransferFunction):
+                L = _v.proper_tf(L, name)
+            A, B, C, D, _ = _rational_ss(L, 0.0)
+            self._models.append(ct.ss(A, B, C, D))
+            loops.append(_loop_state(A, B, C, D, k_n[i], names[i], dt, m, n_steps, delay))
+        for i, loop in enumerate(loops):
+            res = _spread(self._models[i], loop["nominal"], SPREAD_GAINS, delay, t_final, dt)
+            loop["spread_pct"] = float(res.spread_pct) if math.isfinite(res.spread_pct) else None
+            loop["spread_unstable"] = int(np.sum(~res.stable))
+        if shaper_order is None:
+            shaper_order = loops[1]["order"] - loops[0]["order"]
+        self._shaper_order = _v.integer(shaper_order, "shaper_order", minimum=0)
+        self._t_final = t_final
+        super().__init__(omega=(1e-3, 1e3), n_freq=16, limits=dict(GAIN_LIMITS), K=K,
+                         loops=loops, dt=dt, n_steps=n_steps, delay=delay, delay_steps=m,
+                         shaper=_describe(shaper, self._shaper_order, loops[1]["order"]),
+                         spread_gains=list(SPREAD_GAINS))
+
+    @classmethod
+    def from_cases(cls, unshaped, shaped, *, t_final=None, dt=None, K=1.0, shaper=""):
+        """The explorer for two loops of a case study (:mod:`fotools.cases`).
+
+        Parameters
+        ----------
+        unshaped, shaped : fotools.cases.LoopCase
+            E.g. ``foptd_case("pid")`` and ``foptd_case("carlson3")``; each
+            brings its simulated model, its nominal gain and the dead time.
+        t_final : float, optional
+            Horizon in s (default: the shorter of the two cases' horizons).
+        dt, K, shaper
+            As in :class:`GainExplorer`.
+
+        Examples
+        --------
+        >>> from fotools.cases import foptd_case
+        >>> w = GainExplorer.from_cases(foptd_case("pid"), foptd_case("first_order"))
+        >>> w.dt, w.delay_steps, w.n_steps, w.loops[1]["order"]
+        (0.02, 50, 3000, 3)
+        """
+        delay = unshaped.spread_paper.delay
+        if shaped.spread_paper.delay != delay:
+            raise ValueError(f"the two cases must have the same dead time, got {delay} and "
+                             f"{shaped.spread_paper.delay}")
+        if t_final is None:
+            t_final = min(unshaped.spread_paper.t_final, shaped.spread_paper.t_final)
+        return cls(unshaped.model, shaped.model, delay=delay,
+                   nominal=(unshaped.gain, shaped.gain), t_final=t_final, dt=dt, K=K,
+                   labels=(unshaped.name, shaped.name), shaper=shaper)
+
+    @t.validate("K")
+    def _valid_K(self, proposal):
+        return self._clamped(proposal["value"], GAIN_LIMITS["K_min"], GAIN_LIMITS["K_max"], "K")
+
+    # -- fotools side ---------------------------------------------------------
+    @property
+    def models(self) -> tuple[ct.StateSpace, ct.StateSpace]:
+        """The two rational open loops at unit gain (the dead time is ``delay``)."""
+        return tuple(self._models)
+
+    @property
+    def t_final(self) -> float:
+        """Simulation horizon in s."""
+        return self._t_final
+
+    def spread(self, i: int, gains=None):
+        """:func:`fotools.overshoot_spread` of loop ``i`` (0 unshaped, 1 shaped) at ``gains``.
+
+        ``gains`` are relative to that loop's nominal gain (default: the 21
+        gains of the range); same horizon and step as the widget.
+        """
+        return _spread(self._models[i], self.loops[i]["nominal"],
+                       SPREAD_GAINS if gains is None else gains, self.delay, self._t_final,
+                       self.dt)
+
+    def numbers(self) -> GainNumbers:
+        """Overshoot of each loop at the current gain, with fotools."""
+        res = [self.spread(i, [self.K]) for i in (0, 1)]
+        return GainNumbers(float(res[0].overshoot_pct[0]), float(res[1].overshoot_pct[0]),
+                           bool(res[0].stable[0]), bool(res[1].stable[0]))
+
+    def kernel_numbers(self) -> dict:
+        nums = self.numbers()
+        return {"overshoot_pct": [nums.unshaped_pct, nums.shaped_pct],
+                "stable": [nums.unshaped_stable, nums.shaped_stable]}
+
+    def plot(self, ax=None):
+        """Static view: both step responses at the current gain, faint at the ends of the range.
+
+        For readers without JavaScript; unstable responses are not drawn (the
+        legend says so). Returns the matplotlib Axes.
+        """
+        import matplotlib.pyplot as plt
+
+        ax = ax if ax is not None else plt.figure(figsize=(6.4, 3.4)).add_subplot()
+        ends = (GAIN_LIMITS["K_min"], GAIN_LIMITS["K_max"])
+        for i, loop in enumerate(self.loops):
+            color = f"C{i}"
+            res = self.spread(i, [ends[0], self.K, ends[1]])
+            sweep = _sweep(self, i, [ends[0], self.K, ends[1]])
+            for j, rel in enumerate((ends[0], self.K, ends[1])):
+                main = j == 1
+                if not res.stable[j]:
+                    ax.plot([], [], color=color, lw=0.8, alpha=0.35,
+                            label=f"{loop['label']}: unstable at {rel:g} K_n, not drawn")
+                    continue
+                label = (f"{loop['label']} at {rel:g} K_n, overshoot "
+                         f"{res.overshoot_pct[j]:.1f} %" if main else
+                         (f"{loop['label']} at {ends[0]:g} and {ends[1]:g} K_n" if j == 0
+                          else None))
+                ax.plot(sweep.t, sweep.y[j], color=color, lw=1.8 if main else 0.8,
+                        alpha=1.0 if main else 0.35, label=label)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("y")
+        ax.set_ylim(0, 2)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+        return ax
+
+
+# -- private helpers ---------------------------------------------------------
+
+
+def _loop_state(A, B, C, D, nominal, label, dt, m, n_steps, delay) -> dict:
+    """What the front end needs for one loop: its matrices and its stable gains."""
+    n = A.shape[0]
+    state = {"label": label, "nominal": float(nominal), "order": int(n), "D": float(D)}
+    l0 = _dc_gain(ct.ss(A, B, C, D))
+    state["dc_gain"] = None if math.isinf(l0) else float(l0)  # null: integrator, y -> 1
+    if m:
+        Phi, G0, G1 = _foh(A, B, dt) if n else (np.zeros((0, 0)), np.zeros(0), np.zeros(0))
+        c = C.ravel()
+        state.update(kind="foh", Phi=_flat(Phi), G0=_flat(G0), G1=_flat(G1), c=_flat(c))
+
+        def stable(rel):
+            return _delay_radius(Phi, G0, G1, c, D, rel * nominal, m) <= 1.0 + 1e-9
+    else:
+        state.update(kind="zoh", A=_flat(A), B=_flat(B), C=_flat(C))
+
+        def stable(rel):
+            g = rel * nominal / (1.0 + rel * nominal * D)
+            return n == 0 or bool(np.all(np.linalg.eigvals(A - g * B @ C).real < 0))
+    state["stable_intervals"] = _stable_intervals(stable)
+    return state
+
+
+def _stable_intervals(stable) -> list[list[float]]:
+    """Intervals of relative gain in [0.5, 2] where ``stable`` holds (grid, then bisection)."""
+    grid = [float(g) for g in np.geomspace(GAIN_LIMITS["K_min"], GAIN_LIMITS["K_max"], _GRID)]
+    flags = [bool(stable(g)) for g in grid]
+
+    def boundary(ok, bad):  # the last stable gain between a stable and an unstable one
+        while abs(bad - ok) > 1e-12 * bad:
+            mid = 0.5 * (ok + bad)
+            ok, bad = (mid, bad) if stable(mid) else (ok, mid)
+        return ok
+
+    out, k = [], 0
+    while k < _GRID:
+        if not flags[k]:
+            k += 1
+            continue
+        j = k
+        while j + 1 < _GRID and flags[j + 1]:
+            j += 1
+        lo = grid[0] if k == 0 else boundary(grid[k], grid[k - 1])
+        hi = grid[-1] if j == _GRID - 1 else boundary(grid[j], grid[j + 1])
+        out.append([lo, hi])
+        k = j + 1
+    return out
+
+
+def _spread(model, nominal, rel, delay, t_final, dt):
+    gains = np.asarray(rel, dtype=float) * nominal
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnstableLoopWarning)  # recorded in .stable
+        return overshoot_spread(model, gains, delay=delay, t_final=t_final, dt=dt)
+
+
+def _sweep(w: GainExplorer, i: int, rel):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnstableLoopWarning)
+        return closed_loop_steps(w.models[i], np.asarray(rel) * w.loops[i]["nominal"],
+                                 delay=w.delay, t_final=w.t_final, dt=w.dt)
+
+
+def _flat(a) -> list[float]:
+    return [float(x) for x in np.asarray(a, dtype=float).ravel()]
+
+
+def _describe(text: str, shaper_order: int, model_order: int) -> str:
+    base = f"shaper realised with order {shaper_order} ({model_order} states in the shaped loop)"
+    return f"{text}: {base}" if text else base
