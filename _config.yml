@@ -27,6 +27,8 @@ repository:
   branch: main
 
 html:
+  # a page without an icon link makes the browser fetch /favicon.ico, a 404
+  favicon: "_static/favicon.svg"
   use_repository_button: true
   use_issues_button: false
   use_edit_page_button: false
