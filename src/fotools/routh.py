@@ -236,10 +236,12 @@ class RouthArray:
 
     def _repr_html_(self) -> str:
         cells = self._cells(_plain)
-        out = ['<table class="routh-array">']
+        td = 'style="padding:2px 14px;text-align:left;border:none"'
+        th = 'style="padding:2px 10px;text-align:left;border:none;border-right:1px solid #888"'
+        out = ['<table class="routh-array" style="border-collapse:collapse;width:auto">']
         for p, r in zip(self.powers, cells, strict=True):
-            tds = "".join(f"<td>{html.escape(c)}</td>" for c in r)
-            out.append(f"<tr><th>s<sup>{p}</sup></th>{tds}</tr>")
+            tds = "".join(f"<td {td}>{html.escape(c)}</td>" for c in r)
+            out.append(f"<tr><th {th}>s<sup>{p}</sup></th>{tds}</tr>")
         out.append("</table>")
         notes = []
         if self.epsilon_rows:
