@@ -80,7 +80,13 @@ def test_reference_values_match_closed_forms():
     assert np.allclose(h1(1j * w), (2 + 4j * w) / (4 + 2j * w), rtol=1e-10)
     # s^1 entry of s^3 + 2 s^2 + 3 s + K: (2*3 - 1*K)/2
     K = sp.Symbol("K")
-    assert sp.simplify(E.exercise("ex-routh-3").solution() - (6 - K) / 2) == 0
+    assert sp.simplify(E.exercise("ex-routh-4").solution() - (6 - K) / 2) == 0
+    # s^4 + s^3 + 2 s^2 + 2 s + 3: two roots with Re > 0 (numpy.roots)
+    assert E.exercise("ex-routh-2").solution() == np.sum(np.roots([1, 1, 2, 2, 3]).real > 0) == 2
+    # 2/(s+1)^4: |L| = 1 at w = sqrt(sqrt(2) - 1); phase -180 at w = 1, K_m = |(1+j)^4| = 4,
+    # eq. 15: 1 * sqrt(2/4) = 0.707 > 0.644, an overestimate
+    assert np.sqrt(2 / 4) > np.sqrt(np.sqrt(2) - 1)
+    assert E.exercise("ex-routh-3").solution() == "over"
     # eq. 17 from the parameters of Section III-A
     gp = E.exercise("ex-dc-3").solution()
     assert np.allclose(gp(1j * w), 0.01 / (0.005 * (1j * w) ** 2 + 0.06j * w + 0.1001))
@@ -137,11 +143,14 @@ def _km_root_sweep(alpha, *, k_max=1e7):
 
 
 def test_routh_references_match_a_root_sweep():
+    # ex-routh-1 leaves out 1/alpha: K_m(without) = K_m(with 1/alpha) / alpha
     k_m, char = _km_root_sweep(20.0)
-    assert E.exercise("ex-routh-1").solution() == pytest.approx(k_m, rel=1e-6)
+    assert E.exercise("ex-routh-1").solution() == pytest.approx(k_m / 20.0, rel=1e-6)
     roots = np.roots(char)
     w_pc = np.max(np.abs(roots[np.abs(roots.real) < 1e-4 * np.abs(roots)].imag))
-    assert E.exercise("ex-routh-2").solution() == pytest.approx(w_pc, rel=1e-4)
+    assert fo.marginal_gain(fo.shaped_loop(fo.dc_motor(), fo.pid(1.64, 2.64, 0), 20.0,
+                                           include_inverse_alpha=False)).w_pc == \
+        pytest.approx(w_pc, rel=1e-4)
     # the paper's alpha = 0.5: no K up to 1e7 destabilises the loop
     assert _km_root_sweep(0.5)[0] == np.inf
     assert E.exercise("ex-dc-5").solution() == np.inf
@@ -211,6 +220,9 @@ def test_sign_convention_feedback_names_q_and_eq8():
         ("ex-dc-4", [1.0, 2.0, 3.0], "not the closed-loop poles"),
         ("ex-dc-5", 21.64, "K_m = inf"),
         ("ex-routh-1", np.inf, "1/alpha in place of alpha"),
+        ("ex-routh-3", "under", "more gently than -40"),
+        ("ex-routh-3", "maybe", "'over' or 'under'"),
+        ("ex-routh-3", 0.9, "not the ratio"),
         ("ex-shaping-4", ct.tf([1, 2], [1, 12.5]), "peaks at 5 rad/s"),
         ("ex-shaping-4", ct.tf([1, 1 / 10], [1, 1 / 2.5]), "1/w_r"),
         ("ex-shaping-4", ct.tf([1, 12.5], [1, 2]), "lag"),

@@ -1,4 +1,7 @@
-"""Exercises of the chapter "Routh's array and the stability ratio" (book/routh.md, eq. 14-19)."""
+"""Exercises of the chapter "Routh's array and the stability ratio" (book/routh.md, eq. 14-19).
+
+ex-routh-1 to -3 are the chapter's; ex-routh-4 is proposed for it.
+"""
 
 from __future__ import annotations
 
@@ -7,13 +10,15 @@ import numpy as np
 import sympy as sp
 
 from ._api import FO
-from ._core import Exercise, Mistake
+from ._core import Exercise, Measure, Mistake
 
 __all__ = ["EXERCISES"]
 
-ALPHA = 20.0                # ex-routh-1/2: an integrating shaper, where K_m is finite
+ALPHA = 20.0                # ex-routh-1: an integrating shaper, where K_m is finite
 KP, KI, KD = 1.64, 2.64, 0  # eq. 18
-CUBIC = (1, 2, 3)           # ex-routh-3: s**3 + 2 s**2 + 3 s + K
+POLY2 = (1, 1, 2, 2, 3)     # ex-routh-2: a zero first-column entry (epsilon method)
+K3 = 2.0                    # ex-routh-3: the gain for eq. 15 on 1/(s+1)^4
+CUBIC = (1, 2, 3)           # ex-routh-4: s**3 + 2 s**2 + 3 s + K
 
 
 def _fo():
@@ -33,59 +38,125 @@ def km(alpha: float, *, inverse_alpha: bool = True):
     return _fo().marginal_gain(eq16_loop(alpha, inverse_alpha=inverse_alpha))
 
 
+def _poly_text(c) -> str:
+    n = len(c) - 1
+    return " + ".join(f"{'' if x == 1 and n - i else x}{'s' if n - i else ''}"
+                      f"{'^' + str(n - i) if n - i > 1 else ''}" for i, x in enumerate(c))
+
+
 def _s1_entry():
     K = sp.Symbol("K")
     r = _fo().routh_array([*CUBIC, K])
     return sp.simplify(r.row(1)[0])
 
 
+def _estimate():
+    """eq. 15 against the true crossover for L = 1/(s+1)^4 at K = 2 (fotools)."""
+    s = ct.tf("s")
+    return _fo().gain_crossover_estimate(1 / (s + 1) ** 4, K3)
+
+
+def _over_or_under(ans) -> Measure:
+    est = _estimate()
+    truth = "over" if est.w_gc_eq15 > est.w_gc else "under"
+    if isinstance(ans, str):
+        word = ans.strip().lower()
+        given = "over" if word.startswith("over") else "under" if word.startswith("under") \
+            else None
+        if given is None:
+            return Measure(False, "this exercise expects 'over' or 'under' (or the ratio "
+                                  f"w_gc(eq. 15)/w_gc as a number); got {ans!r}.")
+        ok = given == truth
+        return Measure(ok, f"you say eq. 15 {given}estimates the crossover; "
+                           + ("that matches the worked solution." if ok else
+                              "compare w_pc sqrt(K/K_m) with the true crossover of K L."))
+    if isinstance(ans, bool) or not isinstance(ans, int | float | np.floating | np.integer):
+        return Measure(False, "this exercise expects 'over' or 'under' (or the ratio "
+                              f"w_gc(eq. 15)/w_gc as a number); got {type(ans).__name__}.")
+    ratio = est.w_gc_eq15 / est.w_gc
+    ok = abs(float(ans) - ratio) <= 1e-3 * ratio
+    return Measure(ok, f"your ratio w_gc(eq. 15)/w_gc is {float(ans):.4g}; "
+                       + ("that matches the worked solution (relative 1e-3)." if ok else
+                          "that is not the ratio of eq. 15's estimate to the true crossover."))
+
+
 EXERCISES = [
     Exercise(
         label="ex-routh-1",
         chapter="routh",
-        summary=f"Build the Routh array of eq. 16 for the DC-motor PI loop with alpha = {ALPHA} "
-                "(the 1/alpha factor included) and find the marginal gain K_m.",
-        goal="Read K_m off the s^1 row test function of the Routh array (eq. 14-16) and see "
+        summary=f"Build the Routh array of eq. 16 for the DC-motor PI loop at alpha = "
+                f"{ALPHA:g} without the 1/alpha factor (the paper's table), and give the upper "
+                "end of the K interval of eq. 19, the marginal gain K_m.",
+        goal="Read K_m off the first-column conditions of the Routh array (eq. 14-19) and see "
              "what the 1/alpha factor of eq. 16 does to it.",
         kind="number",
         what="K_m",
-        reference=lambda: float(km(ALPHA).K_m),
+        reference=lambda: float(km(ALPHA, inverse_alpha=False).K_m),
         rtol=2e-3,
         mistakes=[
-            Mistake("left out the 1/alpha factor of eq. 16 (as the paper's Routh table does)",
-                    "You left out the 1/alpha factor of eq. 16 (the paper's Routh table leaves "
-                    "it out too); with it, every K in the array is multiplied by 1/alpha.",
-                    wrong=lambda: float(km(ALPHA, inverse_alpha=False).K_m)),
+            Mistake("included the 1/alpha factor of eq. 16 (the exercise follows the paper's "
+                    "table, without it)",
+                    "You included the 1/alpha factor of eq. 16; this exercise follows the "
+                    "paper's Routh table, which leaves it out (with it, K_m is alpha times "
+                    "larger).",
+                    wrong=lambda: float(km(ALPHA).K_m)),
             Mistake("inverted alpha (a differentiating shaper, alpha < 1)",
                     "That is the loop with 1/alpha in place of alpha: with alpha < 1 this loop "
                     "is stable for every K > 0. Check the sign convention: alpha = 20 > 1 is an "
                     "integrator (eq. 5-6).",
-                    wrong=lambda: float(km(1 / ALPHA).K_m)),
+                    wrong=lambda: float(km(1 / ALPHA, inverse_alpha=False).K_m)),
+            Mistake("gave w_pc instead of K_m",
+                    "That is the oscillation frequency w_pc at the marginal gain; the exercise "
+                    "asks for K_m.",
+                    wrong=lambda: float(km(ALPHA, inverse_alpha=False).w_pc)),
         ],
     ),
     Exercise(
         label="ex-routh-2",
         chapter="routh",
-        summary="For the loop of ex-routh-1, give the frequency w_pc (rad/s) at which the "
-                "closed loop oscillates when K = K_m.",
-        goal="The auxiliary polynomial of the s^2 row at K = K_m has the imaginary roots "
-             "+-j w_pc.",
+        summary=f"How many roots of {_poly_text(POLY2)} lie in the right half-plane? (A zero "
+                "first-column entry occurs: use the epsilon method.)",
+        goal="Handle the first special case of Routh's array: a zero in the first column, "
+             "replaced by a small epsilon > 0.",
         kind="number",
-        what="w_pc in rad/s",
-        reference=lambda: float(km(ALPHA).w_pc),
-        rtol=2e-3,
+        what="the number of right-half-plane roots",
+        reference=lambda: float(_fo().routh_array(list(POLY2)).sign_changes()),
+        atol=1e-9,
+        rtol=0.0,
+        answer_hint="an integer",
         mistakes=[
-            Mistake("gave Hz instead of rad/s",
-                    "That is the frequency in Hz; give w_pc in rad/s (multiply by 2 pi).",
-                    wrong=lambda: float(km(ALPHA).w_pc) / (2 * np.pi)),
-            Mistake("gave w_pc**2 (the root of the auxiliary polynomial in s**2)",
-                    "That is w_pc**2: the auxiliary polynomial A s**2 + B = 0 gives "
-                    "s = +-j sqrt(B/A).",
-                    wrong=lambda: float(km(ALPHA).w_pc) ** 2),
+            Mistake("stopped at the zero entry and called the polynomial stable",
+                    "A zero in the first column is not the end: replace it by epsilon > 0, "
+                    "carry on, and count the sign changes.",
+                    wrong=lambda: 0.0),
+            Mistake("counted the sign changes of the coefficients (Descartes) instead",
+                    "All coefficients are positive; count the sign changes of the *first "
+                    "column* of the array, with the zero replaced by epsilon.",
+                    test=lambda x: x == 4),
         ],
     ),
     Exercise(
         label="ex-routh-3",
+        chapter="routh",
+        summary=f"For L = 1/(s+1)^4 at K = {K3:g}, does eq. 15 over- or underestimate the gain "
+                "crossover? Answer 'over' or 'under' (or the ratio w_gc(eq. 15)/w_gc).",
+        goal="Eq. 15, w_gc = w_pc sqrt(K/K_m), assumes a -40 dB/decade magnitude between w_gc "
+             "and w_pc; see which way it errs when the slope is gentler.",
+        kind="custom",
+        what="'over' or 'under'",
+        expected="a string 'over' or 'under' (or a number)",
+        reference=lambda: "over" if _estimate().w_gc_eq15 > _estimate().w_gc else "under",
+        evaluate=_over_or_under,
+        mistakes=[
+            Mistake("assumed the magnitude falls at -40 dB/decade (or steeper) below w_pc",
+                    "Between w_gc and w_pc the four poles at 1 rad/s are only starting to act: "
+                    "the magnitude falls more gently than -40 dB/decade, and eq. 15 assumes "
+                    "exactly -40.",
+                    test=lambda a: isinstance(a, str) and a.strip().lower().startswith("under")),
+        ],
+    ),
+    Exercise(
+        label="ex-routh-4",
         chapter="routh",
         summary="Give the first-column entry of the s^1 row of the Routh array of "
                 "s**3 + 2 s**2 + 3 s + K as a sympy expression in K.",
@@ -97,8 +168,7 @@ EXERCISES = [
         mistakes=[
             Mistake("took the cross-products in the wrong order (sign flipped)",
                     "The sign is flipped: b1 = (a1 a2 - a0 a3)/a1 with a0 the leading "
-                    "coefficient, i.e. the product of the row above's first entry and the "
-                    "next entry two rows up comes first.",
+                    "coefficient.",
                     wrong=lambda: -_s1_entry()),
             Mistake("forgot to divide by the first entry of the row above",
                     "You forgot to divide by the first entry of the s^2 row.",
