@@ -13,6 +13,10 @@
 // intervals of stable K/K_n.
 import * as ui from "./ui.js";
 
+/** Colours of the unshaped and the shaped loop (red marks instability). */
+export const LOOP_COLORS = [ui.COLORS[0], ui.COLORS[2]];
+const UNSTABLE = "#d62728";
+
 // ---- linear algebra (row-major Float64Array, n x n) ---------------------------
 
 function matmul(A, B, n) {
@@ -332,7 +336,7 @@ function timePlot(parent, { tEnd, ylim, width = 560, height = 260 }) {
     fill: "none", stroke: "#888" }));
   const lines = svgEl("g", { "clip-path": `url(#${clipId})` });
   svg.appendChild(lines);
-  const note = svgEl("text", { x: width - m.r - 6, y: m.t + 16, "text-anchor": "end", "font-size": 12, fill: "#a00",
+  const note = svgEl("text", { x: width - m.r - 6, y: m.t + 16, "text-anchor": "end", "font-size": 12, fill: UNSTABLE,
     class: "fo-unstable-note" });
   svg.appendChild(note);
   const paths = {};
@@ -371,9 +375,9 @@ function stabilityStrip(parent, loops, lo, hi) {
   const sx = (r) => 6 + ((Math.log(r) - Math.log(lo)) / (Math.log(hi) - Math.log(lo))) * (width - 12);
   loops.forEach((loop, i) => {
     const y = 2 + 10 * i;
-    svg.appendChild(svgEl("rect", { x: sx(lo), y, width: sx(hi) - sx(lo), height: 6, fill: "#d00", class: "fo-unstable" }));
+    svg.appendChild(svgEl("rect", { x: sx(lo), y, width: sx(hi) - sx(lo), height: 6, fill: UNSTABLE, class: "fo-unstable" }));
     for (const [a, b] of loop.stable_intervals) {
-      svg.appendChild(svgEl("rect", { x: sx(a), y, width: Math.max(sx(b) - sx(a), 0), height: 6, fill: ui.COLORS[i] }));
+      svg.appendChild(svgEl("rect", { x: sx(a), y, width: Math.max(sx(b) - sx(a), 0), height: 6, fill: LOOP_COLORS[i] }));
     }
   });
   parent.appendChild(svg);
@@ -393,6 +397,8 @@ function render({ model, el }) {
     toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
   }, (v) => { model.set("K", v); model.save_changes(); }, say);
   stabilityStrip(root, loops, lim.K_min, lim.K_max);
+  ui.legend(root, [...loops.map((l, i) => [`stable gains, ${l.label}`, LOOP_COLORS[i]]),
+    ["unstable (from fotools)", UNSTABLE]]);
   // the ends of the range, once
   const ends = [lim.K_min, lim.K_max].map((r) => compute(sim, loops, r));
   let top = 1.2;
@@ -405,7 +411,7 @@ function render({ model, el }) {
     const bad = [lim.K_min, lim.K_max].filter((r, j) => !ends[j][i].stable);
     return bad.length ? ` (unstable at ${bad.map((r) => `${r}`).join(", ")} K_n: not drawn)` : "";
   };
-  ui.legend(root, loops.map((l, i) => [`${l.label} (faint: 0.5 and 2 K_n${endNote(i)})`, ui.COLORS[i]]));
+  ui.legend(root, loops.map((l, i) => [`${l.label} (faint: ${lim.K_min} and ${lim.K_max} K_n${endNote(i)})`, LOOP_COLORS[i]]));
   const out = ui.readout(root);
   const spreadGains = model.get("spread_gains");
 
@@ -417,9 +423,9 @@ function render({ model, el }) {
     KS.set(rel);
     const series = [];
     loops.forEach((l, i) => {
-      ends.forEach((e, j) => series.push({ key: `end${j}-${i}`, y: e[i].y, color: ui.COLORS[i], width: 1, opacity: 0.3 }));
+      ends.forEach((e, j) => series.push({ key: `end${j}-${i}`, y: e[i].y, color: LOOP_COLORS[i], width: 1, opacity: 0.3 }));
     });
-    loops.forEach((l, i) => series.push({ key: `main-${i}`, y: res[i].y, color: ui.COLORS[i], width: 2 }));
+    loops.forEach((l, i) => series.push({ key: `main-${i}`, y: res[i].y, color: LOOP_COLORS[i], width: 2 }));
     const unstable = loops.filter((l, i) => !res[i].stable).map((l) => l.label);
     plot.draw(series, unstable.length ? `${unstable.join(", ")}: unstable at this gain, not drawn` : "");
     const rows = {};

@@ -164,7 +164,8 @@ class GainExplorer(Explorer):
                          spread_gains=list(SPREAD_GAINS))
 
     @classmethod
-    def from_cases(cls, unshaped, shaped, *, t_final=None, dt=None, K=1.0, shaper=""):
+    def from_cases(cls, unshaped, shaped, *, t_final=None, dt=None, K=1.0, labels=None,
+                   shaper=""):
         """The explorer for two loops of a case study (:mod:`fotools.cases`).
 
         Parameters
@@ -176,6 +177,8 @@ class GainExplorer(Explorer):
             Horizon in s (default: the shorter of the two cases' horizons).
         dt, K, shaper
             As in :class:`GainExplorer`.
+        labels : (str, str), optional
+            Names of the loops (default: the cases' variant names).
 
         Examples
         --------
@@ -192,7 +195,7 @@ class GainExplorer(Explorer):
             t_final = min(unshaped.spread_paper.t_final, shaped.spread_paper.t_final)
         return cls(unshaped.model, shaped.model, delay=delay,
                    nominal=(unshaped.gain, shaped.gain), t_final=t_final, dt=dt, K=K,
-                   labels=(unshaped.name, shaped.name), shaper=shaper)
+                   labels=labels or (unshaped.name, shaped.name), shaper=shaper)
 
     @t.validate("K")
     def _valid_K(self, proposal):
@@ -241,7 +244,7 @@ class GainExplorer(Explorer):
         ax = ax if ax is not None else plt.figure(figsize=(6.4, 3.4)).add_subplot()
         ends = (GAIN_LIMITS["K_min"], GAIN_LIMITS["K_max"])
         for i, loop in enumerate(self.loops):
-            color = f"C{i}"
+            color = ("C0", "C2")[i]  # as the page (gain.js LOOP_COLORS)
             res = self.spread(i, [ends[0], self.K, ends[1]])
             sweep = _sweep(self, i, [ends[0], self.K, ends[1]])
             for j, rel in enumerate((ends[0], self.K, ends[1])):
