@@ -58,4 +58,5 @@ sphinx:
     napoleon_use_ivar: true
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
+    nb_render_markdown_format: myst
     suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -13,7 +13,7 @@ import pytest
 
 import fotools as fo
 
-MODULES = {"exercises", "widgets", "cases", "design"}
+MODULES = {"exercises", "widgets", "cases", "design", "ledger"}
 
 
 @pytest.mark.parametrize("name", sorted(fo.__all__))

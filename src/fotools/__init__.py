@@ -6,7 +6,7 @@ Control System". Each module holds one concept; this file re-exports the
 public API explicitly.
 """
 
-from . import cases, design, exercises, widgets  # case studies; designer; exercises; explorers
+from . import cases, design, exercises, ledger, widgets  # modules used as namespaces
 from .alphasearch import (
     AlphaSearch,
     alpha_search,
@@ -98,6 +98,7 @@ __all__ = [
     "cases",
     "design",
     "exercises",
+    "ledger",
     "widgets",
     "CARLSON_MAX_ORDER",
     "CarlsonPolynomials",

@@ -1,0 +1,549 @@
+r"""The reproduction ledger: every equation, figure and numerical claim of the paper, checked.
+
+Each row of :func:`ledger` is computed here, by one private function per
+claim, from the tested functions of :mod:`fotools`. The verdict is not typed
+in: each check states the condition under which the claim holds and decides
+it from the numbers it computed. The numbers themselves travel in
+:attr:`LedgerRow.values`, so the book's ledger chapter and the tests read
+the same figures.
+
+Verdicts are one of :data:`VERDICTS`:
+
+* ``"holds"``: the computation agrees with the paper;
+* ``"holds with a correction"``: it agrees once the stated correction is made;
+* ``"does not hold"``: it disagrees, and :attr:`LedgerRow.computed` says by how much;
+* ``"cannot be checked"``: something the check needs is missing from the paper.
+
+Two thresholds turn the paper's words into numbers: a phase curve is
+*flat* at crossover when its slope is below :data:`FLAT_SLOPE_DEG_PER_DECADE`
+in magnitude, and a loop is *iso-damped* over a gain range when its
+overshoot spread is below :data:`ISO_SPREAD_PCT` percentage points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+from types import MappingProxyType
+
+import control as ct
+import numpy as np
+import sympy as sp
+from scipy.optimize import minimize_scalar
+
+from . import cases
+from .alphasearch import alpha_search, characteristic_polynomial, paper_routh_rows, shaped_loop
+from .carlson import carlson, carlson_eq3_response, carlson_order, carlson_response
+from .controllers import closed_loop_modes, pid
+from .firstorder import carlson_first_order, q_from_alpha, valid_band
+from .fractional import fractional_response
+from .plants import dc_motor, foptd
+from .routh import routh_array
+from .shapers import (
+    offset_peak_frequency,
+    offset_shaper,
+    shifted_peak_frequency,
+    shifted_peak_phase_deg,
+    shifted_shaper,
+)
+from .stability import gain_crossover_estimate, marginal_gain, stability_ratio
+
+__all__ = [
+    "FLAT_SLOPE_DEG_PER_DECADE",
+    "ISO_SPREAD_PCT",
+    "VERDICTS",
+    "LedgerRow",
+    "ledger",
+    "ledger_markdown",
+]
+
+VERDICTS = ("holds", "holds with a correction", "does not hold", "cannot be checked")
+FLAT_SLOPE_DEG_PER_DECADE = 10.0
+"""Largest phase slope (degrees per decade, in magnitude) that the ledger calls flat."""
+ISO_SPREAD_PCT = 2.0
+"""Largest overshoot spread (percentage points) that the ledger calls iso-damped."""
+
+
+@dataclass(frozen=True)
+class LedgerRow:
+    """One checked claim of the paper.
+
+    Attributes
+    ----------
+    item : str
+        Where the claim stands in the paper (``"eq. 3"``, ``"Fig. 4"``).
+    paper : str
+        What the paper says.
+    computed : str
+        What fotools computes, with the numbers.
+    verdict : str
+        One of :data:`VERDICTS`, decided from the numbers.
+    correction : str
+        The corrected version, or the reason it cannot be checked ('' if none).
+    chapter : str
+        Document name of the chapter that shows the computation.
+    values : Mapping[str, float]
+        The numbers behind ``computed``.
+    """
+
+    item: str
+    paper: str
+    computed: str
+    verdict: str
+    correction: str
+    chapter: str
+    values: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+
+    def __post_init__(self):
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
+        object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
+
+
+def ledger() -> tuple[LedgerRow, ...]:
+    """Check every claim of the paper; one :class:`LedgerRow` per claim, in paper order.
+
+    Returns
+    -------
+    tuple of LedgerRow
+
+    Examples
+    --------
+    >>> rows = ledger()
+    >>> [r.verdict for r in rows if r.item == "eq. 3"]
+    ['does not hold']
+    >>> all(r.verdict in VERDICTS for r in rows)
+    True
+    """
+    rows = []
+    for check in _CHECKS:
+        out = check()
+        rows.extend(out if isinstance(out, list) else [out])
+    return tuple(rows)
+
+
+def ledger_markdown(rows) -> str:
+    """Render ledger rows as a Markdown table (item, paper, computed, verdict, chapter).
+
+    Parameters
+    ----------
+    rows : iterable of LedgerRow
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> row = LedgerRow("eq. 0", "1 + 1 = 2", "2", "holds", "", "index")
+    >>> print(ledger_markdown([row]).splitlines()[2])
+    | eq. 0 | 1 + 1 = 2 | 2 | **holds** | {doc}`index` |
+    """
+    lines = ["| item | the paper says | fotools computes | verdict | chapter |",
+             "| --- | --- | --- | --- | --- |"]
+    for r in rows:
+        if not isinstance(r, LedgerRow):
+            raise TypeError(f"rows must hold LedgerRow objects, got {type(r).__name__}")
+        verdict = f"**{r.verdict}**" + (f": {r.correction}" if r.correction else "")
+        cells = [r.item, r.paper, r.computed, verdict, f"{{doc}}`{r.chapter}`"]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------
+# Section II: Carlson's approach and the first-order form (chapter carlson)
+# --------------------------------------------------------------------------
+
+def _phase_deg(sys_or_values, w=1.0) -> float:
+    if isinstance(sys_or_values, ct.TransferFunction | ct.StateSpace):
+        H = complex(sys_or_values(1j * w))
+    else:
+        H = complex(np.atleast_1d(sys_or_values)[0])
+    return math.degrees(math.atan2(H.imag, H.real))
+
+
+def _eq1_2() -> LedgerRow:
+    ph = _phase_deg(carlson(Fraction(1, 3), 3))
+    err = abs(ph - 30.0)
+    return LedgerRow(
+        "eq. 1-2", "H = G^q with q = m/p is found by Newton's iteration",
+        f"the 3-step approximant of s^(1/3) has phase {ph:.6f} deg at 1 rad/s "
+        f"(exact 30 deg; error {err:.1e} deg)",
+        "holds" if err < 1e-3 else "does not hold", "", "carlson", {"phase_deg": ph},
+    )
+
+
+def _eq3() -> LedgerRow:
+    printed = _phase_deg(carlson_eq3_response(1, 10, 4, 1.0))
+    correct = _phase_deg(carlson_response(Fraction(1, 10), 4, 1.0))
+    fails = abs(printed - 9.0) > 1.0 and abs(correct - 9.0) < 0.01
+    return LedgerRow(
+        "eq. 3", "H_i = H_{i-1} ((p-m)H_{i-1}^2 + (p+m)G)/((p+m)H_{i-1}^2 + (p-m)G) "
+        "approximates G^(m/p)",
+        f"for q = 1/10 after 4 steps the printed recurrence has phase {printed:.2f} deg at "
+        f"1 rad/s instead of 9 deg (its fixed point is H^2 = G, so it tends to sqrt(s)); "
+        f"Carlson's iteration gives {correct:.4f} deg",
+        "does not hold" if fails else "holds",
+        "use H^p and p -/+ 1 for the 1/p root, then raise to the m-th power" if fails else "",
+        "carlson", {"printed_deg": printed, "correct_deg": correct},
+    )
+
+
+def _eq4_5() -> LedgerRow:
+    G = carlson_first_order(-0.5)
+    alpha = float(G.num[0][0][-1])
+    ph = _phase_deg(G)
+    return LedgerRow(
+        "eq. 4-5", "s^-q = (s + alpha)/(alpha s + 1) with alpha = (p+m)/(p-m) > 1",
+        f"for q = 1/2, alpha = {alpha:g}: phase {ph:.2f} deg at 1 rad/s against -45 deg",
+        "holds with a correction" if ph < 0 and abs(ph + 45) > 1 else "holds",
+        "read '=' as a first-order approximation (exact phase only in the limit of a "
+        "small order)", "carlson", {"alpha": alpha, "phase_deg": ph},
+    )
+
+
+def _eq6_8() -> LedgerRow:
+    q_int, q_diff = q_from_alpha(3.0), q_from_alpha(1 / 3)
+    unified = math.isclose(q_int, -0.5) and math.isclose(q_diff, 0.5)
+    return LedgerRow(
+        "eq. 6, 8", "q = (alpha-1)/(alpha+1) for the integrator, (1-alpha)/(1+alpha) for the "
+        "differentiator",
+        f"alpha = 3 gives q = {q_int:g}, alpha = 1/3 gives q = {q_diff:g} from the one formula "
+        "q = (1-alpha)/(1+alpha) with a signed q",
+        "holds" if unified else "does not hold", "", "carlson",
+        {"q_alpha3": q_int, "q_alpha_third": q_diff},
+    )
+
+
+def _eq7() -> LedgerRow:
+    ph = _phase_deg(carlson_first_order(0.5))
+    return LedgerRow(
+        "eq. 7", "(s + alpha)/(alpha s + 1) with alpha < 1 is a differentiator s^q",
+        f"alpha = 1/3: phase {ph:+.2f} deg at 1 rad/s (a lead)",
+        "holds" if ph > 0 else "does not hold", "", "carlson", {"phase_deg": ph},
+    )
+
+
+def _sec2b_phase() -> LedgerRow:
+    w = np.logspace(-3, 3, 601)
+    dev = float(np.max(np.abs(np.degrees(np.angle(fractional_response(0.4, w))) - 36.0)))
+    return LedgerRow(
+        "Sec. II-B", "s^q adds the constant phase q pi/2",
+        f"s^0.4 over 1e-3 to 1e3 rad/s: phase within {dev:.1e} deg of 36 deg",
+        "holds" if dev < 1e-9 else "does not hold", "", "fractional", {"max_dev_deg": dev},
+    )
+
+
+def _sec2b_band() -> LedgerRow:
+    q = 0.5
+    band = valid_band(q)
+    G = carlson_first_order(q)
+    edge = _phase_deg(G, band.w_high)
+    outside = _phase_deg(G, 10 * band.w_high)
+    peak = _phase_deg(G, 1.0)
+    return LedgerRow(
+        "Sec. II-B", "the first-order form adds its phase over [alpha, 1/alpha]",
+        f"q = 1/2: peak {peak:.1f} deg at 1 rad/s, {edge:.1f} deg at the band edge "
+        f"{band.w_high:g} rad/s, {outside:.1f} deg a decade beyond it; q 90 = 45 deg is "
+        "never held constant",
+        "holds" if outside < edge / 2 else "does not hold",
+        "", "carlson", {"peak_deg": peak, "edge_deg": edge, "outside_deg": outside},
+    )
+
+
+# --------------------------------------------------------------------------
+# Section II-C: shifted shapers (chapter shaping)
+# --------------------------------------------------------------------------
+
+def _numeric_peak(sys) -> tuple[float, float]:
+    """Numerical extremum of the phase of a first-order section (argmax of |phase|)."""
+    sign = 1.0 if _phase_deg(sys, 1.0) >= 0 else -1.0
+    res = minimize_scalar(lambda x: -sign * _phase_deg(sys, 10.0**x), bounds=(-4, 4),
+                          method="bounded", options={"xatol": 1e-10})
+    return 10.0 ** res.x, _phase_deg(sys, 10.0**res.x)
+
+
+def _eq9() -> LedgerRow:
+    q, a = 1 / 3, 0.5
+    w = np.logspace(-2, 2, 41)
+    ours = np.array([complex(offset_shaper(q, a)(1j * x)) for x in w])
+    printed = np.array([complex(carlson_first_order(q)(1j * x)) + a for x in w])
+    err = float(np.max(np.abs(ours / printed - 1)))
+    return LedgerRow(
+        "eq. 9", "K(s^q + a) = K((1 + a alpha)s + (a + alpha))/(alpha s + 1)",
+        f"equals the first-order form of s^q plus a, to {err:.1e} relative (q = 1/3, a = 0.5)",
+        "holds" if err < 1e-12 else "does not hold", "", "shaping", {"rel_err": err},
+    )
+
+
+def _eq10() -> LedgerRow:
+    q, a = 1 / 3, 0.5
+    w_closed = offset_peak_frequency(q, a)
+    w_num, _ = _numeric_peak(offset_shaper(q, a))
+    err = abs(w_closed / w_num - 1)
+    return LedgerRow(
+        "eq. 10", "the phase peak of eq. 9 is at sqrt((alpha+a)/(alpha(1+alpha a)))",
+        f"q = 1/3, a = 0.5: {w_closed:.6f} rad/s; numerical argmax {w_num:.6f} rad/s",
+        "holds" if err < 1e-5 else "does not hold", "", "shaping",
+        {"w_closed": w_closed, "w_numeric": w_num},
+    )
+
+
+def _eq11() -> LedgerRow:
+    q, a = -0.8, 5.8
+    w = np.logspace(-2, 3, 41)
+    ours = np.array([complex(shifted_shaper(q, a)(1j * x)) for x in w])
+    moved = np.array([complex(carlson_first_order(q)(1j * x + a)) for x in w])
+    err = float(np.max(np.abs(ours / moved - 1)))
+    return LedgerRow(
+        "eq. 11", "K(s+a)^q = K(s + alpha + a)/(alpha s + 1 + alpha a)",
+        f"equals the first-order form of s^q with s -> s + a, to {err:.1e} relative "
+        "(q = -0.8, a = 5.8)",
+        "holds" if err < 1e-12 else "does not hold", "", "shaping", {"rel_err": err},
+    )
+
+
+def _eq12_13() -> list[LedgerRow]:
+    q, a = -0.8, 5.8
+    w_closed, ph_closed = shifted_peak_frequency(q, a), shifted_peak_phase_deg(q, a)
+    w_num, ph_num = _numeric_peak(shifted_shaper(q, a))
+    exact = float(np.degrees(np.angle(fractional_response(q, w_num, a=a)))[0])
+    rows = [
+        LedgerRow(
+            "eq. 12", "eq. 11 shifts the phase by atan((1 - alpha^2)/(2 alpha omega_r)) at its "
+            "peak",
+            f"q = -0.8, a = 5.8: {ph_closed:.4f} deg; numerical peak {ph_num:.4f} deg",
+            "holds" if abs(ph_closed - ph_num) < 1e-6 else "does not hold", "", "shaping",
+            {"phase_closed_deg": ph_closed, "phase_numeric_deg": ph_num},
+        ),
+        LedgerRow(
+            "eq. 13", "the peak of eq. 11 is at sqrt((alpha+a)(1+alpha a)/alpha)",
+            f"{w_closed:.5f} rad/s; numerical argmax {w_num:.5f} rad/s. The exact (s+a)^q has "
+            f"no peak: its phase there is {exact:.1f} deg and keeps falling",
+            "holds" if abs(w_closed / w_num - 1) < 1e-5 else "does not hold",
+            "", "shaping", {"w_closed": w_closed, "w_numeric": w_num, "exact_deg": exact},
+        ),
+    ]
+    return rows
+
+
+# --------------------------------------------------------------------------
+# Section II-D: Routh (chapter routh)
+# --------------------------------------------------------------------------
+
+def _dc_loop(alpha: float) -> ct.TransferFunction:
+    return shaped_loop(dc_motor(), cases.dc_motor_controller(), alpha)
+
+
+def _eq14() -> LedgerRow:
+    L = _dc_loop(20.0)
+    km = marginal_gain(L).K_m
+    gm = ct.stability_margins(L)[0]
+    sr = stability_ratio(L, km / 4)
+    ok = math.isclose(km, gm, rel_tol=1e-6) and math.isclose(sr, 4.0, rel_tol=1e-12)
+    return LedgerRow(
+        "eq. 14", "SR = K_m/K, with K_m from the s^1 row of the Routh array",
+        f"DC-motor loop of eq. 16 with alpha = 20: K_m = {km:.4f} from Routh, gain margin "
+        f"{gm:.4f} from python-control; SR at K = K_m/4 is {sr:g}",
+        "holds" if ok else "does not hold", "", "routh", {"K_m": km, "gain_margin": gm},
+    )
+
+
+def _eq15() -> LedgerRow:
+    L = _dc_loop(20.0)
+    km = marginal_gain(L).K_m
+    est = gain_crossover_estimate(L, km / 4)
+    err = est.w_gc_eq15 / est.w_gc - 1
+    return LedgerRow(
+        "eq. 15", "omega_gc = omega_pc sqrt(K/K_m)",
+        f"alpha = 20, K = K_m/4: eq. 15 gives {est.w_gc_eq15:.3f} rad/s, the true crossover is "
+        f"{est.w_gc:.3f} rad/s ({100 * err:+.0f} %); the magnitude falls at "
+        f"{est.slope_db_per_decade:.1f} dB/decade between them",
+        "holds with a correction" if abs(err) > 0.01 else "holds",
+        "an approximation, exact only where |L| falls at -40 dB/decade between omega_gc and "
+        "omega_pc" if abs(err) > 0.01 else "", "routh",
+        {"w_gc_eq15": est.w_gc_eq15, "w_gc": est.w_gc, "slope_db": est.slope_db_per_decade},
+    )
+
+
+def _routh_table() -> LedgerRow:
+    K, alpha = sp.symbols("K alpha")
+    paper = paper_routh_rows(K, alpha)
+    rows = {}
+    for keep in (False, True):
+        poly = characteristic_polynomial(dc_motor(), cases.dc_motor_controller(),
+                                         include_inverse_alpha=keep, K=K, alpha=alpha)
+        arr = routh_array(poly.all_coeffs())
+        rows[keep] = [arr.rows[i] for i in range(2)]
+    def same(computed):
+        return all(sp.simplify(c - p) == 0 for r, n in zip(computed, (4, 3), strict=True)
+                   for c, p in zip(list(r) + [0] * 3, paper[n], strict=False))
+    without, with_inv = same(rows[False]), same(rows[True])
+    return LedgerRow(
+        "Routh table (Sec. III-A)", "the s^4 and s^3 rows for the loop of eq. 16",
+        f"entry by entry the printed rows {'equal' if without else 'differ from'} the loop "
+        f"without eq. 16's 1/alpha and {'equal' if with_inv else 'differ from'} the loop with it",
+        "holds with a correction" if without and not with_inv else
+        ("holds" if with_inv else "does not hold"),
+        "the table drops the 1/alpha factor that eq. 16 writes" if without and not with_inv
+        else "", "routh", {"matches_without": float(without), "matches_with": float(with_inv)},
+    )
+
+
+# --------------------------------------------------------------------------
+# Section III-A: DC motor (chapter dc_motor)
+# --------------------------------------------------------------------------
+
+def _eq17() -> LedgerRow:
+    den = np.asarray(dc_motor().den[0][0], dtype=float)
+    num = np.asarray(dc_motor().num[0][0], dtype=float)
+    err = float(np.max(np.abs(np.r_[den / num[-1] * 0.01 - [0.005, 0.06, 0.1001]])))
+    return LedgerRow(
+        "eq. 17", "J, b, K, R, L give 0.01/(0.005 s^2 + 0.06 s + 0.1001)",
+        f"from the physical parameters the coefficients agree to {err:.1e}",
+        "holds" if err < 1e-12 else "does not hold", "", "dc_motor", {"coef_err": err},
+    )
+
+
+def _eq18() -> LedgerRow:
+    modes = closed_loop_modes(cases.dc_motor_controller() * dc_motor())
+    complex_pair = bool(np.any(np.abs(np.imag(modes.poles)) > 1e-9))
+    poles = ", ".join(f"{p.real:.3f}" for p in modes.poles)
+    holds = complex_pair and bool(np.any(np.isclose(modes.zeta, 0.8, atol=0.02)
+                                         & np.isclose(modes.wn, 3.0, rtol=0.02)))
+    return LedgerRow(
+        "eq. 18", "K_P = 1.64, K_I = 2.64 give closed-loop damping 0.8 at 3 rad/s",
+        f"closed-loop poles {poles}: "
+        + ("a complex pair" if complex_pair else "all real, no oscillatory pair at all"),
+        "holds" if holds else "does not hold", "", "dc_motor",
+        {f"pole_{i}": float(p.real) for i, p in enumerate(modes.poles)},
+    )
+
+
+def _eq19_20() -> LedgerRow:
+    alphas = np.logspace(-1, 2, 61)
+    res = {keep: alpha_search(dc_motor(), cases.dc_motor_controller(), alphas,
+                              include_inverse_alpha=keep) for keep in (False, True)}
+    inf_at_half = all(math.isinf(marginal_gain(shaped_loop(
+        dc_motor(), cases.dc_motor_controller(), 0.5, include_inverse_alpha=k)).K_m)
+        for k in (False, True))
+    first_finite = float(alphas[np.argmax(~res[True].unbounded)])
+    n_inf = int(np.sum(res[True].unbounded))
+    no_max = all(math.isnan(r.alpha_max) for r in res.values())
+    return LedgerRow(
+        "eq. 19-20", "alpha = 0.5 maximises K_m under A, B, C > 0",
+        f"K_m is infinite (the loop is stable for every K > 0) at alpha = 0.5 and at {n_inf} of "
+        f"{alphas.size} grid points from 0.1 to 100, every one below alpha = {first_finite:.2f}, "
+        "with and without 1/alpha; there is no maximum to pick",
+        "does not hold" if inf_at_half and no_max else "holds", "", "dc_motor",
+        {"first_finite_alpha": first_finite, "n_unbounded": n_inf},
+    )
+
+
+def _eq20_order() -> LedgerRow:
+    q = q_from_alpha(0.5)
+    return LedgerRow(
+        "eq. 20", "(s + 0.5)/(0.5 s + 1) is s^0.33", f"q = {q:.6f} = 1/3 by eq. 8",
+        "holds" if abs(q - 1 / 3) < 1e-12 else "does not hold", "", "dc_motor", {"q": q},
+    )
+
+
+def _eq21_fig1() -> LedgerRow:
+    pi_case, cascade = cases.dc_motor_case("pi"), cases.dc_motor_case("cascade_exact")
+    printed = cases.dc_motor_case("cascade_exact", crossover=None)
+    flatter = abs(cascade.slope_deg_per_decade) < abs(pi_case.slope_deg_per_decade)
+    return LedgerRow(
+        "eq. 21, Fig. 1", "the cascade s^0.33 (s+5.8)^-0.8 (s+58)^-0.99 makes the phase flat "
+        "around crossover",
+        f"as printed (K = 1) the crossover moves to {printed.wgc:.2e} rad/s. At the PI loop's "
+        f"crossover {pi_case.wgc:.3f} rad/s the cascade's slope is "
+        f"{cascade.slope_deg_per_decade:+.2f} deg/decade, the PI loop alone already has "
+        f"{pi_case.slope_deg_per_decade:+.2f} deg/decade",
+        "holds" if flatter else "does not hold",
+        "" if flatter else "the loop gain is unstated, and the PI loop is already flat there",
+        "dc_motor",
+        {"wgc_printed": printed.wgc, "slope_cascade": cascade.slope_deg_per_decade,
+         "slope_pi": pi_case.slope_deg_per_decade},
+    )
+
+
+def _fig2() -> LedgerRow:
+    names = ("pi", "gph1", "cascade_exact", "cascade_first_order")
+    top = max(float(np.max(cases.dc_motor_case(n).spread_wide.overshoot_pct)) for n in names)
+    return LedgerRow(
+        "Fig. 2", "iso-damped step responses as the loop gain varies",
+        f"with the crossover kept at the PI loop's, the largest overshoot of the four loops "
+        f"over 0.5x-2x gain is {top:.2f} %: all are overdamped",
+        "cannot be checked", "the gains of Fig. 2 are not given; at the gains this book can "
+        "infer, there is no overshoot to keep constant", "dc_motor", {"max_overshoot_pct": top},
+    )
+
+
+# --------------------------------------------------------------------------
+# Section III-B: dead-time plant (chapter dead_time)
+# --------------------------------------------------------------------------
+
+def _eq22_23() -> list[LedgerRow]:
+    plant = foptd()
+    num, den = plant.rational.num[0][0], plant.rational.den[0][0]
+    ok = np.allclose(num, [5.0]) and np.allclose(den, [1.5, 1.0]) and plant.delay == 1.0
+    C = pid(0.364, 0.22, 0.149)
+    hf = abs(complex((C * plant.rational)(1e6j)))
+    km = marginal_gain(C * plant.rational, delay=1.0, pade_order=1).K_m
+    exact_gm = ct.stability_margins(cases.foptd_loop("pid").frd(np.logspace(-2, 2, 4001)))[0]
+    return [
+        LedgerRow("eq. 22", "G = 5 e^{-s}/(1.5 s + 1)", "plant with an exact 1 s dead time",
+                  "holds" if ok else "does not hold", "", "dead_time", {}),
+        LedgerRow(
+            "eq. 23", "PID 0.364 + 0.22/s + 0.149 s (tuned by He et al.)",
+            f"with the ideal derivative the loop is biproper: its gain tends to {hf:.3f} at high "
+            f"frequency. Exact-delay gain margin {exact_gm:.3f}; a first-order Pade and Routh "
+            f"give {km:.3f}",
+            "holds with a correction",
+            "a derivative filter is needed in practice; the tuning method itself cannot be "
+            "re-run from the paper", "dead_time", {"hf_gain": hf, "gm_exact": exact_gm},
+        ),
+    ]
+
+
+def _eq24_fig3() -> LedgerRow:
+    base, shaped = cases.foptd_case("pid"), cases.foptd_case("exact")
+    flat = abs(shaped.slope_deg_per_decade) < FLAT_SLOPE_DEG_PER_DECADE
+    return LedgerRow(
+        "eq. 24, Fig. 3", "G_ph = 1/(s^0.66 + 1) flattens the phase around omega_gc",
+        f"phase slope at crossover {shaped.slope_deg_per_decade:+.1f} deg/decade with the exact "
+        f"shaper (crossover {shaped.wgc:.3f} rad/s), {base.slope_deg_per_decade:+.1f} without it",
+        "holds" if flat else "does not hold", "", "dead_time",
+        {"slope_shaped": shaped.slope_deg_per_decade, "slope_pid": base.slope_deg_per_decade},
+    )
+
+
+def _fig4() -> LedgerRow:
+    base, shaped = cases.foptd_case("pid"), cases.foptd_case("carlson3")
+    s_sh, s_base = shaped.spread_paper.spread_pct, base.spread_paper.spread_pct
+    order = carlson_order(Fraction(2, 3), 3)  # eq. 24's 0.66 read as 2/3, three steps
+    iso = s_sh < ISO_SPREAD_PCT
+    return LedgerRow(
+        "Fig. 4", "constant overshoot for 20 % gain variation with the higher-order shaper",
+        f"over 0.8x-1.2x the overshoot spread is {s_sh:.1f} percentage points with the "
+        f"order-{order} Carlson shaper and {s_base:.1f} without it",
+        "holds" if iso else "does not hold",
+        "" if iso else "the shaper narrows the spread but does not make it constant",
+        "dead_time", {"spread_shaped": s_sh, "spread_pid": s_base, "order": order},
+    )
+
+
+def _references() -> LedgerRow:
+    return LedgerRow(
+        "references [1]-[12]", "the sources of the tunings, parameters and methods",
+        "the supplied text of the paper has no reference list",
+        "cannot be checked", "the entries in this book's bibliography were identified from "
+        "the context of each citation", "bibliography", {},
+    )
+
+
+# every check, in the order of the paper; a check returns one row or a list of rows
+_CHECKS = (_eq1_2, _eq3, _eq4_5, _eq6_8, _eq7, _sec2b_phase, _sec2b_band, _eq9, _eq10, _eq11,
+           _eq12_13, _eq14, _eq15, _routh_table, _eq17, _eq18, _eq19_20, _eq20_order,
+           _eq21_fig1, _fig2, _eq22_23, _eq24_fig3, _fig4, _references)

@@ -1,0 +1,114 @@
+"""The reproduction ledger (fotools.ledger): every verdict is decided by numbers.
+
+These tests pin the outcome of the reproduction: which claims of the paper
+hold and which fail, with the figures behind each verdict checked against
+independent references (closed forms, or a second method named in each case).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import fotools as fo
+from fotools import ledger as lg
+
+
+@pytest.fixture(scope="module")
+def rows():
+    return {r.item: r for r in lg.ledger()}
+
+
+EXPECTED = {
+    "eq. 1-2": "holds",
+    "eq. 3": "does not hold",
+    "eq. 4-5": "holds with a correction",
+    "eq. 6, 8": "holds",
+    "eq. 7": "holds",
+    "eq. 9": "holds",
+    "eq. 10": "holds",
+    "eq. 11": "holds",
+    "eq. 12": "holds",
+    "eq. 13": "holds",
+    "eq. 14": "holds",
+    "eq. 15": "holds with a correction",
+    "Routh table (Sec. III-A)": "holds with a correction",
+    "eq. 17": "holds",
+    "eq. 18": "does not hold",
+    "eq. 19-20": "does not hold",
+    "eq. 20": "holds",
+    "eq. 21, Fig. 1": "does not hold",
+    "Fig. 2": "cannot be checked",
+    "eq. 22": "holds",
+    "eq. 23": "holds with a correction",
+    "eq. 24, Fig. 3": "does not hold",
+    "Fig. 4": "does not hold",
+    "references [1]-[12]": "cannot be checked",
+}
+
+
+@pytest.mark.parametrize("item, verdict", sorted(EXPECTED.items()))
+def test_verdicts(rows, item, verdict):
+    assert rows[item].verdict == verdict, rows[item].computed
+
+
+def test_every_row_is_well_formed(rows):
+    for r in lg.ledger():
+        assert r.verdict in lg.VERDICTS
+        assert r.paper and r.computed and r.chapter
+        if r.verdict in ("holds with a correction", "cannot be checked"):
+            assert r.correction, f"{r.item}: a {r.verdict!r} row must say which/why"
+
+
+def test_eq3_numbers_against_closed_form(rows):
+    # reference: the exact phase of s^(1/10) is 9 deg; the printed recurrence converges to
+    # sqrt(s) (45 deg), so after 4 steps it must sit between the two, far from 9
+    v = rows["eq. 3"].values
+    assert v["correct_deg"] == pytest.approx(9.0, abs=1e-4)
+    assert 20 < v["printed_deg"] < 45  # on its way to 45 deg, far from 9
+
+
+def test_eq4_5_phase_is_2_atan_q(rows):
+    # closed form: arg (j + alpha)/(alpha j + 1) = -2 atan(q) for alpha = (1-q)/(1+q), q = -1/2
+    assert rows["eq. 4-5"].values["phase_deg"] == pytest.approx(-math.degrees(2 * math.atan(0.5)))
+
+
+def test_eq14_marginal_gain_against_root_locus(rows):
+    # independent: sweep K and find where a closed-loop root crosses into the RHP
+    L = lg._dc_loop(20.0)
+    num, den = np.asarray(L.num[0][0]), np.asarray(L.den[0][0])
+    Ks = np.linspace(400, 460, 6001)
+    unstable = [np.max(np.roots(np.polyadd(den, K * num)).real) > 0 for K in Ks]
+    K_cross = Ks[int(np.argmax(unstable))]
+    assert rows["eq. 14"].values["K_m"] == pytest.approx(K_cross, abs=0.02)
+
+
+def test_eq18_poles_against_numpy(rows):
+    # independent: roots of s(0.005 s^2 + 0.06 s + 0.1001) + 0.01 (1.64 s + 2.64)
+    char = np.polyadd(np.polymul([1, 0], [0.005, 0.06, 0.1001]), np.polymul([0.01], [1.64, 2.64]))
+    poles = np.sort(np.roots(char).real)
+    got = np.sort([v for k, v in rows["eq. 18"].values.items() if k.startswith("pole_")])
+    np.testing.assert_allclose(got, poles, rtol=1e-9)
+    assert np.all(np.abs(np.roots(char).imag) < 1e-9)
+
+
+def test_fig4_spread_matches_the_case_module(rows):
+    v = rows["Fig. 4"].values
+    case = fo.cases.foptd_case("carlson3")
+    assert v["spread_shaped"] == pytest.approx(case.spread_paper.spread_pct)
+    assert v["spread_shaped"] > lg.ISO_SPREAD_PCT
+    assert v["order"] == 42  # Carlson n = 3 for 2/3: ((3+1)^3 - 1)/3 * 2
+
+
+def test_markdown_table(rows):
+    md = lg.ledger_markdown(lg.ledger())
+    lines = md.splitlines()
+    assert len(lines) == len(lg.ledger()) + 2
+    assert all(line.count(" | ") >= 4 for line in lines[2:])
+
+
+def test_bad_rows_are_refused():
+    with pytest.raises(ValueError, match="verdict must be one of"):
+        lg.LedgerRow("x", "y", "z", "sort of", "", "index")
+    with pytest.raises(TypeError, match="LedgerRow"):
+        lg.ledger_markdown(["not a row"])
