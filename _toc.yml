@@ -12,6 +12,10 @@ parts:
     chapters:
       - file: book/dc_motor
       - file: book/dead_time
+  - caption: Beyond the paper
+    chapters:
+      - file: book/single_stage
+      - file: book/comparison
   - caption: Checking the paper
     chapters:
       - file: book/ledger

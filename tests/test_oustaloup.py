@@ -20,16 +20,16 @@ def _phase_error_deg(q, w_low, w_high, order, lo, hi):
 @pytest.mark.parametrize("q", [0.5, -0.5, 0.33, -0.99, 0.1])
 def test_phase_within_tolerance_two_decades_inside(q):
     # band 1e-4..1e4, order 6 (13 pairs, > 1 per decade): two decades inside the band
-    # the edge error is |q| 2 atan(0.01) = |q| 1.15 deg (module docstring) plus a small
-    # ripple; the stated tolerance |q| (1.15 + 0.5) deg is the sum
+    # the edge error is |q| atan(0.01) = |q| 0.57 deg (module docstring) plus a ripple
+    # below |q| 0.1 deg at this order; the stated tolerance is |q| (0.57 + 0.1) deg
     err = _phase_error_deg(q, 1e-4, 1e4, 6, 1e-2, 1e2)
-    assert err < abs(q) * (2 * math.degrees(math.atan(0.01)) + 0.5)
+    assert err < abs(q) * (math.degrees(math.atan(0.01)) + 0.1)
 
 
 @pytest.mark.parametrize("q", [0.5, -0.7])
 def test_error_shrinks_with_order(q):
     # 10-decade band, error measured over the central 6 decades: the ripple dominates for
-    # small orders, so the error falls strictly with N until the edge floor (|q| 1.15 deg)
+    # small orders, so the error falls strictly with N towards the edge floor (|q| 0.57 deg)
     errs = [_phase_error_deg(q, 1e-5, 1e5, n, 1e-3, 1e3) for n in (1, 2, 3, 4, 5)]
     assert all(b < a for a, b in zip(errs, errs[1:], strict=False))
     assert errs[-1] < abs(q) * 3.0

@@ -20,10 +20,10 @@ pairs and :math:`2N + 1` states.
 
 Accuracy. Two errors add up: a ripple that falls as ``order`` grows (about
 one zero-pole pair per decade of band is needed), and an *edge* error from
-the missing pairs outside the band, about :math:`|q|\,2\arctan(10^{-m})` rad
-at :math:`m` decades inside the band (:math:`|q| \cdot 5.7` degrees one decade
-inside, :math:`|q| \cdot 0.57` degrees two decades inside), whatever the
-order. So choose the band two decades wider than the frequencies of interest
+the missing pairs outside the band, about :math:`|q|\arctan(10^{-m})` rad
+at :math:`m` decades inside the nearer band edge (:math:`|q| \cdot 5.7` degrees
+one decade inside, :math:`|q| \cdot 0.57` degrees two decades inside),
+whatever the order. So choose the band two decades wider than the frequencies of interest
 on each side.
 """
 
@@ -154,7 +154,7 @@ def oustaloup(q, *, w_low, w_high, order) -> ct.TransferFunction:
     Notes
     -----
     See the module docstring for the formula and the error: the phase stays
-    within about :math:`|q|(0.6 + \text{ripple})` degrees of :math:`90q`
+    within about :math:`|q|(0.57 + \text{ripple})` degrees of :math:`90q`
     from two decades inside the band edges, the ripple falling with the order.
 
     Examples
