@@ -171,6 +171,32 @@ def test_dc_pi_gains_place_the_pair():
     assert -pair.real / abs(pair) == pytest.approx(0.8, rel=1e-9)
 
 
+def test_single_stage_and_comparison_references():
+    import math
+    import warnings
+
+    # u/(1+u^2) peaks at u = 1, where atan(1/u) = pi/4
+    assert np.allclose(E.exercise("ex-single-stage-2").solution(), [1.0, math.pi / 4])
+    # the smallest single-stage margin: fotools.flat_phase meets it just above, not below
+    pm_min = E.exercise("ex-single-stage-1").solution()
+    P, C = fo.dc_motor(), fo.cases.dc_motor_controller()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fo.DesignWarning)
+        assert fo.flat_phase(P, C, wgc=3.0, pm_deg=pm_min + 0.5, spread=False).met
+        assert not fo.flat_phase(P, C, wgc=3.0, pm_deg=pm_min - 0.5, spread=False).met
+    # Oustaloup: 2N + 1 pairs, odd; N - 1 misses the 1 degree tolerance on [0.1, 10]
+    pairs = E.exercise("ex-comparison-2").solution()
+    n = int((pairs - 1) / 2)
+    assert pairs == 2 * n + 1
+    w = np.geomspace(0.1, 10.0, 801)
+    h = fo.oustaloup_zpk(-0.8, w_low=1e-3, w_high=1e3, order=n - 1)
+    assert np.max(np.abs(np.degrees(np.angle(h.response(w))) + 72.0)) >= 1.0
+    # Bode's ideal overshoot at gamma = (180 - PM)/90 (fotools.bodeideal, Mittag-Leffler)
+    pm = fo.cases.foptd_case("exact").pm_deg
+    ideal = E.exercise("ex-comparison-3").solution()[0]
+    assert ideal == pytest.approx(fo.ideal_overshoot_pct((180 - pm) / 90), rel=1e-12)
+
+
 def test_dead_time_references_match_sampled_phase():
     # phase margin and phase slope from a dense sampled, numpy-unwrapped exact response
     C, P = fo.pid(0.364, 0.22, 0.149), fo.foptd()
@@ -223,6 +249,9 @@ def test_sign_convention_feedback_names_q_and_eq8():
         ("ex-routh-3", "under", "more gently than -40"),
         ("ex-routh-3", "maybe", "'over' or 'under'"),
         ("ex-routh-3", 0.9, "not the ratio"),
+        ("ex-single-stage-3", "the slope condition", "what fails is the roll-off"),
+        ("ex-single-stage-3", "Roll-off", "right"),
+        ("ex-single-stage-3", 2, "right"),
         ("ex-shaping-4", ct.tf([1, 2], [1, 12.5]), "peaks at 5 rad/s"),
         ("ex-shaping-4", ct.tf([1, 1 / 10], [1, 1 / 2.5]), "1/w_r"),
         ("ex-shaping-4", ct.tf([1, 12.5], [1, 2]), "lag"),
@@ -238,7 +267,7 @@ def test_specific_feedback(label, answer, words):
         words = "1/alpha factor of eq. 16"
     res = E.check(label, answer)
     assert words in res.message, res.message
-    if words in ("matches",) or words.startswith("peaks at 5"):
+    if words in ("matches", "right") or words.startswith("peaks at 5"):
         assert res.passed, res.message  # zero 2, pole 12.5: peak at sqrt(25) = 5 rad/s
     else:
         assert not res.passed, res.message

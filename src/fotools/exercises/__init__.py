@@ -32,13 +32,23 @@ from __future__ import annotations
 import difflib
 from typing import NamedTuple
 
-from . import _carlson, _dc_motor, _dead_time, _fractional, _routh, _shaping
+from . import (
+    _carlson,
+    _comparison,
+    _dc_motor,
+    _dead_time,
+    _fractional,
+    _routh,
+    _shaping,
+    _single_stage,
+)
 from ._core import CheckResult, Exercise, Mistake, NotAnsweredError, run_check
 
 __all__ = ["CatalogueRow", "CheckResult", "Exercise", "Mistake", "NotAnsweredError", "check",
            "exercise", "labels", "catalogue"]
 
-_CHAPTERS = (_fractional, _carlson, _shaping, _routh, _dc_motor, _dead_time)
+_CHAPTERS = (_fractional, _carlson, _shaping, _routh, _dc_motor, _dead_time, _single_stage,
+             _comparison)
 _REGISTRY: dict[str, Exercise] = {ex.label: ex for mod in _CHAPTERS for ex in mod.EXERCISES}
 
 

@@ -13,11 +13,13 @@ import types
 __all__ = ["FO"]
 
 _MODULES = ("firstorder", "fractional", "carlson", "shapers", "routh", "stability",
-            "alphasearch", "plants", "pid", "simulate", "isodamping", "cases")
+            "alphasearch", "plants", "pid", "simulate", "isodamping", "cases", "bodeideal",
+            "design", "oustaloup", "controllers")
 
 
 class _Fotools:
-    """``FO.name`` is ``fotools.name``, or ``fotools.<module>.name`` if not exported."""
+    """``FO.name`` is ``fotools.name``, or ``fotools.<module>.name`` if not exported, or the
+    module ``fotools.name`` itself."""
 
     def __getattr__(self, name: str):
         import fotools
@@ -32,6 +34,8 @@ class _Fotools:
                 continue
             if name in getattr(module, "__all__", ()):
                 return getattr(module, name)
+        if name in _MODULES:  # a module itself, e.g. FO.cases
+            return importlib.import_module(f"fotools.{name}")
         raise AttributeError(f"fotools has no function {name!r} (looked in {', '.join(_MODULES)})")
 
 
