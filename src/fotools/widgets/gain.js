@@ -156,6 +156,50 @@ function rowDot(M, x, row, a, b) {
   return (s0 + s1) + (s2 + s3);
 }
 
+/** Householder reduction to upper Hessenberg form, H = Q^T M Q (an orthogonal change
+ * of state basis, so the recursion costs about half as much; backward stable). Returns H
+ * and the reflectors, for vecs: apply(v) gives Q^T v, and for a row vector c, c Q. */
+export function hessenberg(M, n) {
+  const H = Float64Array.from(M);
+  const refl = [];
+  for (let k = 0; k < n - 2; k++) {
+    let alpha = 0;
+    for (let i = k + 1; i < n; i++) alpha += H[i * n + k] * H[i * n + k];
+    alpha = Math.sqrt(alpha);
+    if (alpha === 0) continue;
+    const v = new Float64Array(n);
+    for (let i = k + 1; i < n; i++) v[i] = H[i * n + k];
+    v[k + 1] += H[(k + 1) * n + k] >= 0 ? alpha : -alpha;
+    let vv = 0;
+    for (let i = k + 1; i < n; i++) vv += v[i] * v[i];
+    for (let j = 0; j < n; j++) { // H <- P H
+      let t = 0;
+      for (let i = k + 1; i < n; i++) t += v[i] * H[i * n + j];
+      const f = (2 * t) / vv;
+      for (let i = k + 1; i < n; i++) H[i * n + j] -= f * v[i];
+    }
+    for (let i = 0; i < n; i++) { // H <- H P
+      let t = 0;
+      for (let j = k + 1; j < n; j++) t += H[i * n + j] * v[j];
+      const f = (2 * t) / vv;
+      for (let j = k + 1; j < n; j++) H[i * n + j] -= f * v[j];
+    }
+    refl.push([v, vv, k + 1]);
+  }
+  for (let i = 2; i < n; i++) for (let j = 0; j < i - 1; j++) H[i * n + j] = 0;
+  const apply = (x) => {
+    const out = Float64Array.from(x);
+    for (const [v, vv, k] of refl) {
+      let t = 0;
+      for (let i = k; i < n; i++) t += v[i] * out[i];
+      const f = (2 * t) / vv;
+      for (let i = k; i < n; i++) out[i] -= f * v[i];
+    }
+    return out;
+  };
+  return { H, apply };
+}
+
 // ---- the closed loop ----------------------------------------------------------
 
 /** Typed-array copy of one loop's state (done once per loop, not per slider event). */
@@ -218,17 +262,20 @@ function noDelay(loop, K, dt, N) {
     }
     const E = expm(M, n1);
     const Phi = new Float64Array(n * n);
-    const Gam = new Float64Array(n);
+    const G = new Float64Array(n);
     for (let i = 0; i < n; i++) {
       for (let j = 0; j < n; j++) Phi[i * n + j] = E[i * n1 + j];
-      Gam[i] = E[i * n1 + n];
+      G[i] = E[i * n1 + n];
     }
-    const Ccl = C.map((v) => v - D * g * v);
+    // x = Q z: z_{k+1} = H z_k + Q^T Gam, y = (Ccl Q) z + Dcl
+    const { H, apply } = hessenberg(Phi, n);
+    const Gam = apply(G);
+    const Ccl = apply(C.map((v) => v - D * g * v));
     let x = new Float64Array(n);
     let xn = new Float64Array(n);
     y[0] = Dcl;
     for (let k = 0; k < N; k++) {
-      for (let i = 0; i < n; i++) xn[i] = rowDot(Phi, x, i * n, 0, n) + Gam[i];
+      for (let i = 0; i < n; i++) xn[i] = rowDot(H, x, i * n, i > 0 ? i - 1 : 0, n) + Gam[i];
       [x, xn] = [xn, x];
       let cx = 0;
       for (let i = 0; i < n; i++) cx += x[i] * Ccl[i];
