@@ -173,6 +173,22 @@ def test_bundle_is_self_contained(name):
     assert "function carlsonAt" in code and "function makePlot" in code
 
 
+@pytest.mark.parametrize("name", ["carlson.js", "shaper.js", "loop.js"])
+def test_bundle_loads_as_a_module_under_node(name, tmp_path):
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("node not found: the bundles are not loaded")
+    path = tmp_path / f"bundle-{name.replace('.js', '.mjs')}"
+    path.write_text(bundle(name))
+    proc = subprocess.run(
+        [node, "--input-type=module", "-e",
+         f"const m = await import({json.dumps(path.as_uri())}); "
+         "console.log(typeof m.default.render, typeof m.compute)"],
+        capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["function", "function"]
+
+
 @pytest.mark.parametrize("cls", [CarlsonExplorer, ShaperExplorer, LoopExplorer])
 def test_esm_is_the_bundle(cls):
     assert cls._esm == bundle(
@@ -330,6 +346,14 @@ def test_loop_rejects(kw, match):
     base = dict(plant=fo.dc_motor(), controller=fo.pid(1.64, 2.64, 0.0), stages=[(0.33, 0.0)])
     with pytest.raises(ValueError, match=match):
         LoopExplorer(**{**base, **kw})
+
+
+def test_static_plot_leaves_no_widget_behind():
+    from ipywidgets.widgets.widget import _instances  # the live widgets (ipywidgets 8)
+
+    before = set(_instances)
+    ax = CarlsonExplorer.static_plot(q=0.5, n=2)
+    assert ax.get_xscale() == "log" and set(_instances) <= before
 
 
 def test_loop_plot_returns_axes():

@@ -42,18 +42,23 @@ def ensure_node_modules(root: Path = ROOT) -> str:
     return "front-end packages: installed with `npm ci`"
 
 
-def build(*, builder: str = "html", quiet: bool = False,
-          path_output: Path | None = None) -> subprocess.CompletedProcess:
+def build(*, builder: str = "html", quiet: bool = False, path_output: Path | None = None,
+          fresh: bool = False) -> subprocess.CompletedProcess:
     """Run jupyter-book on the repository root and return the finished process.
 
     ``path_output`` builds into ``<path_output>/_build/html`` instead of the
-    repository's own ``_build``. The npm note is the first line of ``stdout``.
+    repository's own ``_build``. ``fresh`` rebuilds (and so re-executes) every
+    page: Sphinx otherwise re-reads only pages whose source changed, so a change
+    in ``src/fotools`` alone would leave their outputs stale. The npm note is
+    the first line of ``stdout``.
     """
     note = ensure_node_modules(ROOT)
     jb = Path(sys.executable).with_name("jupyter-book")
     cmd = [str(jb), "build", str(ROOT), "--builder", builder, "-W", "--keep-going"]
     if path_output is not None:
         cmd += ["--path-output", str(path_output)]
+    if fresh:
+        cmd.append("--all")
     if quiet:
         cmd.append("--quiet")
     proc = subprocess.run(cmd, cwd=ROOT, text=True, capture_output=True)
@@ -66,8 +71,10 @@ def main() -> int:
     parser.add_argument("--builder", default="html")
     parser.add_argument("--path-output", type=Path, default=None,
                         help="build into PATH/_build/html instead of ./_build/html")
+    parser.add_argument("--all", action="store_true",
+                        help="rebuild and re-execute every page, not only changed ones")
     args = parser.parse_args()
-    proc = build(builder=args.builder, path_output=args.path_output)
+    proc = build(builder=args.builder, path_output=args.path_output, fresh=args.all)
     sys.stdout.write(proc.stdout)
     sys.stderr.write(proc.stderr)
     if proc.returncode != 0:

@@ -9,10 +9,12 @@ own when they belong to the current state.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 
 import anywidget
+import comm
 import traitlets as t
 
 from .. import _validate as _v
@@ -48,6 +50,27 @@ class Explorer(anywidget.AnyWidget):
         """The current state, as the front end sees it."""
         return {name: getattr(self, name) for name in self._state_names}
 
+    def plot(self, ax=None):  # pragma: no cover - overridden
+        """Static matplotlib view of the current state; returns the Axes."""
+        raise NotImplementedError
+
+    @classmethod
+    def static_plot(cls, *args, ax=None, **kwargs):
+        """The static figure of ``cls(*args, **kwargs)``, for readers without JavaScript.
+
+        The widget is built with comms that talk to no front end, so a figure
+        cell adds nothing to the notebook's saved widget state (nbclient keeps
+        every widget ever opened, and each explorer's ``_esm`` is some 25 kB).
+        Returns the matplotlib Axes.
+        """
+        with _no_frontend():
+            widget = cls(*args, **kwargs)
+            try:
+                return widget.plot(ax=ax)
+            finally:
+                widget.layout.close()  # the Layout child is a widget of its own
+                widget.close()
+
     def kernel_numbers(self) -> dict:  # pragma: no cover - overridden
         """The live numbers computed with fotools, as a JSON-ready dict."""
         return {}
@@ -67,6 +90,21 @@ class Explorer(anywidget.AnyWidget):
             numbers = {"error": str(err)}
         self.kernel = {"state": self.state_dict(), **_finite_or_none(numbers)}
         self.last_kernel_update_s = time.perf_counter() - t0
+
+
+@contextlib.contextmanager
+def _no_frontend():
+    """Widgets made inside get a ``comm.DummyComm``: no comm_open reaches any front end.
+
+    ``comm.create_comm`` is the documented hook that kernels replace; it is
+    restored on exit.
+    """
+    real = comm.create_comm
+    comm.create_comm = comm.DummyComm
+    try:
+        yield
+    finally:
+        comm.create_comm = real
 
 
 def _finite_or_none(x):

@@ -5,7 +5,8 @@ cannot resolve (and the static site has no server to resolve them against). The
 front ends are written as ordinary ES modules that import the shared math
 (``fomath.js``) and plotting (``ui.js``) modules, so node can test them as they
 are; this bundler inlines each ``import * as NAME from "./file.js";`` as a
-namespace object built by an immediately-invoked function.
+namespace object built by an immediately-invoked function. Whole-line
+comments are dropped, since ``_esm`` travels in every widget's saved state.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ __all__ = ["bundle", "source"]
 _IMPORT = re.compile(r'^import \* as (\w+) from "\./([\w-]+\.js)";[ \t]*$', re.MULTILINE)
 _EXPORT = re.compile(r"^export (?:async )?(?:function\*?|const|let|class) (\w+)", re.MULTILINE)
 _EXPORT_KEYWORD = re.compile(r"^export (?=(?:async )?(?:function|const|let|class) )", re.MULTILINE)
+# whole-line comments and /** doc blocks */: they travel in every widget's state otherwise
+_COMMENT_LINES = re.compile(r"^[ \t]*(?://[^\n]*|/\*\*.*?\*/[ \t]*)\n", re.MULTILINE | re.DOTALL)
 
 
 def source(name: str) -> str:
@@ -46,4 +49,4 @@ def bundle(name: str) -> str:
         return (f"const {alias} = (() => {{\n// ---- {dep} ----\n{body}\n"
                 f"return {{ {', '.join(names)} }};\n}})();")
 
-    return _IMPORT.sub(inline, source(name))
+    return _COMMENT_LINES.sub("", _IMPORT.sub(inline, source(name)))
