@@ -46,6 +46,10 @@ RATIONAL = {
     "lead shaper alpha=20": (ct.tf([1, 20], [20, 1]) * PI * PLANT),
     "nonminimum phase": (1 - s) / (s * (s + 2)),
     "four poles": 1 / ((s + 1) * (s + 2) * (s + 3) * (s + 4)),
+    # triple integrator: unstable at small K; the first -180 deg crossing (rising) stabilises
+    # at K = 0.83, the second (falling) destabilises
+    "conditionally stable": 100 * (s + 1) ** 2 / (s**3 * (s + 10) ** 2),
+    "three crossings": (s + 1) ** 2 / (s * (s + 0.1) ** 2 * (s + 10) ** 2),
 }
 
 
@@ -93,6 +97,14 @@ def test_closed_forms_and_s2_row_auxiliary(L, K_m, w_pc):
     assert math.sqrt(float(B / A)) == pytest.approx(w_pc, rel=1e-12)
 
 
+def test_first_crossing_stabilising():
+    L = RATIONAL["conditionally stable"]
+    gms = ct.stability_margins(L, returnall=True)[0]
+    m = fo.marginal_gain(L)
+    assert m.K_m == pytest.approx(max(gms), rel=1e-9)  # not the first (stabilising) crossing
+    assert not _stable(L, 0.9 * min(gms)) and _stable(L, 1.1 * min(gms))
+
+
 def test_conditionally_stable_loop_upper_limit():
     L = RATIONAL["unstable, then lost"]
     m = fo.marginal_gain(L)
@@ -128,6 +140,7 @@ DELAYED = {
     "double integrator + zero": ((s + 1) / s**2, 0.5),  # small-K stable iff T < 1
     "foptd PID": (ct.tf([0.149, 0.364, 0.22], [1, 0]) * ct.tf([5], [1.5, 1]) / (0.01 * s + 1),
                   1.0),
+    "conditionally stable": (100 * (s + 1) ** 2 / (s**3 * (s + 10) ** 2), 0.02),
 }
 
 
