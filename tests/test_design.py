@@ -63,6 +63,7 @@ def test_meets_targets_checked_independently(case, wgc, pm, n):
     assert abs(slope) < 1e-6  # rad/neper; finite-difference error ~ h^2 = 1e-10
     assert mag == pytest.approx(1.0, abs=1e-9)
     assert pm_ind == pytest.approx(pm, abs=1e-4)
+    assert abs(d.residuals.pm_error_deg) < 1e-4 and abs(d.residuals.gain_error_db) < 1e-6
     assert len(d.stages) == n and all(abs(s.q) <= fo.design.Q_MAX for s in d.stages)
     # the reported flat band is fo.flat_band's; a brute-force scan agrees to its grid
     assert d.flat.width_decades == pytest.approx(_brute_flat_decades(d), abs=2e-3)
@@ -94,6 +95,7 @@ def test_infeasible_single_stage_states_the_miss():
     assert abs(slope) > 0.1
     assert d.slope_deg_per_decade == pytest.approx(slope * 180 / math.pi * math.log(10), rel=1e-6)
     assert d.pm_deg == pytest.approx(pm_ind, abs=1e-9)
+    assert d.residuals.pm_error_deg == pytest.approx(pm_ind - 39.285, abs=1e-9)
 
 
 def test_biproper_loop_without_roll_off_is_not_met():

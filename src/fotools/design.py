@@ -78,6 +78,7 @@ __all__ = [
     "ShaperStage",
     "ShaperTargets",
     "FlatPhaseDesign",
+    "Residuals",
     "OffsetStagesLoop",
     "flat_phase",
     "shaper_targets",
@@ -121,12 +122,24 @@ class ShaperTargets(NamedTuple):
     """What the shaper must add at ``wgc``: ``phase_change_rad`` and ``-base_slope``."""
 
     wgc: float
+    """The gain crossover, rad/s."""
     base_slope: float
     """Phase slope of the unshaped loop at wgc, rad per neper."""
     base_pm_deg: float
     """Phase margin of the unshaped loop if it crossed over at wgc, degrees."""
     phase_change_rad: float
     """Phase the shaper must add for the target margin (nan without a target)."""
+
+
+class Residuals(NamedTuple):
+    """How far a design is from its equality targets at wgc."""
+
+    slope_deg_per_decade: float
+    """Phase slope (target 0)."""
+    pm_error_deg: float
+    """Phase margin minus its target (nan if no target)."""
+    gain_error_db: float
+    """:math:`20\\log_{10}|L(j\\omega_{gc})|` (target 0)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -239,6 +252,12 @@ class FlatPhaseDesign:
     """True if slope, PM and gain targets are met to tolerance and wgc is the only crossover."""
     message: str
     """Plain statement of what was met, or by how much each target was missed."""
+
+    @property
+    def residuals(self) -> Residuals:
+        """Misses of the equality targets: slope (deg/decade), PM (deg, nan if free), gain (dB)."""
+        return Residuals(self.slope_deg_per_decade, self.pm_deg - self.pm_target_deg,
+                         self.gain_error_db)
 
 
 def shaper_targets(plant, controller, *, wgc, pm_deg=None, delay=None) -> ShaperTargets:
@@ -461,6 +480,8 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     (True, 1, 60.0, True)
     >>> round(d.stages[0].q, 3), d.shaper_order
     (-0.339, 9)
+    >>> [abs(x) < 1e-9 for x in d.residuals]
+    [True, True, True]
     """
     base = _base_loop(plant, controller, delay)
     wgc = _v.positive(wgc, "wgc")
