@@ -412,14 +412,16 @@ function timePlot(parent, { tEnd, ylim, width = 560, height = 260 }) {
   return { svg, draw };
 }
 
-/** A strip under the slider: each loop's stable gains in its colour, unstable ones in red. */
+/** A strip under the slider, on a log axis of K/K_n: each loop's stable gains in its
+ * colour, unstable ones in red, and a mark at the current gain. */
 function stabilityStrip(parent, loops, lo, hi) {
   const width = 560;
-  const svg = svgEl("svg", { viewBox: `0 0 ${width} ${10 * loops.length + 4}`, width: "100%",
+  const rows = 10 * loops.length;
+  const svg = svgEl("svg", { viewBox: `0 0 ${width} ${rows + 16}`, width: "100%",
     class: "fo-stability", "aria-label": "gains at which each loop is stable" });
   svg.style.maxWidth = `${width}px`;
   svg.style.display = "block";
-  const sx = (r) => 6 + ((Math.log(r) - Math.log(lo)) / (Math.log(hi) - Math.log(lo))) * (width - 12);
+  const sx = (r) => 12 + ((Math.log(r) - Math.log(lo)) / (Math.log(hi) - Math.log(lo))) * (width - 24);
   loops.forEach((loop, i) => {
     const y = 2 + 10 * i;
     svg.appendChild(svgEl("rect", { x: sx(lo), y, width: sx(hi) - sx(lo), height: 6, fill: UNSTABLE, class: "fo-unstable" }));
@@ -427,8 +429,15 @@ function stabilityStrip(parent, loops, lo, hi) {
       svg.appendChild(svgEl("rect", { x: sx(a), y, width: Math.max(sx(b) - sx(a), 0), height: 6, fill: LOOP_COLORS[i] }));
     }
   });
+  for (const [r, anchor] of [[lo, "start"], [1, "middle"], [hi, "end"]]) {
+    const t = svgEl("text", { x: sx(r), y: rows + 14, "text-anchor": anchor, "font-size": 11 });
+    t.textContent = `${r} K_n`;
+    svg.appendChild(t);
+  }
+  const mark = svgEl("line", { y1: 0, y2: rows + 2, stroke: "#000", "stroke-width": 2, class: "fo-gain-mark" });
+  svg.appendChild(mark);
   parent.appendChild(svg);
-  return svg;
+  return { svg, mark: (rel) => { mark.setAttribute("x1", sx(rel)); mark.setAttribute("x2", sx(rel)); } };
 }
 
 function render({ model, el }) {
@@ -443,7 +452,7 @@ function render({ model, el }) {
     name: "K", label: "gain K/K_n", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
     toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
   }, (v) => { model.set("K", v); model.save_changes(); }, say);
-  stabilityStrip(root, loops, lim.K_min, lim.K_max);
+  const strip = stabilityStrip(root, loops, lim.K_min, lim.K_max);
   ui.legend(root, [...loops.map((l, i) => [`stable gains, ${l.label}`, LOOP_COLORS[i]]),
     ["unstable (from fotools)", UNSTABLE]]);
   // the ends of the range, once
@@ -468,6 +477,7 @@ function render({ model, el }) {
     const res = compute(sim, loops, rel);
     const simMs = performance.now() - t0;
     KS.set(rel);
+    strip.mark(rel);
     const series = [];
     loops.forEach((l, i) => {
       ends.forEach((e, j) => series.push({ key: `end${j}-${i}`, y: e[i].y, color: LOOP_COLORS[i], width: 1, opacity: 0.3 }));
