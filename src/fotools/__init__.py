@@ -34,6 +34,7 @@ from .carlson import (
 )
 from .controllers import ClosedLoopModes, closed_loop_modes, pid
 from .design import (
+    DesignResiduals,
     DesignWarning,
     FlatPhaseDesign,
     OffsetStagesLoop,
@@ -178,6 +179,7 @@ __all__ = [
     "OustaloupZpk",
     "oustaloup",
     "oustaloup_zpk",
+    "DesignResiduals",
     "DesignWarning",
     "FlatPhaseDesign",
     "OffsetStagesLoop",

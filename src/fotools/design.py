@@ -78,7 +78,7 @@ __all__ = [
     "ShaperStage",
     "ShaperTargets",
     "FlatPhaseDesign",
-    "Residuals",
+    "DesignResiduals",
     "OffsetStagesLoop",
     "flat_phase",
     "shaper_targets",
@@ -131,7 +131,7 @@ class ShaperTargets(NamedTuple):
     """Phase the shaper must add for the target margin (nan without a target)."""
 
 
-class Residuals(NamedTuple):
+class DesignResiduals(NamedTuple):
     """How far a design is from its equality targets at wgc."""
 
     slope_deg_per_decade: float
@@ -254,9 +254,9 @@ class FlatPhaseDesign:
     """Plain statement of what was met, or by how much each target was missed."""
 
     @property
-    def residuals(self) -> Residuals:
+    def residuals(self) -> DesignResiduals:
         """Misses of the equality targets: slope (deg/decade), PM (deg, nan if free), gain (dB)."""
-        return Residuals(self.slope_deg_per_decade, self.pm_deg - self.pm_target_deg,
+        return DesignResiduals(self.slope_deg_per_decade, self.pm_deg - self.pm_target_deg,
                          self.gain_error_db)
 
 
