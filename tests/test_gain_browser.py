@@ -5,7 +5,8 @@ Uses the ``open_page`` fixture of tests/conftest.py (the session build, or
 pages with no failed request and no console error, that moving K changes the
 unshaped loop's overshoot, that both live overshoot numbers match fotools at
 three gains to 0.1 percentage points, and that an unstable gain is marked and
-not drawn.
+not drawn. A JupyterLab smoke test (marker ``jupyterlab``) runs the same widget
+with a kernel and checks that the Python observer's numbers follow the slider.
 """
 
 from __future__ import annotations
@@ -119,3 +120,59 @@ def test_typed_gain_outside_the_range_is_clamped(open_page):
     _set_gain(page, box, 5)
     assert "clamped to 2" in box.locator(".fo-message").inner_text()
     assert box.locator("input[type=number][data-name='K']").input_value() == "2"
+
+
+# ---- JupyterLab: the same widget, with a kernel behind it -----------------------------
+
+_NOTEBOOK = """---
+kernelspec:
+  display_name: Python 3
+  language: python
+  name: python3
+---
+
+```{code-cell} ipython3
+import fotools as fo
+from fotools.cases import foptd_case
+fo.widgets.GainExplorer.from_cases(foptd_case("pid"), foptd_case("first_order"))
+```
+"""
+
+
+@pytest.fixture
+def gain_lab(lab_server, tmp_path):
+    """JupyterLab on 127.0.0.1 (random port, no token) with a one-cell GainExplorer notebook."""
+    md = tmp_path / "gain.md"
+    md.write_text(_NOTEBOOK)
+    try:
+        with lab_server(tmp_path, md) as url:
+            yield url
+    except RuntimeError as err:
+        pytest.fail(str(err))
+
+
+@pytest.mark.jupyterlab
+def test_jupyterlab_runs_the_explorer_and_the_kernel_follows_the_slider(chromium, gain_lab,
+                                                                         run_in_lab):
+    ctx = chromium.new_context(viewport={"width": 1280, "height": 900})
+    ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(gain_lab)
+              else r.abort())
+    page = ctx.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    try:
+        run_in_lab(page, gain_lab, "gain.ipynb", ".fo-explorer", 1)
+        box = _box(page)
+        before = _value(box, "os0")
+        box.locator("input[type=range][data-name='K']").evaluate(
+            "el => { el.value = String(Math.log10(1.3)); el.dispatchEvent(new Event('input')); }")
+        page.wait_for_timeout(100)
+        assert _value(box, "os0") != before
+        # the Python observer recomputes both overshoots with fotools for the new K
+        box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)
+        kernel = [_percent(x) for x in _value(box, "kernel").split(", ")]
+        assert kernel == pytest.approx([_percent(_value(box, "os0")),
+                                        _percent(_value(box, "os1"))], abs=0.006)
+        assert not errors, errors
+    finally:
+        ctx.close()
