@@ -25,12 +25,15 @@ EXPECTED = {
     "eq. 4-5": "holds with a correction",
     "eq. 6, 8": "holds",
     "eq. 7": "holds",
+    "Sec. II-B, phase": "holds",
+    "Sec. II-B, band": "holds",
     "eq. 9": "holds",
     "eq. 10": "holds",
     "eq. 11": "holds",
     "eq. 12": "holds",
     "eq. 13": "holds",
     "eq. 14": "holds",
+    "Sec. II-D": "holds with a correction",
     "eq. 15": "holds with a correction",
     "Routh table (Sec. III-A)": "holds with a correction",
     "eq. 17": "holds",
@@ -50,6 +53,12 @@ EXPECTED = {
 @pytest.mark.parametrize("item, verdict", sorted(EXPECTED.items()))
 def test_verdicts(rows, item, verdict):
     assert rows[item].verdict == verdict, rows[item].computed
+
+
+def test_items_are_unique_and_all_pinned():
+    items = [r.item for r in lg.ledger()]
+    assert len(items) == len(set(items))
+    assert set(items) == set(EXPECTED)
 
 
 def test_every_row_is_well_formed(rows):

@@ -229,7 +229,7 @@ def _sec2b_phase() -> LedgerRow:
     w = np.logspace(-3, 3, 601)
     dev = float(np.max(np.abs(np.degrees(np.angle(fractional_response(0.4, w))) - 36.0)))
     return LedgerRow(
-        "Sec. II-B", "s^q adds the constant phase q pi/2",
+        "Sec. II-B, phase", "s^q adds the constant phase q pi/2",
         f"s^0.4 over 1e-3 to 1e3 rad/s: phase within {dev:.1e} deg of 36 deg",
         "holds" if dev < 1e-9 else "does not hold", "", "fractional", {"max_dev_deg": dev},
     )
@@ -243,7 +243,7 @@ def _sec2b_band() -> LedgerRow:
     outside = _phase_deg(G, 10 * band.w_high)
     peak = _phase_deg(G, 1.0)
     return LedgerRow(
-        "Sec. II-B", "the first-order form adds its phase over [alpha, 1/alpha]",
+        "Sec. II-B, band", "the first-order form adds its phase over [alpha, 1/alpha]",
         f"q = 1/2: peak {peak:.1f} deg at 1 rad/s, {edge:.1f} deg at the band edge "
         f"{band.w_high:g} rad/s, {outside:.1f} deg a decade beyond it; q 90 = 45 deg is "
         "never held constant",
@@ -347,6 +347,25 @@ def _eq14() -> LedgerRow:
         f"DC-motor loop of eq. 16 with alpha = 20: K_m = {km:.4f} from Routh, gain margin "
         f"{gm:.4f} from python-control; SR at K = K_m/4 is {sr:g}",
         "holds" if ok else "does not hold", "", "routh", {"K_m": km, "gain_margin": gm},
+    )
+
+
+def _sec2d_rows() -> LedgerRow:
+    L = _dc_loop(20.0)
+    mg = marginal_gain(L)
+    num, den = np.asarray(L.num[0][0], dtype=float), np.asarray(L.den[0][0], dtype=float)
+    s2 = routh_array(np.polyadd(den, mg.K_m * num)).rows[2]
+    w_s2 = math.sqrt(float(s2[1]) / float(s2[0]))
+    is_w_pc = math.isclose(w_s2, mg.w_pc, rel_tol=1e-6)
+    return LedgerRow(
+        "Sec. II-D", "K_m from the s^1 row; the phase margin from the s^2 row; the gain margin "
+        "from eq. 15",
+        f"at K = K_m = {mg.K_m:.2f} (alpha = 20) the s^2 row A s^2 + B gives "
+        f"sqrt(B/A) = {w_s2:.4f} rad/s, the oscillation frequency ({mg.w_pc:.4f} rad/s), not a "
+        "phase margin; eq. 15 gives a frequency, not a margin",
+        "holds with a correction" if is_w_pc else "does not hold",
+        "the s^2 row gives the phase-crossover frequency omega_pc; the gain margin is SR "
+        "itself; eq. 15 estimates omega_gc", "routh", {"w_s2": w_s2, "w_pc": mg.w_pc},
     )
 
 
@@ -545,5 +564,5 @@ def _references() -> LedgerRow:
 
 # every check, in the order of the paper; a check returns one row or a list of rows
 _CHECKS = (_eq1_2, _eq3, _eq4_5, _eq6_8, _eq7, _sec2b_phase, _sec2b_band, _eq9, _eq10, _eq11,
-           _eq12_13, _eq14, _eq15, _routh_table, _eq17, _eq18, _eq19_20, _eq20_order,
+           _eq12_13, _eq14, _sec2d_rows, _eq15, _routh_table, _eq17, _eq18, _eq19_20, _eq20_order,
            _eq21_fig1, _fig2, _eq22_23, _eq24_fig3, _fig4, _references)
