@@ -406,12 +406,14 @@ def shaper_reachable(base_slope, phase_change_rad, *, stages, q_max=Q_MAX) -> np
     arch = q_max * np.stack([t, 0.5 * np.sin(2 * t)])  # (2, T), plus the origin
     h_pos = np.maximum(0.0, (d.T @ arch).max(axis=1))  # support of A
     h_neg = np.maximum(0.0, (-d.T @ arch).max(axis=1))  # support of A at -d
-    proj = px[:, None] * d[0] + py[:, None] * d[1]  # (P, D)
     ok = np.zeros(px.shape, dtype=bool)
     slack = 1e-9
-    for k in range(n + 1):
-        h = k * h_pos + (n - k) * h_neg
-        ok |= np.all(proj <= h + slack, axis=1)
+    supports = [k * h_pos + (n - k) * h_neg + slack for k in range(n + 1)]
+    for start in range(0, px.size, 2048):  # chunks keep the (points, directions) array small
+        part = slice(start, start + 2048)
+        proj = px[part, None] * d[0] + py[part, None] * d[1]
+        for h in supports:
+            ok[part] |= np.all(proj <= h, axis=1)
     return ok.reshape(sigma.shape)
 
 
