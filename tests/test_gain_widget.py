@@ -192,11 +192,12 @@ def test_pid_stability_edge_is_where_closed_loop_step_changes_its_verdict():
 
 def test_pid_stability_edge_near_the_exact_delay_margin():
     # second method: the gain margin of the continuous loop with the exact delay
-    # (ct.stability_margins on fo.exact_frd); the sampled loop (dt = 0.02) differs by O(dt)
+    # (ct.stability_margins on fo.exact_frd, 1.67871); the sampled loop (dt = 0.02) is within
+    # 1e-4 of it (1.67886), allowed 1e-3
     w = explorers()["foptd"]
     L = fo.pid(0.364, 0.22, 0.149) * fo.foptd().rational
     gm = ct.stability_margins(fo.exact_frd(L, omega=np.logspace(-2, 2, 20001), delay=1.0))[0]
-    assert w.loops[0]["stable_intervals"][0][1] == pytest.approx(gm, rel=0.02)
+    assert w.loops[0]["stable_intervals"][0][1] == pytest.approx(gm, rel=1e-3)
 
 
 def test_spread_is_that_of_overshoot_spread():

@@ -58,6 +58,12 @@ class GainNumbers(NamedTuple):
     shaped_stable: bool
 
 
+GainNumbers.unshaped_pct.__doc__ = "Overshoot of the unshaped loop in % (float, NaN if unstable)."
+GainNumbers.shaped_pct.__doc__ = "Overshoot of the shaped loop in % (float, NaN if unstable)."
+GainNumbers.unshaped_stable.__doc__ = "Whether the unshaped loop is stable (bool)."
+GainNumbers.shaped_stable.__doc__ = "Whether the shaped loop is stable (bool)."
+
+
 class GainExplorer(Explorer):
     r"""A slider for the loop gain, with the step responses of an unshaped and a shaped loop.
 
