@@ -108,6 +108,12 @@ class GainExplorer(Explorer):
     Iso-damping (Fig. 2 and Fig. 4 of the paper): the overshoot should stay
     constant as the gain moves. With the realised shaper of eq. 21 or eq. 24.
 
+    Stability uses the test of :func:`fotools.closed_loop_step` (spectral
+    radius of the sampled delay loop, or the closed-loop eigenvalues without
+    delay) at 121 log-spaced gains over the range, each change of verdict
+    bisected to 1e-12; a window of instability narrower than the grid step
+    (1.2 %) would be missed. The shipped intervals are what the page marks.
+
     Examples
     --------
     >>> import control as ct
