@@ -457,7 +457,9 @@ function render({ model, el }) {
     ["unstable (from fotools)", UNSTABLE]]);
   // the ends of the range, once
   const ends = [lim.K_min, lim.K_max].map((r) => compute(sim, loops, r));
+  // fixed y-limits: the highest peak over the range (fotools' sweep) and the curves at the ends
   let top = 1.2;
+  for (const l of loops) if (Number.isFinite(l.spread_max_pct)) top = Math.max(top, 1 + l.spread_max_pct / 100);
   for (const e of [...ends, compute(sim, loops, 1)]) {
     for (const r of e) if (r.y) for (const v of r.y) if (Number.isFinite(v)) top = Math.max(top, v);
   }

@@ -166,6 +166,8 @@ class GainExplorer(Explorer):
             res = _spread(self._models[i], loop["nominal"], SPREAD_GAINS, delay, t_final, dt)
             loop["spread_pct"] = float(res.spread_pct) if math.isfinite(res.spread_pct) else None
             loop["spread_unstable"] = int(np.sum(~res.stable))
+            top = np.nanmax(res.overshoot_pct) if np.any(res.stable) else math.nan
+            loop["spread_max_pct"] = float(top) if math.isfinite(top) else None
         if shaper_order is None:
             shaper_order = loops[1]["order"] - loops[0]["order"]
         self._shaper_order = _v.integer(shaper_order, "shaper_order", minimum=0)
@@ -257,20 +259,23 @@ class GainExplorer(Explorer):
         ends = (GAIN_LIMITS["K_min"], GAIN_LIMITS["K_max"])
         for i, loop in enumerate(self.loops):
             color = ("C0", "C2")[i]  # as the page (gain.js LOOP_COLORS)
-            res = self.spread(i, [ends[0], self.K, ends[1]])
-            sweep = _sweep(self, i, [ends[0], self.K, ends[1]])
-            for j, rel in enumerate((ends[0], self.K, ends[1])):
-                main = j == 1
+            rels = (ends[0], self.K, ends[1])
+            res = self.spread(i, rels)
+            sweep = _sweep(self, i, rels)
+            faint = [rels[j] for j in (0, 2) if res.stable[j]]
+            labels = {j: (f"{loop['label']} at {' and '.join(f'{r:g}' for r in faint)} K_n")
+                      for j in (0, 2) if res.stable[j]}
+            if res.stable[0] and res.stable[2]:
+                labels[2] = None  # one legend entry for both faint traces
+            labels[1] = (f"{loop['label']} at {self.K:g} K_n, overshoot "
+                         f"{res.overshoot_pct[1]:.1f} %")
+            for j, rel in enumerate(rels):
                 if not res.stable[j]:
                     ax.plot([], [], color=color, lw=0.8, alpha=0.35,
                             label=f"{loop['label']}: unstable at {rel:g} K_n, not drawn")
                     continue
-                label = (f"{loop['label']} at {rel:g} K_n, overshoot "
-                         f"{res.overshoot_pct[j]:.1f} %" if main else
-                         (f"{loop['label']} at {ends[0]:g} and {ends[1]:g} K_n" if j == 0
-                          else None))
-                ax.plot(sweep.t, sweep.y[j], color=color, lw=1.8 if main else 0.8,
-                        alpha=1.0 if main else 0.35, label=label)
+                ax.plot(sweep.t, sweep.y[j], color=color, lw=1.8 if j == 1 else 0.8,
+                        alpha=1.0 if j == 1 else 0.35, label=labels[j])
         ax.set_xlabel("t (s)")
         ax.set_ylabel("y")
         ax.set_ylim(0, 2)
