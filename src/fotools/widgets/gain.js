@@ -465,11 +465,14 @@ function render({ model, el }) {
   }
   top = Math.min(Math.ceil(top * 10 * 1.05) / 10, 3);
   const plot = timePlot(root, { tEnd, ylim: [0, top] });
-  const endNote = (i) => {
-    const bad = [lim.K_min, lim.K_max].filter((r, j) => !ends[j][i].stable);
-    return bad.length ? ` (unstable at ${bad.map((r) => `${r}`).join(", ")} K_n: not drawn)` : "";
+  const endNote = (i) => {  // e.g. "faint: 0.5 K_n; unstable at 2 K_n, not drawn"
+    const rs = [lim.K_min, lim.K_max];
+    const good = rs.filter((r, j) => ends[j][i].stable);
+    const bad = rs.filter((r, j) => !ends[j][i].stable);
+    return [good.length ? `faint: ${good.join(" and ")} K_n` : "",
+      bad.length ? `unstable at ${bad.join(" and ")} K_n, not drawn` : ""].filter(Boolean).join("; ");
   };
-  ui.legend(root, loops.map((l, i) => [`${l.label} (faint: ${lim.K_min} and ${lim.K_max} K_n${endNote(i)})`, LOOP_COLORS[i]]));
+  ui.legend(root, loops.map((l, i) => [`${l.label} (${endNote(i)})`, LOOP_COLORS[i]]));
   const out = ui.readout(root);
   const spreadGains = model.get("spread_gains");
 
