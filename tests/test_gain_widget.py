@@ -257,6 +257,23 @@ def test_rejects_an_improper_loop():
         GainExplorer(ct.tf([1, 0, 0], [1, 1]), ct.tf([1], [1, 2]), t_final=10.0)
 
 
+def test_an_exact_loop_brings_its_dead_time():
+    # ExactLoop without fractional factors: its delay is the simulated dead time
+    L = fo.exact_loop(ct.tf([1], [1, 1, 0]), delay=0.5)
+    w = GainExplorer(L, fo.exact_loop(ct.tf([1], [1, 2, 0]), delay=0.5), t_final=20.0)
+    assert w.delay == 0.5 and w.delay_steps * w.dt == pytest.approx(0.5)
+    res = fo.closed_loop_step(ct.tf([1], [1, 1, 0]), delay=0.5, t_final=20.0, dt=w.dt)
+    assert w.numbers().unshaped_pct == pytest.approx(100 * (res.y.max() - 1), abs=1e-9)
+    with pytest.raises(ValueError, match="same dead time"):
+        GainExplorer(L, ct.tf([1], [1, 2, 0]), t_final=20.0)
+
+
+def test_rejects_an_ill_posed_gain_in_range():
+    # D = -1: 1 + K D = 0 at K = 1, inside [0.5, 2]
+    with pytest.raises(ValueError, match="ill-posed"):
+        GainExplorer(ct.tf([-1, 0], [1, 1]), ct.tf([1], [1, 2]), t_final=10.0)
+
+
 def test_from_cases_needs_one_dead_time():
     with pytest.raises(ValueError, match="dead time"):
         GainExplorer.from_cases(dc_motor_case("pi"), foptd_case("pid"))

@@ -141,8 +141,6 @@ class GainExplorer(Explorer):
                  K=1.0, labels=("unshaped", "shaped"), shaper_order=None, shaper=""):
         delay = _v.nonnegative(delay, "delay")
         t_final = _v.positive(t_final, "t_final")
-        dt, m = _step_size(dt, delay, t_final)
-        n_steps = max(int(math.ceil(t_final / dt - 1e-9)), 1)
         K = _v.positive(K, "K")
         if not GAIN_LIMITS["K_min"] <= K <= GAIN_LIMITS["K_max"]:
             raise ValueError(f"K must be in [{GAIN_LIMITS['K_min']}, {GAIN_LIMITS['K_max']}] "
@@ -154,12 +152,25 @@ class GainExplorer(Explorer):
             raise TypeError("nominal and labels must be pairs") from err
         if len(k_n) != 2 or len(names) != 2:
             raise ValueError(f"nominal and labels must be pairs, got {nominal!r}, {labels!r}")
-        self._models = []
-        loops = []
-        for i, (L, name) in enumerate(((unshaped, "unshaped"), (shaped, "shaped"))):
+        parts, delays = [], []
+        for L, name in ((unshaped, "unshaped"), (shaped, "shaped")):
             if isinstance(L, ct.TransferFunction):
                 L = _v.proper_tf(L, name)
-            A, B, C, D, _ = _rational_ss(L, 0.0)
+            A, B, C, D, total = _rational_ss(L, delay)  # an ExactLoop brings its own delay
+            parts.append((A, B, C, D))
+            delays.append(total)
+        if not math.isclose(delays[0], delays[1], rel_tol=1e-12, abs_tol=1e-15):
+            raise ValueError(f"the two loops must have the same dead time, got {delays}")
+        delay = delays[0]
+        dt, m = _step_size(dt, delay, t_final)
+        n_steps = max(int(math.ceil(t_final / dt - 1e-9)), 1)
+        self._models = []
+        loops = []
+        for i, (A, B, C, D) in enumerate(parts):
+            lo, hi = (k_n[i] * GAIN_LIMITS[k] for k in ("K_min", "K_max"))
+            if D < 0 and lo <= -1.0 / D <= hi:
+                raise ValueError(f"{names[i]}: the loop is ill-posed (1 + K D = 0) at "
+                                 f"K = {-1.0 / D!r}, inside the slider's range [{lo}, {hi}]")
             self._models.append(ct.ss(A, B, C, D))
             loops.append(_loop_state(A, B, C, D, k_n[i], names[i], dt, m, n_steps, delay))
         for i, loop in enumerate(loops):
