@@ -1,4 +1,5 @@
 title: "Iso-damped PID loops with fractional-order phase shapers"
+logo: _static/logo.svg
 author: "the fotools authors"
 copyright: "2026"
 only_build_toc_files: true
@@ -46,8 +47,10 @@ sphinx:
   # and MathJax from the site (no CDN); see its docstring.
   local_extensions:
     fotools_site: book/_ext
+    fotools_meta: book/_ext
   extra_extensions:
     - sphinx_exercise
+    - notfound.extension
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
     - sphinx.ext.mathjax
@@ -59,4 +62,24 @@ sphinx:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
     nb_render_markdown_format: myst
+    # the 404 page: absolute links from the site root (a project site on GitHub
+    # Pages sets this to "/<repository>/")
+    notfound_urls_prefix: "/"
+    notfound_context:
+      title: "Page not found"
+      body: >-
+        <h1>Page not found</h1>
+        <p>There is no page at this address. Start again from one of the chapters:</p>
+        <ul>
+        <li><a href="/book/index.html">Preface</a></li>
+        <li><a href="/book/fractional.html">Fractional operators</a></li>
+        <li><a href="/book/carlson.html">Carlson's Newton iteration</a></li>
+        <li><a href="/book/shaping.html">Shaping the phase</a></li>
+        <li><a href="/book/routh.html">Routh's array and the stability ratio</a></li>
+        <li><a href="/book/dc_motor.html">Case study: DC motor</a></li>
+        <li><a href="/book/dead_time.html">Case study: dead-time plant</a></li>
+        <li><a href="/book/ledger.html">Reproduction ledger</a></li>
+        </ul>
+    # typeset the $$...$$ that python-control's TransferFunction HTML output carries
+    myst_mathjax_classes: tex2jax_process|mathjax_process|math|output_area|text_html
     suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -24,7 +24,9 @@ def built_site():
     spec = importlib.util.spec_from_file_location("build_book", root / "tools" / "build_book.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    proc = mod.build()
+    # fresh: re-read and re-execute every chapter, so a change in src/fotools alone
+    # cannot leave stale outputs behind a passing test
+    proc = mod.build(fresh=True)
     return proc, root / "_build" / "html"
 
 

@@ -1,0 +1,58 @@
+"""Site polish on the built book: 404 page, og: metadata, logo, favicon, repository link.
+
+Static checks on the HTML that `make book` writes (the browser tests drive the
+same pages in Chromium).
+"""
+
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.book
+
+
+def _toc_pages():
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    pages = [toc["root"]]
+    for part in toc.get("parts", []):
+        pages += [ch["file"] for ch in part["chapters"]]
+    return pages
+
+
+@pytest.fixture(scope="module")
+def html(built_site):
+    proc, path = built_site
+    assert proc.returncode == 0, "the book must build"
+    return path
+
+
+def test_404_page_links_back_to_the_chapters(html):
+    page = (html / "404.html").read_text()
+    assert "Page not found" in page
+    links = re.findall(r'href="/(book/[a-z_]+\.html)"', page)
+    assert len(links) >= 8
+    for link in links:
+        assert (html / link).exists(), link
+
+
+@pytest.mark.parametrize("page", _toc_pages())
+def test_every_page_has_its_own_description(html, page):
+    text = (html / f"{page}.html").read_text()
+    match = re.search(r'<meta property="og:description" content="([^"]+)"', text)
+    assert match, f"{page} has no og:description"
+    description = match.group(1)
+    assert 40 <= len(description) <= 210
+    assert "\\" not in description, "raw LaTeX in the description"
+    assert '<meta property="og:title"' in text
+
+
+def test_logo_favicon_and_repository_link(html):
+    text = (html / "book" / "carlson.html").read_text()
+    assert "logo.svg" in text
+    assert re.search(r'rel="icon" href="[^"]*favicon\.svg"', text)
+    repo = yaml.safe_load((ROOT / "_config.yml").read_text())["repository"]["url"]
+    assert f'href="{repo}"' in text
+    assert (html / "_static" / "logo.svg").exists()
