@@ -86,7 +86,7 @@ __all__ = [
     "shaper_reachable",
 ]
 
-#: Largest |q| a stage may use (the paper's own stages go up to 0.99).
+#: Largest abs(q) a stage may use (the paper's own stages go up to 0.99).
 Q_MAX = 0.99
 #: Half-width of the flat band the designer widens, degrees.
 FLAT_TOL_DEG = 2.0
