@@ -48,6 +48,7 @@ sphinx:
   local_extensions:
     fotools_site: book/_ext
     fotools_meta: book/_ext
+    fotools_downloads: book/_ext
   extra_extensions:
     - sphinx_exercise
     - notfound.extension

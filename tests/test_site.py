@@ -56,3 +56,18 @@ def test_logo_favicon_and_repository_link(html):
     repo = yaml.safe_load((ROOT / "_config.yml").read_text())["repository"]["url"]
     assert f'href="{repo}"' in text
     assert (html / "_static" / "logo.svg").exists()
+
+
+@pytest.mark.parametrize("page", [p for p in _toc_pages()
+                                  if "kernelspec:" in (ROOT / f"{p}.md").read_text()[:600]])
+def test_every_chapter_offers_its_notebook(html, page):
+    import nbformat
+
+    text = (html / f"{page}.html").read_text()
+    name = Path(page).name
+    match = re.search(rf'href="([^"]*_sources/{re.escape(page)}\.ipynb)"', text)
+    assert match, f"{page} has no .ipynb download"
+    nb = nbformat.read(html / "_sources" / f"{page}.ipynb", as_version=4)
+    assert nb.metadata["kernelspec"]["name"] == "python3", name
+    assert any(c.cell_type == "code" for c in nb.cells)
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")
