@@ -63,6 +63,8 @@ sphinx:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
     nb_render_markdown_format: myst
+    # a plain print keeps solutions folded; `make pdf LECTURER=1` expands them (print.css)
+    togglebutton_open_on_print: false
     # the 404 page: absolute links from the site root (a project site on GitHub
     # Pages sets this to "/<repository>/")
     notfound_urls_prefix: "/"

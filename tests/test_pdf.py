@@ -57,3 +57,26 @@ def test_equations_are_typeset(book_pdf):
     assert "Routh" in text and "Carlson" in text
     assert "\\frac" not in text, "raw LaTeX in the PDF: MathJax did not typeset the page"
     assert "$$" not in text
+
+
+def _print(args, name):
+    run = subprocess.run([sys.executable, "tools/pdf.py", "--only", "book/carlson",
+                          "--out", name, *args], cwd=ROOT, capture_output=True, text=True,
+                         timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    out = ROOT / "_build" / "pdf" / name
+    return subprocess.run(["pdftotext", str(out), "-"], capture_output=True, text=True,
+                          check=True).stdout
+
+
+def test_lecturer_print_expands_the_solutions(book_pdf):
+    # a sentence that stands only inside the folded solution of ex-carlson-1
+    marker = "The bands are"
+    src = (ROOT / "book" / "carlson.md").read_text()
+    solution = src.split("{solution-start} ex-carlson-1", 1)[1].split("{solution-end}", 1)[0]
+    assert marker in solution and marker not in src.replace(solution, "")
+    student = " ".join(_print([], "carlson-student.pdf").split())
+    lecturer = " ".join(_print(["--lecturer"], "carlson-lecturer.pdf").split())
+    assert "Solution to" in student  # the folded title is printed ...
+    assert marker not in student  # ... but not what it hides
+    assert marker in lecturer

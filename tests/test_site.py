@@ -71,3 +71,35 @@ def test_every_chapter_offers_its_notebook(html, page):
     assert nb.metadata["kernelspec"]["name"] == "python3", name
     assert any(c.cell_type == "code" for c in nb.cells)
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")
+
+
+def test_make_serve_prints_its_port_and_stops_cleanly(html):
+    import signal
+    import subprocess
+    import sys
+    import time
+    import urllib.request
+
+    proc = subprocess.Popen([sys.executable, "tools/serve.py"], cwd=ROOT, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        line = proc.stdout.readline()
+        match = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
+        assert match, line
+        for _ in range(50):
+            try:
+                with urllib.request.urlopen(match.group(0) + "book/carlson.html") as resp:
+                    assert resp.status == 200
+                    break
+            except OSError:
+                time.sleep(0.1)
+        else:
+            pytest.fail("the server did not answer")
+        proc.send_signal(signal.SIGINT)  # what Ctrl-C sends
+        out, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert "stopped" in out
+    assert "Traceback" not in err

@@ -53,21 +53,32 @@ def find_chromium() -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--lecturer", action="store_true", help="expand every solution")
+    parser.add_argument("--only", nargs="+", metavar="PAGE", default=None,
+                        help="print only these pages (e.g. book/carlson); for tests")
+    parser.add_argument("--out", default=None, help="name of the joined PDF in _build/pdf")
+    parser.add_argument("--html", default=str(HTML), help="the built site (default _build/html)")
     args = parser.parse_args()
-    if not (HTML / "index.html").exists():
-        raise SystemExit("no built site: run `make book` first")
+    html = Path(args.html)
+    if not (html / "index.html").exists():
+        raise SystemExit(f"no built site in {html}: run `make book` first")
     if shutil.which("pdfunite") is None:
         raise SystemExit("make pdf needs pdfunite: apt-get install -y poppler-utils")
     chromium = find_chromium()
     OUT.mkdir(parents=True, exist_ok=True)
-    handler = functools.partial(_QuietHandler, directory=str(HTML))
+    handler = functools.partial(_QuietHandler, directory=str(html))
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     base = f"http://127.0.0.1:{server.server_address[1]}"
     query = "?lecturer=1" if args.lecturer else ""
     parts = []
     try:
-        for i, page in enumerate(toc_pages()):
+        pages = toc_pages()
+        if args.only:
+            unknown = sorted(set(args.only) - set(pages))
+            if unknown:
+                raise SystemExit(f"--only: not pages of the book: {unknown}")
+            pages = [p for p in pages if p in args.only]
+        for i, page in enumerate(pages):
             pdf = OUT / f"{i:02d}-{Path(page).name}.pdf"
             cmd = [chromium, *CHROMIUM_ARGS, f"--user-data-dir={OUT / '.chromium'}",
                    f"--print-to-pdf={pdf}", f"{base}/{page}.html{query}"]
@@ -79,7 +90,7 @@ def main() -> int:
             print(f"printed {page}", flush=True)
     finally:
         server.shutdown()
-    name = "fotools-book-lecturer.pdf" if args.lecturer else "fotools-book.pdf"
+    name = args.out or ("fotools-book-lecturer.pdf" if args.lecturer else "fotools-book.pdf")
     book = OUT / name
     subprocess.run(["pdfunite", *map(str, parts), str(book)], check=True)
     print(f"book PDF: {book}")
