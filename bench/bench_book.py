@@ -1,4 +1,4 @@
-"""Book build times: a cold build (every chapter executed) and a cached rebuild.
+"""Book build times: a cold build (every chapter executed), a cached rebuild, and each chapter.
 
 Issue 5's targets on a 2-core machine: cold under 120 s, cached under 15 s.
 The build goes to a temporary folder, so the repository's own ``_build`` is
@@ -24,7 +24,30 @@ def _builder():
     return mod
 
 
+def _chapter_times() -> list[tuple[str, float]]:
+    """Wall-clock time of each chapter, run top to bottom in a fresh kernel (nbclient)."""
+    import jupytext
+    import nbformat
+    from nbclient import NotebookClient
+
+    spec = importlib.util.spec_from_file_location("student", ROOT / "tools" / "student.py")
+    student = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(student)
+    times = []
+    for md in student.toc_chapters():
+        if not student.is_notebook(md):
+            continue
+        nb = nbformat.reads(nbformat.writes(jupytext.read(md)), as_version=4)
+        client = NotebookClient(nb, timeout=300, kernel_name="python3",
+                                resources={"metadata": {"path": str(ROOT / "book")}})
+        t0 = time.perf_counter()
+        client.execute()
+        times.append((md.stem, time.perf_counter() - t0))
+    return times
+
+
 def run() -> list[str]:
+    chapters = _chapter_times()
     mod = _builder()
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
@@ -47,4 +70,12 @@ def run() -> list[str]:
         f"{'pass' if ok and t_cold < 120 else 'FAIL'} |",
         f"| cached rebuild, nothing changed | {t_cached:.1f} s | < 15 s | "
         f"{'pass' if ok and t_cached < 15 else 'FAIL'} |",
+        "",
+        "Each chapter run top to bottom in a fresh kernel (kernel start-up included); "
+        "target under 60 s each.",
+        "",
+        "| chapter | seconds | result |",
+        "| --- | --- | --- |",
+        *[f"| {name} | {secs:.1f} | {'pass' if secs < 60 else 'FAIL'} |"
+          for name, secs in chapters],
     ]
