@@ -11,7 +11,7 @@ help:
 	@echo "make book   build the HTML book into $(HTML), executing every chapter"
 	@echo "make test   run the unit tests, doctests, book build and browser tests"
 	@echo "make lab    open JupyterLab on book/"
-	@echo "make bench  write the benchmark report _build/bench.md"
+	@echo "make bench  build the book, then write the benchmark report _build/bench.md"
 	@echo "make serve  serve the built book on 127.0.0.1 (builds it if needed)"
 	@echo "make pdf    print every chapter to _build/pdf/fotools-book.pdf (LECTURER=1: solutions shown)"
 
@@ -34,7 +34,7 @@ test: $(STAMP)
 lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=book
 
-bench: $(STAMP)
+bench: book
 	$(BIN)/python bench/run.py --out _build/bench.md
 
 serve: $(STAMP)
