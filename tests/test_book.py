@@ -26,8 +26,12 @@ def test_book_builds_without_warnings(built_site):
     assert (html / "index.html").exists()
 
 
-def test_every_chapter_page_exists(built_site):
+def test_every_toc_page_exists(built_site):
+    import yaml
+
     _, html = built_site
-    for page in ["index", "fractional", "carlson", "shaping", "routh", "dc_motor",
-                 "dead_time", "ledger", "api", "bibliography"]:
-        assert (html / "book" / f"{page}.html").exists() or (html / f"{page}.html").exists(), page
+    toc = yaml.safe_load((html.parents[1] / "_toc.yml").read_text())
+    pages = [toc["root"]] + [ch["file"] for part in toc["parts"] for ch in part["chapters"]]
+    assert len(pages) >= 15
+    for page in pages:
+        assert (html / f"{page}.html").exists(), page

@@ -127,3 +127,14 @@ def test_bad_types_are_named():
         fo.fractional_response("half", 1.0)
     with pytest.raises(TypeError, match=r"parts\[0\]"):
         fo.exact_loop("plant")
+
+
+def test_rhp_zero_is_anchored_at_its_low_frequency_phase():
+    # closed form: the first-order Pade of e^{-s/2}, (1 - s/4)/(1 + s/4), has phase -2 atan(w/4),
+    # starting at 0, not at 360 deg
+    s = ct.tf("s")
+    L = fo.exact_loop((1 - 0.25 * s) / (1 + 0.25 * s))
+    np.testing.assert_allclose(L.phase_rad(W), -2 * np.arctan(W / 4), atol=1e-9)
+    # a negative gain with a right-half-plane zero: -(s - 2)/(s + 1) = 2(1 - s/2)/(1 + s)
+    L2 = fo.exact_loop(-(s - 2) / (s + 1))
+    np.testing.assert_allclose(L2.phase_rad(W), -np.arctan(W / 2) - np.arctan(W), atol=1e-9)

@@ -173,18 +173,30 @@ class ExactLoop:
         return H
 
     def phase_rad(self, omega) -> np.ndarray:
-        """Continuous (unwrapped) phase in radians at ``omega`` (rad/s).
+        r"""Continuous (unwrapped) phase in radians at ``omega`` (rad/s).
 
         Built from the angles of the rational part's zeros and poles, the
-        exact factors and the delay, so it does not depend on the grid.
+        exact factors and the delay, so it does not depend on the grid. The
+        rational part is anchored at its low-frequency phase (its Bode form
+        :math:`k' s^l \prod(1 - s/z)/\prod(1 - s/p)`), so a right-half-plane
+        zero lags: :math:`(1 - s/2)` has phase :math:`-\arctan(\omega/2)`.
         """
         w = _v.omega(omega)
         num, den = _num_den(self.rational)
-        guess = np.full(w.shape, np.pi if num[0] / den[0] < 0 else 0.0)
-        for z in np.roots(num):
-            guess += _root_angle(z, w)
-        for p in np.roots(den):
-            guess -= _root_angle(p, w)
+        # Bode form: R = k' s^l prod(1 - s/z) / prod(1 - s/p), each factor starting at
+        # phase 0 at w = 0+, so the phase is anchored at its low-frequency value
+        # (a right-half-plane zero gives -atan(w/z), never 2 pi - atan(w/z))
+        zeros, poles = np.roots(num), np.roots(den)
+        gain = num[0] / den[0]
+        guess = np.zeros(w.shape)
+        for roots, sign in ((zeros, 1.0), (poles, -1.0)):
+            for r in roots:
+                if r == 0:
+                    guess += sign * np.pi / 2
+                    continue
+                gain *= (-r) ** sign
+                guess += sign * (_root_angle(r, w) - _root_angle(r, np.zeros(1)))
+        guess += np.pi if np.real(gain) < 0 else 0.0
         # snap to the exact value of the rational part (the roots may be inexact)
         H = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
         phase = guess + _wrap(np.angle(H) - guess)
@@ -232,7 +244,8 @@ class ExactLoop:
         if isinstance(other, ct.TransferFunction | ct.StateSpace):
             return ExactLoop(self.rational * _v.siso_tf(other, "other"), self.factors, self.delay)
         if isinstance(other, int | float | np.integer | np.floating) and not isinstance(other, bool):
-            return ExactLoop(self.rational * float(_v.nonzero(other, "gain")), self.factors, self.delay)
+            gain = float(_v.nonzero(other, "gain"))
+            return ExactLoop(self.rational * gain, self.factors, self.delay)
         return NotImplemented
 
     __rmul__ = __mul__
