@@ -243,7 +243,7 @@ class ExactLoop:
             return ExactLoop(self.rational, self.factors + (other,), self.delay)
         if isinstance(other, ct.TransferFunction | ct.StateSpace):
             return ExactLoop(self.rational * _v.siso_tf(other, "other"), self.factors, self.delay)
-        if isinstance(other, int | float | np.integer | np.floating) and not isinstance(other, bool):
+        if isinstance(other, int | float | np.number) and not isinstance(other, bool):
             gain = float(_v.nonzero(other, "gain"))
             return ExactLoop(self.rational * gain, self.factors, self.delay)
         return NotImplemented
