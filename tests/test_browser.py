@@ -101,7 +101,12 @@ def test_internal_links_resolve(site_html):
             if re.match(r"^[a-z][a-z0-9+.-]*:", href, re.I):  # http:, mailto:, javascript:
                 continue
             target, frag = urldefrag(href)
-            path = page if not target else (page.parent / unquote(target)).resolve()
+            if not target:
+                path = page
+            elif target.startswith("/"):  # absolute from the site root (the 404 page)
+                path = (site_html / unquote(target).lstrip("/")).resolve()
+            else:
+                path = (page.parent / unquote(target)).resolve()
             if path.is_dir():
                 path = path / "index.html"
             if not path.exists():

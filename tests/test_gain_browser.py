@@ -34,7 +34,8 @@ def _reference(name: str) -> GainExplorer:
 
 
 def _box(page):
-    box = page.locator(".fo-explorer", has_text="Loop gain")
+    # the gain explorer's own title (the loop explorer on the same page says "Loop gain" too)
+    box = page.locator(".fo-explorer", has_text="step responses of the unshaped and the shaped")
     box.locator("path.fo-line").first.wait_for(state="attached", timeout=20000)
     assert box.count() == 1
     return box
