@@ -54,8 +54,9 @@ window.harnessReady = true;
 
 # Move the K slider through 20 positions, `events` times; read the page's own timings.
 _MEASURE = """(events) => {
+  // the gain explorer's own title: the loop explorer on the same page says "Loop gain" too
   const box = [...document.querySelectorAll(".fo-explorer")].find(
-    (e) => e.textContent.includes("Loop gain"));
+    (e) => e.textContent.includes("step responses of the unshaped and the shaped"));
   const el = box.querySelector("input[type=range][data-name='K']");
   const lo = +el.min, hi = +el.max;
   const sim = [], handler = [];
