@@ -17,8 +17,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _builder():
-    spec = importlib.util.spec_from_file_location("build_book", ROOT / "tools" / "build_book.py")
+def _tool(name: str):
+    """A script of tools/ (not a package), imported from its file."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -30,9 +31,7 @@ def _chapter_times() -> list[tuple[str, float]]:
     import nbformat
     from nbclient import NotebookClient
 
-    spec = importlib.util.spec_from_file_location("student", ROOT / "tools" / "student.py")
-    student = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(student)
+    student = _tool("student")
     times = []
     for md in student.toc_chapters():
         if not student.is_notebook(md):
@@ -48,7 +47,7 @@ def _chapter_times() -> list[tuple[str, float]]:
 
 def run() -> list[str]:
     chapters = _chapter_times()
-    mod = _builder()
+    mod = _tool("build_book")
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         cold = mod.build(path_output=Path(tmp), fresh=True)

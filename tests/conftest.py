@@ -14,16 +14,25 @@ def _close_figures():
     plt.close("all")
 
 
-@pytest.fixture(scope="session")
-def built_site():
-    """Build the book once per test session; return (process, path to _build/html)."""
+def load_script(path):
+    """Import a script that is not in a package (tools/, book/_ext/) from its file path."""
     import importlib.util
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("build_book", root / "tools" / "build_book.py")
+    path = Path(path)
+    spec = importlib.util.spec_from_file_location(path.stem, path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="session")
+def built_site():
+    """Build the book once per test session; return (process, path to _build/html)."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    mod = load_script(root / "tools" / "build_book.py")
     # fresh: re-read and re-execute every chapter, so a change in src/fotools alone
     # cannot leave stale outputs behind a passing test
     proc = mod.build(fresh=True)

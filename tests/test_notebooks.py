@@ -11,7 +11,6 @@ into a temporary ``.ipynb`` and executed with nbclient, working directory
 
 from __future__ import annotations
 
-import importlib.util
 import signal
 import time
 from pathlib import Path
@@ -19,6 +18,7 @@ from pathlib import Path
 import jupytext
 import nbformat
 import pytest
+from conftest import load_script
 from nbclient import NotebookClient
 
 pytestmark = pytest.mark.book
@@ -27,14 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LIMIT_S = 120
 
 
-def _tool():
-    spec = importlib.util.spec_from_file_location("student", ROOT / "tools" / "student.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-_student = _tool()
+_student = load_script(ROOT / "tools" / "student.py")
 PAGES = _student.toc_chapters()
 
 

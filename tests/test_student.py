@@ -12,27 +12,20 @@
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import zipfile
 from pathlib import Path
 
 import nbformat
 import pytest
+from conftest import load_script
 from nbclient import NotebookClient
 
 ROOT = Path(__file__).resolve().parents[1]
 CELL_TIMEOUT_S = 120
 
 
-def _tool():
-    spec = importlib.util.spec_from_file_location("student", ROOT / "tools" / "student.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-student = _tool()
+student = load_script(ROOT / "tools" / "student.py")
 CHAPTERS = student.student_chapters()
 
 

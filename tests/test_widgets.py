@@ -20,6 +20,7 @@ from pathlib import Path
 import control as ct
 import numpy as np
 import pytest
+from conftest import load_script
 from scipy.optimize import brentq
 
 import fotools as fo
@@ -368,18 +369,9 @@ if __name__ == "__main__":
 
 # ---- the offline site: book/_ext/fotools_site.py and tools/build_book.py ---------------
 
-def _load(name: str, path: Path):
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 @pytest.fixture(scope="module")
 def site_ext():
-    return _load("fotools_site", ROOT / "book" / "_ext" / "fotools_site.py")
+    return load_script(ROOT / "book" / "_ext" / "fotools_site.py")
 
 
 def _fake_sphinx(srcdir: Path, outdir: Path):
@@ -427,7 +419,7 @@ def test_with_node_modules_every_loader_is_served_locally(site_ext, tmp_path):
 
 
 def test_build_says_when_npm_is_missing(tmp_path, monkeypatch):
-    build_book = _load("build_book", ROOT / "tools" / "build_book.py")
+    build_book = load_script(ROOT / "tools" / "build_book.py")
     (tmp_path / "package-lock.json").write_text("{}")
     monkeypatch.setattr(build_book.shutil, "which", lambda name: None)
     note = build_book.ensure_node_modules(tmp_path)
