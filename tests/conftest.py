@@ -26,6 +26,30 @@ def load_script(path):
     return mod
 
 
+def assert_close_tree(a, b, *, rel_tol, abs_tol, path="$"):
+    """Compare two JSON trees: same keys and lengths, floats within tolerance, the rest equal.
+
+    Used to check that checked-in test vectors are what fotools computes now:
+    floating-point noise across machines is allowed, a changed formula is not.
+    NaN equals NaN.
+    """
+    import math
+
+    if isinstance(a, dict):
+        assert set(a) == set(b), path
+        for k in a:
+            assert_close_tree(a[k], b[k], rel_tol=rel_tol, abs_tol=abs_tol, path=f"{path}.{k}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            assert_close_tree(x, y, rel_tol=rel_tol, abs_tol=abs_tol, path=f"{path}[{i}]")
+    elif isinstance(a, float) and isinstance(b, float | int):
+        assert math.isclose(a, b, rel_tol=rel_tol, abs_tol=abs_tol) or (
+            math.isnan(a) and math.isnan(b)), f"{path}: {a} != {b}"
+    else:
+        assert a == b, f"{path}: {a!r} != {b!r}"
+
+
 @pytest.fixture(scope="session")
 def built_site():
     """Build the book once per test session; return (process, path to _build/html)."""

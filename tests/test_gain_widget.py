@@ -23,6 +23,7 @@ import control as ct
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from conftest import assert_close_tree
 
 import fotools as fo
 from fotools.cases import dc_motor_case, foptd_case
@@ -116,24 +117,10 @@ def _dump(data: dict) -> str:
     return json.dumps(data, indent=None, sort_keys=True, allow_nan=False) + "\n"
 
 
-def _close(a, b, path="$"):
-    if isinstance(a, dict):
-        assert set(a) == set(b), path
-        for k in a:
-            _close(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, list):
-        assert len(a) == len(b), path
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            _close(x, y, f"{path}[{i}]")
-    elif isinstance(a, float) and isinstance(b, float | int):
-        # floating-point noise across machines (BLAS, eigvals) is allowed, a change is not
-        assert math.isclose(a, b, rel_tol=1e-10, abs_tol=1e-13), f"{path}: {a} != {b}"
-    else:
-        assert a == b, f"{path}: {a!r} != {b!r}"
-
-
 def test_gain_vectors_are_current():
-    _close(json.loads(_dump(make_vectors())), json.loads(VECTORS.read_text()))
+    # floating-point noise across machines (BLAS, eigvals) is allowed, a change is not
+    assert_close_tree(json.loads(_dump(make_vectors())), json.loads(VECTORS.read_text()),
+                      rel_tol=1e-10, abs_tol=1e-13)
 
 
 def test_js_gain_simulation_matches_fotools_under_node():

@@ -20,7 +20,7 @@ from pathlib import Path
 import control as ct
 import numpy as np
 import pytest
-from conftest import load_script
+from conftest import assert_close_tree, load_script
 from scipy.optimize import brentq
 
 import fotools as fo
@@ -133,22 +133,7 @@ def test_vectors_are_current():
     stored = json.loads(VECTORS.read_text())
     fresh = json.loads(_dump(make_vectors()))
 
-    def close(a, b, path="$"):
-        if isinstance(a, dict):
-            assert set(a) == set(b), path
-            for k in a:
-                close(a[k], b[k], f"{path}.{k}")
-        elif isinstance(a, list):
-            assert len(a) == len(b), path
-            for i, (x, y) in enumerate(zip(a, b, strict=True)):
-                close(x, y, f"{path}[{i}]")
-        elif isinstance(a, float) and isinstance(b, float | int):
-            assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-300) or (
-                math.isnan(a) and math.isnan(b)), f"{path}: {a} != {b}"
-        else:
-            assert a == b, f"{path}: {a!r} != {b!r}"
-
-    close(fresh, stored)
+    assert_close_tree(fresh, stored, rel_tol=1e-12, abs_tol=1e-300)
 
 
 def test_js_math_matches_fotools_under_node():
