@@ -22,6 +22,9 @@ parse:
 bibtex_bibfiles:
   - book/references.bib
 
+# the header links to the repository the site is built from (GitHub Actions' own
+# GITHUB_REPOSITORY, else the git remote); this url is the fallback. See
+# book/_ext/fotools_publish.py.
 repository:
   url: https://github.com/fotools/fotools
   path_to_book: book
@@ -49,6 +52,7 @@ sphinx:
     fotools_site: book/_ext
     fotools_meta: book/_ext
     fotools_downloads: book/_ext
+    fotools_publish: book/_ext
   extra_extensions:
     - sphinx_exercise
     - notfound.extension
@@ -65,24 +69,11 @@ sphinx:
     nb_render_markdown_format: myst
     # a plain print keeps solutions folded; `make pdf LECTURER=1` expands them (print.css)
     togglebutton_open_on_print: false
-    # the 404 page: absolute links from the site root (a project site on GitHub
-    # Pages sets this to "/<repository>/")
+    # the 404 page: absolute links from the site's base path; book/_ext/fotools_publish.py
+    # fills in the chapter list and takes FOTOOLS_BASE_PATH (the Pages workflow sets it)
     notfound_urls_prefix: "/"
     notfound_context:
       title: "Page not found"
-      body: >-
-        <h1>Page not found</h1>
-        <p>There is no page at this address. Start again from one of the chapters:</p>
-        <ul>
-        <li><a href="/book/index.html">Preface</a></li>
-        <li><a href="/book/fractional.html">Fractional operators</a></li>
-        <li><a href="/book/carlson.html">Carlson's Newton iteration</a></li>
-        <li><a href="/book/shaping.html">Shaping the phase</a></li>
-        <li><a href="/book/routh.html">Routh's array and the stability ratio</a></li>
-        <li><a href="/book/dc_motor.html">Case study: DC motor</a></li>
-        <li><a href="/book/dead_time.html">Case study: dead-time plant</a></li>
-        <li><a href="/book/ledger.html">Reproduction ledger</a></li>
-        </ul>
     # typeset the $$...$$ that python-control's TransferFunction HTML output carries
     myst_mathjax_classes: tex2jax_process|mathjax_process|math|output_area|text_html
     suppress_warnings: ["mystnb.unknown_mime_type"]

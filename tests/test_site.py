@@ -1,4 +1,6 @@
-"""Site polish on the built book: 404 page, og: metadata, logo, favicon, repository link.
+"""Site polish on the built book: og: metadata, logo, favicon, notebook downloads, make serve.
+
+The 404 page and the repository link: tests/test_publish.py.
 
 Static checks on the HTML that `make book` writes (the browser tests drive the
 same pages in Chromium).
@@ -29,15 +31,6 @@ def html(built_site):
     return path
 
 
-def test_404_page_links_back_to_the_chapters(html):
-    page = (html / "404.html").read_text()
-    assert "Page not found" in page
-    links = re.findall(r'href="/(book/[a-z_]+\.html)"', page)
-    assert len(links) >= 8
-    for link in links:
-        assert (html / link).exists(), link
-
-
 @pytest.mark.parametrize("page", _toc_pages())
 def test_every_page_has_its_own_description(html, page):
     text = (html / f"{page}.html").read_text()
@@ -49,12 +42,11 @@ def test_every_page_has_its_own_description(html, page):
     assert '<meta property="og:title"' in text
 
 
-def test_logo_favicon_and_repository_link(html):
+def test_logo_and_favicon(html):
     text = (html / "book" / "carlson.html").read_text()
     assert "logo.svg" in text
     assert re.search(r'rel="icon" href="[^"]*favicon\.svg"', text)
-    repo = yaml.safe_load((ROOT / "_config.yml").read_text())["repository"]["url"]
-    assert f'href="{repo}"' in text
+    # the repository link: tests/test_publish.py
     assert (html / "_static" / "logo.svg").exists()
 
 

@@ -27,8 +27,15 @@ jobs:
         run: bash .ci/run
         env:
           CI: "true"
+      # base_path is "/<repository>" for a project site, "" for a user site or a custom
+      # domain; the 404 page's links start with it (book/_ext/fotools_publish.py). The
+      # header's repository link comes from GITHUB_REPOSITORY, which every job has.
+      - id: pages
+        uses: actions/configure-pages@v5
       - name: make book
         run: make book
+        env:
+          FOTOOLS_BASE_PATH: ${{ steps.pages.outputs.base_path }}
       - uses: actions/upload-pages-artifact@v3
         with:
           path: _build/html
