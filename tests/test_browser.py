@@ -132,6 +132,16 @@ def test_page_does_not_scroll_sideways_on_a_phone(open_page, path):
     assert wide <= 1, f"{path} scrolls sideways by {wide}px on a 390px screen"
 
 
+@pytest.mark.parametrize("path", PAGES)
+def test_no_table_or_output_scrolls_sideways_on_a_desktop(open_page, path):
+    page, _ = open_page(path, width=1280)
+    wide = page.evaluate("""() => [...document.querySelectorAll(
+            'article table, article div.cell_output pre')]
+        .filter(e => e.scrollWidth > e.clientWidth + 1)
+        .map(e => `${e.tagName} ${e.scrollWidth - e.clientWidth}px: ${e.innerText.slice(0, 60)}`)""")
+    assert not wide, f"{path} at 1280px: " + " | ".join(wide)
+
+
 def test_explorers_fit_a_phone_screen(open_page):
     page, _ = open_page(EXPLORERS, width=390)
     page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
