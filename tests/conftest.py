@@ -87,6 +87,29 @@ def _skip_or_fail(reason: str):
     pytest.skip(reason)
 
 
+@pytest.fixture(scope="session")
+def node():
+    """The path of Node.js, for the widgets' JS tests (skips, or fails under CI, if missing)."""
+    import shutil
+
+    path = shutil.which("node")
+    if path is None:
+        _skip_or_fail("node not found: the widgets' JavaScript is not tested (install Node.js)")
+    return path
+
+
+def run_node_tests(node, *paths):
+    """Run ``node --test`` on test files under tests/js/ and assert that every test passed."""
+    import subprocess
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    proc = subprocess.run([node, "--test", *(str(root / "tests" / "js" / p) for p in paths)],
+                          cwd=root, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    return proc
+
+
 def _free_port() -> int:
     import socket
 

@@ -138,7 +138,8 @@ def test_no_table_or_output_scrolls_sideways_on_a_desktop(open_page, path):
     wide = page.evaluate("""() => [...document.querySelectorAll(
             'article table, article div.cell_output pre')]
         .filter(e => e.scrollWidth > e.clientWidth + 1)
-        .map(e => `${e.tagName} ${e.scrollWidth - e.clientWidth}px: ${e.innerText.slice(0, 60)}`)""")
+        .map(e => `${e.tagName} ${e.scrollWidth - e.clientWidth}px: ${e.innerText.slice(0, 60)}`)
+        """)
     assert not wide, f"{path} at 1280px: " + " | ".join(wide)
 
 

@@ -11,9 +11,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
-import subprocess
 import sys
 import warnings
 from functools import cache
@@ -23,7 +20,7 @@ import control as ct
 import numpy as np
 import pytest
 import scipy.linalg as sla
-from conftest import assert_close_tree
+from conftest import assert_close_tree, run_node_tests
 
 import fotools as fo
 from fotools.cases import dc_motor_case, foptd_case
@@ -123,16 +120,9 @@ def test_gain_vectors_are_current():
                       rel_tol=1e-10, abs_tol=1e-13)
 
 
-def test_js_gain_simulation_matches_fotools_under_node():
+def test_js_gain_simulation_matches_fotools_under_node(node):
     """Runs ``node --test tests/js/gain.test.mjs``: gain.js against the vectors, to 1e-9."""
-    node = shutil.which("node")
-    if node is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("node is required under CI to test the widgets' JS")
-        pytest.skip("node not found: the JS simulation of the GainExplorer is not tested")
-    proc = subprocess.run([node, "--test", str(ROOT / "tests" / "js" / "gain.test.mjs")],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    run_node_tests(node, "gain.test.mjs")
 
 
 # ---- the Python side -------------------------------------------------------------

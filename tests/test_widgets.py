@@ -1,7 +1,7 @@
 """fotools.widgets: the explorers' Python side, and the shared vectors their JS math is tested on.
 
 The JS port of the formulas (src/fotools/widgets/fomath.js) is checked by
-``node --test tests/js/`` against tests/data/widget_vectors.json, which this
+``node --test tests/js/fomath.test.mjs`` against tests/data/widget_vectors.json, which this
 module generates from fotools (``python tests/test_widgets.py`` rewrites it;
 ``test_vectors_are_current`` regenerates it and compares with the checked-in file).
 """
@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import subprocess
 import sys
 from fractions import Fraction
@@ -20,7 +19,7 @@ from pathlib import Path
 import control as ct
 import numpy as np
 import pytest
-from conftest import assert_close_tree, load_script
+from conftest import assert_close_tree, load_script, run_node_tests
 from scipy.optimize import brentq
 
 import fotools as fo
@@ -136,16 +135,9 @@ def test_vectors_are_current():
     assert_close_tree(fresh, stored, rel_tol=1e-12, abs_tol=1e-300)
 
 
-def test_js_math_matches_fotools_under_node():
-    """Runs ``node --test tests/js/``: fomath.js against the vectors, to 1e-9 relative."""
-    node = shutil.which("node")
-    if node is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("node is required under CI to test the widgets' JS math")
-        pytest.skip("node not found: the JS math of the widgets is not tested (install Node.js)")
-    proc = subprocess.run([node, "--test", str(ROOT / "tests" / "js")], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+def test_js_math_matches_fotools_under_node(node):
+    """Runs ``node --test tests/js/fomath.test.mjs``: fomath.js against the vectors, 1e-9 rel."""
+    run_node_tests(node, "fomath.test.mjs")
 
 
 # ---- the esm bundles ----------------------------------------------------------
@@ -160,10 +152,7 @@ def test_bundle_is_self_contained(name):
 
 
 @pytest.mark.parametrize("name", ["carlson.js", "shaper.js", "loop.js"])
-def test_bundle_loads_as_a_module_under_node(name, tmp_path):
-    node = shutil.which("node")
-    if node is None:
-        pytest.skip("node not found: the bundles are not loaded")
+def test_bundle_loads_as_a_module_under_node(name, tmp_path, node):
     path = tmp_path / f"bundle-{name.replace('.js', '.mjs')}"
     path.write_text(bundle(name))
     proc = subprocess.run(
