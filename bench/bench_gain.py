@@ -17,40 +17,16 @@ report). Run: ``python bench/run.py --only gain``.
 
 from __future__ import annotations
 
-import importlib.util
-import json
 import os
-import socket
-import statistics
-import subprocess
-import sys
 import tempfile
-import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from _page import ROOT, conftest, offline_browser, stats, write_harness
+
 EVENTS = 200
 TARGET_MS = 16.0
 PAGES = {"dead time (PID, PID + Carlson n = 3 shaper)": "book/dead_time.html",
          "DC motor (PI, PI + eq. 21 cascade)": "book/dc_motor.html"}
-
-_HARNESS = """<!doctype html><meta charset="utf-8"><title>GainExplorer harness</title>
-<div id="root"></div>
-<script type="module">
-const esm = await (await fetch("gain.esm.js")).text();
-const mod = await import(URL.createObjectURL(new Blob([esm], {type: "text/javascript"})));
-const state = await (await fetch("STATE")).json();
-const listeners = {};
-const model = {
-  get: (k) => state[k],
-  set: (k, v) => { state[k] = v; (listeners["change:" + k] || []).forEach((f) => f()); },
-  on: (e, f) => { (listeners[e] = listeners[e] || []).push(f); },
-  save_changes() {},
-};
-mod.default.render({model, el: document.getElementById("root")});
-window.harnessReady = true;
-</script>
-"""
 
 # Move the K slider through 20 positions, `events` times; read the page's own timings.
 _MEASURE = """(events) => {
@@ -74,48 +50,22 @@ _READY = ("() => [...document.querySelectorAll('.fo-explorer')].some("
           "e => e.textContent.includes('Loop gain') && e.querySelector('path.fo-line'))")
 
 
-def _conftest():
-    spec = importlib.util.spec_from_file_location("conftest", ROOT / "tests" / "conftest.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def _site() -> Path | None:
     html = Path(os.environ.get("FOTOOLS_SITE_HTML", ROOT / "_build" / "html"))
     return html if all((html / p).exists() for p in PAGES.values()) else None
 
 
 def _measure(cf, folder: Path, paths: dict[str, str]) -> dict:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    server = subprocess.Popen([sys.executable, "-m", "http.server", "--bind", "127.0.0.1",
-                               str(port)], cwd=folder, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
-    from playwright.sync_api import sync_playwright
-
-    try:
-        time.sleep(0.5)
-        out = {}
-        with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=cf.CHROMIUM, args=cf.CHROMIUM_ARGS)
-            ctx = browser.new_context()
-            local = f"http://127.0.0.1:{port}/"
-            ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
-                (local, "blob:")) else r.abort())
-            for label, path in paths.items():
-                page = ctx.new_page()
-                page.goto(local + path)
-                page.wait_for_function(_READY, timeout=30000)
-                page.evaluate(_MEASURE, 20)  # warm up the JIT
-                out[label] = page.evaluate(_MEASURE, EVENTS)
-                page.close()
-            browser.close()
-        return out
-    finally:
-        server.terminate()
-        server.wait(timeout=10)
+    out = {}
+    with offline_browser(cf, folder) as (ctx, local):
+        for label, path in paths.items():
+            page = ctx.new_page()
+            page.goto(local + path)
+            page.wait_for_function(_READY, timeout=30000)
+            page.evaluate(_MEASURE, 20)  # warm up the JIT
+            out[label] = page.evaluate(_MEASURE, EVENTS)
+            page.close()
+    return out
 
 
 def _harness_results(cf) -> dict:
@@ -130,23 +80,13 @@ def _harness_results(cf) -> dict:
     }
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        paths = {}
-        for k, (label, w) in enumerate(widgets.items()):
-            (folder / "gain.esm.js").write_text(w._esm)
-            state = {n: v for n, v in w.get_state().items() if not n.startswith("_")}
-            (folder / f"state{k}.json").write_text(json.dumps(state, allow_nan=False))
-            (folder / f"page{k}.html").write_text(_HARNESS.replace("STATE", f"state{k}.json"))
-            paths[label] = f"page{k}.html"
+        paths = {label: write_harness(folder, w, name=f"gain{k}", title="GainExplorer harness")
+                 for k, (label, w) in enumerate(widgets.items())}
         return _measure(cf, folder, paths)
 
 
-def _stats(xs: list[float]) -> tuple[float, float, float]:
-    xs = sorted(xs)
-    return statistics.median(xs), xs[int(0.95 * (len(xs) - 1))], xs[-1]
-
-
 def run() -> list[str]:
-    cf = _conftest()
+    cf = conftest()
     lines = ["## GainExplorer: in-page re-simulation per slider event", ""]
     if not Path(cf.CHROMIUM).exists():
         return lines + [f"Chromium not found at {cf.CHROMIUM}: not measured."]
@@ -164,11 +104,11 @@ def run() -> list[str]:
               "| figure | median | 95th pct | max | target | result |",
               "|---|---|---|---|---|---|"]
     for label, res in results.items():
-        med, p95, mx = _stats(res["sim"])
+        med, p95, mx = stats(res["sim"])
         ok = "pass" if med < TARGET_MS else "FAIL"
         lines.append(f"| {label}: simulate both loops | {med:.2f} ms | {p95:.2f} ms | "
                      f"{mx:.2f} ms | < {TARGET_MS:g} ms (median) | {ok} |")
-        med, p95, mx = _stats(res["handler"])
+        med, p95, mx = stats(res["handler"])
         lines.append(f"| {label}: whole handler (simulation + SVG) | {med:.2f} ms | "
                      f"{p95:.2f} ms | {mx:.2f} ms | (info) | info |")
     first = next(iter(results.values()))

@@ -21,41 +21,19 @@ Run: ``python bench/run.py --only widgets``.
 
 from __future__ import annotations
 
-import importlib.util
-import json
 import os
-import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
+from _page import ROOT, conftest, offline_browser, stats, write_harness
+
 import fotools as fo
 from fotools.widgets import LoopExplorer
 
-ROOT = Path(__file__).resolve().parents[1]
 EVENTS = 200
 LAB_EVENTS = 20
 TARGET_MS = 16.0
-
-_HARNESS = """<!doctype html><meta charset="utf-8"><title>LoopExplorer harness</title>
-<div id="root"></div>
-<script type="module">
-const esm = await (await fetch("loop.esm.js")).text();
-const mod = await import(URL.createObjectURL(new Blob([esm], {type: "text/javascript"})));
-const state = await (await fetch("state.json")).json();
-const listeners = {};
-const model = {
-  get: (k) => state[k],
-  set: (k, v) => { state[k] = v; (listeners["change:" + k] || []).forEach((f) => f()); },
-  on: (e, f) => { (listeners[e] = listeners[e] || []).push(f); },
-  save_changes() {},
-};
-mod.default.render({model, el: document.getElementById("root")});
-window.harnessReady = true;
-</script>
-"""
 
 # Move one slider through 20 positions, EVENTS times; time each event in the page.
 _MEASURE = """([index, name, events]) => {
@@ -77,15 +55,6 @@ _MEASURE = """([index, name, events]) => {
   }
   return {handler, layout};
 }"""
-
-
-def _conftest():
-    """tests/conftest.py: the Chromium settings and JupyterLab helpers the tests use."""
-    path = ROOT / "tests" / "conftest.py"
-    spec = importlib.util.spec_from_file_location("fotools_conftest", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 # In JupyterLab: move the K slider, then time until the kernel's fotools numbers for the
@@ -141,41 +110,15 @@ def _site() -> Path | None:
 
 
 def _measure_in_browser(cf, folder: Path, path: str, index: int, ready_js: str) -> dict:
-    import socket
-
-    from playwright.sync_api import sync_playwright
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    server = subprocess.Popen([sys.executable, "-m", "http.server", "--bind", "127.0.0.1",
-                               str(port)], cwd=folder, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
-    try:
-        time.sleep(0.5)
-        with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=cf.CHROMIUM, args=cf.CHROMIUM_ARGS)
-            ctx = browser.new_context()
-            local = f"http://127.0.0.1:{port}/"
-            ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
-                (local, "blob:")) else r.abort())
-            page = ctx.new_page()
-            page.goto(local + path)
-            page.wait_for_function(ready_js, timeout=30000)
-            out = {}
-            for name in ("K", "q1"):
-                page.evaluate(_MEASURE, [index, name, 20])  # warm up the JIT
-                out[name] = page.evaluate(_MEASURE, [index, name, EVENTS])
-            browser.close()
-        return out
-    finally:
-        server.terminate()
-        server.wait(timeout=10)
-
-
-def _stats(xs: list[float]) -> tuple[float, float, float]:
-    xs = sorted(xs)
-    return statistics.median(xs), xs[int(0.95 * (len(xs) - 1))], xs[-1]
+    with offline_browser(cf, folder) as (ctx, local):
+        page = ctx.new_page()
+        page.goto(local + path)
+        page.wait_for_function(ready_js, timeout=30000)
+        out = {}
+        for name in ("K", "q1"):
+            page.evaluate(_MEASURE, [index, name, 20])  # warm up the JIT
+            out[name] = page.evaluate(_MEASURE, [index, name, EVENTS])
+    return out
 
 
 def _kernel_update_ms() -> float:
@@ -191,7 +134,7 @@ def _kernel_update_ms() -> float:
 
 
 def run() -> list[str]:
-    cf = _conftest()
+    cf = conftest()
     lines = ["## Widgets: update time per slider event", ""]
     have_chromium = Path(cf.CHROMIUM).exists()
     if not have_chromium:
@@ -208,15 +151,11 @@ def run() -> list[str]:
         else:
             where = ("a bare page loading the same _esm from a Blob URL (the static site is not "
                      "built; run `make book` to measure on it)")
-            w = _explorer()
             with tempfile.TemporaryDirectory() as tmp:
                 folder = Path(tmp)
-                (folder / "index.html").write_text(_HARNESS)
-                (folder / "loop.esm.js").write_text(w._esm)
-                state = {k: v for k, v in w.get_state().items() if not k.startswith("_")}
-                (folder / "state.json").write_text(json.dumps(state, allow_nan=False))
-                results = _measure_in_browser(cf, folder, "index.html", 0,
-                                              "() => window.harnessReady")
+                path = write_harness(folder, _explorer(), name="loop",
+                                     title="LoopExplorer harness")
+                results = _measure_in_browser(cf, folder, path, 0, "() => window.harnessReady")
     lines += [f"LoopExplorer, DC-motor cascade of eq. 21, 400 frequencies; measured in {where}; "
               f"{EVENTS} events per slider, times from performance.now() in the page. "
               f"Load average during the run: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
@@ -228,7 +167,7 @@ def run() -> list[str]:
         for name, label in (("K", "loop gain K"), ("q1", "stage 1 order q1")):
             for key, what in (("handler", "event handler (math + SVG)"),
                               ("layout", "handler + forced layout")):
-                med, p95, mx = _stats(results[name][key])
+                med, p95, mx = stats(results[name][key])
                 ok = "pass" if med < TARGET_MS else "FAIL"
                 lines.append(f"| {label}: {what} | {med:.2f} ms | {p95:.2f} ms | {mx:.2f} ms "
                              f"| < {TARGET_MS:g} ms (median) | {ok} |")
@@ -241,7 +180,7 @@ def run() -> list[str]:
         except (RuntimeError, TimeoutError, OSError) as err:
             lines += ["", f"JupyterLab round trip not measured: {type(err).__name__}: {err}"]
         else:
-            med, p95, mx = _stats(trips)
+            med, p95, mx = stats(trips)
             lines.append(f"| JupyterLab round trip: K slider event to the kernel's numbers shown "
                          f"({LAB_EVENTS} events) | {med:.1f} ms | {p95:.1f} ms | {mx:.1f} ms "
                          f"| (none; the curve redraws in the browser first) | info |")
