@@ -15,6 +15,7 @@ import control as ct
 import numpy as np
 import pytest
 import sympy as sp
+from conftest import load_script
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -22,7 +23,9 @@ import fotools as fo
 from fotools import exercises as E
 
 ROOT = Path(__file__).resolve().parents[1]
+BOOK = sorted((ROOT / "book").glob("*.md"))
 LABELS = E.labels()
+_student = load_script(ROOT / "tools" / "student.py")  # its solution-block parser
 WRONG_VALUE_MISTAKES = [
     (lab, i) for lab in LABELS for i, m in enumerate(E.exercise(lab).mistakes) if m.wrong
 ]
@@ -377,12 +380,26 @@ def test_catalogue_covers_every_exercise():
     assert E.labels("carlson") == [lab for lab in LABELS if lab.startswith("ex-carlson-")]
 
 
+def _printed_labels(md: Path) -> list[str]:
+    """Labels of the exercises a chapter source prints, in order."""
+    return re.findall(r"^:label:\s*(ex-[\w-]+)", md.read_text(), flags=re.M)
+
+
 def test_every_exercise_in_the_book_is_registered():
-    found = set()
-    for md in (ROOT / "book").glob("*.md"):
-        found |= set(re.findall(r"^:label:\s*(ex-[\w-]+)", md.read_text(), flags=re.M))
+    found = {lab for md in BOOK for lab in _printed_labels(md)}
     missing = sorted(found - set(LABELS))
     assert not missing, f"exercises in the book without a check: {missing}"
+
+
+@pytest.mark.parametrize("md", BOOK, ids=lambda p: p.stem)
+def test_every_worked_solution_with_code_checks_its_own_answer(md):
+    # tests/test_notebooks.py runs each chapter and asserts that a cell ending in
+    # fo.exercises.check(...) shows a pass: this makes sure such a call is there
+    blocks = _student.solution_blocks(md.read_text())
+    assert [lab for lab, _ in blocks] == _printed_labels(md)  # the parser saw every solution
+    missing = [lab for lab, body in blocks
+               if "{code-cell}" in body and f'fo.exercises.check("{lab}"' not in body]
+    assert not missing, f"{md.name}: solutions with code but no check of their answer: {missing}"
 
 
 def test_registry_rejects_bad_definitions():

@@ -1,6 +1,6 @@
 """Exercises of the chapter "Carlson's Newton iteration" (book/carlson.md, eq. 1-8).
 
-ex-carlson-1 to -3 are the chapter's; ex-carlson-4 and -5 are proposed for it.
+All five (ex-carlson-1 to -5) are printed in the chapter's Exercises section.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Exercises of the case study "DC motor speed control" (book/dc_motor.md, eq. 17-21).
 
-ex-dc-1 and ex-dc-2 are the chapter's; ex-dc-3 to ex-dc-5 are proposed for it.
+All five (ex-dc-1 to -5) are printed in the chapter's Exercises section.
 """
 
 from __future__ import annotations

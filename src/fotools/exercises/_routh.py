@@ -1,6 +1,6 @@
 """Exercises of the chapter "Routh's array and the stability ratio" (book/routh.md, eq. 14-19).
 
-ex-routh-1 to -3 are the chapter's; ex-routh-4 is proposed for it.
+All four (ex-routh-1 to -4) are printed in the chapter's Exercises section.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """Exercises of the chapter "Shaping the phase" (book/shaping.md, eq. 9-13).
 
-ex-shaping-1 to -3 are the chapter's; ex-shaping-4 (a design) is proposed for it.
+All four (ex-shaping-1 to -4, the last a design) are printed in the chapter's Exercises
+section.
 """
 
 from __future__ import annotations
