@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXT = load_script(ROOT / "book" / "_ext" / "fotools_publish.py")
 CONFIGURED = yaml.safe_load((ROOT / "_config.yml").read_text())["repository"]["url"]
 OWNER_REPO = "example-owner/fotools-book"
+SITE_URL = "https://example-owner.github.io/fotools-book"
 
 
 def test_the_docstring_examples_hold():
@@ -64,13 +65,6 @@ def test_the_repository_comes_from_the_first_source_that_is_set(tmp_path):
     assert EXT.repository_url(CONFIGURED, environ={}, root=tmp_path / "not-a-repo") == CONFIGURED
 
 
-def test_a_bad_repository_address_is_refused_by_name():
-    from sphinx.errors import ExtensionError
-
-    with pytest.raises(ExtensionError, match=r"FOTOOLS_REPOSITORY_URL must be an http.*'ftp://x/y'"):
-        EXT.repository_url(CONFIGURED, environ={"FOTOOLS_REPOSITORY_URL": "ftp://x/y"})
-
-
 @pytest.mark.parametrize("value, prefix", [
     ("/fotools-book", "/fotools-book/"), ("fotools-book/", "/fotools-book/"),
     ("", "/"), ("/", "/"), ("/a/b", "/a/b/"),
@@ -79,13 +73,28 @@ def test_the_base_path_has_a_slash_at_both_ends(value, prefix):
     assert EXT.base_path("/", environ={"FOTOOLS_BASE_PATH": value}) == prefix
 
 
-@pytest.mark.parametrize("value", ["https://x.org/a", "/a/../b", "/a b", "//a"])
-def test_a_bad_base_path_is_refused_by_name(value):
+@pytest.mark.parametrize("value, url", [
+    ("https://owner.github.io/fotools-book", "https://owner.github.io/fotools-book/"),
+    ("https://fotools.example.org/", "https://fotools.example.org/"), ("", ""),
+])
+def test_the_site_url_ends_in_one_slash(value, url):
+    assert EXT.site_url("", environ={"FOTOOLS_SITE_URL": value}) == url
+
+
+@pytest.mark.parametrize("variable, value", [
+    ("FOTOOLS_REPOSITORY_URL", "ftp://x/y"), ("FOTOOLS_REPOSITORY_URL", "github.com/a/b"),
+    ("FOTOOLS_BASE_PATH", "https://x.org/a"), ("FOTOOLS_BASE_PATH", "/a/../b"),
+    ("FOTOOLS_BASE_PATH", "/a b"), ("FOTOOLS_BASE_PATH", "//a"),
+    ("FOTOOLS_SITE_URL", "owner.github.io/fotools"), ("FOTOOLS_SITE_URL", "ftp://x.org/"),
+    ("FOTOOLS_SITE_URL", "https://x.org/?a=1"),
+])
+def test_a_bad_setting_is_refused_by_name_with_its_value(variable, value):
     from sphinx.errors import ExtensionError
 
-    expected = rf"FOTOOLS_BASE_PATH must be .*{re.escape(repr(value))}"
-    with pytest.raises(ExtensionError, match=expected):
-        EXT.base_path("/", environ={"FOTOOLS_BASE_PATH": value})
+    resolve = {"FOTOOLS_REPOSITORY_URL": EXT.repository_url, "FOTOOLS_BASE_PATH": EXT.base_path,
+               "FOTOOLS_SITE_URL": EXT.site_url}[variable]
+    with pytest.raises(ExtensionError, match=rf"^{variable} must be .*{re.escape(repr(value))}$"):
+        resolve("", environ={variable: value})
 
 
 def _toc_pages():
@@ -103,7 +112,8 @@ def project_site(built_site, tmp_path_factory):
     out = tmp_path_factory.mktemp("pages")
     shutil.copytree(html.parent, out / "_build", symlinks=True)
     env = {**os.environ, "GITHUB_SERVER_URL": "https://github.com",
-           "GITHUB_REPOSITORY": OWNER_REPO, "FOTOOLS_BASE_PATH": "/fotools-book"}
+           "GITHUB_REPOSITORY": OWNER_REPO, "FOTOOLS_BASE_PATH": "/fotools-book",
+           "FOTOOLS_SITE_URL": SITE_URL}
     env.pop("FOTOOLS_REPOSITORY_URL", None)
     build = subprocess.run(
         [str(Path(os.sys.executable)), str(ROOT / "tools" / "build_book.py"),
@@ -133,6 +143,21 @@ def test_a_project_site_links_to_the_workflows_repository(project_site):
     text = (project_site / "book" / "carlson.html").read_text()
     assert f'href="https://github.com/{OWNER_REPO}"' in text
     assert f'href="{CONFIGURED}"' not in text or CONFIGURED.endswith(OWNER_REPO)
+
+
+@pytest.mark.book
+@pytest.mark.parametrize("page", ["book/index", "book/carlson"])
+def test_a_project_sites_pages_name_their_own_address(project_site, page):
+    text = (project_site / f"{page}.html").read_text()
+    assert f'<link rel="canonical" href="{SITE_URL}/{page}.html" />' in text
+    assert f'<meta property="og:url" content="{SITE_URL}/{page}.html" />' in text
+
+
+@pytest.mark.book
+def test_a_local_build_names_no_address(built_site):
+    _, html = built_site
+    text = (html / "book" / "carlson.html").read_text()
+    assert 'rel="canonical"' not in text and "og:url" not in text
 
 
 @pytest.mark.book
@@ -210,7 +235,8 @@ def test_the_pages_workflow_runs_the_readmes_commands_and_passes_the_base_path()
     ids = {s.get("id"): s for s in steps}
     assert ids["pages"]["uses"].startswith("actions/configure-pages@")
     book = next(s for s in steps if s.get("run") == "make book")
-    assert book["env"]["FOTOOLS_BASE_PATH"] == "${{ steps.pages.outputs.base_path }}"
+    assert book["env"] == {"FOTOOLS_BASE_PATH": "${{ steps.pages.outputs.base_path }}",
+                           "FOTOOLS_SITE_URL": "${{ steps.pages.outputs.base_url }}"}
     upload = next(s for s in steps if s.get("uses", "").startswith("actions/upload-pages"))
     assert upload["with"]["path"] == "_build/html"
     assert ".github/workflows/pages.yml" in (ROOT / "README.md").read_text()

@@ -28,14 +28,16 @@ jobs:
         env:
           CI: "true"
       # base_path is "/<repository>" for a project site, "" for a user site or a custom
-      # domain; the 404 page's links start with it (book/_ext/fotools_publish.py). The
-      # header's repository link comes from GITHUB_REPOSITORY, which every job has.
+      # domain; the 404 page's links start with it. base_url is the site's address, for
+      # each page's canonical link and og:url. The header's repository link comes from
+      # GITHUB_REPOSITORY, which every job has (book/_ext/fotools_publish.py).
       - id: pages
         uses: actions/configure-pages@v5
       - name: make book
         run: make book
         env:
           FOTOOLS_BASE_PATH: ${{ steps.pages.outputs.base_path }}
+          FOTOOLS_SITE_URL: ${{ steps.pages.outputs.base_url }}
       - uses: actions/upload-pages-artifact@v3
         with:
           path: _build/html

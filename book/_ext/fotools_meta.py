@@ -2,9 +2,11 @@
 
 A local Sphinx extension (``_config.yml``, ``sphinx: local_extensions``). At
 ``html-page-context`` it adds ``og:title``, ``og:type`` and ``og:description``
-meta tags to each page. The description is the page's own first paragraph
-(for a chapter, the first paragraph of its Overview), cut at a word boundary,
-so it always says what that page is about and never drifts from it.
+meta tags to each page, and ``og:url`` when the site's address is known
+(``html_baseurl``, which ``fotools_publish`` takes from ``FOTOOLS_SITE_URL``).
+The description is the page's own first paragraph (for a chapter, the first
+paragraph of its Overview), cut at a word boundary, so it always says what that
+page is about and never drifts from it.
 """
 
 from __future__ import annotations
@@ -46,6 +48,9 @@ def _add_meta(app, pagename, templatename, context, doctree):
         f'<meta property="og:description" content="{html.escape(description, quote=True)}" />',
         f'<meta name="description" content="{html.escape(description, quote=True)}" />',
     ]
+    if context.get("pageurl"):
+        url = html.escape(context["pageurl"], quote=True)
+        tags.append(f'<meta property="og:url" content="{url}" />')
     context["metatags"] = context.get("metatags", "") + "\n".join(tags) + "\n"
 
 

@@ -12,6 +12,10 @@ takes the repository from the first of these that is set:
    (a local path is skipped);
 4. ``repository.url`` in ``_config.yml``.
 
+With ``FOTOOLS_SITE_URL`` set (the Pages workflow passes ``actions/configure-pages``'
+``base_url``), every page names its own address in ``<link rel="canonical">``
+(``html_baseurl``) and in ``og:url`` (``fotools_meta``).
+
 The 404 page is served at any address, so its links are absolute. Their base
 path is ``FOTOOLS_BASE_PATH`` when set (the Pages workflow passes
 ``actions/configure-pages``' ``base_path``: ``/<repository>`` for a project
@@ -116,6 +120,24 @@ def base_path(configured: str, *, environ=os.environ) -> str:
     return "/" + value.strip("/") + "/" if value.strip("/") else "/"
 
 
+def site_url(configured: str, *, environ=os.environ) -> str:
+    """The site's public address with one trailing slash, or ``""`` when it is not known.
+
+    >>> site_url("", environ={"FOTOOLS_SITE_URL": "https://owner.github.io/fotools"})
+    'https://owner.github.io/fotools/'
+    >>> site_url("", environ={})
+    ''
+    """
+    value = environ.get("FOTOOLS_SITE_URL", configured or "").strip()
+    if not value:
+        return ""
+    parts = urlsplit(value)
+    if parts.scheme not in {"http", "https"} or not parts.hostname or parts.query:
+        raise ExtensionError(
+            f"FOTOOLS_SITE_URL must be an http:// or https:// address, got {value!r}")
+    return value.rstrip("/") + "/"
+
+
 def not_found_body(chapters, *, prefix: str) -> str:
     """The 404 page's HTML: one absolute link per ``(docname, title)``.
 
@@ -136,6 +158,7 @@ def _configure(app, config):
                                                root=Path(app.srcdir))
     config.html_theme_options = options
     config.notfound_urls_prefix = base_path(config.notfound_urls_prefix)
+    config.html_baseurl = site_url(config.html_baseurl)
 
 
 def _toc_order(env, doc, seen):
