@@ -143,6 +143,33 @@ def test_no_table_or_output_scrolls_sideways_on_a_desktop(open_page, path):
     assert not wide, f"{path} at 1280px: " + " | ".join(wide)
 
 
+@pytest.mark.parametrize("path", [EXPLORERS, "book/dead_time.html"])
+def test_every_font_the_page_declares_is_served(open_page, path):
+    """The widgets' icon fonts (declared by the html-manager's CSS) are fetched only when an
+    icon shows, e.g. the spinner of a slow render; so fetch every @font-face source."""
+    page, _ = open_page(path)
+    page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+    results = page.evaluate("""async () => {
+        const urls = new Set();
+        const walk = (rules, base) => { for (const r of rules) {
+            if (r instanceof CSSFontFaceRule) {
+                for (const m of r.style.getPropertyValue("src").matchAll(/url\\("?([^")]+)"?\\)/g))
+                    if (!m[1].startsWith("data:")) urls.add(new URL(m[1], base).href);
+            } else if (r.cssRules) walk(r.cssRules, base);
+        } };
+        for (const sheet of document.styleSheets) {
+            try { walk(sheet.cssRules, sheet.href || document.baseURI); } catch (e) {}
+        }
+        const out = [];
+        for (const u of urls) out.push([u, (await fetch(u)).status]);
+        return out;
+    }""")
+    widget_fonts = [u for u, _ in results if "html-manager" in u]
+    assert len(widget_fonts) >= 4, results
+    missing = [f"{u} (HTTP {status})" for u, status in results if status != 200]
+    assert not missing, missing
+
+
 def test_explorers_fit_a_phone_screen(open_page):
     page, _ = open_page(EXPLORERS, width=390)
     page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)

@@ -8,7 +8,11 @@ npm packages in ``node_modules`` (``package.json``) and from the installed
 * ``require.js`` (npm ``requirejs``), preceded by a generated
   ``require-config.js`` that sets ``window.require = {paths: {...}}`` *before*
   RequireJS loads, mapping ``anywidget`` and ``@jupyter-widgets/html-manager/dist``
-  to the local copies (without the second mapping the widget fonts 404);
+  to the local copies, and every other ``@jupyter-widgets/...`` module to the
+  html-manager's folder too: ``embed-amd.js`` defines ``@jupyter-widgets/controls``
+  and ``/base`` by name, and their webpack public path (where the widgets' icon
+  fonts are fetched from) is the folder of the address RequireJS gives that name;
+  without the mappings it is ``<page folder>/@jupyter-widgets/``, and the fonts 404;
 * ``embed-amd.js`` and its fonts (npm ``@jupyter-widgets/html-manager``), which
   render the widget state that myst-nb embeds in each page;
 * ``anywidget/index.js``, the AMD front end shipped in the anywidget wheel
@@ -57,7 +61,8 @@ _REQUIRE_CONFIG = """\
   window.require = {
     paths: {
       "anywidget": here + "anywidget/index",
-      "@jupyter-widgets/html-manager/dist": here + "html-manager/dist"
+      "@jupyter-widgets/html-manager/dist": here + "html-manager/dist",
+      "@jupyter-widgets": here + "html-manager/dist"
     }
   };
 })();
