@@ -40,7 +40,7 @@ EXPECTED = {
     "eq. 18": "does not hold",
     "eq. 19-20": "does not hold",
     "eq. 20": "holds",
-    "eq. 21, Fig. 1": "does not hold",
+    "eq. 21, Fig. 1": "holds with a correction",
     "Fig. 2": "cannot be checked",
     "eq. 22": "holds",
     "eq. 23": "holds with a correction",
@@ -121,3 +121,25 @@ def test_bad_rows_are_refused():
         lg.LedgerRow("x", "y", "z", "sort of", "", "index")
     with pytest.raises(TypeError, match="LedgerRow"):
         lg.ledger_markdown(["not a row"])
+
+
+@pytest.mark.parametrize("shaped, base, verdict", [
+    (-66.9, -66.8, "does not hold"),            # eq. 24: steep with and without the shaper
+    (-3.0, -40.0, "holds"),                     # the shaper made a steep loop flat
+    (-1.0, -4.0, "holds"),                      # both flat, the shaper flattened it further
+    (-4.91, 0.49, "holds with a correction"),   # eq. 21: flat, but the bare loop was flatter
+    (10.0, 0.0, "does not hold"),               # the rule's edge: 10 deg/decade is not flat
+])
+def test_the_flattening_rule_is_the_chapters(shaped, base, verdict):
+    got, correction = lg._flattening(shaped, base)
+    assert got == verdict
+    assert bool(correction) == (verdict == "holds with a correction")
+    assert lg.FLAT_SLOPE_DEG_PER_DECADE == 10.0
+
+
+def test_eq21_is_flat_only_at_the_unstated_gain(rows):
+    v = rows["eq. 21, Fig. 1"].values
+    assert abs(v["slope_cascade"]) < lg.FLAT_SLOPE_DEG_PER_DECADE
+    assert abs(v["slope_pi"]) < abs(v["slope_cascade"])
+    assert v["wgc_printed"] > 100 * 3.0 or v["wgc_printed"] < 3.0 / 100  # K = 1 is far off
+    assert f"K = {v['gain']:.1f}" in rows["eq. 21, Fig. 1"].correction

@@ -468,10 +468,30 @@ def _eq20_order() -> LedgerRow:
     )
 
 
+def _flattening(slope_shaped: float, slope_base: float) -> tuple[str, str]:
+    """Verdict and correction for "the shaper makes the phase flat at crossover".
+
+    Flat means a slope below FLAT_SLOPE_DEG_PER_DECADE in magnitude (the rule the
+    ledger chapter states). The claim holds when the shaped loop is flat and the
+    shaper is what made it so: the loop without it is not flat, or is steeper.
+    """
+    if abs(slope_shaped) >= FLAT_SLOPE_DEG_PER_DECADE:
+        return "does not hold", ""
+    if abs(slope_base) >= FLAT_SLOPE_DEG_PER_DECADE or abs(slope_shaped) < abs(slope_base):
+        return "holds", ""
+    return ("holds with a correction",
+            f"the shaped loop is flat there, but so is the loop without the shaper "
+            f"({slope_base:+.2f} deg/decade), and it is flatter: the shaper does not make "
+            f"the phase flat")
+
+
 def _eq21_fig1() -> LedgerRow:
     pi_case, cascade = cases.dc_motor_case("pi"), cases.dc_motor_case("cascade_exact")
     printed = cases.dc_motor_case("cascade_exact", crossover=None)
-    flatter = abs(cascade.slope_deg_per_decade) < abs(pi_case.slope_deg_per_decade)
+    verdict, correction = _flattening(cascade.slope_deg_per_decade, pi_case.slope_deg_per_decade)
+    if correction:
+        correction = (f"only at a loop gain the paper does not state (K = {cascade.gain:.1f}, "
+                      f"which puts the crossover at the PI loop's); {correction}")
     return LedgerRow(
         "eq. 21, Fig. 1", "the cascade s^0.33 (s+5.8)^-0.8 (s+58)^-0.99 makes the phase flat "
         "around crossover",
@@ -479,11 +499,9 @@ def _eq21_fig1() -> LedgerRow:
         f"crossover {pi_case.wgc:.3f} rad/s the cascade's slope is "
         f"{cascade.slope_deg_per_decade:+.2f} deg/decade, the PI loop alone already has "
         f"{pi_case.slope_deg_per_decade:+.2f} deg/decade",
-        "holds" if flatter else "does not hold",
-        "" if flatter else "the loop gain is unstated, and the PI loop is already flat there",
-        "dc_motor",
+        verdict, correction, "dc_motor",
         {"wgc_printed": printed.wgc, "slope_cascade": cascade.slope_deg_per_decade,
-         "slope_pi": pi_case.slope_deg_per_decade},
+         "slope_pi": pi_case.slope_deg_per_decade, "gain": cascade.gain},
     )
 
 
@@ -528,12 +546,12 @@ def _eq22_23() -> list[LedgerRow]:
 
 def _eq24_fig3() -> LedgerRow:
     base, shaped = cases.foptd_case("pid"), cases.foptd_case("exact")
-    flat = abs(shaped.slope_deg_per_decade) < FLAT_SLOPE_DEG_PER_DECADE
+    verdict, correction = _flattening(shaped.slope_deg_per_decade, base.slope_deg_per_decade)
     return LedgerRow(
         "eq. 24, Fig. 3", "G_ph = 1/(s^0.66 + 1) flattens the phase around omega_gc",
         f"phase slope at crossover {shaped.slope_deg_per_decade:+.1f} deg/decade with the exact "
         f"shaper (crossover {shaped.wgc:.3f} rad/s), {base.slope_deg_per_decade:+.1f} without it",
-        "holds" if flat else "does not hold", "", "dead_time",
+        verdict, correction, "dead_time",
         {"slope_shaped": shaped.slope_deg_per_decade, "slope_pid": base.slope_deg_per_decade},
     )
 
