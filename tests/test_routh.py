@@ -230,3 +230,19 @@ def test_bad_conditions_input():
         fo.routh_conditions(sp.sin(s) + K, K)
     with pytest.raises(ValueError, match="power"):
         fo.routh_array([1, 2, 3]).row(5)
+
+
+def test_the_display_is_as_exact_as_the_entries():
+    """1/3 shows as a fraction, never as 0.333333; the paper's 0.005 stays a decimal."""
+    K = sp.Symbol("K")
+    third = fo.routh_array([1, 3, 2, K])
+    assert third.first_column[2] == 2 - K / 3
+    assert "2 - K/3" in str(third) and "0.333" not in str(third)
+    assert r"\frac{K}{3}" in third._repr_latex_() and "0.333" not in third._repr_html_()
+    # 3 s^3 + s^2 + 28/3 s + 1: the s^1 entry is (1 * 28/3 - 3 * 1)/1 = 19/3
+    exact = fo.routh_array([3, 1, sp.Rational(28, 3), 1])
+    assert exact.first_column[2] == sp.Rational(19, 3)
+    assert "19/3" in str(exact) and "28/3" in str(exact)
+    dc = fo.routh_array([sp.Rational(1, 200), sp.Rational(6, 100), K])
+    assert dc.first_column[0] == sp.Rational(1, 200)
+    assert "0.005" in str(dc) and "0.06" in str(dc) and "1/200" not in str(dc)

@@ -326,6 +326,19 @@ def routh_array(coeffs, *, s=None) -> RouthArray:
     >>> K = sp.Symbol("K")
     >>> routh_array([1, 3, 2, K]).first_column
     (1, 3, 2 - K/3, K)
+
+    The display is exact too: a finite decimal prints as that decimal, any other
+    rational as a fraction.
+
+    >>> print(routh_array([0.005, 1, K]))
+    s^2 | 0.005  K
+    s^1 |     1  0
+    s^0 |     K  0
+    >>> print(routh_array([1, 3, 2, K]))
+    s^3 |       1  2
+    s^2 |       3  K
+    s^1 | 2 - K/3  0
+    s^0 |       K  0
     """
     if isinstance(coeffs, sp.Poly):
         if s is None:
@@ -606,8 +619,22 @@ def _last_nonzero(row) -> int:
     return idx[-1] if idx else 0
 
 
+def _is_decimal(r) -> bool:
+    # a rational whose denominator is 2^i 5^j has a finite decimal expansion
+    return not r.is_Integer and set(sp.factorint(r.q)) <= {2, 5}
+
+
+def _as_decimal(r) -> sp.Float:
+    # exactly r, with as many significant digits as its finite decimal expansion has
+    n = max(sp.multiplicity(2, r.q), sp.multiplicity(5, r.q))
+    digits = str(abs(r.p) * 10**n // r.q).rstrip("0")
+    return sp.Float(r, len(digits))
+
+
 def _rational_to_float(e):
-    reps = {r: sp.Float(r, 6) for r in e.atoms(sp.Rational) if not r.is_Integer}
+    # finite decimals (0.005, the paper's data) print as decimals, exactly; other
+    # rationals (1/3) stay fractions, so the display is as exact as the entry
+    reps = {r: _as_decimal(r) for r in e.atoms(sp.Rational) if _is_decimal(r)}
     return e.xreplace(reps) if reps else e
 
 
@@ -615,14 +642,8 @@ _PRINTER = StrPrinter({"full_prec": False})
 
 
 def _plain(e) -> str:
-    e = sp.sympify(e)
-    if e.is_Rational and not e.is_Integer:
-        return f"{float(e):.6g}"
-    return _PRINTER.doprint(_rational_to_float(e)).replace("epsilon", "ε")
+    return _PRINTER.doprint(_rational_to_float(sp.sympify(e))).replace("epsilon", "ε")
 
 
 def _latex(e) -> str:
-    e = sp.sympify(e)
-    if e.is_Rational and not e.is_Integer:
-        return f"{float(e):.6g}"
-    return sp.latex(_rational_to_float(e), full_prec=False)
+    return sp.latex(_rational_to_float(sp.sympify(e)), full_prec=False)
