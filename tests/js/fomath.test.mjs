@@ -7,6 +7,7 @@ import * as fm from "../../src/fotools/widgets/fomath.js";
 import * as carlsonUi from "../../src/fotools/widgets/carlson.js";
 import * as shaperUi from "../../src/fotools/widgets/shaper.js";
 import * as loopUi from "../../src/fotools/widgets/loop.js";
+import * as ui from "../../src/fotools/widgets/ui.js";
 
 const V = JSON.parse(readFileSync(new URL("../data/widget_vectors.json", import.meta.url)));
 const REL = 1e-9;
@@ -89,6 +90,23 @@ test("open loops: crossover, phase margin, slope and flat band (LoopExplorer.num
     close(r.slope, v.numbers.slope_deg_per_decade, `${name} slope`, 1e-8);
     close(r.band[0], v.numbers.band[0], `${name} band low`);
     close(r.band[1], v.numbers.band[1], `${name} band high`);
+    // the drawn phase curve spans what the static plot draws (same default range)
+    close(Math.min(...r.phaseDeg), v.drawn_phase_deg[0], `${name} lowest phase drawn`);
+    close(Math.max(...r.phaseDeg), v.drawn_phase_deg[1], `${name} highest phase drawn`);
+    if (v.state.delay > 0) assert.ok(Math.min(...r.phaseDeg) > -900, `${name}: phase axis readable`);
+  }
+});
+
+test("Carlson band: the live band is the static figure's (CarlsonExplorer.band)", () => {
+  for (const v of V.carlson_bands) {
+    const band = fm.carlsonBand(v.m, v.p, v.n, v.sign, v.tol_deg, v.omega_range[0], v.omega_range[1]);
+    const what = `${v.sign * v.m}/${v.p} n=${v.n} tol=${v.tol_deg}`;
+    if (v.band[0] === null) {
+      assert.ok(band.every(Number.isNaN), `${what}: no band`);
+      continue;
+    }
+    close(band[0], v.band[0], `${what} low`);
+    close(band[1], v.band[1], `${what} high`);
   }
 });
 
@@ -138,4 +156,28 @@ test("clamp: values outside the bounds are clamped with a message", () => {
 test("Carlson band: none where even 1 rad/s misses the tolerance (first order, q = 1/2)", () => {
   // one step gives 2 atan(1/2) = 53.13 deg at 1 rad/s against the exact 45 deg
   assert.ok(fm.carlsonBand(1, 2, 1, 1, 1.0, 1e-3, 1e3).every(Number.isNaN));
+});
+
+// width of a tick label in em of its font (sans-serif digits are about 0.64 em, the
+// minus sign, the point and "e" narrower): a generous estimate
+function labelEm(text) {
+  let em = 0;
+  for (const c of text) em += c === "-" ? 0.4 : c === "." ? 0.35 : c === "e" ? 0.62 : 0.64;
+  return em;
+}
+
+test("y tick labels stay clear of the rotated axis title, however large the values", () => {
+  const titleRight = ui.AXIS.titleX + ui.AXIS.titleFont / 2;
+  for (const [lo, hi] of [[-60000, 0], [-57000, -90], [-800, -90], [-1e6, 1e6], [0, 1.25e4],
+    [-0.03, 0.02], [1e-7, 3e-7], [-360, 0], [-12.5, 60]]) {
+    for (const t of ui.linTicks(lo, hi)) {
+      const label = ui.tickLabel(t);
+      assert.ok(label.length <= 7, `${t} -> "${label}"`);
+      assert.ok(Math.abs(+label - t) <= 0.005 * Math.max(Math.abs(t), 1e-12), `${t} -> "${label}"`);
+      const left = ui.AXIS.left - 4 - labelEm(label) * ui.AXIS.tickFont;
+      assert.ok(left - titleRight >= 2, `"${label}" reaches the axis title (${left} < ${titleRight} + 2)`);
+    }
+  }
+  assert.equal(ui.tickLabel(-20000), "-2e4");
+  assert.equal(ui.tickLabel(-800), "-800");
 });

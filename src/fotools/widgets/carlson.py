@@ -7,6 +7,7 @@ from fractions import Fraction
 
 import numpy as np
 import traitlets as t
+from scipy.optimize import brentq
 
 from .. import _validate as _v
 from ._base import Explorer
@@ -133,10 +134,50 @@ class CarlsonExplorer(Explorer):
         self.message = f"n = {n} is outside [1, {self.n_max}]; clamped to {value}"
         return value
 
+    def band(self) -> tuple[float, float]:
+        """The band around 1 rad/s where the phase error is below ``tol_deg`` (rad/s).
+
+        Each edge is the first frequency, walking out from 1 rad/s in 200
+        geometric steps to the end of the range, where the error reaches the
+        tolerance, refined by a root search (the front end does the same).
+        ``(nan, nan)`` if even 1 rad/s misses the tolerance; an edge that never
+        reaches it is the end of the range.
+
+        Examples
+        --------
+        >>> lo, hi = CarlsonExplorer(q=0.5, n=2).band()
+        >>> round(lo, 3), round(hi, 2)
+        (0.149, 6.71)
+        """
+        from ..carlson import carlson_response
+
+        m, p = self.m_p
+        q = Fraction(m, p)
+        tol = math.radians(self.tol_deg)
+
+        def excess(x: float) -> float:  # x = ln omega
+            H = carlson_response(q, self.n, math.exp(x), max_denominator=self.p_max)
+            return abs(float(np.angle(H[0])) - math.pi * float(q) / 2) - tol
+
+        if excess(0.0) > 0:
+            return math.nan, math.nan
+
+        def edge(w_end: float) -> float:
+            xs = np.linspace(0.0, math.log(w_end), 201)
+            for a, b in zip(xs[:-1], xs[1:], strict=True):
+                if excess(b) > 0:
+                    return math.exp(brentq(excess, min(a, b), max(a, b), xtol=1e-14, rtol=1e-14))
+            return w_end
+
+        lo, hi = self.omega_range
+        return edge(lo), edge(hi)
+
     def plot(self, ax=None):
         """Static view of the current state: phase of :func:`fotools.carlson` vs exact.
 
-        For readers without JavaScript; returns the matplotlib Axes.
+        Shades the band of :meth:`band`, as the front end does, and marks the
+        first-order corners alpha and 1/alpha (dotted). For readers without
+        JavaScript; returns the matplotlib Axes.
         """
         import matplotlib.pyplot as plt
 
@@ -149,13 +190,20 @@ class CarlsonExplorer(Explorer):
             H = carlson_response(Fraction(m, p), n, w, max_denominator=self.p_max)
             ax.semilogx(w, np.degrees(np.angle(H)), label=f"n = {n}", lw=2 if n == self.n else 1)
         ax.axhline(90 * self.q, color="k", ls="--", label=f"exact: {90 * self.q:.1f} deg")
-        ax.axvspan(*sorted((alpha := (1 - self.q) / (1 + self.q), 1 / alpha)), color="C2",
-                   alpha=0.15, label="first-order band [alpha, 1/alpha]")
+        lo, hi = self.band()
+        if math.isfinite(lo):
+            ax.axvspan(lo, hi, color="C2", alpha=0.2,
+                       label=f"phase error < {self.tol_deg:g} deg (n = {self.n})")
+        alpha = (1 - self.q) / (1 + self.q)
+        for k, corner in enumerate(sorted((alpha, 1 / alpha))):
+            ax.axvline(corner, color="0.5", ls=":", lw=1,
+                       label="first-order corners alpha, 1/alpha" if k == 0 else None)
         ax.set_xlabel("omega (rad/s)")
         ax.set_ylabel("phase (deg)")
         ax.set_title(f"Carlson's approximant of s^({m}/{p})")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize="small")
+        # below the axes, clear of every curve
+        ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
         return ax
 
     def kernel_numbers(self) -> dict:
@@ -165,4 +213,4 @@ class CarlsonExplorer(Explorer):
         q = Fraction(*self.m_p)
         H = carlson_response(q, self.n, 1.0, max_denominator=self.p_max)
         return {"order": carlson_order(q, self.n, max_denominator=self.p_max),
-                "phase_at_1_deg": float(np.degrees(np.angle(H[0])))}
+                "phase_at_1_deg": float(np.degrees(np.angle(H[0]))), "band": list(self.band())}

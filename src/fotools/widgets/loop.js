@@ -97,7 +97,7 @@ function render({ model, el }) {
   const phasePlot = ui.makePlot(root, { x: omega, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" });
   const magPlot = ui.makePlot(root, { x: omega, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 });
   ui.legend(root, [["open loop K L(jw)", ui.COLORS[0]], ["gain crossover", "#555", true],
-    [`flat band (within tol of the phase at crossover)`, "#7a9"]]);
+    [`flat band (phase within ±${model.get("tol_deg")} deg of its value at crossover)`, "#7a9"]]);
 
   let magLim = null;
   function redraw() {
@@ -121,7 +121,7 @@ function render({ model, el }) {
       wgc: ["gain crossover omega_gc (rad/s)", Number.isFinite(r.wgc) ? ui.fmt(r.wgc, 6) : "none in range"],
       pm: ["phase margin (deg)", ui.fmt(r.pm, 6)],
       slope: ["phase slope at omega_gc (deg/decade)", ui.fmt(r.slope, 6)],
-      band: [`flat band, phase within ${st.tol_deg} deg (rad/s)`,
+      band: [`flat band, phase within ±${st.tol_deg} deg (rad/s)`,
         `[${ui.fmt(r.band[0])}, ${ui.fmt(r.band[1])}], ${ui.fmt(r.bandDecades, 3)} decades`],
     };
     const k = model.get("kernel") || {};

@@ -22,6 +22,10 @@ LOOP_LIMITS = {"q_max_abs": 0.99, "q_min_abs": 0.01, "a_max": 100.0, "K_min": 1e
                "K_max": 1e5}
 """Slider bounds: every formula stays valid inside them (q != 0, a >= 0, K > 0)."""
 
+_OMEGA = (1e-2, 1e3)  # default frequency range, rad/s
+_DELAY_LAG_DEG = 720.0  # a loop with dead time L is drawn up to where L alone lags this much
+_MIN_DECADES = 3.0
+
 
 class Stage(NamedTuple):
     r"""One shaper stage: ``(s + a)^q`` (``form="shifted"``) or ``(s^q + a)^power``.
@@ -73,7 +77,11 @@ class LoopExplorer(Explorer):
     tol_deg : float, optional
         Phase tolerance of the flat band, degrees.
     omega : (float, float), optional
-        Frequency range in rad/s.
+        Frequency range in rad/s. Default: 1e-2 to 1e3, and for a loop with a
+        dead time L, 1e-2 to 4 pi / L (at least three decades), where the
+        dead time alone lags 720 degrees: beyond it the phase only keeps
+        falling, and a full range would squash the crossover region flat
+        (to 1e3 rad/s a 1 s delay lags some 57000 degrees).
     n_freq : int, optional
         Number of frequencies drawn (the update target is 400).
 
@@ -112,7 +120,7 @@ class LoopExplorer(Explorer):
     tol_deg = t.Float(2.0).tag(sync=True)
 
     def __init__(self, plant, controller, stages, *, delay=0.0, K=1.0, n_stages=None,
-                 realisation="exact", tol_deg=2.0, omega=(1e-2, 1e3), n_freq=400):
+                 realisation="exact", tol_deg=2.0, omega=None, n_freq=400):
         if hasattr(plant, "rational") and hasattr(plant, "delay"):  # DeadTimePlant
             plant, delay = plant.rational, float(plant.delay) + _v.nonnegative(delay, "delay")
         plant = _v.siso_tf(plant, "plant")
@@ -126,6 +134,7 @@ class LoopExplorer(Explorer):
         Kv = within(_v.positive(K, "K"), LOOP_LIMITS["K_min"], LOOP_LIMITS["K_max"], "K")
         if realisation not in ("exact", "first-order"):
             raise ValueError(f"realisation must be 'exact' or 'first-order', got {realisation!r}")
+        omega = _default_omega(delay) if omega is None else omega
         pn, pd = _coeffs(plant)
         cn, cd = _coeffs(controller)
         super().__init__(
@@ -236,7 +245,7 @@ class LoopExplorer(Explorer):
         ax.semilogx(w, np.degrees(self.phase_rad(w)), label="open-loop phase")
         if math.isfinite(nums.wgc):
             ax.axvspan(*nums.band, color="C2", alpha=0.2,
-                       label=f"flat band (within {self.tol_deg:g} deg)")
+                       label=f"flat band (±{self.tol_deg:g} deg)")
             ax.axvline(nums.wgc, color="0.4", ls="--",
                        label=f"crossover {nums.wgc:.3g} rad/s, PM {nums.pm_deg:.1f} deg")
         ax.set_xlabel("omega (rad/s)")
@@ -249,6 +258,15 @@ class LoopExplorer(Explorer):
         nums = self.numbers()
         return {"wgc": nums.wgc, "pm_deg": nums.pm_deg,
                 "slope_deg_per_decade": nums.slope_deg_per_decade, "band": list(nums.band)}
+
+
+def _default_omega(delay: float) -> tuple[float, float]:
+    """The default frequency range (rad/s): see ``omega`` in :class:`LoopExplorer`."""
+    lo, hi = _OMEGA
+    if delay > 0:
+        hi = min(hi, math.radians(_DELAY_LAG_DEG) / delay)
+        lo = min(lo, hi / 10**_MIN_DECADES)
+    return lo, hi
 
 
 def _stage(spec, i: int) -> dict:

@@ -49,7 +49,7 @@ function render({ model, el }) {
   const say = (t) => { msg.textContent = t; };
   const form = ui.choice(root, {
     name: "form", label: "shaper", value: model.get("form"),
-    options: [["offset", "K(s^q + a), eq. 9"], ["shifted", "K(s + a)^q, eq. 11"]],
+    options: [["offset", "K(s^q + a), paper's eq. 9"], ["shifted", "K(s + a)^q, paper's eq. 11"]],
   }, (v) => { model.set("form", v); model.save_changes(); });
   const param = ui.choice(root, {
     name: "param", label: "slider for", value: model.get("param"),
@@ -111,12 +111,12 @@ function render({ model, el }) {
     });
     magLim = magLim || ui.paddedLimits([r.magDb, r.exactMag], 20);
     magPlot.draw({ series: [{ y: r.magDb }, { y: r.exactMag, dash: "6 4" }], vlines: [[r.peakOmega, "#000"]], ylim: magLim });
-    const eqs = r.form === "offset" ? "eq. 10" : "eq. 13";
+    const eqs = r.form === "offset" ? "paper's eq. 10" : "paper's eq. 13";
     const rows = {
       alpha: ["alpha = (1 - q)/(1 + q)", ui.fmt(r.alpha, 6)],
       tf: ["realisation", `(${ui.fmt(r.tf.num[0])} s + ${ui.fmt(r.tf.num[1])}) / (${ui.fmt(r.tf.den[0])} s + ${ui.fmt(r.tf.den[1])})`],
       peak_omega: [`peak frequency omega_r (${eqs}, rad/s)`, ui.fmt(r.peakOmega, 6)],
-      peak_phase: [`peak phase phi_m (${r.form === "offset" ? "corrected eq. 12" : "eq. 12"}, deg)`, ui.fmt(r.peakPhaseDeg, 6)],
+      peak_phase: [`peak phase phi_m (${r.form === "offset" ? "paper's eq. 12, corrected" : "paper's eq. 12"}, deg)`, ui.fmt(r.peakPhaseDeg, 6)],
       curve: ["peak of the drawn curve (rad/s, deg)", `${ui.fmt(r.curve.omega, 6)}, ${ui.fmt((r.curve.phaseRad * 180) / Math.PI, 6)}`],
     };
     const k = model.get("kernel") || {};

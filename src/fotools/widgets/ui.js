@@ -27,8 +27,24 @@ export function fmt(x, digits = 4) {
   return x.toPrecision(digits);
 }
 
+/** Plot geometry (SVG user units): the left margin holds the y tick labels, right-aligned
+ * at left - 4, and the rotated y title, centred at titleX. */
+export const AXIS = { left: 66, titleX: 10, tickFont: 11, titleFont: 12 };
+
+/** A y tick label of at most 7 characters: large and tiny values in exponent form, so that
+ * no label reaches the axis title (-60000 is "-6e4"). */
+export function tickLabel(t) {
+  if (t === 0) return "0";
+  const big = Math.abs(t) >= 1e4;
+  if (big || Math.abs(t) < 1e-2) {
+    const [mant, exp] = t.toExponential(big ? 2 : 1).split("e");
+    return `${+mant}e${+exp}`;
+  }
+  return String(+t.toPrecision(4));
+}
+
 /** "Nice" ticks for a linear axis. */
-function linTicks(lo, hi, count = 5) {
+export function linTicks(lo, hi, count = 5) {
   const span = hi - lo || 1;
   const raw = span / count;
   const mag = Math.pow(10, Math.floor(Math.log10(raw)));
@@ -58,7 +74,7 @@ export function pathData(x, y, sx, sy) {
  * vlines: [[x, color]], points: [[x, y, color]], ylim}) redraws it.
  */
 export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220, cls }) {
-  const m = { l: 56, r: 12, t: 10, b: 36 };
+  const m = { l: AXIS.left, r: 12, t: 10, b: 36 };
   const svg = svgEl("svg", {
     viewBox: `0 0 ${width} ${height}`,
     width: "100%",
@@ -94,8 +110,9 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
   const xl = svgEl("text", { x: (m.l + width - m.r) / 2, y: height - 4, "text-anchor": "middle", "font-size": 12 });
   xl.textContent = xlabel;
   const yl = svgEl("text", {
-    x: 12, y: (m.t + height - m.b) / 2, "text-anchor": "middle", "font-size": 12,
-    transform: `rotate(-90 12 ${(m.t + height - m.b) / 2})`,
+    x: AXIS.titleX, y: (m.t + height - m.b) / 2, "text-anchor": "middle", "font-size": AXIS.titleFont,
+    "dominant-baseline": "central", class: "fo-ytitle",
+    transform: `rotate(-90 ${AXIS.titleX} ${(m.t + height - m.b) / 2})`,
   });
   yl.textContent = ylabel;
   layers.axes.append(xl, yl, svgEl("rect", {
@@ -121,8 +138,8 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
     for (const t of linTicks(lo, hi)) {
       const Y = sy(t);
       layers.grid.appendChild(svgEl("line", { x1: m.l, x2: width - m.r, y1: Y, y2: Y, stroke: "#eee" }));
-      const lab = svgEl("text", { x: m.l - 4, y: Y + 4, "text-anchor": "end", "font-size": 11 });
-      lab.textContent = String(t);
+      const lab = svgEl("text", { x: m.l - 4, y: Y + 4, "text-anchor": "end", "font-size": AXIS.tickFont, class: "fo-ytick" });
+      lab.textContent = tickLabel(t);
       layers.grid.appendChild(lab);
     }
     layers.bands.replaceChildren();
