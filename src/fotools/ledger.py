@@ -167,8 +167,8 @@ def _eq1_2() -> LedgerRow:
     ph = _phase_deg(carlson(Fraction(1, 3), 3))
     err = abs(ph - 30.0)
     return LedgerRow(
-        "eq. 1-2", "H = G^q with q = m/p is found by Newton's iteration",
-        f"the 3-step approximant of s^(1/3) has phase {ph:.6f} deg at 1 rad/s "
+        "eq. 1-2", r"$H = G^q$ with $q = m/p$ is found by Newton's iteration",
+        f"the 3-step approximant of $s^{{1/3}}$ has phase {ph:.6f} deg at 1 rad/s "
         f"(exact 30 deg; error {err:.1e} deg)",
         "holds" if err < 1e-3 else "does not hold", "", "carlson", {"phase_deg": ph},
     )
@@ -179,13 +179,14 @@ def _eq3() -> LedgerRow:
     correct = _phase_deg(carlson_response(Fraction(1, 10), 4, 1.0))
     fails = abs(printed - 9.0) > 1.0 and abs(correct - 9.0) < 0.01
     return LedgerRow(
-        "eq. 3", "H_i = H_{i-1} ((p-m)H_{i-1}^2 + (p+m)G)/((p+m)H_{i-1}^2 + (p-m)G) "
-        "approximates G^(m/p)",
+        "eq. 3", r"$H_i = H_{i-1} \frac{(p-m)H_{i-1}^2 + (p+m)G}{(p+m)H_{i-1}^2 + (p-m)G}$ "
+        r"approximates $G^{m/p}$",
         f"for q = 1/10 after 4 steps the printed recurrence has phase {printed:.2f} deg at "
-        f"1 rad/s instead of 9 deg (its fixed point is H^2 = G, so it tends to sqrt(s)); "
+        f"1 rad/s instead of 9 deg (its fixed point is $H^2 = G$, so it tends to $\\sqrt{{s}}$); "
         f"Carlson's iteration gives {correct:.4f} deg",
         "does not hold" if fails else "holds",
-        "use H^p and p -/+ 1 for the 1/p root, then raise to the m-th power" if fails else "",
+        r"use $H^p$ and $p \mp 1$ for the $1/p$ root, then raise to the $m$-th power"
+        if fails else "",
         "carlson", {"printed_deg": printed, "correct_deg": correct},
     )
 
@@ -195,7 +196,8 @@ def _eq4_5() -> LedgerRow:
     alpha = float(G.num[0][0][-1])
     ph = _phase_deg(G)
     return LedgerRow(
-        "eq. 4-5", "s^-q = (s + alpha)/(alpha s + 1) with alpha = (p+m)/(p-m) > 1",
+        "eq. 4-5", r"$s^{-q} = \frac{s + \alpha}{\alpha s + 1}$ with "
+        r"$\alpha = \frac{p+m}{p-m} > 1$",
         f"for q = 1/2, alpha = {alpha:g}: phase {ph:.2f} deg at 1 rad/s against -45 deg",
         "holds with a correction" if ph < 0 and abs(ph + 45) > 1 else "holds",
         "read '=' as a first-order approximation (exact phase only in the limit of a "
@@ -207,8 +209,8 @@ def _eq6_8() -> LedgerRow:
     q_int, q_diff = q_from_alpha(3.0), q_from_alpha(1 / 3)
     unified = math.isclose(q_int, -0.5) and math.isclose(q_diff, 0.5)
     return LedgerRow(
-        "eq. 6, 8", "q = (alpha-1)/(alpha+1) for the integrator, (1-alpha)/(1+alpha) for the "
-        "differentiator",
+        "eq. 6, 8", r"$q = \frac{\alpha-1}{\alpha+1}$ for the integrator, "
+        r"$\frac{1-\alpha}{1+\alpha}$ for the differentiator",
         f"alpha = 3 gives q = {q_int:g}, alpha = 1/3 gives q = {q_diff:g} from the one formula "
         "q = (1-alpha)/(1+alpha) with a signed q",
         "holds" if unified else "does not hold", "", "carlson",
@@ -219,7 +221,7 @@ def _eq6_8() -> LedgerRow:
 def _eq7() -> LedgerRow:
     ph = _phase_deg(carlson_first_order(0.5))
     return LedgerRow(
-        "eq. 7", "(s + alpha)/(alpha s + 1) with alpha < 1 is a differentiator s^q",
+        "eq. 7", r"$\frac{s + \alpha}{\alpha s + 1}$ with $\alpha < 1$ is a differentiator $s^q$",
         f"alpha = 1/3: phase {ph:+.2f} deg at 1 rad/s (a lead)",
         "holds" if ph > 0 else "does not hold", "", "carlson", {"phase_deg": ph},
     )
@@ -229,8 +231,8 @@ def _sec2b_phase() -> LedgerRow:
     w = np.logspace(-3, 3, 601)
     dev = float(np.max(np.abs(np.degrees(np.angle(fractional_response(0.4, w))) - 36.0)))
     return LedgerRow(
-        "Sec. II-B, phase", "s^q adds the constant phase q pi/2",
-        f"s^0.4 over 1e-3 to 1e3 rad/s: phase within {dev:.1e} deg of 36 deg",
+        "Sec. II-B, phase", r"$s^q$ adds the constant phase $q\pi/2$",
+        f"$s^{{0.4}}$ over $10^{{-3}}$ to $10^3$ rad/s: phase within {dev:.1e} deg of 36 deg",
         "holds" if dev < 1e-9 else "does not hold", "", "fractional", {"max_dev_deg": dev},
     )
 
@@ -243,7 +245,7 @@ def _sec2b_band() -> LedgerRow:
     outside = _phase_deg(G, 10 * band.w_high)
     peak = _phase_deg(G, 1.0)
     return LedgerRow(
-        "Sec. II-B, band", "the first-order form adds its phase over [alpha, 1/alpha]",
+        "Sec. II-B, band", r"the first-order form adds its phase over $[\alpha, 1/\alpha]$",
         f"q = 1/2: peak {peak:.1f} deg at 1 rad/s, {edge:.1f} deg at the band edge "
         f"{band.w_high:g} rad/s, {outside:.1f} deg a decade beyond it; q 90 = 45 deg is "
         "never held constant",
@@ -271,8 +273,8 @@ def _eq9() -> LedgerRow:
     printed = np.array([complex(carlson_first_order(q)(1j * x)) + a for x in w])
     err = float(np.max(np.abs(ours / printed - 1)))
     return LedgerRow(
-        "eq. 9", "K(s^q + a) = K((1 + a alpha)s + (a + alpha))/(alpha s + 1)",
-        f"equals the first-order form of s^q plus a, to {err:.1e} relative (q = 1/3, a = 0.5)",
+        "eq. 9", r"$K(s^q + a) = K\frac{(1 + a\alpha)s + (a + \alpha)}{\alpha s + 1}$",
+        f"equals the first-order form of $s^q$ plus $a$, to {err:.1e} relative (q = 1/3, a = 0.5)",
         "holds" if err < 1e-12 else "does not hold", "", "shaping", {"rel_err": err},
     )
 
@@ -283,7 +285,8 @@ def _eq10() -> LedgerRow:
     w_num, _ = _numeric_peak(offset_shaper(q, a))
     err = abs(w_closed / w_num - 1)
     return LedgerRow(
-        "eq. 10", "the phase peak of eq. 9 is at sqrt((alpha+a)/(alpha(1+alpha a)))",
+        "eq. 10", r"the phase peak of eq. 9 is at "
+        r"$\omega_r = \sqrt{\frac{\alpha+a}{\alpha(1+\alpha a)}}$",
         f"q = 1/3, a = 0.5: {w_closed:.6f} rad/s; numerical argmax {w_num:.6f} rad/s",
         "holds" if err < 1e-5 else "does not hold", "", "shaping",
         {"w_closed": w_closed, "w_numeric": w_num},
@@ -297,8 +300,8 @@ def _eq11() -> LedgerRow:
     moved = np.array([complex(carlson_first_order(q)(1j * x + a)) for x in w])
     err = float(np.max(np.abs(ours / moved - 1)))
     return LedgerRow(
-        "eq. 11", "K(s+a)^q = K(s + alpha + a)/(alpha s + 1 + alpha a)",
-        f"equals the first-order form of s^q with s -> s + a, to {err:.1e} relative "
+        "eq. 11", r"$K(s+a)^q = K\frac{s + \alpha + a}{\alpha s + 1 + \alpha a}$",
+        f"equals the first-order form of $s^q$ with $s \\to s + a$, to {err:.1e} relative "
         "(q = -0.8, a = 5.8)",
         "holds" if err < 1e-12 else "does not hold", "", "shaping", {"rel_err": err},
     )
@@ -311,14 +314,15 @@ def _eq12_13() -> list[LedgerRow]:
     exact = float(np.degrees(np.angle(fractional_response(q, w_num, a=a)))[0])
     rows = [
         LedgerRow(
-            "eq. 12", "eq. 11 shifts the phase by atan((1 - alpha^2)/(2 alpha omega_r)) at its "
-            "peak",
+            "eq. 12", r"eq. 11 shifts the phase by "
+            r"$\tan^{-1}\frac{1 - \alpha^2}{2\alpha\omega_r}$ at its peak",
             f"q = -0.8, a = 5.8: {ph_closed:.4f} deg; numerical peak {ph_num:.4f} deg",
             "holds" if abs(ph_closed - ph_num) < 1e-6 else "does not hold", "", "shaping",
             {"phase_closed_deg": ph_closed, "phase_numeric_deg": ph_num},
         ),
         LedgerRow(
-            "eq. 13", "the peak of eq. 11 is at sqrt((alpha+a)(1+alpha a)/alpha)",
+            "eq. 13", r"the peak of eq. 11 is at "
+            r"$\omega_r = \sqrt{\frac{(\alpha+a)(1+\alpha a)}{\alpha}}$",
             f"{w_closed:.5f} rad/s; numerical argmax {w_num:.5f} rad/s. The exact (s+a)^q has "
             f"no peak: its phase there is {exact:.1f} deg and keeps falling",
             "holds" if abs(w_closed / w_num - 1) < 1e-5 else "does not hold",
@@ -343,7 +347,7 @@ def _eq14() -> LedgerRow:
     sr = stability_ratio(L, km / 4)
     ok = math.isclose(km, gm, rel_tol=1e-6) and math.isclose(sr, 4.0, rel_tol=1e-12)
     return LedgerRow(
-        "eq. 14", "SR = K_m/K, with K_m from the s^1 row of the Routh array",
+        "eq. 14", r"$SR = K_m/K$, with $K_m$ from the $s^1$ row of the Routh array",
         f"DC-motor loop of eq. 16 with alpha = 20: K_m = {km:.4f} from Routh, gain margin "
         f"{gm:.4f} from python-control; SR at K = K_m/4 is {sr:g}",
         "holds" if ok else "does not hold", "", "routh", {"K_m": km, "gain_margin": gm},
@@ -358,14 +362,14 @@ def _sec2d_rows() -> LedgerRow:
     w_s2 = math.sqrt(float(s2[1]) / float(s2[0]))
     is_w_pc = math.isclose(w_s2, mg.w_pc, rel_tol=1e-6)
     return LedgerRow(
-        "Sec. II-D", "K_m from the s^1 row; the phase margin from the s^2 row; the gain margin "
-        "from eq. 15",
-        f"at K = K_m = {mg.K_m:.2f} (alpha = 20) the s^2 row A s^2 + B gives "
-        f"sqrt(B/A) = {w_s2:.4f} rad/s, the oscillation frequency ({mg.w_pc:.4f} rad/s), not a "
-        "phase margin; eq. 15 gives a frequency, not a margin",
+        "Sec. II-D", r"$K_m$ from the $s^1$ row; the phase margin from the $s^2$ row; the gain "
+        "margin from eq. 15",
+        f"at K = K_m = {mg.K_m:.2f} (alpha = 20) the $s^2$ row $A s^2 + B$ gives "
+        f"$\\sqrt{{B/A}}$ = {w_s2:.4f} rad/s, the oscillation frequency ({mg.w_pc:.4f} rad/s), "
+        "not a phase margin; eq. 15 gives a frequency, not a margin",
         "holds with a correction" if is_w_pc else "does not hold",
-        "the s^2 row gives the phase-crossover frequency omega_pc; the gain margin is SR "
-        "itself; eq. 15 estimates omega_gc", "routh", {"w_s2": w_s2, "w_pc": mg.w_pc},
+        r"the $s^2$ row gives the phase-crossover frequency $\omega_{pc}$; the gain margin is "
+        r"$SR$ itself; eq. 15 estimates $\omega_{gc}$", "routh", {"w_s2": w_s2, "w_pc": mg.w_pc},
     )
 
 
@@ -375,13 +379,13 @@ def _eq15() -> LedgerRow:
     est = gain_crossover_estimate(L, km / 4)
     err = est.w_gc_eq15 / est.w_gc - 1
     return LedgerRow(
-        "eq. 15", "omega_gc = omega_pc sqrt(K/K_m)",
+        "eq. 15", r"$\omega_{gc} = \omega_{pc}\sqrt{K/K_m}$",
         f"alpha = 20, K = K_m/4: eq. 15 gives {est.w_gc_eq15:.3f} rad/s, the true crossover is "
         f"{est.w_gc:.3f} rad/s ({100 * err:+.0f} %); the magnitude falls at "
         f"{est.slope_db_per_decade:.1f} dB/decade between them",
         "holds with a correction" if abs(err) > 0.01 else "holds",
-        "an approximation, exact only where |L| falls at -40 dB/decade between omega_gc and "
-        "omega_pc" if abs(err) > 0.01 else "", "routh",
+        r"an approximation, exact only where the loop's magnitude falls at -40 dB/decade "
+        r"between $\omega_{gc}$ and $\omega_{pc}$" if abs(err) > 0.01 else "", "routh",
         {"w_gc_eq15": est.w_gc_eq15, "w_gc": est.w_gc, "slope_db": est.slope_db_per_decade},
     )
 
@@ -400,7 +404,7 @@ def _routh_table() -> LedgerRow:
                    for c, p in zip(list(r) + [0] * 3, paper[n], strict=False))
     without, with_inv = same(rows[False]), same(rows[True])
     return LedgerRow(
-        "Routh table (Sec. III-A)", "the s^4 and s^3 rows for the loop of eq. 16",
+        "Routh table (Sec. III-A)", r"the $s^4$ and $s^3$ rows for the loop of eq. 16",
         f"entry by entry the printed rows {'equal' if without else 'differ from'} the loop "
         f"without eq. 16's 1/alpha and {'equal' if with_inv else 'differ from'} the loop with it",
         "holds with a correction" if without and not with_inv else
@@ -419,7 +423,7 @@ def _eq17() -> LedgerRow:
     num = np.asarray(dc_motor().num[0][0], dtype=float)
     err = float(np.max(np.abs(np.r_[den / num[-1] * 0.01 - [0.005, 0.06, 0.1001]])))
     return LedgerRow(
-        "eq. 17", "J, b, K, R, L give 0.01/(0.005 s^2 + 0.06 s + 0.1001)",
+        "eq. 17", r"$J, b, K, R, L$ give $\frac{0.01}{0.005 s^2 + 0.06 s + 0.1001}$",
         f"from the physical parameters the coefficients agree to {err:.1e}",
         "holds" if err < 1e-12 else "does not hold", "", "dc_motor", {"coef_err": err},
     )
@@ -432,7 +436,7 @@ def _eq18() -> LedgerRow:
     holds = complex_pair and bool(np.any(np.isclose(modes.zeta, 0.8, atol=0.02)
                                          & np.isclose(modes.wn, 3.0, rtol=0.02)))
     return LedgerRow(
-        "eq. 18", "K_P = 1.64, K_I = 2.64 give closed-loop damping 0.8 at 3 rad/s",
+        "eq. 18", r"$K_P = 1.64$, $K_I = 2.64$ give closed-loop damping 0.8 at 3 rad/s",
         f"closed-loop poles {poles}: "
         + ("a complex pair" if complex_pair else "all real, no oscillatory pair at all"),
         "holds" if holds else "does not hold", "", "dc_motor",
@@ -451,7 +455,7 @@ def _eq19_20() -> LedgerRow:
     n_inf = int(np.sum(res[True].unbounded))
     no_max = all(math.isnan(r.alpha_max) for r in res.values())
     return LedgerRow(
-        "eq. 19-20", "alpha = 0.5 maximises K_m under A, B, C > 0",
+        "eq. 19-20", r"$\alpha = 0.5$ maximises $K_m$ under $A, B, C > 0$",
         f"K_m is infinite (the loop is stable for every K > 0) at alpha = 0.5 and at {n_inf} of "
         f"{alphas.size} grid points from 0.1 to 100, every one below alpha = {first_finite:.2f}, "
         "with and without 1/alpha; there is no maximum to pick",
@@ -463,7 +467,7 @@ def _eq19_20() -> LedgerRow:
 def _eq20_order() -> LedgerRow:
     q = q_from_alpha(0.5)
     return LedgerRow(
-        "eq. 20", "(s + 0.5)/(0.5 s + 1) is s^0.33", f"q = {q:.6f} = 1/3 by eq. 8",
+        "eq. 20", r"$\frac{s + 0.5}{0.5 s + 1}$ is $s^{0.33}$", f"q = {q:.6f} = 1/3 by eq. 8",
         "holds" if abs(q - 1 / 3) < 1e-12 else "does not hold", "", "dc_motor", {"q": q},
     )
 
@@ -493,8 +497,8 @@ def _eq21_fig1() -> LedgerRow:
         correction = (f"only at a loop gain the paper does not state (K = {cascade.gain:.1f}, "
                       f"which puts the crossover at the PI loop's); {correction}")
     return LedgerRow(
-        "eq. 21, Fig. 1", "the cascade s^0.33 (s+5.8)^-0.8 (s+58)^-0.99 makes the phase flat "
-        "around crossover",
+        "eq. 21, Fig. 1", r"the cascade $s^{0.33}(s+5.8)^{-0.8}(s+58)^{-0.99}$ makes the phase "
+        "flat around crossover",
         f"as printed (K = 1) the crossover moves to {printed.wgc:.2e} rad/s. At the PI loop's "
         f"crossover {pi_case.wgc:.3f} rad/s the cascade's slope is "
         f"{cascade.slope_deg_per_decade:+.2f} deg/decade, the PI loop alone already has "
@@ -530,10 +534,11 @@ def _eq22_23() -> list[LedgerRow]:
     km = marginal_gain(C * plant.rational, delay=1.0, pade_order=1).K_m
     exact_gm = ct.stability_margins(cases.foptd_loop("pid").frd(np.logspace(-2, 2, 4001)))[0]
     return [
-        LedgerRow("eq. 22", "G = 5 e^{-s}/(1.5 s + 1)", "plant with an exact 1 s dead time",
-                  "holds" if ok else "does not hold", "", "dead_time", {}),
+        LedgerRow("eq. 22", r"$G = \frac{5 e^{-s}}{1.5 s + 1}$",
+                  "plant with an exact 1 s dead time", "holds" if ok else "does not hold", "",
+                  "dead_time", {}),
         LedgerRow(
-            "eq. 23", "PID 0.364 + 0.22/s + 0.149 s (tuned by He et al.)",
+            "eq. 23", r"PID $0.364 + 0.22/s + 0.149 s$ (tuned by He et al.)",
             f"with the ideal derivative the loop is biproper: its gain tends to {hf:.3f} at high "
             f"frequency. Exact-delay gain margin {exact_gm:.3f}; a first-order Pade and Routh "
             f"give {km:.3f}",
@@ -548,7 +553,8 @@ def _eq24_fig3() -> LedgerRow:
     base, shaped = cases.foptd_case("pid"), cases.foptd_case("exact")
     verdict, correction = _flattening(shaped.slope_deg_per_decade, base.slope_deg_per_decade)
     return LedgerRow(
-        "eq. 24, Fig. 3", "G_ph = 1/(s^0.66 + 1) flattens the phase around omega_gc",
+        "eq. 24, Fig. 3", r"$G_{ph} = \frac{1}{s^{0.66} + 1}$ flattens the phase around "
+        r"$\omega_{gc}$",
         f"phase slope at crossover {shaped.slope_deg_per_decade:+.1f} deg/decade with the exact "
         f"shaper (crossover {shaped.wgc:.3f} rad/s), {base.slope_deg_per_decade:+.1f} without it",
         verdict, correction, "dead_time",
