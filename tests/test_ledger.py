@@ -143,3 +143,14 @@ def test_eq21_is_flat_only_at_the_unstated_gain(rows):
     assert abs(v["slope_pi"]) < abs(v["slope_cascade"])
     assert v["wgc_printed"] > 100 * 3.0 or v["wgc_printed"] < 3.0 / 100  # K = 1 is far off
     assert f"K = {v['gain']:.1f}" in rows["eq. 21, Fig. 1"].correction
+
+
+def test_eq24_compares_both_loops_at_the_shaped_crossover(rows):
+    """The bare loop's slope at the shaped loop's crossover, by a central difference of the
+    exact phase in log10(w) (an independent route to the analytic d phase / d ln w)."""
+    v = rows["eq. 24, Fig. 3"].values
+    L, w, h = fo.cases.foptd_loop("pid"), v["wgc_shaped"], 1e-4
+    fd = (L.phase_deg(w * 10**h)[0] - L.phase_deg(w * 10**-h)[0]) / (2 * h)
+    assert math.isclose(v["slope_pid_at_shaped_wgc"], fd, rel_tol=1e-6)
+    assert v["wgc_shaped"] < 0.7 * fo.cases.foptd_case("pid").wgc   # the shaper moved it down
+    assert abs(v["slope_shaped"]) > abs(v["slope_pid_at_shaped_wgc"]) + 20  # and steepened it

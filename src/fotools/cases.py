@@ -19,8 +19,15 @@ The paper gives no loop gain for Fig. 2. :func:`dc_motor_case` offers the
 loop as printed (``K = 1``), ``K`` normalised so that every shaped loop
 crosses over where the PI loop does (0.265 rad/s, the default: the shaper
 is added without changing the bandwidth), or any chosen crossover. As
-printed, the cascade attenuates the loop by about 45 dB and moves the
-crossover to :math:`4\cdot 10^{-5}` rad/s.
+printed, the cascade lowers the loop gain by 47 dB at 1 rad/s and moves
+the crossover to :math:`4\cdot 10^{-5}` rad/s:
+
+>>> import numpy as np
+>>> casc, pi = dc_motor_loop("cascade_exact"), dc_motor_loop("pi")
+>>> round(float(20 * np.log10(casc.magnitude(1.0)[0] / pi.magnitude(1.0)[0])), 1)
+-47.2
+>>> f"{dc_motor_case('cascade_exact', crossover=None).wgc:.0e}"
+'4e-05'
 
 **Dead-time plant (Section III-B).** Plant eq. 22 (exact delay), PID eq. 23
 (ideal derivative, as printed) and the shaper of eq. 24,

@@ -38,6 +38,7 @@ from .carlson import carlson, carlson_eq3_response, carlson_order, carlson_respo
 from .controllers import closed_loop_modes, pid
 from .firstorder import carlson_first_order, q_from_alpha, valid_band
 from .fractional import fractional_response
+from .isodamping import phase_slope_deg_per_decade
 from .plants import dc_motor, foptd
 from .routh import routh_array
 from .shapers import (
@@ -247,7 +248,7 @@ def _sec2b_band() -> LedgerRow:
     return LedgerRow(
         "Sec. II-B, band", r"the first-order form adds its phase over $[\alpha, 1/\alpha]$",
         f"q = 1/2: peak {peak:.1f} deg at 1 rad/s, {edge:.1f} deg at the band edge "
-        f"{band.w_high:g} rad/s, {outside:.1f} deg a decade beyond it; q 90 = 45 deg is "
+        f"{band.w_high:g} rad/s, {outside:.1f} deg a decade beyond it; $90q$ = 45 deg is "
         "never held constant",
         "holds" if outside < edge / 2 else "does not hold",
         "", "carlson", {"peak_deg": peak, "edge_deg": edge, "outside_deg": outside},
@@ -467,26 +468,28 @@ def _eq19_20() -> LedgerRow:
 def _eq20_order() -> LedgerRow:
     q = q_from_alpha(0.5)
     return LedgerRow(
-        "eq. 20", r"$\frac{s + 0.5}{0.5 s + 1}$ is $s^{0.33}$", f"q = {q:.6f} = 1/3 by eq. 8",
+        "eq. 20", r"$\frac{s + 0.5}{0.5 s + 1}$ is $s^{0.33}$",
+        f"q = {Fraction(q).limit_denominator(1000)} by eq. 8",
         "holds" if abs(q - 1 / 3) < 1e-12 else "does not hold", "", "dc_motor", {"q": q},
     )
 
 
 def _flattening(slope_shaped: float, slope_base: float) -> tuple[str, str]:
-    """Verdict and correction for "the shaper makes the phase flat at crossover".
+    """Verdict and correction for "with the shaper, the loop's phase is flat at crossover".
 
     Flat means a slope below FLAT_SLOPE_DEG_PER_DECADE in magnitude (the rule the
-    ledger chapter states). The claim holds when the shaped loop is flat and the
-    shaper is what made it so: the loop without it is not flat, or is steeper.
+    ledger chapter states). The claim does not hold when the shaped loop is not flat.
+    It holds when it is, and the shaper is what made it so (the loop without it is
+    not flat, or steeper). When the loop without the shaper is flatter still, the
+    claim holds with that correction: the flatness is not the shaper's doing.
     """
     if abs(slope_shaped) >= FLAT_SLOPE_DEG_PER_DECADE:
         return "does not hold", ""
     if abs(slope_base) >= FLAT_SLOPE_DEG_PER_DECADE or abs(slope_shaped) < abs(slope_base):
         return "holds", ""
     return ("holds with a correction",
-            f"the shaped loop is flat there, but so is the loop without the shaper "
-            f"({slope_base:+.2f} deg/decade), and it is flatter: the shaper does not make "
-            f"the phase flat")
+            f"the loop without the shaper is flatter still ({slope_base:+.2f} deg/decade): "
+            f"the flatness is not the shaper's doing")
 
 
 def _eq21_fig1() -> LedgerRow:
@@ -494,11 +497,12 @@ def _eq21_fig1() -> LedgerRow:
     printed = cases.dc_motor_case("cascade_exact", crossover=None)
     verdict, correction = _flattening(cascade.slope_deg_per_decade, pi_case.slope_deg_per_decade)
     if correction:
-        correction = (f"only at a loop gain the paper does not state (K = {cascade.gain:.1f}, "
-                      f"which puts the crossover at the PI loop's); {correction}")
+        correction = (f"flat only at a loop gain the paper does not state "
+                      f"(K = {cascade.gain:.1f}, which puts the crossover at the PI loop's); "
+                      f"{correction}")
     return LedgerRow(
-        "eq. 21, Fig. 1", r"the cascade $s^{0.33}(s+5.8)^{-0.8}(s+58)^{-0.99}$ makes the phase "
-        "flat around crossover",
+        "eq. 21, Fig. 1", r"with the cascade $s^{0.33}(s+5.8)^{-0.8}(s+58)^{-0.99}$ the "
+        "loop's phase is flat around crossover",
         f"as printed (K = 1) the crossover moves to {printed.wgc:.2e} rad/s. At the PI loop's "
         f"crossover {pi_case.wgc:.3f} rad/s the cascade's slope is "
         f"{cascade.slope_deg_per_decade:+.2f} deg/decade, the PI loop alone already has "
@@ -552,13 +556,19 @@ def _eq22_23() -> list[LedgerRow]:
 def _eq24_fig3() -> LedgerRow:
     base, shaped = cases.foptd_case("pid"), cases.foptd_case("exact")
     verdict, correction = _flattening(shaped.slope_deg_per_decade, base.slope_deg_per_decade)
+    # the two loops cross over at different frequencies: compare them at the shaped one's
+    base_there = float(phase_slope_deg_per_decade(cases.foptd_loop("pid"), shaped.wgc)[0])
     return LedgerRow(
-        "eq. 24, Fig. 3", r"$G_{ph} = \frac{1}{s^{0.66} + 1}$ flattens the phase around "
-        r"$\omega_{gc}$",
+        "eq. 24, Fig. 3", r"with $G_{ph} = \frac{1}{s^{0.66} + 1}$ the loop's phase is flat "
+        r"around $\omega_{gc}$",
         f"phase slope at crossover {shaped.slope_deg_per_decade:+.1f} deg/decade with the exact "
-        f"shaper (crossover {shaped.wgc:.3f} rad/s), {base.slope_deg_per_decade:+.1f} without it",
+        f"shaper (crossover {shaped.wgc:.3f} rad/s), {base.slope_deg_per_decade:+.1f} without it "
+        f"(crossover {base.wgc:.3f} rad/s). At {shaped.wgc:.3f} rad/s the loop without the "
+        f"shaper falls at {base_there:+.1f}: the shaper adds "
+        f"{shaped.slope_deg_per_decade - base_there:+.1f} deg/decade there",
         verdict, correction, "dead_time",
-        {"slope_shaped": shaped.slope_deg_per_decade, "slope_pid": base.slope_deg_per_decade},
+        {"slope_shaped": shaped.slope_deg_per_decade, "slope_pid": base.slope_deg_per_decade,
+         "slope_pid_at_shaped_wgc": base_there, "wgc_shaped": shaped.wgc},
     )
 
 
