@@ -194,6 +194,24 @@ def test_routh_conditions_negative_leading_and_extra_symbols():
     assert c2.interval is None and len(c2.conditions) == 2
 
 
+@pytest.mark.parametrize(
+    ("assumption", "expected"),
+    [
+        ({}, sp.Interval.open(-1, sp.oo)),
+        ({"positive": True}, sp.Interval.open(0, sp.oo)),
+        ({"nonnegative": True}, sp.Interval(0, sp.oo)),
+        ({"negative": True}, sp.Interval.open(-1, 0)),
+        ({"nonpositive": True}, sp.Interval.Lopen(-1, 0)),
+    ],
+)
+def test_routh_conditions_interval_keeps_the_declared_sign(assumption, expected):
+    # closed form: s^2 + s + c is stable iff c > 0, here c = K + 1, so K > -1, cut to the
+    # values the symbol is declared to take (a positive K must not give the whole real line)
+    s, K = sp.Symbol("s"), sp.Symbol("K", **assumption)
+    c = fo.routh_conditions(s**2 + s + K + 1, K)
+    assert c.interval == expected
+
+
 def test_routh_conditions_never_stable():
     s, K = sp.symbols("s K")
     c = fo.routh_conditions(s**2 - s + K, K)

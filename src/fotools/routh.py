@@ -266,7 +266,8 @@ class RouthConditions(NamedTuple):
     conditions: tuple
     """sympy inequalities ``entry > 0``, one per first-column entry not already positive."""
     interval: sp.Set | None
-    """The set of real gains satisfying all of them, or None if other symbols remain."""
+    """The set of real gains satisfying all of them, within the sign ``K`` is declared
+    with (``positive=True`` keeps it in (0, oo)), or None if other symbols remain."""
     array: RouthArray
     """The symbolic array the conditions come from."""
 
@@ -397,7 +398,8 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
         ``conditions``: inequalities ``entry > 0`` on the first column,
         normalised so the leading coefficient is positive (entries that are
         positive numbers are left out); ``interval``: the real ``K`` that
-        satisfy them all (None if other free symbols remain); ``array``.
+        satisfy them all, among the values the sign assumptions of ``K``
+        allow (None if other free symbols remain); ``array``.
 
     Raises
     ------
@@ -412,6 +414,11 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
     eq. 16. The generic symbolic array is used: at gains where an intermediate
     entry vanishes, the strict inequalities already exclude the point.
 
+    A ``K`` declared ``positive=True`` (or nonnegative, negative, nonpositive)
+    turns the conditions it settles into ``True``; the interval is then
+    intersected with the gains that declaration allows, so that it never
+    holds a gain the symbol cannot take.
+
     Examples
     --------
     >>> import sympy as sp
@@ -421,6 +428,10 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
     (2 - K/3 > 0, K > 0)
     >>> c.interval
     Interval.open(0, 6)
+    >>> Kp = sp.Symbol("K", positive=True)    # K > 0 is then True, not a condition
+    >>> c = routh_conditions(s**2 + s + Kp, Kp)
+    >>> c.conditions, c.interval
+    ((True,), Interval.open(0, oo))
     """
     if not isinstance(K, sp.Symbol):
         raise TypeError(f"K must be a sympy Symbol, got {K!r} of type {type(K).__name__}")
@@ -453,7 +464,7 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
     interval = None
     other = set().union(*[c.free_symbols for c in conds]) - {K} if conds else set()
     if not other:
-        interval = sp.S.Reals
+        interval = _declared_range(K)
         for c in conds:
             if c is sp.false:
                 interval = sp.S.EmptySet
@@ -463,6 +474,19 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
 
 
 # -- private helpers --------------------------------------------------------------------
+
+
+def _declared_range(K: sp.Symbol) -> sp.Set:
+    """The real values the sign assumptions of ``K`` allow."""
+    if K.is_positive:
+        return sp.Interval.open(0, sp.oo)
+    if K.is_negative:
+        return sp.Interval.open(-sp.oo, 0)
+    if K.is_nonnegative:
+        return sp.Interval(0, sp.oo)
+    if K.is_nonpositive:
+        return sp.Interval(-sp.oo, 0)
+    return sp.S.Reals
 
 
 def _coeff_list(coeffs) -> list:
