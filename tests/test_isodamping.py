@@ -210,3 +210,17 @@ def test_step_metrics_against_step_info(zeta):
     assert m.overshoot_pct == pytest.approx(info["Overshoot"], abs=1e-9)
     assert m.settling_time == pytest.approx(info["SettlingTime"], abs=0.01)  # one sample
     assert m.peak_time == pytest.approx(info["PeakTime"], abs=1e-9)
+
+
+def test_a_clipped_flat_band_reads_as_a_lower_bound():
+    # 1/(s+1): phase -atan(w), within 5 deg of -45 deg between tan(40) and tan(50) rad/s,
+    # log10(tan 50 / tan 40) = 0.1516 decades; a 90-deg tolerance runs into the 4-decade limit
+    inner = fo.flat_band(ct.tf([1], [1, 1]), 1.0, 5.0)
+    assert not inner.clipped
+    assert inner.width_text() == "0.15 decades"
+    assert inner.width_text(digits=3) == (
+        f"{math.log10(math.tan(math.radians(50)) / math.tan(math.radians(40))):.3f} decades")
+    wide = fo.flat_band(ct.tf([1], [1, 1]), 1.0, 90.0)
+    assert wide.clipped and wide.width_text().startswith("at least ")
+    with pytest.raises(ValueError, match="digits"):
+        inner.width_text(digits=0)

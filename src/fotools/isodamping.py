@@ -165,6 +165,25 @@ class FlatBand(NamedTuple):
     tol_deg: float
     clipped: bool
 
+    def width_text(self, *, digits: int = 2) -> str:
+        """The width in words, "at least ..." when the search range clipped the band.
+
+        Parameters
+        ----------
+        digits : int, optional
+            Significant digits of the width (default 2).
+
+        Examples
+        --------
+        >>> FlatBand(0.1, 10.0, 2.0, -90.0, 2.0, False).width_text()
+        '2.0 decades'
+        >>> FlatBand(1e-4, 4.35, 4.64, -90.0, 5.0, True).width_text()
+        'at least 4.6 decades'
+        """
+        digits = _v.integer(digits, "digits", minimum=1, maximum=15)
+        width = f"{self.width_decades:#.{digits}g}".rstrip(".")
+        return ("at least " if self.clipped else "") + f"{width} decades"
+
 
 FlatBand.w_low.__doc__ = 'Ends of the band in rad/s (float).'
 FlatBand.w_high.__doc__ = 'Ends of the band in rad/s (float).'
