@@ -50,6 +50,13 @@ def assert_close_tree(a, b, *, rel_tol, abs_tol, path="$"):
         assert a == b, f"{path}: {a!r} != {b!r}"
 
 
+def toc_pages():
+    """Page names of the book (``book/index``, ...) in reading order: ``tools/pdf.py``'s list."""
+    from pathlib import Path
+
+    return load_script(Path(__file__).resolve().parents[1] / "tools" / "pdf.py").toc_pages()
+
+
 @pytest.fixture(scope="session")
 def built_site():
     """Build the book once per test session; return (process, path to _build/html)."""
@@ -320,7 +327,18 @@ def run_notebook_in_lab(page, base_url: str, notebook: str, selector: str, count
 
 @pytest.fixture(scope="session")
 def lab_server():
-    return jupyterlab_server
+    """``jupyterlab_server`` for the tests: a server that does not come up fails the test."""
+    import contextlib
+
+    @contextlib.contextmanager
+    def _serve(work, notebook_md, **options):
+        try:
+            with jupyterlab_server(work, notebook_md, **options) as url:
+                yield url
+        except RuntimeError as err:
+            pytest.fail(str(err))
+
+    return _serve
 
 
 @pytest.fixture(scope="session")

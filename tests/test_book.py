@@ -8,6 +8,7 @@ browser tests through the ``built_site`` fixture in conftest.
 import re
 
 import pytest
+from conftest import toc_pages
 
 pytestmark = pytest.mark.book
 
@@ -27,11 +28,8 @@ def test_book_builds_without_warnings(built_site):
 
 
 def test_every_toc_page_exists(built_site):
-    import yaml
-
     _, html = built_site
-    toc = yaml.safe_load((html.parents[1] / "_toc.yml").read_text())
-    pages = [toc["root"]] + [ch["file"] for part in toc["parts"] for ch in part["chapters"]]
+    pages = toc_pages()
     assert len(pages) >= 10  # the book has not lost its chapters
     for page in pages:
         assert (html / f"{page}.html").exists(), page

@@ -19,7 +19,7 @@ from urllib.parse import unquote, urldefrag
 
 import numpy as np
 import pytest
-import yaml
+from conftest import toc_pages
 
 import fotools as fo
 from fotools.carlson import carlson_response
@@ -31,15 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXPLORERS = "book/explorers.html"
 
 
-def _toc_pages() -> list[str]:
-    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
-    pages = [toc["root"]]
-    for part in toc.get("parts", []):
-        pages += [ch["file"] for ch in part.get("chapters", [])]
-    return [f"{p}.html" for p in pages]
-
-
-PAGES = _toc_pages()
+PAGES = [f"{p}.html" for p in toc_pages()]
 
 
 # ---- every page -------------------------------------------------------------------
@@ -324,12 +316,8 @@ def test_typed_values_outside_the_bounds_are_clamped_with_a_message(explorers, i
 @pytest.fixture(scope="module")
 def jupyterlab(tmp_path_factory, lab_server):
     """JupyterLab on 127.0.0.1 (random port, no token) with book/explorers.md as a notebook."""
-    work = tmp_path_factory.mktemp("lab")
-    try:
-        with lab_server(work, ROOT / "book" / "explorers.md") as url:
-            yield url
-    except RuntimeError as err:
-        pytest.fail(str(err))
+    with lab_server(tmp_path_factory.mktemp("lab"), ROOT / "book" / "explorers.md") as url:
+        yield url
 
 
 @pytest.mark.jupyterlab

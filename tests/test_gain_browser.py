@@ -145,11 +145,8 @@ def gain_lab(lab_server, tmp_path):
     """JupyterLab on 127.0.0.1 (random port, no token) with a one-cell GainExplorer notebook."""
     md = tmp_path / "gain.md"
     md.write_text(_NOTEBOOK)
-    try:
-        with lab_server(tmp_path, md) as url:
-            yield url
-    except RuntimeError as err:
-        pytest.fail(str(err))
+    with lab_server(tmp_path, md) as url:
+        yield url
 
 
 @pytest.mark.jupyterlab

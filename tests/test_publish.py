@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import load_script
+from conftest import load_script, toc_pages
 
 ROOT = Path(__file__).resolve().parents[1]
 EXT = load_script(ROOT / "book" / "_ext" / "fotools_publish.py")
@@ -97,11 +97,6 @@ def test_a_bad_setting_is_refused_by_name_with_its_value(variable, value):
         resolve("", environ={variable: value})
 
 
-def _toc_pages():
-    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
-    return [toc["root"]] + [ch["file"] for part in toc["parts"] for ch in part["chapters"]]
-
-
 @pytest.fixture(scope="module")
 def project_site(built_site, tmp_path_factory):
     """A copy of the built book, rewritten as the Pages workflow builds a project site."""
@@ -135,7 +130,7 @@ def test_the_local_404_page_lists_every_chapter_from_the_root(built_site):
     _, html = built_site
     page = (html / "404.html").read_text()
     links = re.findall(r'<li><a href="/([a-z_/]+)\.html">', page)
-    assert links == _toc_pages()
+    assert links == toc_pages()
 
 
 @pytest.mark.book
@@ -164,7 +159,7 @@ def test_a_local_build_names_no_address(built_site):
 def test_a_project_sites_404_page_stays_under_its_path(project_site):
     page = (project_site / "404.html").read_text()
     links = re.findall(r'<li><a href="/fotools-book/([a-z_/]+)\.html">', page)
-    assert links == _toc_pages()
+    assert links == toc_pages()
     for link in links:
         assert (project_site / f"{link}.html").exists(), link
     urls = re.findall(r'(?:src|href)="(/[^"]*)"', page)

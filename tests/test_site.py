@@ -10,18 +10,10 @@ import re
 from pathlib import Path
 
 import pytest
-import yaml
+from conftest import toc_pages
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.book
-
-
-def _toc_pages():
-    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
-    pages = [toc["root"]]
-    for part in toc.get("parts", []):
-        pages += [ch["file"] for ch in part["chapters"]]
-    return pages
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +23,7 @@ def html(built_site):
     return path
 
 
-@pytest.mark.parametrize("page", _toc_pages())
+@pytest.mark.parametrize("page", toc_pages())
 def test_every_page_has_its_own_description(html, page):
     text = (html / f"{page}.html").read_text()
     match = re.search(r'<meta property="og:description" content="([^"]+)"', text)
@@ -50,7 +42,7 @@ def test_logo_and_favicon(html):
     assert (html / "_static" / "logo.svg").exists()
 
 
-@pytest.mark.parametrize("page", [p for p in _toc_pages()
+@pytest.mark.parametrize("page", [p for p in toc_pages()
                                   if "kernelspec:" in (ROOT / f"{p}.md").read_text()[:600]])
 def test_every_chapter_offers_its_notebook(html, page):
     import nbformat
