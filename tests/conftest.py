@@ -17,11 +17,13 @@ def _close_figures():
 def load_script(path):
     """Import a script that is not in a package (tools/, book/_ext/) from its file path."""
     import importlib.util
+    import sys
     from pathlib import Path
 
     path = Path(path)
     spec = importlib.util.spec_from_file_location(path.stem, path)
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # dataclasses look their module up by name
     spec.loader.exec_module(mod)
     return mod
 
