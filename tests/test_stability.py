@@ -188,6 +188,88 @@ def test_pade_converges_to_exact():
     assert all(b < a for a, b in zip(errs, errs[1:], strict=False))
 
 
+# -- neutral loops: biproper L with an exact delay --------------------------------------------
+
+
+def _rhp_zero_count(L, K, T, *, sigma=40.0, height=200.0, step=2e-3):
+    """Zeros of D(s) + K N(s) exp(-sT) in the box 0 <= Re s <= sigma, |Im s| <= height.
+
+    Argument principle on the box's boundary (counter-clockwise): an independent
+    root count of the delay equation, not through the -180 deg crossings. For K below
+    the neutral limit the right-half-plane zeros lie in a bounded region inside the box.
+    """
+    num, den = np.atleast_1d(L.num[0][0]), np.atleast_1d(L.den[0][0])
+
+    def f(z):
+        return np.polyval(den, z) + K * np.polyval(num, z) * np.exp(-z * T)
+
+    y = np.arange(-height, height + step, step)
+    x = np.arange(0.0, sigma + step, step)
+    path = np.concatenate([x - 1j * height, sigma + 1j * y, x[::-1] + 1j * height,
+                           1j * y[::-1]])
+    turns = np.sum(np.diff(np.unwrap(np.angle(f(path))))) / (2 * np.pi)
+    return int(round(turns))
+
+
+NEUTRAL = {
+    # the paper's eq. 22-23: ideal-derivative PID, |L(j inf)| = 0.149 * 5 / 1.5
+    "paper's dead-time loop": (fo.pid(0.364, 0.22, 0.149) * ct.tf([5.0], [1.5, 1.0]),
+                               "crossing"),
+    "lag, |L| rises to 1": ((s + 1) / (s + 2), "neutral"),       # K_m = 1/|L(j inf)| = 1
+    "lead, |L| falls to 1": ((s + 2) / (s + 1), "crossing"),     # a crossing below 1
+}
+
+
+@pytest.mark.parametrize("name", list(NEUTRAL))
+def test_neutral_loop_against_the_argument_principle(name):
+    L, limit = NEUTRAL[name]
+    m = fo.marginal_gain(L, delay=1.0)
+    g_inf = abs(L.num[0][0][0] / L.den[0][0][0])
+    assert m.limit == limit
+    assert m.K_m <= 1 / g_inf * (1 + 1e-12)   # never above the neutral limit
+    if limit == "neutral":
+        assert m.K_m == pytest.approx(1 / g_inf, rel=1e-12) and math.isnan(m.w_pc)
+    # stable just below K_m, unstable just above (two roots through +-j w_pc, or the chain)
+    assert _rhp_zero_count(L, 0.97 * m.K_m, 1.0) == 0
+    above = _rhp_zero_count(L, 1.03 * m.K_m, 1.0)
+    assert above == 2 if limit == "crossing" else above > 10
+
+
+def test_neutral_lead_loop_closed_form():
+    # (s+2)/(s+1) e^{-s}: phase atan(w/2) - atan(w) - w = -pi, K = sqrt((w^2+1)/(w^2+4)) < 1
+    w = brentq(lambda x: math.atan(x / 2) - math.atan(x) - x + math.pi, 1.0, 5.0)
+    m = fo.marginal_gain((s + 2) / (s + 1), delay=1.0)
+    assert m.w_pc == pytest.approx(w, rel=1e-10)
+    assert m.K_m == pytest.approx(math.sqrt((w * w + 1) / (w * w + 4)), rel=1e-10)
+
+
+@pytest.mark.parametrize("name", list(NEUTRAL))
+def test_neutral_loop_pade_orders_converge(name):
+    L, _ = NEUTRAL[name]
+    exact = fo.marginal_gain(L, delay=1.0).K_m
+    pade = [fo.marginal_gain(L, delay=1.0, pade_order=n) for n in range(1, 11)]
+    err = np.array([abs(p.K_m / exact - 1) for p in pade])
+    # odd orders: ct.pade(1, n)(inf) = -1, so L_pade(inf) = -L(inf) and a root passes
+    # through infinity at exactly the neutral limit
+    for n, p in enumerate(pade, start=1):
+        if n % 2 and p.limit == "infinity":
+            assert p.K_m == pytest.approx(1 / abs(complex(L(1e9j))), rel=1e-6)
+    # the even orders approach K_m monotonically, and order 10 is close
+    even = err[1::2]
+    assert np.all(np.diff(even) < 0)
+    assert even[-1] < (1e-6 if name == "paper's dead-time loop" else 1e-3)
+
+
+def test_the_paper_dead_time_loop_directly():
+    """The loop of the dead-time chapter: no need for exact_frd + ct.stability_margins."""
+    L = NEUTRAL["paper's dead-time loop"][0]
+    m = fo.marginal_gain(L, delay=1.0)
+    data = fo.exact_frd(L, omega=np.logspace(-2, 2, 20001), delay=1.0)
+    gm, _, _, wpc, _, _ = ct.stability_margins(data)
+    assert m.K_m == pytest.approx(gm, rel=1e-6) and m.w_pc == pytest.approx(wpc, rel=1e-6)
+    assert m.K_m < 1 / 0.4966666666666667   # below the neutral limit 2.013
+
+
 # -- stability ratio and eq. 15 --------------------------------------------------------------
 
 
@@ -244,8 +326,6 @@ def test_bad_input():
         fo.marginal_gain(1 / (s + 1), delay=1.0, pade_order=0)
     with pytest.raises(ValueError, match="delay must be >= 0"):
         fo.marginal_gain(1 / (s + 1), delay=-1.0)
-    with pytest.raises(ValueError, match="strictly proper"):
-        fo.marginal_gain((s + 2) / (s + 1), delay=1.0)
     with pytest.raises(ValueError, match="at least one pole"):
         fo.marginal_gain(ct.tf([2.0], [1.0]))
     with pytest.raises(ValueError, match="K must be > 0"):

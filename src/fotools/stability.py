@@ -18,7 +18,10 @@ Three kinds of loop are handled:
 * exact dead time :math:`L(s) e^{-sT}`: from the frequency response
   (:func:`fotools.exact_loop`), walking the :math:`-180^\circ` crossings of the
   continuous phase in order of gain and tracking how many closed-loop roots
-  are in the right half plane;
+  are in the right half plane. A biproper L makes the loop of *neutral* type:
+  a chain of closed-loop roots lies near :math:`\Re s = \ln(K|L(j\infty)|)/T`
+  and crosses the imaginary axis at the neutral limit
+  :math:`K = 1/|L(j\infty)|`, which caps the marginal gain;
 * a Pade approximation of the dead time of a given order (``ct.pade``), which
   is rational again.
 """
@@ -52,6 +55,12 @@ class MarginalGain(NamedTuple):
     """Smallest K > 0 at which the closed loop loses stability (inf: never; 0: never stable)."""
     w_pc: float
     """Oscillation frequency at K_m in rad/s (nan when the loss is not oscillatory)."""
+    limit: str
+    r"""Which limit K_m is: ``"crossing"`` (roots cross the imaginary axis at s = 0 or
+    :math:`\pm j\omega_{pc}`), ``"infinity"`` (a root of a biproper rational loop passes
+    through infinity, :math:`1 + K L(\infty) = 0`), ``"neutral"`` (a biproper loop with an
+    exact delay: its chain of roots reaches the axis at :math:`K = 1/|L(j\infty)|`), or
+    ``"none"`` (K_m is 0 or inf)."""
 
 
 class CrossoverEstimate(NamedTuple):
@@ -78,7 +87,8 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
         Proper SISO open loop; the gain K multiplies it.
     delay : float, optional
         Dead time :math:`T` in seconds, >= 0. Without ``pade_order`` it is
-        treated exactly (then L must be strictly proper).
+        treated exactly; a biproper L then gives a loop of neutral type
+        (see Notes).
     pade_order : int, optional
         Replace the dead time by ``ct.pade(delay, pade_order)``; needs
         ``delay``.
@@ -90,8 +100,9 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
         to unstable. ``inf`` if it is stable for every K above some gain and
         never loses it; ``0.0`` if no K > 0 makes it stable. ``w_pc``: the
         frequency of the imaginary-axis roots at ``K_m``; ``nan`` when
-        stability is lost through a real root at :math:`s = 0` or at infinity,
-        or when ``K_m`` is 0 or inf.
+        stability is lost through a real root at :math:`s = 0`, at infinity
+        or at the neutral limit, or when ``K_m`` is 0 or inf. ``limit``:
+        which of these limits ``K_m`` is.
 
     Raises
     ------
@@ -99,8 +110,8 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
         If L is not a transfer function, or pade_order not an integer.
     ValueError
         If L is improper or has no poles, ``delay`` < 0, ``pade_order`` is
-        given without ``delay`` or is < 1, an exact delay is asked for with a
-        biproper L, or the direction in which a root crosses cannot be decided.
+        given without ``delay`` or is < 1, or the direction in which a root
+        crosses cannot be decided.
 
     Notes
     -----
@@ -125,6 +136,17 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
     the K = 0+ root count comes from the right-half-plane poles of L and a
     perturbation of the poles on the imaginary axis (simple and double poles).
 
+    A biproper L with an exact delay (an ideal-derivative PID, say) makes
+    the closed loop of neutral type. For large :math:`|s|` its equation tends
+    to :math:`1 + K L(\infty) e^{-sT} = 0`, whose roots form a chain on the
+    vertical line :math:`\Re s = \ln(K|L(\infty)|)/T`: stable below the
+    neutral limit :math:`K = 1/|L(j\infty)|`, infinitely many unstable
+    roots above it. ``K_m`` is then the smaller of the first destabilising
+    :math:`-180^\circ` crossing and that limit (``limit="neutral"``). The
+    gain :math:`K = -1/L(\infty)` at which :math:`1 + K L(\infty) = 0`
+    (only when :math:`L(\infty) < 0`) is that same limit: past it the loop is
+    unstable, so nothing is left to refuse.
+
     Examples
     --------
     >>> import control as ct
@@ -137,6 +159,9 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
     (2.2618, 2.0288)
     >>> round(marginal_gain(1 / (s + 1), delay=1.0, pade_order=6).K_m, 4)
     2.2618
+    >>> m = marginal_gain((s + 1) / (s + 2), delay=1.0)  # biproper: neutral type
+    >>> round(m.K_m, 6), m.limit                          # 1/|L(j inf)| = 1
+    (1.0, 'neutral')
     """
     L = _v.proper_tf(L, "L")
     num, den = _num_den(L)
@@ -155,10 +180,6 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
     T = 0.0 if delay is None else _v.nonnegative(delay, "delay")
     if T == 0:
         return _rational_marginal(num, den)
-    if num.size >= den.size:
-        raise ValueError("with an exact delay L must be strictly proper (a biproper L with "
-                         "dead time is a neutral system); use pade_order=..., got numerator "
-                         f"degree {num.size - 1} over {den.size - 1}")
     return _delay_marginal(num, den, T)
 
 
@@ -336,17 +357,18 @@ def _rational_marginal(num, den) -> MarginalGain:
     cands = sorted(_boundary_gains(num, den), key=lambda kw: kw[0])
     ks = [k for k, _ in cands]
     if not ks:
-        return MarginalGain(math.inf, math.nan) if _stable_at(num, den, 1.0) \
-            else MarginalGain(0.0, math.nan)
+        return MarginalGain(math.inf, math.nan, "none") if _stable_at(num, den, 1.0) \
+            else MarginalGain(0.0, math.nan, "none")
     tests = [ks[0] / 2] + [math.sqrt(a * b) for a, b in zip(ks, ks[1:], strict=False)] \
         + [ks[-1] * 2]
     stable = [_stable_at(num, den, k) for k in tests]
     for i, (k, w) in enumerate(cands):
         if stable[i] and not stable[i + 1]:
-            return MarginalGain(float(k), float(w) if w > 0 else math.nan)
+            return MarginalGain(float(k), float(w) if w > 0 else math.nan,
+                                "infinity" if math.isnan(w) else "crossing")
     if stable[-1]:
-        return MarginalGain(math.inf, math.nan)
-    return MarginalGain(0.0, math.nan)
+        return MarginalGain(math.inf, math.nan, "none")
+    return MarginalGain(0.0, math.nan, "none")
 
 
 # -- exact dead time --------------------------------------------------------------------
@@ -355,6 +377,9 @@ def _rational_marginal(num, den) -> MarginalGain:
 def _delay_marginal(num, den, T) -> MarginalGain:
     loop = exact_loop(ct.tf(num, den), delay=T)
     z = _rhp_count_small_gain(num, den, T)
+    # a biproper L: neutral type, every K above 1/|L(j inf)| is unstable (chain of roots)
+    g_inf = float(abs(num[0] / den[0])) if num.size == den.size else 0.0
+    k_neutral = 1.0 / g_inf if g_inf > 0 else math.inf
     poles = np.roots(den)
     zeros = np.roots(num) if num.size > 1 else np.array([])
     breaks = [abs(x) for x in np.concatenate([poles, zeros]) if abs(x) > 1e-12] + [1.0 / T]
@@ -369,24 +394,35 @@ def _delay_marginal(num, den, T) -> MarginalGain:
     for _ in range(12):
         crossings += _phase_crossings(loop, found_to, w_hi)
         found_to = w_hi
-        K_m, w_pc = _walk(crossings, z)
+        K_m, w_pc, limit = _capped_walk(crossings, z, k_neutral)
         # polish every crossing that can come before the marginal gain, then walk again
         bound = 1.5 * K_m if math.isfinite(K_m) and K_m > 0 else math.inf
         for c in crossings:
             if c[3] is not None and c[0] <= bound:
                 _refine(loop, c)
-        K_m, w_pc = _walk(crossings, z)
-        # any crossing above w_hi needs K >= 1/max|L| there; |L| decreases past all breaks
+        K_m, w_pc, limit = _capped_walk(crossings, z, k_neutral)
+        # any crossing above w_hi needs K >= 1/max|L| there; |L| tends monotonically to
+        # |L(j inf)| past all breaks (0 for a strictly proper L)
         w_tail = np.geomspace(w_hi, 10 * w_hi, 50)
-        tail = float(np.max(loop.magnitude(w_tail)))
-        if K_m > 0 and tail * K_m < 0.5:
-            return MarginalGain(K_m, w_pc)
+        tail = max(float(np.max(loop.magnitude(w_tail))), g_inf)
+        if K_m > 0 and (tail * K_m < 0.5 or (g_inf > 0 and tail * K_m <= 1.0)):
+            return MarginalGain(K_m, w_pc, limit)
         # past every break the phase only falls, so later crossings only destabilise
         if K_m == 0 and np.all(np.imag(loop.log_derivative(w_tail)) < 0):
-            return MarginalGain(0.0, math.nan)
+            return MarginalGain(0.0, math.nan, "none")
         w_hi *= 10
     raise ValueError("could not bracket the marginal gain of the delayed loop "
                      f"up to {w_hi:.3g} rad/s")
+
+
+def _capped_walk(crossings, z, k_neutral):
+    """:func:`_walk` over the crossings below the neutral limit, then the limit itself."""
+    K_m, w_pc = _walk([c for c in crossings if c[0] < k_neutral], z)
+    if math.isinf(K_m) and math.isfinite(k_neutral):
+        return float(k_neutral), math.nan, "neutral"
+    if K_m == 0 or math.isinf(K_m):
+        return K_m, w_pc, "none"
+    return K_m, w_pc, "crossing"
 
 
 def _phase_crossings(loop, w_a, w_b):
