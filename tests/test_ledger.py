@@ -5,8 +5,11 @@ hold and which fail, with the figures behind each verdict checked against
 independent references (closed forms, or a second method named in each case).
 """
 
+import ast
+import inspect
 import math
 
+import control as ct
 import numpy as np
 import pytest
 
@@ -33,17 +36,17 @@ EXPECTED = {
     "eq. 12": "holds",
     "eq. 13": "holds",
     "eq. 14": "holds",
-    "Sec. II-D": "holds with a correction",
-    "eq. 15": "holds with a correction",
+    "Sec. II-D": "does not hold",
+    "eq. 15": "does not hold",
     "Routh table (Sec. III-A)": "holds with a correction",
     "eq. 17": "holds",
     "eq. 18": "does not hold",
     "eq. 19-20": "does not hold",
     "eq. 20": "holds",
-    "eq. 21, Fig. 1": "holds with a correction",
+    "eq. 21, Fig. 1": "does not hold",
     "Fig. 2": "cannot be checked",
     "eq. 22": "holds",
-    "eq. 23": "holds with a correction",
+    "eq. 23": "cannot be checked",
     "eq. 24, Fig. 3": "does not hold",
     "Fig. 4": "does not hold",
     "references [1]-[12]": "cannot be checked",
@@ -123,26 +126,138 @@ def test_bad_rows_are_refused():
         lg.ledger_markdown(["not a row"])
 
 
-@pytest.mark.parametrize("shaped, base, verdict", [
-    (-66.9, -66.8, "does not hold"),            # eq. 24: steep with and without the shaper
-    (-3.0, -40.0, "holds"),                     # the shaper made a steep loop flat
-    (-1.0, -4.0, "holds"),                      # both flat, the shaper flattened it further
-    (-4.91, 0.49, "holds with a correction"),   # eq. 21: flat, but the bare loop was flatter
-    (10.0, 0.0, "does not hold"),               # the rule's edge: 10 deg/decade is not flat
+@pytest.mark.parametrize("shaped, base, verdict, corrected", [
+    (-66.9, -42.7, "does not hold", False),          # eq. 24: steeper with the shaper
+    (-3.0, -40.0, "holds", False),                   # the shaper made a steep loop flat
+    (-1.0, -4.0, "holds with a correction", True),   # flat already, the shaper flattens more
+    (-4.91, 0.49, "does not hold", True),            # eq. 21: flat already, shaper steepens it
+    (10.0, 0.0, "does not hold", False),             # the rule's edge: 10 deg/decade is not flat
 ])
-def test_the_flattening_rule_is_the_chapters(shaped, base, verdict):
+def test_the_flattening_rule_is_the_chapters(shaped, base, verdict, corrected):
     got, correction = lg._flattening(shaped, base)
     assert got == verdict
-    assert bool(correction) == (verdict == "holds with a correction")
+    assert bool(correction) == corrected
     assert lg.FLAT_SLOPE_DEG_PER_DECADE == 10.0
 
 
-def test_eq21_is_flat_only_at_the_unstated_gain(rows):
+def _central_slope(L, w, h=1e-4):
+    """Phase slope in deg/decade by a central difference in log10(w) (independent of the
+    analytic d phase / d ln w the library uses)."""
+    return (L.phase_deg(w * 10**h)[0] - L.phase_deg(w * 10**-h)[0]) / (2 * h)
+
+
+def test_eq21_the_cascade_is_not_what_makes_the_phase_flat(rows):
     v = rows["eq. 21, Fig. 1"].values
-    assert abs(v["slope_cascade"]) < lg.FLAT_SLOPE_DEG_PER_DECADE
-    assert abs(v["slope_pi"]) < abs(v["slope_cascade"])
-    assert v["wgc_printed"] > 100 * 3.0 or v["wgc_printed"] < 3.0 / 100  # K = 1 is far off
-    assert f"K = {v['gain']:.1f}" in rows["eq. 21, Fig. 1"].correction
+    pi, casc = fo.cases.dc_motor_loop("pi"), fo.cases.dc_motor_loop("cascade_exact")
+    # as printed (K = 1): the crossover is about 4e-5 rad/s, where both loops are flat
+    assert 3e-5 < v["wgc_printed"] < 5e-5
+    assert abs(casc.magnitude(v["wgc_printed"])[0] - 1) < 1e-9
+    assert v["slope_pi_at_printed_wgc"] == pytest.approx(_central_slope(pi, v["wgc_printed"]),
+                                                         rel=1e-4, abs=1e-9)
+    assert v["slope_cascade_printed"] == pytest.approx(
+        _central_slope(casc, v["wgc_printed"]), rel=1e-4, abs=1e-9)
+    assert abs(v["slope_pi_at_printed_wgc"]) <= abs(v["slope_cascade_printed"])
+    # at the PI loop's crossover (K = 352.6) the cascade makes the phase less flat
+    assert v["slope_cascade"] == pytest.approx(_central_slope(casc, v["wgc_pi"]), rel=1e-5)
+    assert v["slope_pi"] == pytest.approx(_central_slope(pi, v["wgc_pi"]), rel=1e-5)
+    assert abs(v["slope_pi"]) < abs(v["slope_cascade"]) < lg.FLAT_SLOPE_DEG_PER_DECADE
+    assert "less flat" in rows["eq. 21, Fig. 1"].correction
+
+
+def test_sec2d_parts_against_python_control(rows):
+    """The s^2-row reading of the phase margin and eq. 15's gain margin, against the margins
+    python-control computes (rational loops; the exact-delay loop through exact_frd)."""
+    v = rows["Sec. II-D"].values
+    loops = lg._case_loops()
+    for i, (_, L, K, delay) in enumerate(loops):
+        if delay is None:
+            gm, pm, _, wpc, wgc, _ = ct.stability_margins(K * L)
+            assert v[f"pm_true_{i}"] == pytest.approx(pm, abs=1e-6)
+        else:
+            data = fo.exact_frd(K * L, omega=np.logspace(-2, 2, 40001), delay=delay)
+            gm, _, _, wpc, wgc, _ = ct.stability_margins(data)
+        assert v[f"gm_true_{i}"] == pytest.approx(gm, rel=1e-5)
+        assert v[f"gm_eq15_{i}"] == pytest.approx((wpc / wgc) ** 2, rel=1e-4)
+    # part by part: the s^1 row holds, the s^2 row's phase margin and eq. 15's do not
+    assert (v["part_0"], v["part_1"], v["part_2"]) == (1.0, 0.0, 0.0)
+    assert abs(v["pm_s2_1"] - v["pm_true_1"]) > 1.0
+    assert abs(v["gm_eq15_2"] / v["gm_true_2"] - 1) > 0.01
+
+
+def test_eq15_is_tested_on_both_case_studies(rows):
+    v = rows["eq. 15"].values
+    labels = [lab for lab, *_ in lg._case_loops()]
+    assert any("eq. 21" in lab for lab in labels) and any("exact delay" in lab for lab in labels)
+    for i, (_, L, K, delay) in enumerate(lg._case_loops()):
+        m = fo.marginal_gain(L, delay=delay)
+        w = np.logspace(-3, 3, 60001)
+        mag = np.abs(K * fo.exact_frd(L, omega=w, delay=0.0 if delay is None else delay)
+                     .complex.ravel())
+        wgc = w[np.argmax(mag < 1)]   # independent: first 0 dB crossing on a fine grid
+        eq15 = m.w_pc * math.sqrt(K / m.K_m)
+        assert v[f"err_{i}"] == pytest.approx(eq15 / wgc - 1, abs=2e-3)
+    assert v["worst_err"] > 0.1   # the dead-time and the eq. 21 loops are far from -40 dB/dec
+
+
+def test_eq23_verdict_follows_what_the_paper_gives(rows, monkeypatch):
+    r = rows["eq. 23"]
+    assert r.verdict == "cannot be checked" and "damping and frequency" in r.correction
+    assert r.values["gm_exact"] < 1 / r.values["hf_gain"]        # a crossing, not the limit
+    assert r.values["km_pade1"] == pytest.approx(1 / r.values["hf_gain"], rel=1e-9)
+    # given a specification, the same check decides it from the closed-loop modes
+    monkeypatch.setattr(lg, "_PAPER_GIVES", {**lg._PAPER_GIVES, "tuning_spec_foptd": (0.8, 3.0)})
+    assert lg._eq22_23()[1].verdict in ("holds", "does not hold")
+
+
+def _literal_verdict(node, assigned):
+    """Whether a verdict expression is a fixed string, whatever the numbers."""
+    if isinstance(node, ast.Constant):
+        return True
+    if isinstance(node, ast.IfExp):
+        if isinstance(node.test, ast.Constant):
+            return True
+        leaves = [node.body, node.orelse]
+        return all(_literal_verdict(x, assigned) for x in leaves) and len(
+            {ast.unparse(x) for x in leaves}) == 1
+    if isinstance(node, ast.Name) and node.id in assigned:
+        values = assigned[node.id]
+        return all(_literal_verdict(x, {}) for x in values) and len(
+            {ast.unparse(x) for x in values}) == 1
+    return False
+
+
+def test_no_verdict_is_a_literal_string():
+    """Every LedgerRow(...) in fotools.ledger decides its verdict by a condition."""
+    tree = ast.parse(inspect.getsource(lg))
+    n_rows = 0
+    for fn in (f for f in tree.body if isinstance(f, ast.FunctionDef)):
+        assigned = {}
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Assign):
+                for tgt in node.targets:
+                    names = tgt.elts if isinstance(tgt, ast.Tuple) else [tgt]
+                    vals = node.value.elts if isinstance(node.value, ast.Tuple) else None
+                    for j, nm in enumerate(names):
+                        if isinstance(nm, ast.Name):
+                            assigned.setdefault(nm.id, []).append(
+                                vals[j] if vals is not None else node.value)
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", "") == "LedgerRow":
+                n_rows += 1
+                kw = {k.arg: k.value for k in node.keywords}
+                verdict = node.args[3] if len(node.args) > 3 else kw["verdict"]
+                assert not _literal_verdict(verdict, assigned), \
+                    f"{fn.name}: verdict {ast.unparse(verdict)} is a literal"
+    assert n_rows == len(EXPECTED)
+
+
+def test_the_literal_check_can_fail():
+    src = 'def f():\n    v = "holds"\n    return LedgerRow("a", "b", "c", v, "", "d")\n'
+    fn = ast.parse(src).body[0]
+    call = fn.body[1].value
+    assert _literal_verdict(call.args[3], {"v": [fn.body[0].value]})
+    assert _literal_verdict(ast.parse('"holds" if True else "x"').body[0].value, {})
+    assert not _literal_verdict(ast.parse('"holds" if ok else "x"').body[0].value, {})
 
 
 def test_eq24_compares_both_loops_at_the_shaped_crossover(rows):
