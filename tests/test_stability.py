@@ -188,6 +188,21 @@ def test_pade_converges_to_exact():
     assert all(b < a for a, b in zip(errs, errs[1:], strict=False))
 
 
+@pytest.mark.parametrize("L, limit, oscillates", [
+    (1 / (s * (s + 1) * (s + 2)), "crossing", True),   # a pair through +-j sqrt(2) at K = 6
+    ((s - 1) / (s + 2), "crossing", False),            # a real root through s = 0 at K = 2
+    (-(s + 1) / (s + 2), "infinity", False),           # 1 + K L(inf) = 0 at K = 1
+    (PI * PLANT, "none", False),                       # stable for every K > 0
+    (1 / s**2, "none", False),                         # never stable
+])
+def test_which_limit_the_rational_marginal_gain_is(L, limit, oscillates):
+    m = fo.marginal_gain(L)
+    assert m.limit == limit
+    assert math.isfinite(m.w_pc) == oscillates
+    if limit == "infinity":   # the root leaves through infinity where D + K N drops degree
+        assert m.K_m == pytest.approx(1.0, rel=1e-12)
+
+
 # -- neutral loops: biproper L with an exact delay --------------------------------------------
 
 
