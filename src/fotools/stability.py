@@ -233,7 +233,8 @@ def gain_crossover_estimate(L, K, *, delay=None) -> CrossoverEstimate:
     K : float
         Actual gain, > 0.
     delay : float, optional
-        Exact dead time in seconds (L strictly proper).
+        Exact dead time in seconds (a biproper L is of neutral type; see
+        :func:`marginal_gain`).
 
     Returns
     -------
