@@ -668,7 +668,8 @@ def _eq22_23() -> list[LedgerRow]:
             f"(its gain tends to {hf:.3f}), so with the exact delay it is of neutral type: "
             f"marginal gain {exact.K_m:.4f} ({exact.limit} at {exact.w_pc:.4f} rad/s, below "
             f"the neutral limit {1 / hf:.4f}); a first-order Pade and Routh give "
-            f"{pade1.K_m:.4f} ({pade1.limit}: the neutral limit, missing the crossing)",
+            f"{pade1.K_m:.4f}" + (" (a root through infinity at the neutral limit, missing "
+                                  "the crossing)" if pade1.limit == "infinity" else ""),
             tuned, missing, "dead_time",
             {"hf_gain": hf, "gm_exact": exact.K_m, "w_pc_exact": exact.w_pc,
              "km_pade1": pade1.K_m},
