@@ -24,6 +24,7 @@ overshoot spread is below :data:`ISO_SPREAD_PCT` percentage points.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -378,7 +379,8 @@ def _s_row(L, K, power) -> list:
     return [float(x) for x in arr.rows[len(arr.rows) - 1 - power]]
 
 
-def _case_loops() -> list[tuple[str, ct.TransferFunction, float, float | None]]:
+@functools.lru_cache(maxsize=1)
+def _case_loops() -> tuple:
     """The loops on which Sec. II-D and eq. 15 are tested: (label, L, K, delay).
 
     The DC-motor loop of eq. 16 at alpha = 20 (the Routh chapter's example, at SR = 4),
@@ -389,23 +391,27 @@ def _case_loops() -> list[tuple[str, ct.TransferFunction, float, float | None]]:
     L20 = _dc_loop(20.0)
     casc = cases.dc_motor_case("cascade_first_order")
     plant = foptd()
-    return [
+    return (
         ("eq. 16, alpha = 20, K = K_m/4", L20, marginal_gain(L20).K_m / 4, None),
         (f"eq. 21 (first order), K = {casc.gain:.0f}",
          cases.dc_motor_loop("cascade_first_order").rational, casc.gain, None),
         ("eq. 22-23, exact delay, K = 1", cases.foptd_controller() * plant.rational, 1.0,
          plant.delay),
-    ]
+    )
+
+
+@functools.lru_cache(maxsize=1)
+def _case_estimates() -> tuple:
+    """:func:`marginal_gain` and :func:`gain_crossover_estimate` of each of :func:`_case_loops`."""
+    return tuple((marginal_gain(L, delay=delay), gain_crossover_estimate(L, K, delay=delay))
+                 for _, L, K, delay in _case_loops())
 
 
 def _sec2d_rows() -> LedgerRow:
     r"""Sec. II-D, part by part: K_m from the s^1 row, the phase margin from the s^2 row,
     the gain margin from eq. 15 (:math:`K_m/K = (\omega_{pc}/\omega_{gc})^2`)."""
-    loops = _case_loops()
     s1_rel, pm, gm = [], [], []
-    for label, L, K, delay in loops:
-        m = marginal_gain(L, delay=delay)
-        est = gain_crossover_estimate(L, K, delay=delay)
+    for (label, L, K, delay), (m, est) in zip(_case_loops(), _case_estimates(), strict=True):
         gm.append((label, (m.w_pc / est.w_gc) ** 2, m.K_m / K))
         if delay is not None:
             continue  # Routh's array needs a polynomial: the rows are read on rational loops
@@ -447,8 +453,7 @@ def _sec2d_rows() -> LedgerRow:
 
 def _eq15() -> LedgerRow:
     errs, texts, slopes = [], [], []
-    for label, L, K, delay in _case_loops():
-        est = gain_crossover_estimate(L, K, delay=delay)
+    for (label, *_), (_, est) in zip(_case_loops(), _case_estimates(), strict=True):
         errs.append(est.w_gc_eq15 / est.w_gc - 1)
         slopes.append(est.slope_db_per_decade)
         texts.append(f"{label}: {est.w_gc_eq15:.3f} against the true {est.w_gc:.3f} rad/s "
