@@ -4,9 +4,17 @@ The package follows the paper by Saha, Das, Ghosh, Goswami, Gupta et al.,
 "Fractional Order Phase Shaper Design with Routh's Criterion for Iso-damped
 Control System". Each module holds one concept; this file re-exports the
 public API explicitly.
+
+``fotools.widgets`` (the live explorers) needs the optional widget stack
+(``pip install "fotools-isodamped[widgets]"``: anywidget, traitlets,
+ipywidgets), so it is imported on first use (PEP 562 ``__getattr__``), and
+``import fotools`` needs only numpy, scipy, sympy, mpmath, control and
+matplotlib.
 """
 
-from . import cases, design, exercises, ledger, widgets  # modules used as namespaces
+import importlib as _importlib
+
+from . import cases, design, exercises, ledger  # modules used as namespaces
 from .alphasearch import (
     AlphaSearch,
     alpha_search,
@@ -94,6 +102,25 @@ from .stability import (
 )
 
 __version__ = "0.1.0"
+
+_LAZY = ("widgets",)  # submodules that need an optional extra: imported on first access
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        try:
+            module = _importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as err:
+            raise ModuleNotFoundError(
+                f"fotools.{name} needs the optional widget stack ({err.name} is missing): "
+                'pip install "fotools-isodamped[widgets]"', name=err.name) from err
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
 
 __all__ = [
     "cases",

@@ -1,0 +1,750 @@
+"""Turn an executed MyST chapter notebook into a plain ``.ipynb`` that runs anywhere.
+
+The book's chapters are MyST Markdown notebooks. Executed by the build, their
+Markdown cells still hold MyST: glue roles that only Sphinx fills in,
+cross-references, admonitions, gated exercise and solution directives. A reader who
+downloads the notebook, or opens it in JupyterLab, VS Code or Colab, would see
+that raw text. :func:`convert` is a pure function from one executed notebook (and
+the facts Sphinx knows about the book, collected in a :class:`Links`) to a
+notebook with
+
+* every ``{glue:text}``, ``{glue:}``, ``{glue:any}`` and ``{glue:md}`` role
+  replaced by the value the build computed (from the ``scrapbook`` outputs of the
+  notebook itself or from ``glue=``, myst-nb's ``<page>.glue.json``), formatted
+  as myst-nb formats it;
+* ``{doc}``, ``{ref}``, ``{numref}``, ``{eq}``, ``{cite}`` and the Python roles
+  turned into Markdown links to the site (absolute when ``Links.site_url`` is
+  known, else relative to the page), with the numbers and titles of the built
+  book; ``{math}`` into ``$...$``; labelled equations numbered with ``\\tag``;
+* admonitions as blockquotes headed by their titles; each exercise under a plain
+  "Exercise N.M" heading, its solution text folded in an HTML ``<details>`` block
+  and its code cells collapsed (JupyterLab's ``source_hidden``/``outputs_hidden``);
+* figure captions (``mystnb: figure:``) as a Markdown cell under the figure;
+* all outputs kept, except the widget views: an explorer needs its kernel, so its
+  output becomes a one-line note, and its static figure (the cell below it in
+  every chapter) stays;
+* a first code cell that installs fotools only when it is missing or of another
+  version (see :func:`install_cell`), and ``from myst_nb import glue`` made
+  optional, so the notebook runs where myst-nb is not installed.
+
+No raw MyST survives: an unknown role or directive raises
+:class:`ConversionError`, and :data:`MYST_PATTERNS` is what the tests look for in
+every generated notebook.
+
+The student edition (``tools/student.py``) calls the same function with
+``solutions=False`` and an ``answer_cells`` callback.
+"""
+
+from __future__ import annotations
+
+import ast
+import copy
+import html
+import posixpath
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import nbformat
+
+DIST_NAME = "fotools-isodamped"
+"""The distribution name on PyPI-style indexes; the import name is ``fotools``."""
+
+#: What raw MyST looks like in Markdown: the tests assert none of these matches any
+#: Markdown cell (or Markdown output) of a generated notebook.
+MYST_PATTERNS = {
+    "role": re.compile(r"(?<!`)\{[A-Za-z][\w:.+-]*\}`"),
+    "directive": re.compile(r"^\s*(`{3,}|:{3,}|~{3,})\s*\{[\w:.+-]+\}", re.M),
+    "target": re.compile(r"^\s*\([\w.:-]+\)=\s*$", re.M),
+    "labelled equation": re.compile(r"\$\$\s*\([\w.:-]+\)\s*$", re.M),
+    "directive option": re.compile(r"^:[\w-]+:(\s|$)", re.M),
+    "substitution": re.compile(r"\{\{[^}]*\}\}"),
+}
+
+
+class ConversionError(ValueError):
+    """A MyST construct the converter does not know (so it would stay raw)."""
+
+
+@dataclass(frozen=True)
+class Target:
+    """Where a label points: its page, its HTML anchor, its title and its number."""
+
+    docname: str
+    anchor: str = ""
+    title: str = ""
+    number: str = ""       # "2.1" for a numbered figure, exercise, section or equation
+    kind: str = ""         # "figure", "exercise", "section", "equation", ...
+
+
+@dataclass(frozen=True)
+class Links:
+    """What Sphinx knows about the book, as plain data (see fotools_downloads.py).
+
+    ``site_url`` is the site's address (``https://host/path/``); ``None`` makes
+    every link relative to ``docname``'s page. ``numfig_format`` maps a kind to
+    its numbered text ("Fig. %s").
+    """
+
+    docname: str
+    site_url: str | None = None
+    docs: Mapping[str, str] = field(default_factory=dict)          # docname -> title
+    labels: Mapping[str, Target] = field(default_factory=dict)     # ref / numref labels
+    equations: Mapping[str, Target] = field(default_factory=dict)  # eq labels
+    citations: Mapping[str, Target] = field(default_factory=dict)  # key -> its entry
+    objects: Mapping[str, Target] = field(default_factory=dict)    # python full name
+    numfig_format: Mapping[str, str] = field(default_factory=lambda: {
+        "figure": "Fig. %s", "table": "Table %s", "code-block": "Listing %s",
+        "section": "Section %s", "exercise": "Exercise %s", "equation": "(%s)"})
+
+    def url(self, docname: str, anchor: str = "") -> str:
+        """The address of a page (and anchor): absolute on the site, or relative."""
+        if self.site_url:
+            base = self.site_url.rstrip("/") + "/" + docname + ".html"
+        else:
+            here = posixpath.dirname(self.docname) or "."
+            base = posixpath.relpath(docname + ".html", here)
+        return base + (f"#{anchor}" if anchor else "")
+
+
+@dataclass(frozen=True)
+class Install:
+    """Where the first cell installs fotools from (see :func:`install_cell`)."""
+
+    version: str
+    wheel_url: str | None = None      # the wheel on the site the notebook came from
+    repository_url: str | None = None  # else an archive of the repository
+    ref: str = "main"
+
+
+def install_cell(install: Install) -> nbformat.NotebookNode:
+    """The first code cell: install fotools only when missing or of another version.
+
+    From ``install.wheel_url`` when the site's address was known at build time,
+    else from the repository's archive (``<repository>/archive/<ref>.zip``, no git
+    needed). It prints one line saying which.
+    """
+    if install.wheel_url:
+        source, where = install.wheel_url, f"the wheel on {install.wheel_url}"
+    elif install.repository_url:
+        source = install.repository_url.rstrip("/") + f"/archive/{install.ref}.zip"
+        where = f"the repository {install.repository_url} ({install.ref})"
+    else:
+        raise ValueError("install needs wheel_url or repository_url, got neither")
+    requirement = f"{DIST_NAME}[widgets] @ {source}"
+    code = f'''\
+# Set-up: installs fotools {install.version} (the "{DIST_NAME}" package) only if it is
+# missing or another version, from {where}.
+import importlib
+import importlib.metadata
+import subprocess
+import sys
+
+FOTOOLS_VERSION = "{install.version}"
+try:
+    _installed = importlib.metadata.version("{DIST_NAME}")
+except importlib.metadata.PackageNotFoundError:
+    _installed = None
+if _installed == FOTOOLS_VERSION:
+    print(f"fotools {{FOTOOLS_VERSION}} is installed: nothing to do")
+else:
+    print(f"installing fotools {{FOTOOLS_VERSION}} from {where}")
+    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet",
+                    {requirement!r}], check=True)
+    importlib.invalidate_caches()'''
+    return nbformat.v4.new_code_cell(code, metadata={"tags": ["fotools-install"]})
+
+
+_GLUE_SHIM = '''\
+try:
+    from myst_nb import glue
+except ImportError:  # outside the book's build: glue() only shows a value when asked to
+    def glue(name, variable, display=True):
+        if display:
+            from IPython.display import display as _show
+            _show(variable)'''
+
+
+# ---- glue -------------------------------------------------------------------------------
+
+_RECORD_PREFIX = "application/papermill.record/"
+
+
+def glue_values(nb) -> dict[str, dict]:
+    """``{key: mime bundle}`` of the glue records in an executed notebook's outputs."""
+    found = {}
+    for cell in nb.cells:
+        for out in cell.get("outputs", []) if cell.cell_type == "code" else []:
+            meta = out.get("metadata", {}).get("scrapbook")
+            if meta and "name" in meta:
+                prefix = meta.get("mime_prefix", _RECORD_PREFIX)
+                found[meta["name"]] = {k.removeprefix(prefix): v
+                                       for k, v in out.get("data", {}).items()}
+    return found
+
+
+def format_plain_text(text: str, fmt_spec: str) -> str:
+    """Format a glued ``text/plain`` value as myst-nb's ``{glue:text}`` does."""
+    try:
+        value = ast.literal_eval(text)
+    except (SyntaxError, ValueError):
+        value = text
+    if fmt_spec == "":
+        return str(value)
+    kind = fmt_spec[-1]
+    if kind == "s":
+        value = str(value)
+    elif kind in "bcdoxX":
+        value = int(value)
+    elif kind in "eEfFgGn%":
+        value = float(value)
+    return format(value, fmt_spec)
+
+
+# ---- the converter ----------------------------------------------------------------------
+
+_ROLE = re.compile(r"(?<!`)\{(?P<name>[A-Za-z][\w:.+-]*)\}`(?P<body>[^`]+)`")
+_DIRECTIVE = re.compile(r"^(?P<indent>\s*)(?P<fence>`{3,}|:{3,})\s*\{(?P<name>[\w:.+-]+)\}"
+                        r"\s*(?P<args>.*?)\s*$")
+_PLAIN_FENCE = re.compile(r"^(?P<indent>\s*)(?P<fence>`{3,}|~{3,})(?P<info>[^`{]*)$")
+_TARGET = re.compile(r"^\s*\((?P<label>[\w.:-]+)\)=\s*$")
+_EQ_LABEL = re.compile(r"^(?P<head>.*)\$\$\s*\((?P<label>[\w.:-]+)\)\s*$")
+_OPTION = re.compile(r"^\s*:(?P<key>[\w-]+):\s*(?P<value>.*)$")
+_EXPLICIT = re.compile(r"^(?P<text>.*?)\s*<(?P<target>[^<>]+)>$", re.S)
+
+_ADMONITIONS = {"note", "tip", "hint", "important", "warning", "caution", "attention",
+                "danger", "error", "seealso", "admonition"}
+_PY_ROLES = {"func", "meth", "class", "mod", "attr", "data", "exc", "obj", "const"}
+_HTML_ROLES = {"sub": "sub", "sup": "sup", "kbd": "kbd"}
+_WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
+
+
+def convert(executed_nb, *, links: Links, install: Install | None = None,
+            glue: Mapping[str, Mapping] | None = None, solutions: bool = True,
+            answer_cells: Callable[[str | None], list] | None = None,
+            keep_outputs: bool = True) -> nbformat.NotebookNode:
+    """A plain notebook from one executed MyST chapter notebook (see the module docstring).
+
+    Parameters
+    ----------
+    executed_nb : nbformat.NotebookNode
+        The executed notebook (not modified).
+    links : Links
+        Titles, numbers and addresses of the built book, and the site's address.
+    install : Install, optional
+        Where the first cell installs fotools from; ``None`` adds no install cell.
+    glue : mapping, optional
+        Extra glue values (``{key: mime bundle}``), e.g. myst-nb's ``.glue.json``;
+        the notebook's own scrapbook outputs are always read.
+    solutions : bool
+        Keep the solutions (folded); ``False`` drops their text and code cells and
+        puts ``answer_cells(label)`` in their place (the student edition).
+    keep_outputs : bool
+        Keep the executed outputs (``False``: a notebook with no outputs).
+    """
+    values = {**(dict(glue) if glue else {}), **glue_values(executed_nb)}
+    conv = _Converter(links, values, solutions=solutions, answer_cells=answer_cells)
+    meta = {k: v for k, v in executed_nb.metadata.items()
+            if k not in ("jupytext", "source_map", "widgets", "execution")}
+    meta.setdefault("kernelspec", {"display_name": "Python 3", "language": "python",
+                                   "name": "python3"})
+    meta["fotools"] = {"page": links.url(links.docname), "converted_by": "tools/notebooks.py"}
+    out = nbformat.v4.new_notebook(metadata=meta)
+    if install is not None:
+        out.cells.append(install_cell(install))
+    for cell in executed_nb.cells:
+        if cell.cell_type == "markdown":
+            out.cells += conv.markdown_cell(cell.source)
+        elif cell.cell_type == "code":
+            out.cells += conv.code_cell(cell, keep_outputs=keep_outputs)
+        else:
+            out.cells.append(copy.deepcopy(cell))
+    out.cells += conv.finish()
+    for i, cell in enumerate(out.cells):  # nbformat 4.5 wants unique ids
+        cell["id"] = f"cell-{i}"
+    return out
+
+
+class _Converter:
+    def __init__(self, links, glue, *, solutions, answer_cells):
+        self.links, self.glue = links, glue
+        self.solutions, self.answer_cells = solutions, answer_cells
+        self.solution = None  # label of the open gated solution, or None
+        self.pending: list = []
+
+    # -- cells ------------------------------------------------------------------------
+    def markdown_cell(self, source: str) -> list:
+        cells, text = [], []
+
+        def flush():
+            body = "\n".join(text).strip("\n")
+            text.clear()
+            if body.strip():
+                if self.solution is not None:
+                    if not self.solutions:
+                        return
+                    body = _details(self._solution_title(self.solution), body)
+                cells.append(nbformat.v4.new_markdown_cell(body))
+
+        lines = source.splitlines()
+        i = 0
+        while i < len(lines):
+            m = _DIRECTIVE.match(lines[i])
+            if m and m.group("name") in ("solution-start", "solution-end", "solution"):
+                opts, j = _options(lines, i + 1)
+                j = _skip_fence(lines, j, m.group("fence"))
+                name = m.group("name")
+                if name == "solution-start":
+                    flush()
+                    self.solution = m.group("args") or None
+                    i = j
+                    continue
+                if name == "solution-end":
+                    flush()
+                    cells += self._close_solution()
+                    i = j
+                    continue
+                # a plain {solution}: its body is inside the fence
+                body, j = _body(lines, i + 1, m.group("fence"))
+                flush()
+                self.solution = m.group("args") or None
+                text += self._blocks([ln for ln in body if not _OPTION.match(ln)])
+                flush()
+                cells += self._close_solution()
+                i = j
+                continue
+            k = i
+            while k < len(lines):
+                m2 = _DIRECTIVE.match(lines[k])
+                if m2 and m2.group("name") in ("solution-start", "solution-end", "solution"):
+                    break
+                k += 1
+            text += self._blocks(lines[i:k])
+            i = k
+        flush()
+        return cells
+
+    def code_cell(self, cell, *, keep_outputs: bool) -> list:
+        new = nbformat.v4.new_code_cell(_code_source(cell.source))
+        tags = list(cell.metadata.get("tags", []))
+        new.metadata = {k: copy.deepcopy(v) for k, v in cell.metadata.items()
+                        if k not in ("execution",)}
+        hidden = {"hide-input", "remove-input", "remove-cell"} & set(tags)
+        jup = {}
+        if hidden:
+            jup["source_hidden"] = True
+        if {"remove-output", "remove-cell"} & set(tags):
+            jup["outputs_hidden"] = True
+        if self.solution is not None:
+            if not self.solutions:
+                return []
+            jup.update(source_hidden=True, outputs_hidden=True)
+            new.metadata["tags"] = [*tags, "solution"]
+        if jup:
+            new.metadata["jupyter"] = jup
+        if keep_outputs:
+            new.execution_count = cell.get("execution_count")
+            new.outputs = [o for o in (self._output(o) for o in cell.get("outputs", []))
+                           if o is not None]
+        cells = [new]
+        fig = (cell.metadata.get("mystnb") or {}).get("figure") or {}
+        if fig.get("caption"):
+            name = fig.get("name")
+            target = self.links.labels.get(name) if name else None
+            head = (self.links.numfig_format.get("figure", "Fig. %s") % target.number
+                    if target is not None and target.number else "Figure")
+            caption = " ".join(self._inline(fig["caption"]).split())
+            body = f"**{head}.** {caption}"
+            cells.append(nbformat.v4.new_markdown_cell(
+                _details(self._solution_title(self.solution), body)
+                if self.solution is not None else body))
+        return cells
+
+    def finish(self) -> list:
+        return self._close_solution() if self.solution is not None else []
+
+    def _close_solution(self) -> list:
+        label, self.solution = self.solution, None
+        if self.solutions or self.answer_cells is None:
+            return []
+        return list(self.answer_cells(label))
+
+    def _solution_title(self, label):
+        target = self.links.labels.get(label) if label else None
+        return f"Solution to Exercise {target.number}" if target and target.number \
+            else "Solution"
+
+    def _output(self, out):
+        out = copy.deepcopy(out)
+        if out.get("metadata", {}).get("scrapbook"):
+            return None  # a glue record: its value is in the text now
+        data = out.get("data")
+        if data is None:
+            return out
+        if _WIDGET_MIME in data:
+            plain = str(data.get("text/plain", ""))
+            m = re.search(r"(\w+) object at", plain) or re.match(r"\s*([\w.]+)\(", plain)
+            name = m.group(1).rsplit(".", 1)[-1] if m else "This widget"
+            note = (f"{name}: a live explorer. Run this cell to open it; its static figure "
+                    "is below.")
+            return nbformat.v4.new_output(
+                "display_data", data={"text/plain": note,
+                                      "text/html": f"<p><em>{html.escape(note)}</em></p>"})
+        if "text/markdown" in data:
+            data["text/markdown"] = "\n".join(self._blocks(data["text/markdown"].splitlines()))
+        return out
+
+    # -- Markdown ---------------------------------------------------------------------
+    def _blocks(self, lines: list[str]) -> list[str]:
+        out, i = [], 0
+        while i < len(lines):
+            line = lines[i]
+            m = _DIRECTIVE.match(line)
+            if m:
+                out_lines, i = self._directive(lines, i, m)
+                out += out_lines
+                continue
+            f = _PLAIN_FENCE.match(line)
+            if f and f.group("fence")[0] in "`~":
+                fence = f.group("fence")
+                j = i + 1
+                while j < len(lines) and not (lines[j].strip().startswith(fence)
+                                              and set(lines[j].strip()) == {fence[0]}):
+                    j += 1
+                out += lines[i:j + 1]
+                i = j + 1
+                continue
+            if _TARGET.match(line):
+                i += 1
+                continue
+            e = _EQ_LABEL.match(line)
+            if e:
+                tag = self._eq_number(e.group("label"))
+                head = self._inline(e.group("head")) if e.group("head").strip() else ""
+                out.append(f"{head} \\tag{{{tag}}} $$" if head.strip()
+                           else f"\\tag{{{tag}}}\n$$")
+                i += 1
+                continue
+            out.append(self._inline(line))
+            i += 1
+        return out
+
+    def _directive(self, lines, i, m):
+        name, args, fence = m.group("name"), m.group("args"), m.group("fence")
+        opts, j = _options(lines, i + 1)
+        if name in ("exercise-start", "exercise-end"):
+            j = _skip_fence(lines, j, fence)
+            if name == "exercise-end":
+                return [], j
+            return self._exercise_heading(opts.get("label"), args), j
+        body, j = _body(lines, j, fence)
+        if name == "exercise":
+            return [*self._exercise_heading(opts.get("label"), args), "",
+                    *self._blocks(body)], j
+        if name in _ADMONITIONS:
+            title = self._inline(args) if name == "admonition" and args else \
+                ("See also" if name == "seealso" else name.capitalize())
+            inner = self._blocks(body)
+            quoted = [f"> **{title}**", ">"] + [f"> {ln}".rstrip() for ln in inner]
+            return ["", *quoted, ""], j
+        if name == "math":
+            label = opts.get("label")
+            tag = f" \\tag{{{self._eq_number(label)}}}" if label else ""
+            return ["$$", *body, *([tag.strip()] if tag else []), "$$"], j
+        if name in ("code-block", "code", "sourcecode"):
+            return [f"```{args}", *body, "```"], j
+        if name == "list-table":
+            return self._list_table(body, opts), j
+        if name == "dropdown":
+            return ["", _details(self._inline(args) or "Details",
+                                 "\n".join(self._blocks(body))), ""], j
+        raise ConversionError(f"{self.links.docname}: the MyST directive {{{name}}} has no "
+                              "plain-notebook form (tools/notebooks.py)")
+
+    def _exercise_heading(self, label, title):
+        target = self.links.labels.get(label) if label else None
+        number = f" {target.number}" if target and target.number else ""
+        extra = f": {self._inline(title)}" if title else ""
+        return ["", f"#### Exercise{number}{extra}", ""]
+
+    def _list_table(self, body, opts):
+        rows: list[list[list[str]]] = []
+        for line in body:
+            if line.startswith("* - "):
+                rows.append([[line[4:]]])
+            elif line.startswith("  - ") and rows:
+                rows[-1].append([line[4:]])
+            elif line.strip() and rows:
+                rows[-1][-1].append(line.strip())
+        if not rows:
+            return []
+
+        def cell(parts):
+            items = []
+            for p in parts:
+                p = self._inline(p)
+                items.append(("• " + p[2:]) if p.startswith("* ") else p)
+            return "<br>".join(x for x in items if x).replace("|", "\\|")
+
+        header = int(opts.get("header-rows", "0") or 0)
+        table = [[cell(c) for c in r] for r in rows]
+        width = max(len(r) for r in table)
+        table = [r + [""] * (width - len(r)) for r in table]
+        head = table[0] if header else [""] * width
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * width]
+        lines += ["| " + " | ".join(r) + " |" for r in table[1 if header else 0:]]
+        return ["", *lines, ""]
+
+    def _inline(self, text: str) -> str:
+        return _ROLE.sub(lambda m: self._role(m.group("name"), m.group("body")), text)
+
+    def _role(self, name: str, body: str) -> str:
+        links = self.links
+        if name in ("glue:text", "glue", "glue:", "glue:any", "glue:md"):
+            return self._glue(name, body)
+        if name == "math":
+            return f"${body}$"
+        text, target = _explicit(body)
+        if name == "doc":
+            doc = _resolve_doc(links.docname, target)
+            if doc not in links.docs:
+                raise ConversionError(f"{links.docname}: {{doc}} to an unknown page {target!r}")
+            return f"[{_md(text or links.docs[doc])}]({links.url(doc)})"
+        if name in ("ref", "numref"):
+            t = links.labels.get(target)
+            if t is None:
+                raise ConversionError(f"{links.docname}: {{{name}}} to an unknown label "
+                                      f"{target!r}")
+            if name == "ref":
+                label = text or t.title or target
+            else:
+                fmt = text or links.numfig_format.get(t.kind, "%s")
+                label = fmt.replace("%s", t.number).replace("{number}", t.number) \
+                    .replace("{name}", t.title)
+            return f"[{_md(label)}]({links.url(t.docname, t.anchor)})"
+        if name == "eq":
+            t = links.equations.get(target)
+            if t is None:
+                raise ConversionError(f"{links.docname}: {{eq}} to an unknown equation "
+                                      f"{target!r}")
+            return f"[({t.number})]({links.url(t.docname, t.anchor)})"
+        if name.startswith("cite"):
+            keys = [k.strip() for k in body.split(",") if k.strip()]
+            unknown = [k for k in keys if k not in links.citations]
+            if unknown:
+                raise ConversionError(f"{links.docname}: {{cite}} of unknown keys {unknown}")
+            refs = "; ".join(f"[{_md(links.citations[k].title)}]"
+                             f"({links.url(links.citations[k].docname, links.citations[k].anchor)})"
+                             for k in keys)
+            return f"\\[{refs}\\]"
+        short = name.split(":", 1)[-1] if name.startswith("py:") else name
+        if short in _PY_ROLES:
+            shown = target.lstrip("~.")
+            if target.startswith("~"):
+                shown = shown.rsplit(".", 1)[-1]
+            if short in ("func", "meth"):
+                shown += "()"
+            shown = text or shown
+            t = _find_object(links.objects, target.lstrip("~."))
+            return f"[`{shown}`]({links.url(t.docname, t.anchor)})" if t else f"`{shown}`"
+        if name in _HTML_ROLES:
+            tag = _HTML_ROLES[name]
+            return f"<{tag}>{html.escape(body)}</{tag}>"
+        if name in ("abbr", "term", "dfn", "file", "samp", "command", "program"):
+            return f"*{text or target}*" if name in ("term", "dfn") else f"`{text or target}`"
+        raise ConversionError(f"{links.docname}: the MyST role {{{name}}} has no "
+                              "plain-notebook form (tools/notebooks.py)")
+
+    def _glue(self, name, body):
+        key, fmt = body, ""
+        if ":" in body:
+            key, fmt = body.rsplit(":", 1)
+        if "::" in key:
+            raise ConversionError(f"{self.links.docname}: glue from another page ({body!r}) "
+                                  "is not supported")
+        if key not in self.glue:
+            raise ConversionError(f"{self.links.docname}: no glue value {key!r} in the "
+                                  "executed notebook")
+        data = self.glue[key]
+        if name == "glue:md":
+            return " ".join(self._blocks(str(data.get("text/markdown", "")).splitlines()))
+        if name == "glue:text" or fmt:
+            if "text/plain" not in data:
+                raise ConversionError(f"{self.links.docname}: glue {key!r} has no text/plain")
+            return format_plain_text(data["text/plain"], fmt)
+        if "text/markdown" in data:
+            return " ".join(self._blocks(str(data["text/markdown"]).splitlines()))
+        if "image/png" in data:
+            return f"![{key}](data:image/png;base64,{data['image/png'].strip()})"
+        if "text/latex" in data:
+            return str(data["text/latex"])
+        return format_plain_text(data.get("text/plain", ""), "")
+
+    def _eq_number(self, label):
+        t = self.links.equations.get(label)
+        if t is None:
+            raise ConversionError(f"{self.links.docname}: unknown equation label {label!r}")
+        return t.number
+
+
+def _code_source(source: str) -> str:
+    return re.sub(r"^from myst_nb import glue$", _GLUE_SHIM, source, flags=re.M)
+
+
+def _details(summary: str, body: str) -> str:
+    return f"<details>\n<summary>{summary}</summary>\n\n{body}\n\n</details>"
+
+
+def _md(text: str) -> str:
+    return text.replace("[", "\\[").replace("]", "\\]")
+
+
+def _explicit(body: str) -> tuple[str, str]:
+    m = _EXPLICIT.match(body)
+    return (m.group("text").strip(), m.group("target").strip()) if m else ("", body.strip())
+
+
+def _resolve_doc(current: str, target: str) -> str:
+    target = target.removesuffix(".md").removesuffix(".ipynb")
+    if target.startswith("/"):
+        return target.lstrip("/")
+    return posixpath.normpath(posixpath.join(posixpath.dirname(current), target))
+
+
+def _find_object(objects, name):
+    if name in objects:
+        return objects[name]
+    tail = "." + name.rsplit(".", 1)[-1]
+    head = name.split(".", 1)[0]
+    hits = [k for k in objects if k.endswith(tail) and k.startswith(head + ".")]
+    return objects[hits[0]] if len(hits) == 1 else None
+
+
+def _options(lines, j):
+    """Directive options (``:key: value`` lines or a ``---`` YAML block) from ``j``."""
+    opts = {}
+    if j < len(lines) and lines[j].strip() == "---":
+        k = j + 1
+        while k < len(lines) and lines[k].strip() != "---":
+            key, _, value = lines[k].partition(":")
+            opts[key.strip()] = value.strip()
+            k += 1
+        return opts, k + 1
+    while j < len(lines):
+        m = _OPTION.match(lines[j])
+        if not m:
+            break
+        opts[m.group("key")] = m.group("value")
+        j += 1
+    return opts, j
+
+
+def _is_close(line: str, fence: str) -> bool:
+    s = line.strip()
+    return bool(s) and set(s) == {fence[0]} and len(s) >= len(fence)
+
+
+def _skip_fence(lines, j, fence):
+    return j + 1 if j < len(lines) and _is_close(lines[j], fence) else j
+
+
+def _body(lines, j, fence):
+    body = []
+    while j < len(lines) and not _is_close(lines[j], fence):
+        body.append(lines[j])
+        j += 1
+    return body, j + 1
+
+
+def raw_myst(text: str) -> list[str]:
+    """The raw MyST constructs left in ``text`` (``MYST_PATTERNS`` matches), for tests."""
+    found = []
+    for kind, pattern in MYST_PATTERNS.items():
+        found += [f"{kind}: {m.group(0).strip()!r}" for m in pattern.finditer(text)]
+    return found
+
+
+def markdown_texts(nb) -> list[str]:
+    """Every Markdown text of a notebook: its Markdown cells and its text/markdown outputs."""
+    texts = [c.source for c in nb.cells if c.cell_type == "markdown"]
+    for c in nb.cells:
+        for o in c.get("outputs", []) if c.cell_type == "code" else []:
+            md = o.get("data", {}).get("text/markdown")
+            if md:
+                texts.append(md if isinstance(md, str) else "".join(md))
+    return texts
+
+
+# ---- the whole site: every chapter, from the facts the build saved ----------------------
+
+BOOK_JSON = "book.json"  # under <build>/notebooks/: what links_data() collected
+
+
+def links_for(book: Mapping, docname: str, site_url: str | None) -> Links:
+    """The :class:`Links` of one page from the JSON-able ``book`` (see fotools_downloads)."""
+    def targets(d):
+        return {k: Target(*v) for k, v in d.items()}
+
+    return Links(docname=docname, site_url=site_url or None, docs=book["docs"],
+                 labels=targets(book["labels"]), equations=targets(book["equations"]),
+                 citations=targets(book["citations"]), objects=targets(book["objects"]),
+                 numfig_format={**Links(docname).numfig_format, **book.get("numfig_format", {})})
+
+
+def install_for(book: Mapping, site_url: str | None) -> Install:
+    """Where a notebook of this build installs fotools from: the site's wheel, if known."""
+    wheel = book.get("wheel")
+    return Install(version=book["version"],
+                   wheel_url=(site_url.rstrip("/") + "/_downloads/" + wheel)
+                   if site_url and wheel else None,
+                   repository_url=book.get("repository_url"), ref=book.get("ref", "main"))
+
+
+def write_site_notebooks(book: Mapping, *, build_dir, site_url: str | None) -> list:
+    """Convert every chapter notebook of ``book`` and write it next to its page.
+
+    ``book["executed"]`` maps each chapter to its executed notebook, relative to
+    ``build_dir`` (fotools_downloads.executed_notebook decides where that is); its
+    ``.glue.json`` is read when present.
+    Each notebook goes to ``<html>/<docname>.ipynb`` (next to the page) and to
+    ``<html>/_sources/<docname>.ipynb`` (the page's download button).
+    """
+    import json
+    from pathlib import Path
+
+    html_dir = Path(build_dir) / book.get("html", "html")
+    written = []
+    for docname, rel in book["executed"].items():
+        path = Path(build_dir) / rel
+        nb = nbformat.read(path, as_version=4)
+        glue_path = path.with_suffix(".glue.json")
+        glue = json.loads(glue_path.read_text()) if glue_path.exists() else None
+        glue = {k: v.get("data", v) for k, v in (glue or {}).items()}
+        out = convert(nb, links=links_for(book, docname, site_url),
+                      install=install_for(book, site_url), glue=glue)
+        for target in (html_dir / f"{docname}.ipynb", html_dir / "_sources" / f"{docname}.ipynb"):
+            target.parent.mkdir(parents=True, exist_ok=True)
+            nbformat.write(out, target)
+        written.append(html_dir / f"{docname}.ipynb")
+    return written
+
+
+def main(argv=None) -> int:
+    """Re-convert a built site's notebooks for another site address (tests, mirrors)."""
+    import argparse
+    import json
+    from pathlib import Path
+
+    parser = argparse.ArgumentParser(description=main.__doc__)
+    parser.add_argument("--build", type=Path, default=Path("_build"),
+                        help="the build folder holding html/, jupyter_execute/, notebooks/")
+    parser.add_argument("--site-url", default=None, help="the address the site is served at")
+    args = parser.parse_args(argv)
+    book = json.loads((args.build / "notebooks" / BOOK_JSON).read_text())
+    written = write_site_notebooks(book, build_dir=args.build, site_url=args.site_url)
+    print(f"wrote {len(written)} notebooks for {args.site_url or 'relative links'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
