@@ -10,7 +10,7 @@ HTML   := _build/html
 help:
 	@echo "make book   build the HTML book into $(HTML), executing every chapter"
 	@echo "make test   run the unit tests, doctests, book build and browser tests"
-	@echo "make lab    open JupyterLab on book/"
+	@echo "make lab    open JupyterLab on the generated chapter notebooks (SRC=1: the .md sources)"
 	@echo "make bench  build the book, then write the benchmark report _build/bench.md"
 	@echo "make serve  serve the built book on 127.0.0.1 (builds it if needed)"
 	@echo "make pdf    print every chapter to _build/pdf/fotools-book.pdf (LECTURER=1: solutions shown)"
@@ -22,6 +22,7 @@ $(STAMP): requirements.txt constraints.txt pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
+	$(BIN)/python -m pip uninstall --quiet -y fotools 2>/dev/null || true  # the old distribution name
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
@@ -31,8 +32,21 @@ book: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
+# The generated notebooks (what a reader downloads: values filled in, no raw MyST) are
+# copied to _build/lab, and copied again only when the book is rebuilt (cp -u), so edits
+# made there survive until then. SRC=1 opens the MyST sources in book/ instead (jupytext:
+# right-click, Open With, Jupytext Notebook).
+LAB := _build/lab
+
 lab: $(STAMP)
+ifdef SRC
 	$(BIN)/jupyter lab --notebook-dir=book
+else
+	test -f $(HTML)/book/index.ipynb || $(MAKE) book
+	mkdir -p $(LAB)
+	cp -u $(HTML)/book/*.ipynb $(LAB)/
+	$(BIN)/jupyter lab --notebook-dir=$(LAB)
+endif
 
 bench: book
 	$(BIN)/python bench/run.py --out _build/bench.md
@@ -49,4 +63,5 @@ clean:
 
 .PHONY: student
 student: $(STAMP)
+	test -f $(HTML)/book/index.ipynb || $(MAKE) book
 	$(BIN)/python tools/student.py

@@ -27,7 +27,9 @@ bibtex_bibfiles:
 # book/_ext/fotools_publish.py.
 repository:
   url: https://github.com/fotools/fotools
-  path_to_book: book
+  # page names already start with book/ (the book's root is the repository's root), so
+  # the launch buttons' paths must not add it again
+  path_to_book: ""
   branch: main
 
 html:
@@ -38,12 +40,16 @@ html:
   use_edit_page_button: false
   home_page_in_navbar: true
 
+# Binder opens the chapter's .md from the repository (binder/: the pinned requirements,
+# with jupytext, and postBuild). Colab opens the generated .ipynb, which the Pages
+# workflow publishes to the `notebooks` branch; book/_ext/fotools_downloads.py points
+# the Colab button there.
 launch_buttons:
   notebook_interface: jupyterlab
   thebe: false
-  binderhub_url: ""
+  binderhub_url: "https://mybinder.org"
   jupyterhub_url: ""
-  colab_url: ""
+  colab_url: "https://colab.research.google.com"
 
 sphinx:
   # book/_ext/fotools_site.py serves RequireJS, the widget HTML manager, anywidget

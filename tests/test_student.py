@@ -30,10 +30,11 @@ CHAPTERS = student.student_chapters()
 
 
 @pytest.fixture(scope="module")
-def edition(tmp_path_factory):
-    """Build the edition once; return (out dir, notebooks, folder the zip was extracted to)."""
+def edition(tmp_path_factory, site_html):
+    """Build the edition once (from the session's built book: the converter reads the
+    executed chapters); return (out dir, notebooks, folder the zip was extracted to)."""
     out = tmp_path_factory.mktemp("student")
-    notebooks, zpath = student.build(out)
+    notebooks, zpath = student.build(out, build_dir=site_html.parent)
     unpacked = tmp_path_factory.mktemp("unzipped")
     with zipfile.ZipFile(zpath) as z:
         z.extractall(unpacked)
@@ -85,8 +86,9 @@ def test_no_solution_text_or_output_leaks(edition, md):
 
 
 @pytest.mark.parametrize("md", CHAPTERS, ids=lambda p: p.stem)
-def test_every_exercise_has_an_answer_cell(edition, md):
+def test_every_exercise_has_an_answer_cell(edition, md, site_html):
     out, _, _ = edition
+    labels = student.book_data(site_html.parent)["labels"]
     nb = nbformat.read(out / f"{md.stem}.ipynb", as_version=4)
     answers = [c for c in nb.cells if c.cell_type == "code"
                and "fo.exercises.check(" in c.source]
@@ -95,8 +97,11 @@ def test_every_exercise_has_an_answer_cell(edition, md):
         assert c.source.startswith("answer = None  # your answer here") or \
             c.source.startswith("import fotools as fo\nanswer = None  # your answer here")
         assert student.ANSWER_TAG in c.metadata["tags"]
-    for label in _labels(md):
-        assert f"**Exercise {label}**" in "\n".join(c.source for c in nb.cells)
+    text = "\n".join(c.source for c in nb.cells)
+    for label in _labels(md):  # under its number in the book: "#### Exercise 2.1"
+        number = labels[label][3]
+        assert re.match(r"^\d+\.\d+$", number), (label, number)
+        assert re.search(rf"^#### Exercise {re.escape(number)}$", text, flags=re.M), label
 
 
 def test_solution_blocks_are_found_in_a_sample():
@@ -112,7 +117,12 @@ def test_zip_holds_notebooks_readme_and_the_library(edition):
         assert (unpacked / p.name).read_bytes() == p.read_bytes()
     for name in ("README.md", "requirements.txt", "constraints.txt"):
         assert (unpacked / name).exists(), name
-    assert (unpacked / "fotools" / "exercises" / "__init__.py").exists()
+    (wheel,) = unpacked.glob("fotools_isodamped-*-py3-none-any.whl")
+    with zipfile.ZipFile(wheel) as w:
+        assert "fotools/exercises/__init__.py" in w.namelist()
+    # the README's install step installs that wheel (with the explorers) and JupyterLab
+    assert f"./{wheel.name}[widgets]" in (unpacked / "requirements.txt").read_text()
+    assert "pip install -r requirements.txt" in (unpacked / "README.md").read_text()
     assert not list(unpacked.rglob("__pycache__"))
 
 

@@ -678,6 +678,51 @@ def markdown_texts(nb) -> list[str]:
 # ---- the whole site: every chapter, from the facts the build saved ----------------------
 
 BOOK_JSON = "book.json"  # under <build>/notebooks/: what links_data() collected
+NOTEBOOK_BRANCH = "notebooks"
+"""The branch the Pages workflow publishes the generated notebooks to (Colab opens them)."""
+
+
+def colab_url(repository_url: str, docname: str, *, branch: str = NOTEBOOK_BRANCH) -> str | None:
+    """The Colab address of a generated notebook on the published branch (GitHub only).
+
+    >>> colab_url("https://github.com/owner/fotools", "book/carlson")
+    'https://colab.research.google.com/github/owner/fotools/blob/notebooks/book/carlson.ipynb'
+    >>> colab_url("https://gitlab.com/owner/fotools", "book/carlson") is None
+    True
+    """
+    m = re.fullmatch(r"https://github\.com/([\w.-]+)/([\w.-]+?)(?:\.git)?/?", repository_url or "")
+    if m is None:
+        return None
+    return (f"https://colab.research.google.com/github/{m.group(1)}/{m.group(2)}/blob/"
+            f"{branch}/{docname}.ipynb")
+
+
+def branch_layout(book: Mapping) -> dict[str, str]:
+    """``{path on the notebooks branch: path under <html>}``: one generated notebook per
+    chapter, at ``<docname>.ipynb`` (where :func:`colab_url` points)."""
+    return {f"{doc}.ipynb": f"{doc}.ipynb" for doc in book["executed"]}
+
+
+def publish_tree(build_dir, dest) -> list:
+    """Copy the generated notebooks into ``dest`` in :func:`branch_layout`, with a README:
+    the tree the Pages workflow pushes to the ``notebooks`` branch."""
+    import json
+    import shutil
+    from pathlib import Path
+
+    build_dir, dest = Path(build_dir), Path(dest)
+    book = json.loads((build_dir / "notebooks" / BOOK_JSON).read_text())
+    html_dir = build_dir / book.get("html", "html")
+    written = []
+    for rel, src in branch_layout(book).items():
+        (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(html_dir / src, dest / rel)
+        written.append(dest / rel)
+    (dest / "README.md").write_text(
+        "# Generated chapter notebooks\n\nWritten by the Pages workflow from the executed "
+        "book (`tools/notebooks.py`); do not edit. The sources are the `.md` files of the "
+        "main branch.\n")
+    return written
 
 
 def links_for(book: Mapping, docname: str, site_url: str | None) -> Links:
@@ -700,19 +745,20 @@ def install_for(book: Mapping, site_url: str | None) -> Install:
                    repository_url=book.get("repository_url"), ref=book.get("ref", "main"))
 
 
-def write_site_notebooks(book: Mapping, *, build_dir, site_url: str | None) -> list:
+def write_site_notebooks(book: Mapping, *, build_dir, site_url: str | None,
+                         html_dir=None) -> list:
     """Convert every chapter notebook of ``book`` and write it next to its page.
 
     ``book["executed"]`` maps each chapter to its executed notebook, relative to
     ``build_dir`` (fotools_downloads.executed_notebook decides where that is); its
-    ``.glue.json`` is read when present.
+    ``.glue.json`` is read when present. ``html_dir`` defaults to the build's own.
     Each notebook goes to ``<html>/<docname>.ipynb`` (next to the page) and to
     ``<html>/_sources/<docname>.ipynb`` (the page's download button).
     """
     import json
     from pathlib import Path
 
-    html_dir = Path(build_dir) / book.get("html", "html")
+    html_dir = Path(html_dir or Path(build_dir) / book.get("html", "html"))
     written = []
     for docname, rel in book["executed"].items():
         path = Path(build_dir) / rel
@@ -730,7 +776,7 @@ def write_site_notebooks(book: Mapping, *, build_dir, site_url: str | None) -> l
 
 
 def main(argv=None) -> int:
-    """Re-convert a built site's notebooks for another site address (tests, mirrors)."""
+    """Re-convert a built site's notebooks for another site address, or --publish them."""
     import argparse
     import json
     from pathlib import Path
@@ -739,7 +785,13 @@ def main(argv=None) -> int:
     parser.add_argument("--build", type=Path, default=Path("_build"),
                         help="the build folder holding html/, jupyter_execute/, notebooks/")
     parser.add_argument("--site-url", default=None, help="the address the site is served at")
+    parser.add_argument("--publish", type=Path, default=None, metavar="DIR",
+                        help="instead, copy the notebooks into DIR as the notebooks branch")
     args = parser.parse_args(argv)
+    if args.publish is not None:
+        written = publish_tree(args.build, args.publish)
+        print(f"copied {len(written)} notebooks into {args.publish}")
+        return 0
     book = json.loads((args.build / "notebooks" / BOOK_JSON).read_text())
     written = write_site_notebooks(book, build_dir=args.build, site_url=args.site_url)
     print(f"wrote {len(written)} notebooks for {args.site_url or 'relative links'}")

@@ -1,20 +1,23 @@
 """Write the student edition of the book: ``make student``.
 
 For every chapter in ``_toc.yml`` that is a notebook (except the lecturer's
-notes), this writes ``_build/student/<chapter>.ipynb`` (via jupytext) with
+notes), this writes ``_build/student/<chapter>.ipynb``. It is made by the same
+converter as the book's downloadable notebooks (``tools/notebooks.py``, from the
+executed chapter that ``make book`` left, so every glued number is filled in and
+no raw MyST remains), with
 
 * every sphinx-exercise solution block removed: its text, its code cells and
-  so their outputs (the notebooks are written unexecuted, with no outputs);
-* each exercise kept, as plain Markdown headed "Exercise <label>", and
-  followed by an answer cell::
+  so their outputs (the notebooks carry no outputs at all);
+* each exercise kept, under a plain "Exercise N.M" heading, and followed by an
+  answer cell::
 
       answer = None  # your answer here: <what, as which type>
       fo.exercises.check("ex-carlson-1", answer)
 
 and a zip, ``_build/student/fotools-student.zip``, that a lecturer can hand
-out: the notebooks, a README, ``requirements.txt`` (with its
-``constraints.txt``) and the ``fotools`` package
-itself (so that ``import fotools`` works next to the notebooks).
+out: the notebooks, a README, the fotools wheel and a ``requirements.txt``
+(with ``constraints.txt``) that installs it with JupyterLab: the README's one
+install step is ``pip install -r requirements.txt``.
 
 Design of the empty answers: ``fotools.exercises.check`` raises
 ``NotAnsweredError("not answered yet")`` while the answer is ``None``. Each
@@ -29,18 +32,19 @@ Selected Cell and All Below" continues past it.
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import shutil
 import sys
 import zipfile
 from pathlib import Path
 
-import jupytext
 import nbformat
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "_build" / "student"
+BUILD = ROOT / "_build"
+OUT = BUILD / "student"
 ZIP_NAME = "fotools-student.zip"
 EXCLUDE = {"book/lecturer"}  # never hand the lecturer's notes out
 ANSWER_TAG = "raises-exception"
@@ -49,11 +53,6 @@ _FENCE = r"(?P<fence>`{3,}|:{3,})"
 _SOL_START = re.compile(_FENCE + r"\{solution-start\}\s*(?P<label>\S+)?")
 _SOL_END = re.compile(_FENCE + r"\{solution-end\}")
 _SOL_PLAIN = re.compile(_FENCE + r"\{solution\}\s*(?P<label>\S+)?")
-_EX_START = re.compile(_FENCE + r"\{exercise-start\}")
-_EX_END = re.compile(_FENCE + r"\{exercise-end\}")
-_EX_PLAIN = re.compile(_FENCE + r"\{exercise\}")
-_LABEL = re.compile(r"^:label:\s*(\S+)")
-_OPTION = re.compile(r"^:[\w-]+:")
 
 
 def toc_chapters(root: Path = ROOT) -> list[Path]:
@@ -95,141 +94,97 @@ def solution_blocks(md_text: str) -> list[tuple[str, str]]:
     return blocks
 
 
-def student_notebook(md: Path) -> nbformat.NotebookNode:
-    """The student version of one chapter (see the module docstring)."""
+def _converter():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("fotools_notebooks",
+                                                  ROOT / "tools" / "notebooks.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("fotools_notebooks", mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def book_data(build_dir: Path = BUILD) -> dict:
+    """What the book build saved for the notebook converter (``<build>/notebooks/book.json``)."""
+    path = Path(build_dir) / "notebooks" / "book.json"
+    if not path.exists():
+        raise FileNotFoundError(f"{path} is missing: the student edition is made from the "
+                                "executed book, so build it first (make book)")
+    return json.loads(path.read_text())
+
+
+def _answer_cells(label: str | None, *, has_fo: bool) -> list:
     from fotools import exercises
 
-    nb = jupytext.read(md)
-    out = nbformat.v4.new_notebook(metadata={k: v for k, v in nb.metadata.items()
-                                             if k != "jupytext"})
-    state = {"mode": "text", "fence": None, "label": None, "ex_fence": None}
-    pending: list[str] = []
-    has_fo = any(c.cell_type == "code" and "import fotools as fo" in c.source for c in nb.cells)
-
-    def flush():
-        text = "\n".join(pending).strip("\n")
-        pending.clear()
-        if text.strip():
-            out.cells.append(nbformat.v4.new_markdown_cell(text))
-
-    def answer_cell(label):
-        flush()
-        if label in exercises.labels():
-            ex = exercises.exercise(label)
-            src = (("import fotools as fo\n" if not has_fo else "")
-                   + f"answer = None  # your answer here: {ex.what}, as {ex.expected_type}\n"
-                   f'fo.exercises.check("{label}", answer)')
-            out.cells.append(nbformat.v4.new_code_cell(src, metadata={"tags": [ANSWER_TAG]}))
-        else:
-            out.cells.append(nbformat.v4.new_markdown_cell(
+    if label in exercises.labels():
+        ex = exercises.exercise(label)
+        src = (("import fotools as fo\n" if not has_fo else "")
+               + f"answer = None  # your answer here: {ex.what}, as {ex.expected_type}\n"
+               f'fo.exercises.check("{label}", answer)')
+        return [nbformat.v4.new_code_cell(src, metadata={"tags": [ANSWER_TAG]})]
+    return [nbformat.v4.new_markdown_cell(
                 f"*Exercise {label} has no automatic check: work in the cell below and "
-                "compare with the book's solution.*"))
-            out.cells.append(nbformat.v4.new_code_cell("# your work here"))
-
-    for cell in nb.cells:
-        if cell.cell_type == "code":
-            if state["mode"] == "text":
-                flush()
-                out.cells.append(nbformat.v4.new_code_cell(cell.source,
-                                                           metadata=dict(cell.metadata)))
-            continue
-        lines = cell.source.splitlines()
-        i = 0
-        while i < len(lines):
-            line = lines[i]
-            mode = state["mode"]
-            if mode == "text":
-                m_gated, m_plain = _SOL_START.match(line), _SOL_PLAIN.match(line)
-                if m_gated or m_plain:
-                    m = m_gated or m_plain
-                    state.update(mode="solution", label=m.group("label"),
-                                 fence="gated" if m_gated else m.group("fence"))
-                elif _EX_START.match(line) or _EX_PLAIN.match(line):
-                    fence = _fence_of(line)
-                    label, j = _read_options(lines, i + 1)
-                    pending.append(f"**Exercise {label}**" if label else "**Exercise**")
-                    pending.append("")
-                    if _EX_PLAIN.match(line):  # body inside the fence: keep it, drop the fence
-                        state["ex_fence"] = fence
-                    elif j < len(lines) and lines[j].strip() == fence:
-                        j += 1  # the closing fence of the gated start directive
-                    i = j
-                    continue
-                elif _EX_END.match(line):
-                    j = i + 1
-                    if j < len(lines) and lines[j].strip() == _fence_of(line):
-                        j += 1
-                    i = j
-                    continue
-                elif state["ex_fence"] and line.strip() == state["ex_fence"]:
-                    state["ex_fence"] = None
-                else:
-                    pending.append(line)
-            elif mode == "solution":
-                if state["fence"] == "gated" and _SOL_END.match(line):
-                    state["mode"] = "closing"
-                    state["closing_fence"] = _fence_of(line)
-                elif state["fence"] != "gated" and line.strip() == state["fence"]:
-                    state["mode"] = "text"
-                    answer_cell(state["label"])
-            elif mode == "closing":
-                state["mode"] = "text"
-                answer_cell(state["label"])
-                if line.strip() != state["closing_fence"]:
-                    continue  # not a fence: handle this line as text
-            i += 1
-    if state["mode"] == "closing":
-        state["mode"] = "text"
-        answer_cell(state["label"])
-    flush()
-    return out
+                "compare with the book's solution.*"),
+            nbformat.v4.new_code_cell("# your work here")]
 
 
-def build(out: Path = OUT, root: Path = ROOT) -> tuple[list[Path], Path]:
+def student_notebook(docname: str, book: dict, build_dir: Path = BUILD) -> nbformat.NotebookNode:
+    """The student version of one chapter: the book's converter (tools/notebooks.py) on
+    the executed chapter, without solutions and without outputs (module docstring)."""
+    conv = _converter()
+    path = Path(build_dir) / book["executed"][docname]
+    nb = nbformat.read(path, as_version=4)
+    glue_path = path.with_suffix(".glue.json")
+    glue = {k: v.get("data", v) for k, v in json.loads(glue_path.read_text()).items()} \
+        if glue_path.exists() else None
+    has_fo = any(c.cell_type == "code" and "import fotools as fo" in c.source for c in nb.cells)
+    site_url = book.get("site_url")
+    return conv.convert(nb, links=conv.links_for(book, docname, site_url),
+                        install=conv.install_for(book, site_url), glue=glue,
+                        solutions=False, keep_outputs=False,
+                        answer_cells=lambda label: _answer_cells(label, has_fo=has_fo))
+
+
+def build(out: Path = OUT, root: Path = ROOT, build_dir: Path = BUILD) -> tuple[list[Path], Path]:
     """Write the student notebooks and the zip into ``out``; return (notebooks, zip)."""
+    book = book_data(build_dir)
     out.mkdir(parents=True, exist_ok=True)
     notebooks = []
     for md in student_chapters(root):
+        docname = md.relative_to(root).with_suffix("").as_posix()
         path = out / f"{md.stem}.ipynb"
-        nbformat.write(student_notebook(md), path)
+        nbformat.write(student_notebook(docname, book, build_dir), path)
         notebooks.append(path)
+    wheel = Path(build_dir) / book.get("html", "html") / "_downloads" / book["wheel"]
+    shutil.copy(wheel, out / wheel.name)
     readme = out / "README.md"
-    readme.write_text(_README)
-    pins = [out / name for name in ("requirements.txt", "constraints.txt")]
-    for p in pins:  # requirements.txt reads its transitive pins from constraints.txt
-        shutil.copy(root / p.name, p)
+    readme.write_text(_README.format(wheel=wheel.name))
+    (out / "requirements.txt").write_text(_REQUIREMENTS.format(wheel=wheel.name))
+    shutil.copy(root / "constraints.txt", out / "constraints.txt")
+    extras = [readme, out / "requirements.txt", out / "constraints.txt", out / wheel.name]
     zpath = out / ZIP_NAME
     with zipfile.ZipFile(zpath, "w", zipfile.ZIP_DEFLATED) as z:
-        for p in [*notebooks, readme, *pins]:
+        for p in [*notebooks, *extras]:
             z.write(p, f"fotools-student/{p.name}")
-        pkg = root / "src" / "fotools"
-        for p in sorted(pkg.rglob("*")):
-            if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc":
-                z.write(p, f"fotools-student/fotools/{p.relative_to(pkg).as_posix()}")
     return notebooks, zpath
 
 
-def _fence_of(line: str) -> str:
-    return re.match(_FENCE, line).group("fence")
-
-
-def _read_options(lines: list[str], j: int) -> tuple[str | None, int]:
-    """Skip directive option lines from ``j``; return (the :label: value, next index)."""
-    label = None
-    while j < len(lines) and _OPTION.match(lines[j]):
-        m = _LABEL.match(lines[j])
-        if m:
-            label = m.group(1)
-        j += 1
-    return label, j
-
+_REQUIREMENTS = """\
+# fotools (distribution "fotools-isodamped") with its explorers, from the wheel in this
+# folder, and JupyterLab to run the notebooks; constraints.txt pins the versions the
+# book was built with
+-c constraints.txt
+./{wheel}[widgets]
+jupyterlab
+"""
 
 _README = """\
 # fotools: student notebooks
 
 One notebook per chapter of the book "Iso-damped PID loops with fractional-order
-phase shapers". The exercises are in the notebooks; each is followed by an answer
-cell:
+phase shapers", with every number of the text filled in. The exercises are in the
+notebooks; each is followed by an answer cell:
 
     answer = None  # your answer here
     fo.exercises.check("ex-carlson-1", answer)
@@ -242,13 +197,15 @@ is expected.
 
 ## Running the notebooks
 
-    python3.11 -m venv .venv && . .venv/bin/activate
+In this folder, with Python 3.11 or newer:
+
+    python3 -m venv .venv && . .venv/bin/activate
     pip install -r requirements.txt
     jupyter lab
 
-The folder `fotools/` next to the notebooks is the course library; the notebooks
-import it from here. In JupyterLab, "Run All" stops at the first empty answer
-cell; use "Run Selected Cell and All Below" to carry on past it.
+`requirements.txt` installs the course library `fotools` from the wheel in this
+folder ({wheel}) and JupyterLab. In JupyterLab, "Run All" stops at the first empty
+answer cell; use "Run Selected Cell and All Below" to carry on past it.
 """
 
 

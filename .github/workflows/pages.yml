@@ -6,7 +6,7 @@ on:
     branches: [main]
   workflow_dispatch:
 permissions:
-  contents: read
+  contents: write   # the generated notebooks are pushed to the `notebooks` branch (Colab)
   pages: write
   id-token: write
 concurrency:
@@ -38,6 +38,21 @@ jobs:
         env:
           FOTOOLS_BASE_PATH: ${{ steps.pages.outputs.base_path }}
           FOTOOLS_SITE_URL: ${{ steps.pages.outputs.base_url }}
+      # Colab opens .ipynb files from a GitHub branch: publish the generated notebooks
+      # (tools/notebooks.py --publish: <page>.ipynb, e.g. book/carlson.ipynb) to the
+      # `notebooks` branch, where each page's Colab button points.
+      - name: publish the notebooks to the notebooks branch
+        run: |
+          .venv/bin/python tools/notebooks.py --publish _build/notebooks-branch
+          cd _build/notebooks-branch
+          git init -q -b notebooks
+          git add -A
+          git -c user.name="github-actions[bot]" \
+              -c user.email="41898282+github-actions[bot]@users.noreply.github.com" \
+              commit -q -m "Generated notebooks of ${GITHUB_SHA}"
+          git push -q -f "https://x-access-token:${GITHUB_TOKEN}@github.com/${GITHUB_REPOSITORY}.git" notebooks
+        env:
+          GITHUB_TOKEN: ${{ secrets.GITHUB_TOKEN }}
       - uses: actions/upload-pages-artifact@v3
         with:
           path: _build/html

@@ -65,6 +65,23 @@ def _offer_ipynb(app, pagename, templatename, context, doctree):
         context["ipynb_source"] = f"{pagename}.ipynb"
 
 
+def _colab_to_published(app, pagename, templatename, context, doctree):
+    """Point the Colab button at the generated notebook on the published branch (the
+    theme would link the .md source, which Colab cannot open); drop it off GitHub."""
+    repo = (app.config.html_theme_options or {}).get("repository_url", "")
+    url = _converter().colab_url(repo, pagename)
+    for button in context.get("header_buttons", []):
+        items = button.get("buttons") if isinstance(button, dict) else None
+        if not items:
+            continue
+        for item in list(items):
+            if item.get("text") == "Colab":
+                if url is None:
+                    items.remove(item)
+                else:
+                    item["url"] = url
+
+
 # ---- the wheel ------------------------------------------------------------------------
 
 def project_version(root: Path = ROOT) -> tuple[str, str]:
@@ -184,7 +201,7 @@ def _write_notebooks(app, exception):
             executed[docname] = path.relative_to(build_dir).as_posix() \
                 if path.is_relative_to(build_dir) else str(path)
     book = {**links_data(app), "executed": executed, "html": outdir.relative_to(build_dir)
-            .as_posix(), "version": version, "wheel": wheel.name,
+            .as_posix(), "version": version, "wheel": wheel.name, "site_url": site_url,
             "repository_url": (app.config.html_theme_options or {}).get("repository_url"),
             "ref": (app.config.html_theme_options or {}).get("repository_branch") or "main"}
     store = build_dir / "notebooks"
@@ -196,5 +213,7 @@ def _write_notebooks(app, exception):
 def setup(app):
     # before sphinx-book-theme builds its header buttons (priority 500)
     app.connect("html-page-context", _offer_ipynb, priority=400)
+    # after sphinx-book-theme's launch buttons (priority 501)
+    app.connect("html-page-context", _colab_to_published, priority=900)
     app.connect("build-finished", _write_notebooks)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
