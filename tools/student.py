@@ -95,14 +95,13 @@ def solution_blocks(md_text: str) -> list[tuple[str, str]]:
 
 
 def _converter():
-    import importlib.util
+    """tools/notebooks.py, the converter the book's downloads use."""
+    here = str(Path(__file__).resolve().parent)
+    if here not in sys.path:
+        sys.path.insert(0, here)
+    import notebooks
 
-    spec = importlib.util.spec_from_file_location("fotools_notebooks",
-                                                  ROOT / "tools" / "notebooks.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("fotools_notebooks", mod)
-    spec.loader.exec_module(mod)
-    return mod
+    return notebooks
 
 
 def book_data(build_dir: Path = BUILD) -> dict:
