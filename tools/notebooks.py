@@ -270,6 +270,7 @@ class _Converter:
         self.links, self.glue = links, glue
         self.solutions, self.answer_cells = solutions, answer_cells
         self.solution = None  # label of the open gated solution, or None
+        self.solution_shown = False  # has the open solution a <details> cell yet?
         self.pending: list = []
 
     # -- cells ------------------------------------------------------------------------
@@ -277,13 +278,14 @@ class _Converter:
         cells, text = [], []
 
         def flush():
-            body = "\n".join(text).strip("\n")
+            body = re.sub(r"\n{3,}", "\n\n", "\n".join(text)).strip("\n")
             text.clear()
             if body.strip():
                 if self.solution is not None:
                     if not self.solutions:
                         return
                     body = _details(self._solution_title(self.solution), body)
+                    self.solution_shown = True
                 cells.append(nbformat.v4.new_markdown_cell(body))
 
         lines = source.splitlines()
@@ -297,6 +299,7 @@ class _Converter:
                 if name == "solution-start":
                     flush()
                     self.solution = m.group("args") or None
+                    self.solution_shown = False
                     i = j
                     continue
                 if name == "solution-end":
@@ -308,6 +311,7 @@ class _Converter:
                 body, j = _body(lines, i + 1, m.group("fence"))
                 flush()
                 self.solution = m.group("args") or None
+                self.solution_shown = False
                 text += self._blocks([ln for ln in body if not _OPTION.match(ln)])
                 flush()
                 cells += self._close_solution()
@@ -335,18 +339,24 @@ class _Converter:
             jup["source_hidden"] = True
         if {"remove-output", "remove-cell"} & set(tags):
             jup["outputs_hidden"] = True
+        head = []
         if self.solution is not None:
             if not self.solutions:
                 return []
             jup.update(source_hidden=True, outputs_hidden=True)
             new.metadata["tags"] = [*tags, "solution"]
+            if not self.solution_shown:  # a solution that is code only: say where it is
+                head = [nbformat.v4.new_markdown_cell(_details(
+                    self._solution_title(self.solution),
+                    "The solution is the folded code cell below: expand it to read it."))]
+                self.solution_shown = True
         if jup:
             new.metadata["jupyter"] = jup
         if keep_outputs:
             new.execution_count = cell.get("execution_count")
             new.outputs = [o for o in (self._output(o) for o in cell.get("outputs", []))
                            if o is not None]
-        cells = [new]
+        cells = [*head, new]
         fig = (cell.metadata.get("mystnb") or {}).get("figure") or {}
         if fig.get("caption"):
             name = fig.get("name")

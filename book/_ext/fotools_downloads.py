@@ -166,10 +166,12 @@ def links_data(app) -> dict:
         anchor = f"equation-{label}"
         nums = figs.get(doc, {}).get("displaymath", {}).get(anchor)
         equations[label] = [doc, anchor, "", _number(nums) if nums else str(eqno), "equation"]
+    from pybtex.richtext import Text
+
     citations = {}
     for c in env.domaindata.get("cite", {}).get("citations", []):
-        people = [p.last_names[-1] if p.last_names else str(p)
-                  for p in c.entry.persons.get("author", [])]
+        people = [Text.from_latex(" ".join(p.prelast_names + p.last_names) or str(p))
+                  .render_as("text") for p in c.entry.persons.get("author", [])]
         who = (people[0] if len(people) == 1 else " and ".join(people) if len(people) == 2
                else f"{people[0]} et al." if people else c.key)
         text = f"{who}, {c.entry.fields.get('year', 'n.d.')}"

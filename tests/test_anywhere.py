@@ -1,0 +1,632 @@
+"""Notebooks that run anywhere (issue 14): the converter, the built notebooks, the wheel,
+the launch buttons, and fresh virtual environments that install only what a reader has.
+
+* ``convert`` on small notebooks: each MyST construct has one expected plain form.
+* On the built site: every chapter has a generated notebook next to its page with no
+  raw MyST, the glued numbers (checked against closed forms), every output and every
+  explorer's static figure; each link in it points at a page and anchor that exist.
+* Fresh venvs (marker ``venv``, slow; one per purpose): the wheel alone imports and
+  computes, and with ``[widgets]`` builds an explorer; three notebooks downloaded from
+  the served site run top to bottom from an empty folder; the student zip runs after
+  its README's one install step.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+import zipfile
+from html.parser import HTMLParser
+from pathlib import Path
+from urllib.parse import parse_qs, unquote, urldefrag, urlsplit
+
+import nbformat
+import pytest
+import yaml
+from conftest import load_script
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))  # tools/notebooks.py, as tools/student.py imports it
+import notebooks as nbconv  # noqa: E402
+
+student = load_script(ROOT / "tools" / "student.py")
+Target, Links, Install = nbconv.Target, nbconv.Links, nbconv.Install
+
+NOTEBOOK_CHAPTERS = [md.relative_to(ROOT).with_suffix("").as_posix()
+                     for md in student.toc_chapters() if student.is_notebook(md)]
+
+
+# ---- the converter on small notebooks --------------------------------------------------
+
+def _links(site_url=None):
+    return Links(
+        docname="book/carlson", site_url=site_url,
+        docs={"book/carlson": "Carlson's iteration", "book/routh": "Routh's criterion",
+              "book/api": "API"},
+        labels={"fig-a": Target("book/routh", "fig-a", "caption", "4.2", "figure"),
+                "ex-carlson-1": Target("book/carlson", "ex-carlson-1", "Exercise 2.1", "2.1",
+                                       "exercise"),
+                "sec-x": Target("book/routh", "sec-x", "A section", "4.3", "section")},
+        equations={"eq-first": Target("book/carlson", "equation-eq-first", "", "2.1",
+                                      "equation")},
+        citations={"carlson1964": Target("book/bibliography", "id4",
+                                         "Carlson and Halijak, 1964", "", "citation")},
+        objects={"fotools.carlson.carlson": Target("book/api", "fotools.carlson.carlson")})
+
+
+def _record(name, plain, **more):
+    data = {f"application/papermill.record/{k}": v for k, v in {"text/plain": plain,
+                                                                 **more}.items()}
+    return nbformat.v4.new_output("display_data", data=data, metadata={
+        "scrapbook": {"name": name, "mime_prefix": "application/papermill.record/"}})
+
+
+def _chapter(*cells):
+    nb = nbformat.v4.new_notebook(metadata={"kernelspec": {"name": "python3",
+                                                           "display_name": "Python 3",
+                                                           "language": "python"},
+                                            "jupytext": {"x": 1}})
+    nb.cells = list(cells)
+    return nb
+
+
+def _glue_cell():
+    cell = nbformat.v4.new_code_cell("from myst_nb import glue\nglue('q', 1/3, display=False)")
+    cell.outputs = [_record("q", repr(1 / 3)),
+                    _record("roots", "<Markdown>", **{"text/markdown": "{math}`\\pm 2 j`"})]
+    return cell
+
+
+def test_inline_roles_become_values_and_links():
+    nb = _chapter(_glue_cell(), nbformat.v4.new_markdown_cell(
+        "(ch-x)=\n# Title\n\n$q =$ {glue:text}`q:.4f`, roots {glue:md}`roots:myst`; see "
+        "{doc}`routh`, {numref}`fig-a`, {ref}`sec-x`, {ref}`ex-carlson-1`, {eq}`eq-first` "
+        "and {cite}`carlson1964`; {func}`fotools.carlson` and {math}`s^q`."))
+    out = nbconv.convert(nb, links=_links())
+    md = out.cells[1].source
+    assert md == (
+        "# Title\n\n$q =$ 0.3333, roots $\\pm 2 j$; see [Routh's criterion](routh.html), "
+        "[Fig. 4.2](routh.html#fig-a), [A section](routh.html#sec-x), "
+        "[Exercise 2.1](carlson.html#ex-carlson-1), [(2.1)](carlson.html#equation-eq-first) "
+        "and \\[[Carlson and Halijak, 1964](bibliography.html#id4)\\]; "
+        "[`fotools.carlson()`](api.html#fotools.carlson.carlson) and $s^q$.")
+    # the glue records are gone from the outputs, myst_nb is optional in the code
+    assert out.cells[0].outputs == []
+    assert "except ImportError:" in out.cells[0].source
+    assert "jupytext" not in out.metadata and out.metadata["kernelspec"]["name"] == "python3"
+
+
+def test_links_are_absolute_when_the_site_is_known():
+    nb = _chapter(nbformat.v4.new_markdown_cell("{numref}`fig-a`"))
+    out = nbconv.convert(nb, links=_links("https://owner.github.io/fotools/"))
+    assert out.cells[0].source == "[Fig. 4.2](https://owner.github.io/fotools/book/routh.html#fig-a)"
+
+
+def test_blocks_admonitions_equations_exercises_and_folded_solutions():
+    solution_code = nbformat.v4.new_code_cell("fo.exercises.check('ex-carlson-1', a)")
+    solution_code.outputs = [nbformat.v4.new_output("stream", text="right\n")]
+    nb = _chapter(
+        nbformat.v4.new_markdown_cell(
+            "$$\nx = 1\n$$ (eq-first)\n\n```{admonition} Reproduction note\nThe paper "
+            "errs, {eq}`eq-first`.\n```\n\n```{math}\n:label: eq-first\ny = 2\n```\n\n"
+            "```{exercise-start}\n:label: ex-carlson-1\n```\nDerive it.\n```{exercise-end}\n"
+            "```\n\n```{solution-start} ex-carlson-1\n:class: dropdown\n```\nFrom the form."),
+        solution_code,
+        nbformat.v4.new_markdown_cell("```{solution-end}\n```\nAfter."))
+    out = nbconv.convert(nb, links=_links())
+    first, sol_text, code, after = out.cells
+    assert first.source == (
+        "$$\nx = 1\n\\tag{2.1}\n$$\n\n> **Reproduction note**\n>\n> The paper errs, "
+        "[(2.1)](carlson.html#equation-eq-first).\n\n$$\ny = 2\n\\tag{2.1}\n$$\n\n"
+        "#### Exercise 2.1\n\nDerive it.")
+    assert sol_text.source == ("<details>\n<summary>Solution to Exercise 2.1</summary>\n\n"
+                               "From the form.\n\n</details>")
+    assert code.metadata["jupyter"] == {"source_hidden": True, "outputs_hidden": True}
+    assert code.outputs[0]["text"] == "right\n"
+    assert after.source == "After."
+    for cell in out.cells:
+        assert nbconv.raw_myst(cell.source) == [] if cell.cell_type == "markdown" else True
+
+
+def test_student_mode_drops_solutions_and_puts_answer_cells_in_their_place():
+    nb = _chapter(
+        nbformat.v4.new_markdown_cell("```{solution-start} ex-carlson-1\n```\nSecret."),
+        nbformat.v4.new_code_cell("secret_code()"),
+        nbformat.v4.new_markdown_cell("```{solution-end}\n```\nNext."))
+    out = nbconv.convert(nb, links=_links(), solutions=False, keep_outputs=False,
+                         answer_cells=lambda label: [nbformat.v4.new_code_cell(f"# {label}")])
+    assert [c.source for c in out.cells] == ["# ex-carlson-1", "Next."]
+
+
+def test_widget_output_becomes_a_note_and_the_static_figure_stays():
+    live = nbformat.v4.new_code_cell("fo.widgets.CarlsonExplorer(q=0.5, n=2)")
+    live.outputs = [nbformat.v4.new_output("execute_result", data={
+        "application/vnd.jupyter.widget-view+json": {"model_id": "abc", "version_major": 2,
+                                                     "version_minor": 0},
+        "text/plain": "<fotools.widgets.carlson.CarlsonExplorer object at 0x7f>"})]
+    static = nbformat.v4.new_code_cell("fo.widgets.CarlsonExplorer.static_plot(q=0.5, n=2);",
+                                       metadata={"mystnb": {"figure": {
+                                           "caption": "Static view, {eq}`eq-first`.",
+                                           "name": "fig-a"}}})
+    static.outputs = [nbformat.v4.new_output("display_data", data={"image/png": "iVBOR",
+                                                                   "text/plain": "<Figure>"})]
+    out = nbconv.convert(_chapter(live, static), links=_links())
+    note, fig, caption = out.cells
+    assert note.outputs[0]["data"]["text/plain"].startswith("CarlsonExplorer: a live explorer")
+    assert fig.outputs[0]["data"]["image/png"] == "iVBOR"
+    assert caption.source == "**Fig. 4.2.** Static view, [(2.1)](carlson.html#equation-eq-first)."
+
+
+@pytest.mark.parametrize("source", ["{foo}`bar`", "```{figure} x.png\n```",
+                                    "{glue:text}`missing`", "{numref}`nowhere`"])
+def test_what_cannot_be_converted_fails_loudly(source):
+    with pytest.raises(nbconv.ConversionError):
+        nbconv.convert(_chapter(nbformat.v4.new_markdown_cell(source)), links=_links())
+
+
+def test_the_install_cell_installs_only_another_version(monkeypatch, capsys):
+    import importlib.metadata
+
+    have = importlib.metadata.version(nbconv.DIST_NAME)
+    calls = []
+    monkeypatch.setattr(subprocess, "run", lambda cmd, check: calls.append(cmd))
+    url = "http://127.0.0.1:9/_downloads/w.whl"
+    exec(nbconv.install_cell(Install(version=have, wheel_url=url)).source, {})
+    assert calls == []
+    assert capsys.readouterr().out == f"fotools {have} is installed: nothing to do\n"
+    exec(nbconv.install_cell(Install(version="999.0", wheel_url=url)).source, {})
+    assert calls == [[sys.executable, "-m", "pip", "install", "--quiet",
+                      f"fotools-isodamped[widgets] @ {url}"]]
+    assert capsys.readouterr().out == f"installing fotools 999.0 from the wheel on {url}\n"
+    cell = nbconv.install_cell(Install(version="999.0", repository_url="https://github.com/o/r"))
+    assert "@ https://github.com/o/r/archive/main.zip" in cell.source
+    assert "from the repository https://github.com/o/r (main)" in cell.source
+
+
+def test_import_fotools_does_not_import_the_widget_stack():
+    code = ("import sys, fotools; assert 'traitlets' not in sys.modules, 'eager'; "
+            "assert 'anywidget' not in sys.modules; fotools.widgets.CarlsonExplorer; "
+            "assert 'traitlets' in sys.modules; print('widgets' in dir(fotools))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == "True", proc.stderr
+
+
+def test_pyproject_declares_what_fotools_imports():
+    import tomllib
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert project["name"] == nbconv.DIST_NAME
+    declared = {re.split(r"[<>=\[ ]", d)[0].lower() for d in project["dependencies"]}
+    extra = {re.split(r"[<>=\[ ]", d)[0].lower()
+             for d in project["optional-dependencies"]["widgets"]}
+    import ast
+
+    imported = set()
+    for path in (ROOT / "src" / "fotools").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                imported |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                imported.add(node.module.split(".")[0])
+    third_party = imported - set(sys.stdlib_module_names) - {"fotools", "__future__"}
+    widget_only = {"anywidget", "traitlets", "comm", "ipywidgets"}
+    assert third_party - widget_only <= declared, third_party - widget_only - declared
+    assert third_party & widget_only <= extra
+
+
+# ---- the built site --------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def build_dir(site_html):
+    return site_html.parent
+
+
+@pytest.fixture(scope="module")
+def book(build_dir):
+    return json.loads((build_dir / "notebooks" / nbconv.BOOK_JSON).read_text())
+
+
+def _notebook(site_html, docname):
+    return nbformat.read(site_html / f"{docname}.ipynb", as_version=4)
+
+
+@pytest.mark.book
+@pytest.mark.parametrize("docname", NOTEBOOK_CHAPTERS)
+def test_every_chapter_has_a_plain_notebook_with_no_raw_myst(site_html, build_dir, book,
+                                                             docname):
+    nb = _notebook(site_html, docname)
+    nbformat.validate(nb)
+    assert (site_html / "_sources" / f"{docname}.ipynb").read_bytes() == \
+        (site_html / f"{docname}.ipynb").read_bytes()
+    raw = [f for text in nbconv.markdown_texts(nb) for f in nbconv.raw_myst(text)]
+    assert raw == [], raw[:10]
+    assert "tags" in nb.cells[0].metadata and "fotools-install" in nb.cells[0].metadata.tags
+    # every output of the executed chapter is kept: figures, tables, printed text
+    executed = nbformat.read(build_dir / book["executed"][docname], as_version=4)
+
+    def count(n, mime):
+        return sum(mime in o.get("data", {}) for c in n.cells if c.cell_type == "code"
+                   for o in c.outputs if not o.get("metadata", {}).get("scrapbook"))
+
+    widgets = count(executed, "application/vnd.jupyter.widget-view+json")
+    assert count(nb, "image/png") == count(executed, "image/png")
+    assert count(nb, "text/plain") == count(executed, "text/plain")
+    assert count(nb, "text/html") == count(executed, "text/html") + widgets  # the notes
+    # every exercise under its number, each with its folded solution
+    text = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+    source = (ROOT / f"{docname}.md").read_text()
+    labels = re.findall(r"^```\{exercise-start\}\n:label:\s*(\S+)", source, flags=re.M)
+    for label in labels:
+        number = book["labels"][label][3]
+        assert f"\n#### Exercise {number}\n" in f"\n{text}\n", label
+        assert f"<summary>Solution to Exercise {number}</summary>" in text, label
+
+
+@pytest.mark.book
+def test_glued_numbers_are_in_the_notebook_text(site_html):
+    """Closed forms of what carlson.md glues: the paper's eq. 20 has alpha = 0.5, so
+    q = (1 - alpha)/(1 + alpha) = 1/3; for q = 1/2, alpha = 1/3 and the phase of
+    (s + alpha)/(alpha s + 1) at 1 rad/s is arctan(1/alpha) - arctan(alpha)."""
+    import math
+
+    text = "\n".join(c.source for c in _notebook(site_html, "book/carlson").cells)
+    q = (1 - 0.5) / (1 + 0.5)
+    assert f"$q =$ {q:.4f}" in text
+    alpha_half = (1 - 0.5) / (1 + 0.5)
+    assert f"$\\alpha =$ {alpha_half:.4f}" in text
+    phase = math.degrees(math.atan(1 / alpha_half) - math.atan(alpha_half))
+    assert f"{phase:.2f}°" in text
+
+
+@pytest.mark.book
+@pytest.mark.parametrize("docname", NOTEBOOK_CHAPTERS)
+def test_every_explorer_keeps_a_static_figure(site_html, docname):
+    cells = _notebook(site_html, docname).cells
+    for i, cell in enumerate(cells):
+        if cell.cell_type != "code":
+            continue
+        assert not any("application/vnd.jupyter.widget-view+json" in o.get("data", {})
+                       for o in cell.outputs)
+        if any("a live explorer" in str(o.get("data", {})) for o in cell.outputs):
+            after = [c for c in cells[i + 1:i + 3] if c.cell_type == "code"]
+            assert any("image/png" in o.get("data", {}) for c in after for o in c.outputs), \
+                f"{docname}: no static figure after {cell.source[:60]!r}"
+
+
+class _Ids(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.ids: set[str] = set()
+        self.links: list[tuple[str, str]] = []
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if a.get("id"):
+            self.ids.add(a["id"])
+        if tag == "a" and a.get("href"):
+            self.links.append((a.get("href"), "".join(v or "" for k, v in attrs
+                                                       if k == "class")))
+
+
+def _ids(path: Path) -> set[str]:
+    p = _Ids()
+    p.feed(path.read_text(encoding="utf-8"))
+    return p.ids
+
+
+@pytest.mark.book
+def test_every_link_in_the_notebooks_reaches_a_page_and_anchor(site_html, book):
+    assert not book.get("site_url"), "this test reads the relative-link build"
+    link = re.compile(r"\]\(([^)\s]+)\)")
+    seen = {}
+    for docname in NOTEBOOK_CHAPTERS:
+        for text in nbconv.markdown_texts(_notebook(site_html, docname)):
+            for href in link.findall(text):
+                if href.startswith(("http://", "https://", "data:")):
+                    continue
+                path, anchor = urldefrag(href)
+                page = (site_html / docname).parent / unquote(path)
+                assert page.exists(), f"{docname}: {href}"
+                if anchor:
+                    ids = seen.setdefault(page, _ids(page))
+                    assert anchor in ids, f"{docname}: {href} (no id {anchor!r})"
+
+
+@pytest.mark.book
+def test_the_wheel_is_served_with_a_stable_index(site_html, book):
+    wheel = site_html / "_downloads" / book["wheel"]
+    assert re.fullmatch(r"fotools_isodamped-\d+\.\d+\.\d+-py3-none-any\.whl", wheel.name)
+    with zipfile.ZipFile(wheel) as z:
+        names = z.namelist()
+        meta = z.read(next(n for n in names if n.endswith("METADATA"))).decode()
+    assert "fotools/widgets/carlson.js" in names and "fotools/exercises/__init__.py" in names
+    assert "Name: fotools-isodamped" in meta and "Provides-Extra: widgets" in meta
+    index = (site_html / "_downloads" / "simple" / "fotools-isodamped" / "index.html").read_text()
+    href = re.search(r'href="([^"]+)"', index).group(1)
+    target, sha = href.split("#sha256=")
+    assert (wheel.parent / "simple" / "fotools-isodamped" / target).resolve() == wheel.resolve()
+    assert hashlib.sha256(wheel.read_bytes()).hexdigest() == sha
+
+
+def _launch_links(page: Path) -> dict[str, str]:
+    p = _Ids()
+    p.feed(page.read_text(encoding="utf-8"))
+    return {name: href for href, _ in p.links
+            for name, host in (("binder", "mybinder.org"), ("colab", "colab.research.google"))
+            if host in href}
+
+
+def _git_files() -> set[str]:
+    proc = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0
+    return set(proc.stdout.split())
+
+
+@pytest.mark.book
+def test_launch_buttons_point_at_files_that_exist(site_html, book):
+    files = _git_files()
+    layout = nbconv.branch_layout(book)
+    repo = urlsplit(book["repository_url"]).path.strip("/")
+    for docname in NOTEBOOK_CHAPTERS:
+        links = _launch_links(site_html / f"{docname}.html")
+        assert set(links) == {"binder", "colab"}, (docname, links)
+        binder = urlsplit(links["binder"])
+        assert binder.path == f"/v2/gh/{repo}/main"
+        urlpath = parse_qs(binder.query)["urlpath"][0]
+        assert urlpath == f"lab/tree/{docname}.md" and f"{docname}.md" in files
+        colab = links["colab"]
+        prefix = f"https://colab.research.google.com/github/{repo}/blob/{nbconv.NOTEBOOK_BRANCH}/"
+        assert colab.startswith(prefix), colab
+        rel = colab.removeprefix(prefix)
+        assert rel in layout and (site_html / layout[rel]).exists(), colab
+    # Binder's environment: the repository's pins, which include jupytext
+    assert {"binder/requirements.txt", "binder/postBuild"} <= files
+    req = (ROOT / "binder" / "requirements.txt").read_text()
+    assert "-r ../requirements.txt" in req
+    assert re.search(r"^jupytext==", (ROOT / "requirements.txt").read_text(), flags=re.M)
+    assert os.access(ROOT / "binder" / "postBuild", os.X_OK)
+
+
+def test_the_pages_workflow_publishes_the_branch_colab_opens(tmp_path):
+    wf = yaml.safe_load((ROOT / ".github" / "workflows" / "pages.yml").read_text())
+    steps = wf["jobs"]["build"]["steps"]
+    names = [s.get("name", s.get("uses", "")) for s in steps]
+    publish = next(s for s in steps if "--publish" in s.get("run", ""))
+    assert names.index(publish["name"]) > names.index("make book")
+    m = re.search(r"tools/notebooks\.py --publish (\S+)\n\s*cd (\S+)", publish["run"])
+    assert m and m.group(1) == m.group(2)
+    assert f"git init -q -b {nbconv.NOTEBOOK_BRANCH}" in publish["run"]
+    assert re.search(rf"git push .* {nbconv.NOTEBOOK_BRANCH}$", publish["run"].strip())
+    assert wf["permissions"]["contents"] == "write"
+    # --publish writes exactly branch_layout's paths, from a build's book.json
+    build = tmp_path / "_build"
+    (build / "notebooks").mkdir(parents=True)
+    (build / "html" / "book").mkdir(parents=True)
+    book = {"executed": {"book/carlson": "jupyter_execute/book/carlson.ipynb"}}
+    (build / "notebooks" / nbconv.BOOK_JSON).write_text(json.dumps(book))
+    (build / "html" / "book" / "carlson.ipynb").write_text("{}")
+    nbconv.main(["--build", str(build), "--publish", str(tmp_path / "branch")])
+    published = {p.relative_to(tmp_path / "branch").as_posix()
+                 for p in (tmp_path / "branch").rglob("*.ipynb")}
+    assert published == set(nbconv.branch_layout(book)) == {"book/carlson.ipynb"}
+    assert nbconv.colab_url("https://github.com/o/r", "book/carlson").endswith(
+        f"/blob/{nbconv.NOTEBOOK_BRANCH}/book/carlson.ipynb")
+
+
+def test_make_lab_opens_the_generated_notebooks_and_src_the_sources():
+    def lab_cmd(*args):
+        proc = subprocess.run(["make", "-n", "lab", *args], cwd=ROOT, capture_output=True,
+                              text=True)
+        assert proc.returncode == 0, proc.stderr
+        return [ln for ln in proc.stdout.splitlines() if "jupyter lab" in ln]
+
+    (default,) = lab_cmd()
+    assert default.endswith("--notebook-dir=_build/lab")
+    (src,) = lab_cmd("SRC=1")
+    assert src.endswith("--notebook-dir=book")
+    dry = subprocess.run(["make", "-n", "lab"], cwd=ROOT, capture_output=True, text=True).stdout
+    assert "cp -u _build/html/book/*.ipynb _build/lab/" in dry
+
+
+# ---- fresh virtual environments ---------------------------------------------------------
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def served_site(tmp_path_factory, build_dir, book):
+    """A copy of the built site, its notebooks converted for the address it is served at
+    (http://127.0.0.1:<port>/), served by http.server; yields (url, html folder)."""
+    port = _free_port()
+    url = f"http://127.0.0.1:{port}/"
+    html = tmp_path_factory.mktemp("served") / "html"
+    shutil.copytree(build_dir / book.get("html", "html"), html)
+    nbconv.write_site_notebooks(book, build_dir=build_dir, site_url=url, html_dir=html)
+    proc = subprocess.Popen([sys.executable, "-m", "http.server", "--bind", "127.0.0.1",
+                             str(port)], cwd=html, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 15
+    while True:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+            break
+        except OSError:
+            if time.monotonic() > deadline:
+                proc.terminate()
+                pytest.fail("http.server did not start")
+            time.sleep(0.1)
+    yield url, html
+    proc.terminate()
+    proc.wait(timeout=10)
+
+
+def _venv(path: Path) -> Path:
+    """A fresh venv (no site packages) with Python 3.11; return its python."""
+    subprocess.run([shutil.which("python3.11") or sys.executable, "-m", "venv", str(path)],
+                   check=True)
+    return path / "bin" / "python"
+
+
+def _pip(python: Path, *args, cwd=None):
+    proc = subprocess.run([str(python), "-m", "pip", "install", "--quiet",
+                           "--disable-pip-version-check", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=1200)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+def _run(python: Path, code: str, cwd: Path) -> str:
+    proc = subprocess.run([str(python), "-c", code], cwd=cwd, capture_output=True, text=True,
+                          timeout=300, env={k: v for k, v in os.environ.items()
+                                            if k not in ("PYTHONPATH", "MPLBACKEND")})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return proc.stdout
+
+
+@pytest.mark.book
+@pytest.mark.venv
+def test_the_wheel_alone_installs_and_computes_then_the_extra_builds_an_explorer(
+        tmp_path, served_site, book):
+    url, _ = served_site
+    wheel_url = f"{url}_downloads/{book['wheel']}"
+    python = _venv(tmp_path / "venv")
+    _pip(python, wheel_url)  # pip resolves the declared dependencies from the registry
+    out = _run(python, (
+        "import sys, fotools\n"
+        "H = fotools.carlson(0.5, 2)\n"
+        "assert 'traitlets' not in sys.modules\n"
+        "import numpy as np\n"
+        "print(float(np.degrees(np.angle(H(1j)))))\n"
+        "try:\n    fotools.widgets\nexcept ModuleNotFoundError as e:\n    print(e)\n"), tmp_path)
+    phase, missing = out.splitlines()
+    assert float(phase) == pytest.approx(45.0, abs=1e-9)  # 2 steps for s^(1/2) at 1 rad/s
+    assert "fotools-isodamped[widgets]" in missing
+    _pip(python, f"fotools-isodamped[widgets] @ {wheel_url}")
+    out = _run(python, ("import fotools\n"
+                        "w = fotools.widgets.CarlsonExplorer(q=0.5, n=2)\n"
+                        "print(w.q, w.n, *w.band())"), tmp_path)
+    q, n, lo, hi = out.split()
+    assert (float(q), int(n)) == (0.5, 2) and 0 < float(lo) < 1 < float(hi)
+
+
+def _kernel(tmp_path: Path, python: Path, monkeypatch) -> str:
+    """A kernelspec for ``python`` (found through JUPYTER_PATH); return its name."""
+    name = "fotools-fresh"
+    spec = tmp_path / "jupyter" / "kernels" / name
+    spec.mkdir(parents=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [str(python), "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": "fresh venv", "language": "python",
+        "env": {"MPLBACKEND": "module://matplotlib_inline.backend_inline"}}))
+    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
+    monkeypatch.delenv("PYTHONPATH", raising=False)
+    return name
+
+
+def _execute(path: Path, kernel: str) -> nbformat.NotebookNode:
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, timeout=300, kernel_name=kernel,
+                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    return nb
+
+
+@pytest.mark.book
+@pytest.mark.venv
+def test_three_downloaded_notebooks_run_in_a_fresh_venv(tmp_path, served_site, monkeypatch,
+                                                        book):
+    url, _ = served_site
+    python = _venv(tmp_path / "venv")
+    _pip(python, "ipykernel")  # a bare Jupyter kernel: fotools comes from the first cell
+    kernel = _kernel(tmp_path, python, monkeypatch)
+    work = tmp_path / "empty"
+    work.mkdir()
+    for docname in ("book/dead_time", "book/explorers", "book/carlson"):
+        path = work / f"{Path(docname).name}.ipynb"
+        urllib.request.urlretrieve(f"{url}{docname}.ipynb", path)
+        nb = _execute(path, kernel)
+        first = "".join(o.get("text", "") for o in nb.cells[0].outputs)
+        if docname == "book/dead_time":
+            assert first == (f"installing fotools {book['version']} from the wheel on "
+                             f"{url}_downloads/{book['wheel']}\n")
+        else:
+            assert first == f"fotools {book['version']} is installed: nothing to do\n"
+        errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
+                  if o.output_type == "error"]
+        assert errors == [], (docname, errors[:1])
+        figures = sum("image/png" in o.get("data", {}) for c in nb.cells
+                      if c.cell_type == "code" for o in c.outputs)
+        assert figures > 0
+        if docname == "book/explorers":  # run, each explorer is a live widget again
+            live = sum("application/vnd.jupyter.widget-view+json" in o.get("data", {})
+                       for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+            assert live == 4
+
+
+@pytest.mark.book
+@pytest.mark.venv
+def test_the_student_zip_runs_after_its_one_install_step(tmp_path, build_dir, monkeypatch):
+    _, zpath = student.build(tmp_path / "student", build_dir=build_dir)
+    with zipfile.ZipFile(zpath) as z:
+        z.extractall(tmp_path / "unzipped")
+    folder = tmp_path / "unzipped" / "fotools-student"
+    readme = (folder / "README.md").read_text()
+    assert "    pip install -r requirements.txt\n" in readme
+    python = _venv(tmp_path / "venv")
+    _pip(python, "-r", "requirements.txt", cwd=folder)  # the README's install step
+    kernel = _kernel(tmp_path, python, monkeypatch)
+    for name in ("carlson", "dead_time"):
+        nb = _execute(folder / f"{name}.ipynb", kernel)
+        for c in nb.cells:
+            if c.cell_type != "code":
+                continue
+            errors = [o.ename for o in c.outputs if o.output_type == "error"]
+            expected = ["NotAnsweredError"] if "fo.exercises.check(" in c.source else []
+            assert errors == expected, (name, c.source[:200], errors)
+
+
+# ---- JupyterLab, from a generated notebook --------------------------------------------
+
+def _paths(box) -> list[str]:
+    return box.locator("path.fo-line").evaluate_all("els => els.map(e => e.getAttribute('d'))")
+
+
+@pytest.mark.book
+@pytest.mark.browser
+@pytest.mark.jupyterlab
+def test_explorers_render_and_respond_in_jupyterlab_from_the_generated_notebook(
+        tmp_path, site_html, chromium, lab_server, run_in_lab):
+    with lab_server(tmp_path, site_html / "book" / "explorers.ipynb") as url:
+        ctx = chromium.new_context(viewport={"width": 1280, "height": 900})
+        blocked = []
+        ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(url)
+                  else (blocked.append(r.request.url), r.abort()))
+        page = ctx.new_page()
+        errors = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        try:
+            run_in_lab(page, url, "explorers.ipynb", ".fo-explorer", 4)
+            box = page.locator(".fo-explorer").nth(0)  # Carlson's approximant
+            box.scroll_into_view_if_needed()
+            before = _paths(box)
+            slider = box.locator("input[type=range]").first
+            slider.evaluate("el => { el.value = String(Number(el.max)); "
+                            "el.dispatchEvent(new Event('input')); }")
+            page.wait_for_timeout(200)
+            assert _paths(box) != before
+            # the cell the reader saw unrun said how to get the explorer
+            assert page.locator(".jp-Notebook").inner_text().count("live explorer") == 0
+            assert not errors, errors
+        finally:
+            ctx.close()
