@@ -324,20 +324,27 @@ def _ids(path: Path) -> set[str]:
 
 @pytest.mark.book
 def test_every_link_in_the_notebooks_reaches_a_page_and_anchor(site_html, book):
-    assert not book.get("site_url"), "this test reads the relative-link build"
+    site = book.get("site_url") or None  # links are absolute when the build knew the site
     link = re.compile(r"\]\(([^)\s]+)\)")
     seen = {}
+    checked = 0
     for docname in NOTEBOOK_CHAPTERS:
         for text in nbconv.markdown_texts(_notebook(site_html, docname)):
             for href in link.findall(text):
-                if href.startswith(("http://", "https://", "data:")):
+                if site and href.startswith(site):
+                    path, anchor = urldefrag(href.removeprefix(site))
+                    page = site_html / unquote(path)
+                elif href.startswith(("http://", "https://", "data:")):
                     continue
-                path, anchor = urldefrag(href)
-                page = (site_html / docname).parent / unquote(path)
+                else:
+                    path, anchor = urldefrag(href)
+                    page = (site_html / docname).parent / unquote(path)
+                checked += 1
                 assert page.exists(), f"{docname}: {href}"
                 if anchor:
                     ids = seen.setdefault(page, _ids(page))
                     assert anchor in ids, f"{docname}: {href} (no id {anchor!r})"
+    assert checked > 200  # the chapters cross-reference each other (290 links today)
 
 
 @pytest.mark.book
@@ -509,7 +516,14 @@ def test_the_wheel_alone_installs_and_computes_then_the_extra_builds_an_explorer
         "print(float(np.degrees(np.angle(H(1j)))))\n"
         "try:\n    fotools.widgets\nexcept ModuleNotFoundError as e:\n    print(e)\n"), tmp_path)
     phase, missing = out.splitlines()
-    assert float(phase) == pytest.approx(45.0, abs=1e-9)  # 2 steps for s^(1/2) at 1 rad/s
+    # Carlson's iteration for s^(1/2), by hand at s = j: H <- H (H^2 + 3s) / (3H^2 + s)
+    import cmath
+    import math
+
+    s, h = 1j, 1.0
+    for _ in range(2):
+        h = h * (h**2 + 3 * s) / (3 * h**2 + s)
+    assert float(phase) == pytest.approx(math.degrees(cmath.phase(h)), abs=1e-9)
     assert "fotools-isodamped[widgets]" in missing
     _pip(python, f"fotools-isodamped[widgets] @ {wheel_url}")
     out = _run(python, ("import fotools\n"

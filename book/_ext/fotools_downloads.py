@@ -27,6 +27,7 @@ executed notebooks.
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import json
 import shutil
@@ -38,6 +39,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 
+@functools.cache
 def _converter():
     spec = importlib.util.spec_from_file_location("fotools_notebooks",
                                                   ROOT / "tools" / "notebooks.py")
