@@ -54,7 +54,9 @@ def test_every_chapter_offers_its_notebook(html, page):
     nb = nbformat.read(html / "_sources" / f"{page}.ipynb", as_version=4)
     assert nb.metadata["kernelspec"]["name"] == "python3", name
     assert any(c.cell_type == "code" for c in nb.cells)
-    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")
+    # the executed chapter, converted (tools/notebooks.py): outputs kept (checked in
+    # tests/test_anywhere.py), and a first cell that installs fotools where it is missing
+    assert "fotools-install" in nb.cells[0].metadata.get("tags", [])
 
 
 def test_make_serve_prints_its_port_and_stops_cleanly(html):
