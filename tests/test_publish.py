@@ -225,7 +225,9 @@ def test_the_pages_workflow_runs_the_readmes_commands_and_passes_the_base_path()
     flow = yaml.safe_load((ROOT / ".github" / "workflows" / "pages.yml").read_text())
     steps = flow["jobs"]["build"]["steps"]
     runs = [s["run"] for s in steps if "run" in s]
-    assert runs == ["bash .ci/run", "make book"]
+    # then the generated notebooks go to the notebooks branch (tests/test_anywhere.py)
+    assert runs[:2] == ["bash .ci/run", "make book"] and len(runs) == 3
+    assert "tools/notebooks.py --publish" in runs[2]
     assert "make test" in (ROOT / ".ci" / "run").read_text()
     ids = {s.get("id"): s for s in steps}
     assert ids["pages"]["uses"].startswith("actions/configure-pages@")
