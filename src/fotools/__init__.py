@@ -92,6 +92,7 @@ from .stability import (
     marginal_gain,
     stability_ratio,
 )
+from .timeresponse import FractionalStep, fractional_step, loop_at, rhp_zero_count
 
 __version__ = "0.1.0"
 
@@ -189,4 +190,8 @@ __all__ = [
     "shaper_reachable",
     "shaper_targets",
     "single_stage_shaper",
+    "FractionalStep",
+    "fractional_step",
+    "loop_at",
+    "rhp_zero_count",
 ]
