@@ -61,6 +61,7 @@ from .isodamping import (
     realise,
     step_metrics,
 )
+from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
 from .oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .plants import DeadTimePlant, dc_motor, foptd
 from .routh import RouthArray, RouthConditions, UndecidableSignError, routh_array, routh_conditions
@@ -194,4 +195,8 @@ __all__ = [
     "fractional_step",
     "loop_at",
     "rhp_zero_count",
+    "LoopStability",
+    "MatignonResult",
+    "loop_stable",
+    "matignon_stable",
 ]
