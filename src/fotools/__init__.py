@@ -14,6 +14,14 @@ from .alphasearch import (
     paper_routh_rows,
     shaped_loop,
 )
+from .approximations import (
+    APPROXIMATION_METHODS,
+    ApproximationError,
+    ApproximationZpk,
+    approximate,
+    approximation_error,
+    approximation_zpk,
+)
 from .bodeideal import (
     bode_ideal,
     ideal_overshoot_pct,
@@ -199,4 +207,10 @@ __all__ = [
     "MatignonResult",
     "loop_stable",
     "matignon_stable",
+    "APPROXIMATION_METHODS",
+    "ApproximationError",
+    "ApproximationZpk",
+    "approximate",
+    "approximation_error",
+    "approximation_zpk",
 ]
