@@ -72,6 +72,14 @@ from .isodamping import (
 from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
 from .oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .plants import DeadTimePlant, dc_motor, foptd
+from .robustness import (
+    RealisedMetrics,
+    Robustness,
+    loop_metrics,
+    realise_loop,
+    robustness_note,
+    verdict_robustness,
+)
 from .routh import RouthArray, RouthConditions, UndecidableSignError, routh_array, routh_conditions
 from .shapers import (
     PhasePeak,
@@ -213,4 +221,10 @@ __all__ = [
     "approximate",
     "approximation_error",
     "approximation_zpk",
+    "RealisedMetrics",
+    "Robustness",
+    "loop_metrics",
+    "realise_loop",
+    "robustness_note",
+    "verdict_robustness",
 ]

@@ -340,6 +340,19 @@ class _Parts:
             g = g * k
         return float(np.real(g))
 
+    def log_derivative(self, s):
+        """d ln L / ds (without the delay's -delay term)."""
+        d = (np.polyval(np.polyder(self.num), s) / np.polyval(self.num, s)
+             - np.polyval(np.polyder(self.den), s) / np.polyval(self.den, s))
+        for f in self.factors:
+            d = d + f.q / (s + f.a)
+        for q, a, _ in self.offsets:
+            sq = np.exp(q * np.log(s))
+            d = d - q * sq / (s * (sq + a))
+        for z, p, _ in self.zpks:
+            d = d + sum(1.0 / (s - zi) for zi in z) - sum(1.0 / (s - pi) for pi in p)
+        return d
+
     def __call__(self, s, *, with_delay):
         H = np.polyval(self.num, s) / np.polyval(self.den, s)
         for f in self.factors:
@@ -560,13 +573,11 @@ def _contour(theta):
 
 
 def _g_and_derivative(loop, K):
+    """1 + KL(s) and its derivative K L(s) d ln L/ds (no delay)."""
     def g(s):
         s = np.asarray(s, dtype=complex)
-        h = 1e-7 * np.maximum(np.abs(s), 1e-3)
-        val = 1.0 + K * _eval(loop, s, with_delay=False)
-        up = _eval(loop, s + h, with_delay=False)
-        d = K * (up - _eval(loop, s - h, with_delay=False)) / (2 * h)
-        return val, d
+        G = K * _eval(loop, s, with_delay=False)
+        return 1.0 + G, G * loop.log_derivative(s)
 
     return g
 
@@ -575,15 +586,20 @@ def _locate_zeros(loop, K, t_max, z_out):
     """Zeros of 1 + KL (closed-loop poles) by Newton from a grid; refuse unless all are found."""
     g = _g_and_derivative(loop, K)
     lam = 2.0 * _M_PAIR[0] / (5.0 * t_max)
-    im = np.concatenate([[0.0], np.logspace(np.log10(lam * 0.05), 4, 45)])
-    mag = np.logspace(-3, 4, 22)
+    im = np.concatenate([[0.0], np.logspace(np.log10(lam * 0.05), 4, 30)])
+    mag = np.logspace(-3, 4, 16)
     re = np.concatenate([-mag, mag])
     S = (re[:, None] + 1j * im[None, :]).ravel()
     with np.errstate(all="ignore"):
-        for _ in range(80):
-            val, d = g(S)
-            S = S - val / d
-            S = np.where(np.isfinite(S), S, 0.5 + 0.5j)
+        active = np.ones(S.size, dtype=bool)
+        for _ in range(60):
+            val, d = g(S[active])
+            step = val / d
+            S[active] = np.where(np.isfinite(step), S[active] - step, 0.5 + 0.5j)
+            done = np.abs(step) < 1e-13 * np.maximum(1.0, np.abs(S[active]))
+            active[np.nonzero(active)[0][done]] = False
+            if not active.any():
+                break
         val, _ = g(S)
     ok = (np.abs(val) < 1e-10) & (S.imag >= -1e-9)
     found = []

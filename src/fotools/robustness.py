@@ -1,0 +1,353 @@
+r"""Does a verdict depend on the approximation? The paper's eq. 21 and eq. 24 claims re-run.
+
+The ledger judges two shaping claims through one rational realisation each:
+
+* **eq. 21** (DC motor): the cascade :math:`s^{0.33}(s+5.8)^{-0.8}(s+58)^{-0.99}`
+  makes the loop's phase flat at crossover; Fig. 2 shows iso-damped steps;
+* **eq. 24** (dead-time plant): :math:`1/(s^{0.66} + 1)` makes the phase flat
+  at crossover; Fig. 4 shows a constant overshoot over a 20 % gain change.
+
+:func:`verdict_robustness` re-runs both verdicts -- *flat* (phase slope at crossover
+below :data:`fotools.ledger.FLAT_SLOPE_DEG_PER_DECADE` in magnitude) and
+*iso-damped* (overshoot spread over the paper's gains 0.8x-1.2x below
+:data:`fotools.ledger.ISO_SPREAD_PCT`) -- on
+
+* the exact fractional loop: the analytic phase slope of the exact response,
+  and step responses from :func:`fotools.timeresponse.fractional_step` (no
+  approximation at all);
+* each of the five approximations of :mod:`fotools.approximations`, at two
+  orders (:data:`ORDERS`), every fractional operator of the loop replaced by
+  it (:func:`realise_loop`).
+
+A verdict is *robust* when every realisation reaches the exact loop's
+verdict. :func:`robustness_note` turns the result into the sentence the
+ledger prints beside the row.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import warnings
+from fractions import Fraction
+from typing import NamedTuple
+
+import numpy as np
+
+from . import cases
+from .approximations import APPROXIMATION_METHODS, approximation_zpk
+from .fractional import ExactLoop, exact_loop
+from .isodamping import gain_crossover, overshoot_spread, phase_slope_deg_per_decade, step_metrics
+from .ledger import FLAT_SLOPE_DEG_PER_DECADE, ISO_SPREAD_PCT
+from .simulate import UnstableLoopWarning
+from .timeresponse import fractional_step
+
+__all__ = [
+    "ORDERS",
+    "CLAIMS",
+    "RealisedMetrics",
+    "Robustness",
+    "realise_loop",
+    "loop_metrics",
+    "verdict_robustness",
+    "robustness_note",
+]
+
+#: The two orders per method (each method's own ``order``; degree in brackets for q = 2/3):
+#: Carlson 1, 2 (2, 10); Oustaloup 1, 3 (3, 7); refined 2, 5 (4, 7); Matsuda 2, 5; CFE 2, 5.
+ORDERS = {"carlson": (1, 2), "oustaloup": (1, 3), "refined-oustaloup": (2, 5),
+          "matsuda": (2, 5), "cfe": (2, 5)}
+#: The claims :func:`verdict_robustness` knows, and the ledger rows they belong to.
+CLAIMS = {"eq21": "eq. 21, Fig. 1", "eq24": "eq. 24, Fig. 3"}
+
+_DECADES = 2.0  # each approximant's band: two decades either side of its operating point
+
+
+class RealisedMetrics(NamedTuple):
+    """Iso-damping figures of one realisation (or of the exact loop)."""
+
+    method: str
+    order: int
+    degree: int
+    wgc: float
+    slope_deg_per_decade: float
+    spread_paper_pct: float
+    spread_wide_pct: float
+    phase_error_deg: float
+    gain_error_db: float
+    stable: bool
+
+
+RealisedMetrics.spread_paper_pct.__doc__ = (
+    "Overshoot spread over 0.8x-1.2x gain, percentage points; NaN if the loop is not "
+    "asymptotically stable at every gain (float)."
+)
+RealisedMetrics.stable.__doc__ = (
+    "Asymptotically stable at every gain of both ranges (False, e.g., when a filter zero at "
+    "s = 0 cancels the controller's integrator and leaves a closed-loop mode at 0) (bool)."
+)
+
+
+class Robustness(NamedTuple):
+    """A claim's verdicts on the exact loop and on every realisation."""
+
+    claim: str
+    exact: RealisedMetrics
+    realisations: tuple
+    flat_exact: bool
+    flat_robust: bool
+    iso_exact: bool
+    iso_robust: bool
+
+
+def realise_loop(loop, *, method, order, wgc):
+    r"""Replace every fractional operator of a loop by one approximation.
+
+    Parameters
+    ----------
+    loop : ExactLoop or cases.OffsetShapedLoop
+        An exact loop: factors :math:`K(s+a)^q` are replaced by
+        :math:`K H(s + a)`, an offset factor :math:`1/(K(s^q + a))` by
+        :math:`1/(K(H(s) + a))`, with :math:`H \approx s^q`.
+    method : str
+        One of :data:`fotools.approximations.APPROXIMATION_METHODS`.
+    order : int
+        The method's order.
+    wgc : float
+        Crossover of the loop, rad/s: each approximant's band spans two
+        decades either side of its operating point :math:`|j\omega_{gc} + a|`.
+        Carlson reads q as the nearest fraction with denominator <= 10
+        (0.33 as 1/3, 0.66 as 2/3, -0.99 as -1).
+
+    Returns
+    -------
+    cases.ZpkShapedLoop
+        The exact rational part and delay, times the realised shaper in
+        zero-pole form (``.system`` for simulation).
+
+    Examples
+    --------
+    >>> from fotools import cases
+    >>> L = realise_loop(cases.foptd_loop("exact"), method="oustaloup", order=3, wgc=0.7)
+    >>> L.poles.size, L.delay      # 2N + 1 = 7 poles for 1/(H + 1), and the exact delay
+    (7, 1.0)
+    """
+    if isinstance(loop, cases.OffsetShapedLoop):
+        base = loop.base
+        z, p, k = _zpk(loop.q, method, order, wgc)
+        # 1/(K (N/D + a)) = D / (K (N + a D)), N = k prod(s - z), D = prod(s - p)
+        poly = k * np.poly(z) + loop.a * np.poly(p)
+        poles = np.roots(poly)
+        inner_z, inner_p, inner_k = _split(base, method, order, wgc)
+        return cases.ZpkShapedLoop(
+            exact_loop(base.rational, delay=base.delay),
+            np.concatenate([p, inner_z]), np.concatenate([poles, inner_p]),
+            inner_k / (loop.K * poly[0]))
+    if not isinstance(loop, ExactLoop):
+        raise TypeError(f"loop must be an ExactLoop or OffsetShapedLoop, got {type(loop).__name__}")
+    z, p, k = _split(loop, method, order, wgc)
+    return cases.ZpkShapedLoop(exact_loop(loop.rational, delay=loop.delay), z, p, k)
+
+
+def loop_metrics(loop, *, gain, method="exact", order=0, n_points=600) -> RealisedMetrics:
+    """Crossover, phase slope and overshoot spreads of a loop at a nominal gain.
+
+    Parameters
+    ----------
+    loop : ExactLoop, cases.OffsetShapedLoop or cases.ZpkShapedLoop
+        With ``method="exact"`` the exact loop (steps by
+        :func:`fotools.fractional_step`); otherwise a realisation from
+        :func:`realise_loop` (steps by :func:`fotools.closed_loop_steps` on
+        its rational model, delay exact).
+    gain : float
+        Nominal loop gain K; the spreads use 0.8x-1.2x and 0.5x-2x of it.
+    method, order : str, int
+        Labels stored in the result.
+    n_points : int, optional
+        Time points of the exact step responses.
+
+    Returns
+    -------
+    RealisedMetrics
+        ``phase_error_deg`` and ``gain_error_db`` are 0 here (see :func:`verdict_robustness`).
+
+    Examples
+    --------
+    >>> from fotools import cases
+    >>> L = realise_loop(cases.foptd_loop("exact"), method="cfe", order=5, wgc=0.662)
+    >>> m = loop_metrics(L, gain=1.0, method="cfe", order=5)
+    >>> round(m.wgc, 3), round(m.slope_deg_per_decade, 1), round(m.spread_paper_pct, 1)
+    (0.662, -67.0, 14.4)
+    """
+    scaled = loop * gain if isinstance(loop, ExactLoop) else loop.scaled(gain)
+    wgc = float(gain_crossover(scaled, w_range=(1e-6, 1e4))[0])
+    slope = float(phase_slope_deg_per_decade(scaled, wgc)[0])
+    delay = loop.delay
+    t_final = _horizon(wgc, delay)
+    spreads, stable = [], True
+    for mult in (cases.PAPER_GAINS, cases.WIDE_GAINS):
+        gains = gain * np.array(mult)
+        if method == "exact":
+            spreads.append(_exact_spread(loop, gains, wgc, t_final, n_points))
+        else:
+            dt = None if delay == 0 else delay / max(1, round(delay / (t_final / 3000.0)))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UnstableLoopWarning)
+                res = overshoot_spread(loop.system, gains, delay=delay, t_final=t_final, dt=dt)
+            stable = stable and bool(np.all(res.stable))
+            spreads.append(res.spread_pct if np.all(res.stable) else math.nan)
+    degree = 0 if method == "exact" else int(loop.poles.size)
+    return RealisedMetrics(method, int(order), degree, wgc, slope, spreads[0], spreads[1],
+                           0.0, 0.0, stable)
+
+
+@functools.lru_cache(maxsize=4)
+def verdict_robustness(claim) -> Robustness:
+    """Re-run a claim's flatness and iso-damping verdicts on the exact loop and ten realisations.
+
+    Parameters
+    ----------
+    claim : {"eq21", "eq24"}
+        See :data:`CLAIMS`. eq. 21 is taken at the ledger's gain (the one that
+        keeps the PI loop's crossover), eq. 24 at gain 1.
+
+    Returns
+    -------
+    Robustness
+        ``realisations`` holds one :class:`RealisedMetrics` per method and
+        order of :data:`ORDERS`, each with its largest phase and gain error
+        against the exact loop over one decade either side of the exact
+        crossover.
+
+    Notes
+    -----
+    Takes 20-50 s per claim (84 exact step responses and 420 simulated
+    realisations); the result is cached. ``tests/test_robustness.py`` checks
+    it against the case studies' own models.
+    """
+    if claim not in CLAIMS:
+        raise ValueError(f"claim must be one of {tuple(CLAIMS)}, got {claim!r}")
+    if claim == "eq21":
+        loop, gain = cases.dc_motor_loop("cascade_exact"), cases.dc_motor_case("cascade_exact").gain
+    else:
+        loop, gain = cases.foptd_loop("exact"), 1.0
+    exact = loop_metrics(loop, gain=gain)
+    w = np.geomspace(exact.wgc / 10, exact.wgc * 10, 401)
+    ref = loop.response(w)
+    rows = []
+    for method in APPROXIMATION_METHODS:
+        for order in ORDERS[method]:
+            real = realise_loop(loop, method=method, order=order, wgc=exact.wgc)
+            m = loop_metrics(real, gain=gain, method=method, order=order)
+            ratio = real.response(w) / ref
+            rows.append(m._replace(
+                phase_error_deg=float(np.max(np.abs(np.degrees(np.angle(ratio))))),
+                gain_error_db=float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))))
+    flat = abs(exact.slope_deg_per_decade) < FLAT_SLOPE_DEG_PER_DECADE
+    iso = exact.spread_paper_pct < ISO_SPREAD_PCT
+    flat_all = all((abs(r.slope_deg_per_decade) < FLAT_SLOPE_DEG_PER_DECADE) == flat for r in rows)
+    iso_all = all((r.spread_paper_pct < ISO_SPREAD_PCT) == iso for r in rows)
+    return Robustness(claim, exact, tuple(rows), flat, flat_all, iso, iso_all)
+
+
+def robustness_note(claim) -> str:
+    """The ledger's robustness note for a claim: which verdicts survive every approximation.
+
+    Parameters
+    ----------
+    claim : {"eq21", "eq24"} or Robustness
+        A claim of :data:`CLAIMS` (computed by :func:`verdict_robustness`), or
+        a result already computed.
+
+    Returns
+    -------
+    str
+        One clause per verdict (flatness, iso-damping): "robust" with the range
+        of the ten realisations, or "depends on the approximation" naming the
+        realisations that reverse it.
+
+    Examples
+    --------
+    >>> ex = RealisedMetrics("exact", 0, 0, 1.0, -4.9, 0.0, 0.0, 0.0, 0.0, True)
+    >>> a = ex._replace(method="cfe", order=5, slope_deg_per_decade=-5.1)
+    >>> b = ex._replace(method="matsuda", order=2, slope_deg_per_decade=-12.0)
+    >>> robustness_note(Robustness("eq21", ex, (a, b), True, False, True, True))[:75]
+    'flatness verdict depends on the approximation: exact 4.90 (limit 10), rever'
+    """
+    r = claim if isinstance(claim, Robustness) else verdict_robustness(claim)
+    parts = []
+    for name, exact_ok, robust, key, limit in (
+        ("flatness", r.flat_exact, r.flat_robust, "slope_deg_per_decade",
+         FLAT_SLOPE_DEG_PER_DECADE),
+        ("iso-damping", r.iso_exact, r.iso_robust, "spread_paper_pct", ISO_SPREAD_PCT),
+    ):
+        vals = [abs(getattr(x, key)) for x in r.realisations]
+        exact_v = abs(getattr(r.exact, key))
+        if robust:
+            parts.append(f"{name} verdict robust: exact {exact_v:.2f}, the {len(vals)} "
+                         f"realisations {min(vals):.2f} to {max(vals):.2f} (limit {limit:g})")
+        else:
+            odd = [f"{x.method} {x.order}" for x in r.realisations
+                   if (abs(getattr(x, key)) < limit) != exact_ok]
+            parts.append(f"{name} verdict depends on the approximation: exact {exact_v:.2f} "
+                         f"(limit {limit:g}), reversed by {', '.join(odd)}")
+    return "; ".join(parts)
+
+
+# -- private helpers ---------------------------------------------------------
+
+
+def _horizon(wgc, delay):
+    """As the case studies: 60/wgc, at least 20 delays, one significant digit up."""
+    t = max(60.0 / wgc, 20.0 * delay)
+    unit = 10.0 ** math.floor(math.log10(t))
+    return float(math.ceil(t / unit) * unit)
+
+
+def _exact_spread(loop, gains, wgc, t_final, n_points):
+    """Overshoot spread from exact step responses.
+
+    The overshoot is read on [0, 20/wgc] (the first peak of these loops comes
+    before 5/wgc); if a peak falls in the last quarter, the full horizon is used.
+    """
+    over = []
+    for K in gains:
+        T = min(t_final, 20.0 / wgc)
+        while True:
+            t = np.linspace(0.0, T, n_points)
+            y = fractional_step(loop, K=K, t=t).y
+            m = step_metrics(t, y, 1.0)
+            if m.peak_time < 0.75 * T or T >= t_final:
+                break
+            T = t_final
+        over.append(m.overshoot_pct)
+    return float(np.max(over) - np.min(over))
+
+
+def _zpk(q, method, order, centre):
+    """Zeros, poles, gain of the approximant of s^q over two decades around ``centre``."""
+    if method == "carlson":
+        frac = Fraction(q).limit_denominator(10)
+        if frac.denominator == 1:  # an integer order is exact
+            n = abs(frac.numerator)
+            zeros = np.zeros(n) if frac > 0 else np.zeros(0)
+            poles = np.zeros(n) if frac < 0 else np.zeros(0)
+            return zeros.astype(complex), poles.astype(complex), 1.0
+        q = frac
+    band = (centre / 10**_DECADES, centre * 10**_DECADES)
+    h = approximation_zpk(q, method=method, band=band, order=order)
+    return h.zeros, h.poles, h.gain
+
+
+def _split(loop: ExactLoop, method, order, wgc):
+    """Zero-pole form of the loop's fractional factors, each K H(s + a)."""
+    zs, ps, k = [], [], 1.0
+    for f in loop.factors:
+        centre = abs(1j * wgc + f.a)
+        z, p, g = _zpk(f.q, method, order, centre)
+        zs.append(np.asarray(z) - f.a)
+        ps.append(np.asarray(p) - f.a)
+        k *= f.K * g
+    z = np.concatenate(zs) if zs else np.zeros(0, complex)
+    p = np.concatenate(ps) if ps else np.zeros(0, complex)
+    return z, p, k
