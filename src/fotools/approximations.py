@@ -69,8 +69,8 @@ from fractions import Fraction
 from typing import NamedTuple
 
 import control as ct
+import mpmath
 import numpy as np
-from scipy.interpolate import pade
 
 from . import _validate as _v
 from .isodamping import _carlson_zpk, _zpk_ss
@@ -309,13 +309,15 @@ def _matsuda(q, lo, hi, N):
 
 
 def _cfe(q, wc, n):
-    """Pade [n/n] of (1 + x)^q at x = 0, with x = s/wc - 1."""
-    taylor = [1.0]
-    for j in range(1, 2 * n + 1):
-        taylor.append(taylor[-1] * (q - j + 1) / j)
-    p, r = pade(taylor, n, n)
-    shift = np.poly1d([1.0, -1.0])  # x = s' - 1
-    return _scaled_roots(p(shift).coeffs, r(shift).coeffs, wc, q)
+    """Pade [n/n] of (1 + x)^q at x = 0 (40-digit arithmetic), with x = s/wc - 1."""
+    with mpmath.workdps(40):
+        qm = mpmath.mpf(q)
+        taylor = [mpmath.binomial(qm, j) for j in range(2 * n + 1)]
+        p_asc, r_asc = mpmath.pade(taylor, n, n)
+        shift = np.poly1d([1.0, -1.0])  # x = s' - 1
+        p = np.poly1d([float(c) for c in reversed(p_asc)])(shift)
+        r = np.poly1d([float(c) for c in reversed(r_asc)])(shift)
+    return _scaled_roots(p.coeffs, r.coeffs, wc, q)
 
 
 def _scaled_roots(num, den, wc, q):
