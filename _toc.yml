@@ -19,6 +19,7 @@ parts:
     chapters:
       - file: book/single_stage
       - file: book/comparison
+      - file: book/approximation
   - caption: Checking the paper
     numbered: true
     chapters:
