@@ -54,6 +54,14 @@ from .design import (
     single_stage_shaper,
 )
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
+from .fopid import (
+    FopidDesign,
+    FopidLoop,
+    fopid_controller,
+    fopid_loop,
+    monje_tuning,
+    pid_tuning,
+)
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
 from .isodamping import (
     FlatBand,
@@ -227,4 +235,10 @@ __all__ = [
     "realise_loop",
     "robustness_note",
     "verdict_robustness",
+    "FopidDesign",
+    "FopidLoop",
+    "fopid_controller",
+    "fopid_loop",
+    "monje_tuning",
+    "pid_tuning",
 ]

@@ -279,12 +279,16 @@ def rhp_zero_count(loop, *, K=1.0) -> int:
     # highest frequency where |KL| >= 0.9 (rational and fractional parts only)
     wgrid = np.logspace(-8, 9, 3401)
     mag = np.abs(K * _eval(loop, 1j * wgrid, with_delay=False))
-    big = np.nonzero(mag >= 0.9)[0]
+    thr = max(0.9, 0.5 * (1.0 + abs(D)))  # above |K L(inf)|, below 1
+    big = np.nonzero(mag >= thr)[0]
     w_hi = 10.0 * wgrid[big[-1]] if big.size else 1.0
     w_hi = max(w_hi, 1.0)
     eps = 1e-6 * min(1.0, w_hi)
     pts = np.logspace(np.log10(eps), np.log10(w_hi), 20001)
     if loop.delay:
+        if w_hi * loop.delay / 0.02 > 4e6:
+            raise ValueError(f"|KL| stays near 1 up to {w_hi:.3g} rad/s: the delay's phase "
+                             "cannot be sampled densely enough to count encirclements")
         pts = np.union1d(pts, np.arange(eps, w_hi, 0.02 / loop.delay))
     half_circle = eps * np.exp(1j * np.linspace(-np.pi / 2, np.pi / 2, 2001))
     arc = w_hi * np.exp(1j * np.linspace(np.pi / 2, -np.pi / 2, 4001))
@@ -313,8 +317,9 @@ class _Parts:
     The offset factors s^q + a with |q| < 1 have no zeros on the principal sheet.
     """
 
-    def __init__(self, rational, factors=(), offsets=(), zpks=(), delay=0.0):
+    def __init__(self, rational, factors=(), offsets=(), zpks=(), delay=0.0, pids=()):
         self.num, self.den = _num_den(rational)
+        self.pids = tuple(pids)  # (Kp, Ki, lam, Kd, mu): Kp + Ki s^-lam + Kd s^mu
         self.factors = tuple(factors)
         self.offsets = tuple(offsets)
         self.zpks = tuple(zpks)
@@ -330,6 +335,8 @@ class _Parts:
         rho = (self.den.size - self.num.size) - sum(f.q for f in self.factors)
         rho += sum(max(q, 0.0) for q, _, _ in self.offsets)
         rho += sum(len(p) - len(z) for z, p, _ in self.zpks)
+        for Kp, _, lam, Kd, mu in self.pids:
+            rho += -mu if Kd else (0.0 if Kp else lam)
         return rho
 
     def leading_gain(self):
@@ -338,6 +345,8 @@ class _Parts:
             g = g / (k * a) if q < 0 else g / k
         for _, _, k in self.zpks:
             g = g * k
+        for Kp, Ki, _, Kd, _ in self.pids:
+            g = g * (Kd if Kd else (Kp if Kp else Ki))
         return float(np.real(g))
 
     def log_derivative(self, s):
@@ -351,6 +360,9 @@ class _Parts:
             d = d - q * sq / (s * (sq + a))
         for z, p, _ in self.zpks:
             d = d + sum(1.0 / (s - zi) for zi in z) - sum(1.0 / (s - pi) for pi in p)
+        for Kp, Ki, lam, Kd, mu in self.pids:
+            si, sd = Ki * np.exp(-lam * np.log(s)), Kd * np.exp(mu * np.log(s))
+            d = d + (-lam * si + mu * sd) / (s * (Kp + si + sd))
         return d
 
     def __call__(self, s, *, with_delay):
@@ -362,6 +374,8 @@ class _Parts:
         for z, p, k in self.zpks:
             zs = np.prod([s - zi for zi in z], axis=0)
             H = H * k * zs / np.prod([s - pi for pi in p], axis=0)
+        for Kp, Ki, lam, Kd, mu in self.pids:
+            H = H * (Kp + Ki * np.exp(-lam * np.log(s)) + Kd * np.exp(mu * np.log(s)))
         if with_delay and self.delay:
             H = H * np.exp(-s * self.delay)
         return H
@@ -369,17 +383,24 @@ class _Parts:
 
 def _as_loop(loop) -> _Parts:
     from .cases import OffsetShapedLoop, ZpkShapedLoop  # cases imports much; import late
+    from .fopid import FopidLoop
 
     if isinstance(loop, _Parts):
         return loop
+    if isinstance(loop, FopidLoop):
+        inner = _as_loop(loop.base)
+        return _Parts(ct.tf(inner.num, inner.den), inner.factors, inner.offsets, inner.zpks,
+                      inner.delay, inner.pids + ((loop.Kp, loop.Ki, loop.lam, loop.Kd, loop.mu),))
     if isinstance(loop, OffsetShapedLoop):
         inner = _as_loop(loop.base)
         return _Parts(ct.tf(inner.num, inner.den), inner.factors,
-                      inner.offsets + ((loop.q, loop.a, loop.K),), inner.zpks, inner.delay)
+                      inner.offsets + ((loop.q, loop.a, loop.K),), inner.zpks, inner.delay,
+                      inner.pids)
     if isinstance(loop, ZpkShapedLoop):
         inner = _as_loop(loop.base)
         return _Parts(ct.tf(inner.num, inner.den), inner.factors, inner.offsets,
-                      inner.zpks + ((loop.zeros, loop.poles, loop.gain),), inner.delay)
+                      inner.zpks + ((loop.zeros, loop.poles, loop.gain),), inner.delay,
+                      inner.pids)
     if isinstance(loop, FractionalFactor):
         loop = ExactLoop(factors=(loop,))
     if not isinstance(loop, ExactLoop):

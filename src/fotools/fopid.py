@@ -1,0 +1,379 @@
+r"""Fractional PID controllers :math:`PI^\lambda D^\mu` tuned with Monje's five conditions.
+
+The controller is :math:`C(s) = K_p + K_i s^{-\lambda} + K_d s^{\mu}` with
+:math:`0 < \lambda, \mu < 1`. Monje, Vinagre, Feliu and Chen tune its five
+parameters for a plant :math:`G` from five specifications at once:
+
+1. gain crossover: :math:`|C G(j\omega_{gc})| = 1`;
+2. phase margin: :math:`\arg C G(j\omega_{gc}) = -\pi + \varphi_m`;
+3. flat phase (iso-damping): :math:`d\arg CG/d\omega = 0` at :math:`\omega_{gc}`;
+4. noise rejection: :math:`|T(j\omega)| \le A` dB for :math:`\omega \ge \omega_t`;
+5. output disturbance rejection: :math:`|S(j\omega)| \le B` dB for :math:`\omega \le \omega_s`.
+
+:func:`monje_tuning` solves 1-3 as equalities and 4-5 as inequalities with SLSQP,
+minimising the largest :math:`|T|` above :math:`\omega_t` (the controller's noise
+gain), from several starting points. The loop stays exact
+(:class:`FopidLoop`: fractional powers on the principal branch, dead time
+exact); :func:`fotools.fractional_step` simulates it without approximation, and
+:func:`fopid_controller` realises the controller with any method of
+:mod:`fotools.approximations` (the same one as the shapers it is compared with).
+
+References
+----------
+C. A. Monje, B. M. Vinagre, V. Feliu, Y. Q. Chen, "Tuning and auto-tuning of
+fractional order controllers for industry applications", Control Eng.
+Practice 16(7), 2008, 798-812.
+I. Podlubny, "Fractional-order systems and PI^lambda D^mu controllers", IEEE
+Trans. Automatic Control 44(1), 1999, 208-214.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import control as ct
+import numpy as np
+from scipy.optimize import minimize
+
+from . import _validate as _v
+from .approximations import approximate
+from .fractional import ExactLoop, exact_loop
+
+__all__ = ["FopidLoop", "FopidDesign", "fopid_loop", "monje_tuning", "pid_tuning",
+           "fopid_controller"]
+
+
+@dataclass(frozen=True)
+class FopidLoop:
+    r"""An exact loop times :math:`K_p + K_i s^{-\lambda} + K_d s^{\mu}`.
+
+    Same evaluation interface as :class:`~fotools.fractional.ExactLoop`
+    (``response``, ``phase_rad``, ``phase_deg``, ``magnitude``,
+    ``log_derivative``, ``scaled``, ``delay``), so the iso-damping metrics of
+    :mod:`fotools.isodamping` and :func:`fotools.fractional_step` accept it.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> L = FopidLoop(exact_loop(ct.tf([1], [1, 1])), 1.0, 0.5, 0.5, 0.0, 0.5)
+    >>> complex(np.round(L.response(1.0)[0], 6)) == complex(np.round(
+    ...     (1 + 0.5 * (1j) ** -0.5) / (1j + 1), 6))
+    True
+    """
+
+    base: ExactLoop
+    Kp: float
+    Ki: float
+    lam: float
+    Kd: float
+    mu: float
+
+    def __post_init__(self):
+        if not isinstance(self.base, ExactLoop):
+            raise TypeError(f"base must be an ExactLoop, got {type(self.base).__name__}")
+        for name in ("Kp", "Ki", "Kd"):
+            object.__setattr__(self, name, _v.nonnegative(getattr(self, name), name))
+        for name in ("lam", "mu"):
+            x = _v.real_scalar(getattr(self, name), name)
+            if not 0 <= x <= 1:
+                raise ValueError(f"{name} must lie in [0, 1], got {x!r}")
+            object.__setattr__(self, name, x)
+
+    @property
+    def delay(self) -> float:
+        """Dead time in s."""
+        return self.base.delay
+
+    def controller(self, s) -> np.ndarray:
+        """:math:`C(s)` at complex points (principal branch)."""
+        s = np.asarray(s, dtype=complex)
+        return (self.Kp + self.Ki * np.exp(-self.lam * np.log(s))
+                + self.Kd * np.exp(self.mu * np.log(s)))
+
+    def response(self, omega) -> np.ndarray:
+        """Complex response at ``omega`` (rad/s)."""
+        w = _v.omega(omega)
+        return self.base.response(w) * self.controller(1j * w)
+
+    def phase_rad(self, omega) -> np.ndarray:
+        """Continuous phase in rad (C's real part is positive, so its angle is in (-pi/2, pi/2))."""
+        w = _v.omega(omega)
+        return self.base.phase_rad(w) + np.angle(self.controller(1j * w))
+
+    def phase_deg(self, omega) -> np.ndarray:
+        """Continuous phase in degrees."""
+        return np.degrees(self.phase_rad(omega))
+
+    def magnitude(self, omega) -> np.ndarray:
+        """Magnitude at ``omega``."""
+        return np.abs(self.response(omega))
+
+    def log_derivative(self, omega) -> np.ndarray:
+        r""":math:`d\ln L/d\ln\omega`, analytic."""
+        w = _v.omega(omega)
+        s = 1j * w
+        dC = (-self.lam * self.Ki * np.exp(-self.lam * np.log(s))
+              + self.mu * self.Kd * np.exp(self.mu * np.log(s)))
+        return self.base.log_derivative(w) + dC / self.controller(s)
+
+    def frd(self, omega) -> ct.FrequencyResponseData:
+        """The response as :class:`control.FrequencyResponseData`."""
+        w = np.sort(_v.omega(omega))
+        return ct.frd(self.response(w), w)
+
+    def scaled(self, gain) -> FopidLoop:
+        """The same loop times a gain."""
+        return FopidLoop(self.base * gain, self.Kp, self.Ki, self.lam, self.Kd, self.mu)
+
+
+class FopidDesign(NamedTuple):
+    """A :math:`PI^\\lambda D^\\mu` controller tuned by :func:`monje_tuning`."""
+
+    Kp: float
+    Ki: float
+    lam: float
+    Kd: float
+    mu: float
+    loop: FopidLoop
+    met: bool
+    residuals: tuple
+    t_max_db: float
+    s_max_db: float
+
+
+def fopid_loop(plant, Kp, Ki, lam, Kd, mu) -> FopidLoop:
+    """The loop :math:`C G` for a plant (TransferFunction, DeadTimePlant or ExactLoop).
+
+    Examples
+    --------
+    >>> from fotools import foptd
+    >>> fopid_loop(foptd(), 0.3, 0.2, 0.9, 0.1, 0.5).delay
+    1.0
+    """
+    return FopidLoop(_plant_loop(plant), Kp, Ki, lam, Kd, mu)
+
+
+def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0,
+                 grid=41) -> FopidDesign:
+    r"""Tune :math:`PI^\lambda D^\mu` with Monje's five conditions (module docstring).
+
+    For fixed orders :math:`(\lambda, \mu)` conditions 1-3 are *linear* in
+    :math:`(K_p, K_i, K_d)`: :math:`C(j\omega_{gc})` must equal the complex
+    number :math:`e^{j(\varphi_m - \pi)}/G(j\omega_{gc})` (two real equations),
+    and the phase slope of :math:`C` at crossover must cancel the plant's
+    (:math:`\operatorname{Im}[(-\lambda K_i s^{-\lambda} + \mu K_d s^{\mu})/C] =
+    -\operatorname{Im}\,d\ln G/d\ln\omega`). So the gains follow from a 3x3
+    linear solve, and the orders are searched on a ``grid`` x ``grid`` mesh
+    of (0, 1)^2, then refined (Nelder-Mead): among the orders whose gains are
+    non-negative, whose loop is stable and which meet conditions 4 and 5,
+    the one with the smallest :math:`\max |T|` above :math:`\omega_t`.
+
+    Parameters
+    ----------
+    plant : control.TransferFunction, DeadTimePlant or ExactLoop
+    wgc : float
+        Gain crossover, rad/s.
+    pm_deg : float
+        Phase margin, degrees, in (0, 180).
+    wt, ws : float, optional
+        Noise and sensitivity frequencies, rad/s (defaults ``10 wgc`` and
+        ``wgc/10``).
+    A_db, B_db : float, optional
+        Bounds on :math:`|T|` above ``wt`` and on :math:`|S|` below ``ws``, dB.
+    grid : int, optional
+        Mesh size for the orders, >= 5.
+
+    Returns
+    -------
+    FopidDesign
+        ``met`` says whether all five conditions hold with non-negative gains
+        and a stable loop. If none does, the orders closest to meeting 4 and 5
+        (conditions 1-3 still exact) are returned with ``met=False``.
+
+    Raises
+    ------
+    ValueError
+        For a bad wgc, pm_deg, wt, ws or grid.
+
+    Examples
+    --------
+    >>> from fotools import foptd
+    >>> d = monje_tuning(foptd(), wgc=0.5, pm_deg=60.0, A_db=-5.0, B_db=-10.0)
+    >>> d.met, round(float(np.degrees(np.pi + d.loop.phase_rad(0.5)[0])), 6)
+    (True, 60.0)
+    >>> round(float(d.loop.log_derivative(0.5)[0].imag), 9)    # flat phase at crossover
+    0.0
+    """
+    loop0 = _plant_loop(plant)
+    wgc = _v.positive(wgc, "wgc")
+    pm = _v.real_scalar(pm_deg, "pm_deg")
+    if not 0 < pm < 180:
+        raise ValueError(f"pm_deg must lie in (0, 180), got {pm_deg!r}")
+    wt = 10.0 * wgc if wt is None else _v.positive(wt, "wt")
+    ws = wgc / 10.0 if ws is None else _v.positive(ws, "ws")
+    n = _v.integer(grid, "grid", minimum=5)
+    w_hi = np.geomspace(wt, 1e3 * wt, 120)
+    w_lo = np.geomspace(ws * 1e-3, ws, 120)
+    wc = np.array([wgc])
+    target = np.exp(1j * (math.radians(pm) - math.pi)) / loop0.response(wc)[0]
+    sigma_g = float(loop0.log_derivative(wc)[0].imag)
+    s = 1j * wgc
+
+    def gains(lam, mu):
+        a, b = s ** (-lam), s**mu
+        M = np.array([[a.imag, b.imag], [(-lam * a / target).imag, (mu * b / target).imag]])
+        try:
+            ki, kd = np.linalg.solve(M, [target.imag, -sigma_g])
+        except np.linalg.LinAlgError:
+            return None
+        kp = target.real - ki * a.real - kd * b.real
+        return kp, ki, kd
+
+    def score(x):
+        lam, mu = x
+        if not (0.01 <= lam <= 0.99 and 0.01 <= mu <= 0.99):
+            return math.inf, None
+        g = gains(lam, mu)
+        if g is None or min(g) < 0:
+            return math.inf, None
+        L = FopidLoop(loop0, g[0], g[1], lam, g[2], mu)
+        H = L.response(w_hi)
+        t_max = float(np.max(20 * np.log10(np.abs(H / (1 + H)))))
+        H = L.response(w_lo)
+        s_max = float(np.max(20 * np.log10(np.abs(1 / (1 + H)))))
+        excess = max(0.0, t_max - A_db) + max(0.0, s_max - B_db)
+        return 1e3 * excess + t_max, (L, t_max, s_max, excess)
+
+    mesh = np.linspace(0.02, 0.98, n)
+    cands = sorted((score((lam, mu))[0], lam, mu) for lam in mesh for mu in mesh)
+    best = None
+    for sc, lam, mu in cands[:6]:
+        if not math.isfinite(sc):
+            break
+        res = minimize(lambda x: score(x)[0], [lam, mu], method="Nelder-Mead",
+                       options={"xatol": 1e-6, "fatol": 1e-9, "maxiter": 400})
+        val, info = score(res.x)
+        if not math.isfinite(val) or not _stable_guess(info[0]):
+            val, info, res.x = sc, score((lam, mu))[1], np.array([lam, mu])
+            if not _stable_guess(info[0]):
+                continue
+        if best is None or val < best[0]:
+            best = (val, res.x, info)
+    if best is None:
+        raise ValueError(f"no orders in (0, 1)^2 give non-negative gains and a stable loop for "
+                         f"wgc={wgc}, pm_deg={pm}")
+    _, (lam, mu), (L, t_max, s_max, excess) = best
+    d = L.log_derivative(wc)[0]
+    res = (float(np.log(L.magnitude(wc)[0])),
+           float(L.phase_rad(wc)[0] + math.pi - math.radians(pm)), float(d.imag))
+    return FopidDesign(L.Kp, L.Ki, L.lam, L.Kd, L.mu, L, bool(excess <= 0.01), res, t_max, s_max)
+
+
+def pid_tuning(plant, *, wgc, pm_deg, flat=True) -> FopidDesign:
+    r"""Integer-order PID for a crossover and margin, with or without the flat-phase condition.
+
+    ``flat=True``: conditions 1-3 of :func:`monje_tuning` with the orders fixed
+    at :math:`\lambda = \mu = 1` (the iso-damping PID of Chen et al.), the same
+    3x3 linear solve. ``flat=False``: a PI (:math:`K_d = 0`) meeting
+    conditions 1-2 only, :math:`K_p - jK_i/\omega_{gc} = e^{j(\varphi_m-\pi)}/G`.
+
+    Raises
+    ------
+    ValueError
+        If the gains that meet the conditions are not all non-negative.
+
+    Examples
+    --------
+    >>> from fotools import foptd
+    >>> d = pid_tuning(foptd(), wgc=0.5, pm_deg=60.0)
+    >>> round(float(d.loop.log_derivative(0.5)[0].imag), 9), d.lam, d.mu
+    (0.0, 1.0, 1.0)
+    """
+    loop0 = _plant_loop(plant)
+    wgc = _v.positive(wgc, "wgc")
+    pm = _v.real_scalar(pm_deg, "pm_deg")
+    wc = np.array([wgc])
+    target = np.exp(1j * (math.radians(pm) - math.pi)) / loop0.response(wc)[0]
+    sigma_g = float(loop0.log_derivative(wc)[0].imag)
+    s = 1j * wgc
+    a, b = 1 / s, s
+    if flat:
+        M = np.array([[a.imag, b.imag], [(-a / target).imag, (b / target).imag]])
+        ki, kd = np.linalg.solve(M, [target.imag, -sigma_g])
+    else:
+        ki, kd = target.imag / a.imag, 0.0
+    kp = target.real - ki * a.real - kd * b.real
+    ok = min(kp, ki, kd) >= 0
+    L = FopidLoop(loop0, max(kp, 0.0), max(ki, 0.0), 1.0, max(kd, 0.0), 1.0) if ok else None
+    if L is None:
+        what = "crossover, margin and flat phase" if flat else "crossover and margin"
+        raise ValueError(f"no PID with non-negative gains meets {what} here: "
+                         f"Kp={kp:.4g}, Ki={ki:.4g}, Kd={kd:.4g}")
+    d = L.log_derivative(wc)[0]
+    res = (float(np.log(L.magnitude(wc)[0])),
+           float(L.phase_rad(wc)[0] + math.pi - math.radians(pm)), float(d.imag))
+    return FopidDesign(kp, ki, 1.0, kd, 1.0, L, _stable_guess(L), res, math.nan, math.nan)
+
+
+def fopid_controller(design, *, method="oustaloup", order=3, band) -> ct.TransferFunction:
+    r"""Rational realisation of :math:`K_p + K_i s^{-\lambda} + K_d s^{\mu}`.
+
+    Parameters
+    ----------
+    design : FopidDesign or FopidLoop
+    method, order : str, int
+        As in :func:`fotools.approximate`.
+    band : tuple of float
+        Band of both approximants, rad/s.
+
+    Returns
+    -------
+    control.TransferFunction
+
+    Examples
+    --------
+    >>> from fotools import foptd
+    >>> d = monje_tuning(foptd(), wgc=0.5, pm_deg=60.0, A_db=-5.0, B_db=-10.0)
+    >>> C = fopid_controller(d, band=(5e-3, 50.0))
+    >>> w = np.array([0.5])
+    >>> bool(abs(complex(C(0.5j)) / d.loop.controller(0.5j) - 1) < 0.05)
+    True
+    """
+    Kp, Ki, lam, Kd, mu = (design.Kp, design.Ki, design.lam, design.Kd, design.mu)
+    C = ct.tf([Kp], [1.0])
+    if Ki:
+        C = C + Ki * approximate(-lam, method=method, band=band, order=order)
+    if Kd:
+        C = C + Kd * approximate(mu, method=method, band=band, order=order)
+    return ct.minreal(C, verbose=False) if isinstance(C, ct.TransferFunction) else C
+
+
+# -- private helpers ---------------------------------------------------------
+
+
+def _pos(x):
+    Kp, Ki, lam, Kd, mu = (float(v) for v in x)
+    return max(Kp, 0.0), max(Ki, 0.0), min(max(lam, 0.0), 0.999), max(Kd, 0.0), \
+        min(max(mu, 0.0), 0.999)
+
+
+def _plant_loop(plant) -> ExactLoop:
+    if isinstance(plant, ExactLoop):
+        return plant
+    if hasattr(plant, "rational") and hasattr(plant, "delay"):
+        return exact_loop(plant.rational, delay=plant.delay)
+    if isinstance(plant, ct.TransferFunction | ct.StateSpace):
+        return exact_loop(plant)
+    raise TypeError(f"plant must be a TransferFunction, DeadTimePlant or ExactLoop, "
+                    f"got {type(plant).__name__}")
+
+
+def _stable_guess(loop) -> bool:
+    from .timeresponse import rhp_zero_count
+
+    try:
+        return rhp_zero_count(loop) == 0
+    except ValueError:
+        return False
