@@ -20,6 +20,7 @@ parts:
       - file: book/single_stage
       - file: book/comparison
       - file: book/approximation
+      - file: book/alternatives
   - caption: Checking the paper
     numbered: true
     chapters:

@@ -33,6 +33,7 @@ import difflib
 from typing import NamedTuple
 
 from . import (
+    _alternatives,
     _approximation,
     _carlson,
     _comparison,
@@ -49,7 +50,7 @@ __all__ = ["CatalogueRow", "CheckResult", "Exercise", "Mistake", "NotAnsweredErr
            "exercise", "labels", "catalogue"]
 
 _CHAPTERS = (_fractional, _carlson, _shaping, _routh, _dc_motor, _dead_time, _single_stage,
-             _comparison, _approximation)
+             _comparison, _approximation, _alternatives)
 _REGISTRY: dict[str, Exercise] = {ex.label: ex for mod in _CHAPTERS for ex in mod.EXERCISES}
 
 
