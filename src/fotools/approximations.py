@@ -120,8 +120,10 @@ class ApproximationError(NamedTuple):
     gain_db: float
 
 
-ApproximationError.phase_deg.__doc__ = "max |phase - 90 q| over the band, degrees (float)."
-ApproximationError.gain_db.__doc__ = "max |20 log10(|H| / omega^q)| over the band, dB (float)."
+ApproximationError.phase_deg.__doc__ = "``max |phase - 90 q|`` over the band, degrees (float)."
+ApproximationError.gain_db.__doc__ = (
+    "``max |20 log10(|H| / omega^q)|`` over the band, dB (float)."
+)
 
 
 def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:

@@ -55,15 +55,16 @@ class MatignonResult(NamedTuple):
     poles: np.ndarray
 
 
-MatignonResult.stable.__doc__ = "Every root has |arg lambda| > 90 q degrees (bool)."
+MatignonResult.stable.__doc__ = "Every root has ``|arg lambda| > 90 q`` degrees (bool)."
 MatignonResult.q.__doc__ = "Commensurate order q (float)."
 MatignonResult.lambda_roots.__doc__ = "Roots of sum_k a_k lambda^k (numpy.ndarray, complex)."
-MatignonResult.arg_deg.__doc__ = "|arg lambda_i| in degrees, one per root (numpy.ndarray)."
+MatignonResult.arg_deg.__doc__ = "``|arg lambda_i|`` in degrees, one per root (numpy.ndarray)."
 MatignonResult.margin_deg.__doc__ = (
-    "min_i |arg lambda_i| - 90 q, degrees: > 0 stable, < 0 unstable (float)."
+    "``min_i |arg lambda_i| - 90 q``, degrees: > 0 stable, < 0 unstable (float)."
 )
 MatignonResult.poles.__doc__ = (
-    "Poles in s on the principal sheet, lambda^(1/q) for the roots with |arg lambda| < q pi "
+    "Poles in s on the principal sheet, ``lambda^(1/q)`` for the roots with "
+    "``|arg lambda| < q pi`` "
     "(the others have no pole on that sheet and give no exponential mode) (numpy.ndarray)."
 )
 
