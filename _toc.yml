@@ -19,6 +19,8 @@ parts:
     chapters:
       - file: book/single_stage
       - file: book/comparison
+      - file: book/approximation
+      - file: book/alternatives
   - caption: Checking the paper
     numbered: true
     chapters:

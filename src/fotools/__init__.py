@@ -22,6 +22,14 @@ from .alphasearch import (
     paper_routh_rows,
     shaped_loop,
 )
+from .approximations import (
+    APPROXIMATION_METHODS,
+    ApproximationError,
+    ApproximationZpk,
+    approximate,
+    approximation_error,
+    approximation_zpk,
+)
 from .bodeideal import (
     bode_ideal,
     ideal_overshoot_pct,
@@ -54,6 +62,14 @@ from .design import (
     single_stage_shaper,
 )
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
+from .fopid import (
+    FopidDesign,
+    FopidLoop,
+    fopid_controller,
+    fopid_loop,
+    monje_tuning,
+    pid_tuning,
+)
 from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
 from .isodamping import (
     FlatBand,
@@ -69,8 +85,17 @@ from .isodamping import (
     realise,
     step_metrics,
 )
+from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
 from .oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .plants import DeadTimePlant, dc_motor, foptd
+from .robustness import (
+    RealisedMetrics,
+    Robustness,
+    loop_metrics,
+    realise_loop,
+    robustness_note,
+    verdict_robustness,
+)
 from .routh import RouthArray, RouthConditions, UndecidableSignError, routh_array, routh_conditions
 from .shapers import (
     PhasePeak,
@@ -100,6 +125,7 @@ from .stability import (
     marginal_gain,
     stability_ratio,
 )
+from .timeresponse import FractionalStep, fractional_step, loop_at, rhp_zero_count
 
 __version__ = "0.1.0"
 
@@ -216,4 +242,30 @@ __all__ = [
     "shaper_reachable",
     "shaper_targets",
     "single_stage_shaper",
+    "FractionalStep",
+    "fractional_step",
+    "loop_at",
+    "rhp_zero_count",
+    "LoopStability",
+    "MatignonResult",
+    "loop_stable",
+    "matignon_stable",
+    "APPROXIMATION_METHODS",
+    "ApproximationError",
+    "ApproximationZpk",
+    "approximate",
+    "approximation_error",
+    "approximation_zpk",
+    "RealisedMetrics",
+    "Robustness",
+    "loop_metrics",
+    "realise_loop",
+    "robustness_note",
+    "verdict_robustness",
+    "FopidDesign",
+    "FopidLoop",
+    "fopid_controller",
+    "fopid_loop",
+    "monje_tuning",
+    "pid_tuning",
 ]
