@@ -127,6 +127,13 @@ class FopidLoop:
         """The same loop times a gain."""
         return FopidLoop(self.base * gain, self.Kp, self.Ki, self.lam, self.Kd, self.mu)
 
+    @property
+    def fractional_pid(self) -> tuple[float, float, float, float, float]:
+        """``(Kp, Ki, lam, Kd, mu)``: the factor :func:`fotools.fractional_step` multiplies
+        :attr:`base` by (read there by name, so that :mod:`fotools.timeresponse` needs no
+        import of this module, which imports it)."""
+        return (self.Kp, self.Ki, self.lam, self.Kd, self.mu)
+
 
 class FopidDesign(NamedTuple):
     """A :math:`PI^\\lambda D^\\mu` controller tuned by :func:`monje_tuning`."""

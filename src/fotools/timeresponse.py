@@ -383,14 +383,14 @@ class _Parts:
 
 def _as_loop(loop) -> _Parts:
     from .cases import OffsetShapedLoop, ZpkShapedLoop  # cases imports much; import late
-    from .fopid import FopidLoop
 
     if isinstance(loop, _Parts):
         return loop
-    if isinstance(loop, FopidLoop):
+    pid = getattr(loop, "fractional_pid", None)  # fotools.fopid.FopidLoop, which imports us
+    if pid is not None:
         inner = _as_loop(loop.base)
         return _Parts(ct.tf(inner.num, inner.den), inner.factors, inner.offsets, inner.zpks,
-                      inner.delay, inner.pids + ((loop.Kp, loop.Ki, loop.lam, loop.Kd, loop.mu),))
+                      inner.delay, inner.pids + (tuple(pid),))
     if isinstance(loop, OffsetShapedLoop):
         inner = _as_loop(loop.base)
         return _Parts(ct.tf(inner.num, inner.den), inner.factors,
