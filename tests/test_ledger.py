@@ -269,3 +269,31 @@ def test_eq24_compares_both_loops_at_the_shaped_crossover(rows):
     assert math.isclose(v["slope_pid_at_shaped_wgc"], fd, rel_tol=1e-6)
     assert v["wgc_shaped"] < 0.7 * fo.cases.foptd_case("pid").wgc   # the shaper moved it down
     assert abs(v["slope_shaped"]) > abs(v["slope_pid_at_shaped_wgc"]) + 20  # and steepened it
+
+
+def test_shaper_rows_say_whether_the_approximation_matters(rows):
+    # exactly the two claims judged through a realised fractional shaper carry a note
+    from fotools.robustness import CLAIMS
+
+    noted = {item for item, r in rows.items() if r.approximation}
+    assert noted == set(CLAIMS.values())
+    md = lg.ledger_markdown(rows.values())
+    for item in CLAIMS.values():
+        line = next(x for x in md.splitlines() if x.startswith(f"| {item} |"))
+        assert "{doc}`approximation`" in line and rows[item].approximation in line
+    assert not any(r.approximation for r in lg.ledger(approximations=False))
+    with pytest.raises(TypeError, match="approximations"):
+        lg.ledger(approximations="yes")
+
+
+def test_the_exact_loop_of_the_note_is_the_ledgers_own(rows):
+    # two code paths to the same exact loop: fotools.cases (the ledger's verdict) and
+    # fotools.robustness (its note) must measure the same slope at the same crossover
+    from fotools.robustness import verdict_robustness
+
+    eq21, eq24 = verdict_robustness("eq21").exact, verdict_robustness("eq24").exact
+    assert eq21.slope_deg_per_decade == pytest.approx(
+        rows["eq. 21, Fig. 1"].values["slope_cascade"], rel=1e-6)
+    assert eq24.slope_deg_per_decade == pytest.approx(
+        rows["eq. 24, Fig. 3"].values["slope_shaped"], rel=1e-6)
+    assert eq24.wgc == pytest.approx(rows["eq. 24, Fig. 3"].values["wgc_shaped"], rel=1e-9)

@@ -48,9 +48,17 @@ __all__ = [
     "StepMetrics",
     "overshoot_spread",
     "OvershootSpread",
+    "FLAT_SLOPE_DEG_PER_DECADE",
+    "ISO_SPREAD_PCT",
 ]
 
 _DEG_PER_DECADE = 180.0 / math.pi * math.log(10.0)  # rad/neper -> deg/decade
+
+FLAT_SLOPE_DEG_PER_DECADE = 10.0
+"""Largest phase slope at crossover (degrees per decade, in magnitude) that the book
+calls flat: the ledger's rule, and :mod:`fotools.robustness`'s."""
+ISO_SPREAD_PCT = 2.0
+"""Largest overshoot spread (percentage points) that the book calls iso-damped."""
 
 
 def phase_slope(L, w):

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from types import MappingProxyType
 
@@ -41,7 +41,7 @@ from .carlson import carlson, carlson_eq3_response, carlson_order, carlson_respo
 from .controllers import closed_loop_modes
 from .firstorder import carlson_first_order, q_from_alpha, valid_band
 from .fractional import fractional_response
-from .isodamping import phase_slope_deg_per_decade
+from .isodamping import FLAT_SLOPE_DEG_PER_DECADE, ISO_SPREAD_PCT, phase_slope_deg_per_decade
 from .plants import dc_motor, foptd
 from .routh import routh_array
 from .shapers import (
@@ -63,10 +63,6 @@ __all__ = [
 ]
 
 VERDICTS = ("holds", "holds with a correction", "does not hold", "cannot be checked")
-FLAT_SLOPE_DEG_PER_DECADE = 10.0
-"""Largest phase slope (degrees per decade, in magnitude) that the ledger calls flat."""
-ISO_SPREAD_PCT = 2.0
-"""Largest overshoot spread (percentage points) that the ledger calls iso-damped."""
 
 # What the supplied text of the paper states, for the checks that need it (None: not given).
 _PAPER_GIVES = MappingProxyType({
@@ -102,6 +98,11 @@ class LedgerRow:
         Document name of the chapter that shows the computation.
     values : Mapping[str, float]
         The numbers behind ``computed``.
+    approximation : str
+        For a claim judged through a rational realisation of a fractional shaper
+        (eq. 21 and eq. 24), whether its verdicts survive the exact loop and every
+        approximation of :mod:`fotools.approximations`
+        (:func:`fotools.robustness.robustness_note`); '' for the other rows.
     """
 
     item: str
@@ -111,6 +112,7 @@ class LedgerRow:
     correction: str
     chapter: str
     values: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    approximation: str = ""
 
     def __post_init__(self):
         if self.verdict not in VERDICTS:
@@ -118,8 +120,15 @@ class LedgerRow:
         object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
 
 
-def ledger() -> tuple[LedgerRow, ...]:
+def ledger(*, approximations: bool = True) -> tuple[LedgerRow, ...]:
     """Check every claim of the paper; one :class:`LedgerRow` per claim, in paper order.
+
+    Parameters
+    ----------
+    approximations : bool, default True
+        Also re-run the eq. 21 and eq. 24 verdicts on the exact fractional loop and
+        ten rational approximations (:func:`fotools.robustness.verdict_robustness`,
+        some 20 s), and say in each row's ``approximation`` whether they hold up.
 
     Returns
     -------
@@ -127,16 +136,25 @@ def ledger() -> tuple[LedgerRow, ...]:
 
     Examples
     --------
-    >>> rows = ledger()
+    >>> rows = ledger(approximations=False)
     >>> [r.verdict for r in rows if r.item == "eq. 3"]
     ['does not hold']
     >>> all(r.verdict in VERDICTS for r in rows)
     True
     """
+    if not isinstance(approximations, bool):
+        raise TypeError(f"approximations must be True or False, got {approximations!r}")
     rows = []
     for check in _CHECKS:
         out = check()
         rows.extend(out if isinstance(out, list) else [out])
+    if approximations:
+        # late: robustness imports this module's thresholds
+        from .robustness import CLAIMS, robustness_note
+
+        claim_of = {item: claim for claim, item in CLAIMS.items()}
+        rows = [replace(r, approximation=robustness_note(claim_of[r.item]))
+                if r.item in claim_of else r for r in rows]
     return tuple(rows)
 
 
@@ -163,6 +181,9 @@ def ledger_markdown(rows) -> str:
         if not isinstance(r, LedgerRow):
             raise TypeError(f"rows must hold LedgerRow objects, got {type(r).__name__}")
         verdict = f"**{r.verdict}**" + (f": {r.correction}" if r.correction else "")
+        if r.approximation:
+            verdict += (f". *Exact loop and ten approximations* ({{doc}}`approximation`): "
+                        f"{r.approximation}")
         cells = [r.item, r.paper, r.computed, verdict, f"{{doc}}`{r.chapter}`"]
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines)

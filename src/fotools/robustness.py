@@ -8,9 +8,9 @@ The ledger judges two shaping claims through one rational realisation each:
   at crossover; Fig. 4 shows a constant overshoot over a 20 % gain change.
 
 :func:`verdict_robustness` re-runs both verdicts -- *flat* (phase slope at crossover
-below :data:`fotools.ledger.FLAT_SLOPE_DEG_PER_DECADE` in magnitude) and
+below :data:`fotools.isodamping.FLAT_SLOPE_DEG_PER_DECADE` in magnitude) and
 *iso-damped* (overshoot spread over the paper's gains 0.8x-1.2x below
-:data:`fotools.ledger.ISO_SPREAD_PCT`) -- on
+:data:`fotools.isodamping.ISO_SPREAD_PCT`) -- on
 
 * the exact fractional loop: the analytic phase slope of the exact response,
   and step responses from :func:`fotools.timeresponse.fractional_step` (no
@@ -37,8 +37,14 @@ import numpy as np
 from . import cases
 from .approximations import APPROXIMATION_METHODS, approximation_zpk
 from .fractional import ExactLoop, exact_loop
-from .isodamping import gain_crossover, overshoot_spread, phase_slope_deg_per_decade, step_metrics
-from .ledger import FLAT_SLOPE_DEG_PER_DECADE, ISO_SPREAD_PCT
+from .isodamping import (
+    FLAT_SLOPE_DEG_PER_DECADE,
+    ISO_SPREAD_PCT,
+    gain_crossover,
+    overshoot_spread,
+    phase_slope_deg_per_decade,
+    step_metrics,
+)
 from .simulate import UnstableLoopWarning
 from .timeresponse import fractional_step
 
