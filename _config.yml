@@ -53,6 +53,7 @@ sphinx:
     fotools_meta: book/_ext
     fotools_downloads: book/_ext
     fotools_publish: book/_ext
+    fotools_a11y: book/_ext
   extra_extensions:
     - sphinx_exercise
     - notfound.extension

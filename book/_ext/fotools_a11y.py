@@ -1,0 +1,80 @@
+"""Accessibility fixes for the theme's own markup (WCAG 2.1 AA, checked by axe-core).
+
+A local Sphinx extension (``_config.yml``, ``sphinx: local_extensions``). The
+theme stack of jupyter-book 1.0.4 (pydata-sphinx-theme, sphinx-book-theme,
+myst-nb, docutils) writes markup that axe-core flags on every page;
+``tests/test_a11y.py`` runs axe on every page of the built site. The fixes are
+made where the markup is written, not by excluding axe rules:
+
+* **Search and colour-mode buttons** (``label-content-name-mismatch``): the
+  templates in ``book/_ext/templates/`` override pydata-sphinx-theme's
+  ``search-button-field.html`` and ``theme-switcher.html``. The search button is
+  named by its visible word "Search" (its ``Ctrl+K`` hint is hidden from screen
+  readers and announced as ``aria-keyshortcuts``); the colour-mode icons, whose
+  titles were text inside a button named "Color mode", are marked decorative.
+* **"Toggle hidden content" summaries** (``label-content-name-mismatch``):
+  myst-nb's hidden-input cells open with ``<summary aria-label="Toggle hidden
+  content">`` around the visible words "Show code cell source". The summary is
+  written without the aria-label, so its name is what a reader sees.
+* **The bibliography** (``aria-required-children``, critical): docutils wraps
+  citations in ``role="list"`` and gives each the deprecated DPUB role
+  ``doc-biblioentry``, which is not a list item. Each citation is written as
+  ``role="listitem"``.
+
+Contrast fixes (links inside exercise boxes) are in ``_static/fotools.css``.
+"""
+
+from __future__ import annotations
+
+from html import escape
+from pathlib import Path
+
+from docutils import nodes
+
+__all__ = ["setup", "TEMPLATES"]
+
+TEMPLATES = Path(__file__).resolve().parent / "templates"
+"""Folder of the theme template overrides (searched before the theme's own)."""
+
+
+def _add_templates(app, config):
+    path = str(TEMPLATES)
+    if path not in config.templates_path:
+        config.templates_path.insert(0, path)
+
+
+def visit_hide_cell_input(self, node):
+    """myst-nb's ``HideCodeCellNode`` visitor, without the summary's aria-label."""
+    classes = " ".join(node["classes"])
+    self.body.append(f'<details class="admonition hide {classes}">\n')
+    self.body.append("<summary>\n")
+    self.body.append(f'<p class="collapsed admonition-title">{escape(node["prompt_show"])}</p>\n')
+    self.body.append(f'<p class="expanded admonition-title">{escape(node["prompt_hide"])}</p>\n')
+    self.body.append("</summary>\n")
+
+
+def depart_hide_cell_input(self, node):
+    self.body.append("</details>\n")
+
+
+def visit_citation(self, node):
+    """docutils' HTML5 citation, as a list item of its ``role="list"`` wrapper."""
+    if not isinstance(node.previous_sibling(), type(node)):
+        self.body.append('<div role="list" class="citation-list">\n')
+    self.body.append(self.starttag(node, "div", classes=[node.tagname], role="listitem"))
+
+
+def depart_citation(self, node):
+    self.body.append("</div>\n")
+    if not isinstance(node.next_node(descend=False, siblings=True), type(node)):
+        self.body.append("</div>\n")
+
+
+def setup(app):
+    from myst_nb.sphinx_ import HideCodeCellNode
+
+    app.connect("config-inited", _add_templates)
+    app.add_node(HideCodeCellNode, override=True,
+                 html=(visit_hide_cell_input, depart_hide_cell_input))
+    app.add_node(nodes.citation, override=True, html=(visit_citation, depart_citation))
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
