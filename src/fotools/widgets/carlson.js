@@ -53,6 +53,10 @@ function render({ model, el }) {
   const qSlider = ui.slider(root, {
     name: "q", label: "q = m/p", min: qs[0], max: qs[qs.length - 1], step: 1, value: model.get("q"),
     toSlider: (v) => nearestFraction(grid, v), fromSlider: (i) => qs[Math.round(i)],
+    text: (v) => {  // a screen reader hears "1/2", not the slider position
+      const [sign, m, p] = grid[nearestFraction(grid, v)];
+      return `${sign < 0 ? "minus " : ""}${m}/${p}`;
+    },
   }, (v, typed) => {
     const i = nearestFraction(grid, v);
     if (typed !== undefined && Math.abs(qs[i] - v) > 1e-12 && v === typed) {
@@ -65,6 +69,7 @@ function render({ model, el }) {
   qSlider.range.max = String(grid.length - 1);
   const nSlider = ui.slider(root, {
     name: "n", label: "n steps", min: 1, max: model.get("n_max"), step: 1, value: model.get("n"), digits: 1,
+    unit: "steps",
   }, (v) => {
     model.set("n", Math.round(v));
     model.save_changes();
@@ -79,7 +84,7 @@ function render({ model, el }) {
     xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180,
   });
   ui.legend(root, [["Carlson, n steps", ui.COLORS[0]], ["exact s^q", ui.COLORS[1], true],
-    [`band: phase error < tol`, "#7a9"]]);
+    [`band: phase error < tol`, ui.BAND_EDGE]]);
 
   function redraw() {
     const t0 = performance.now();
@@ -89,7 +94,7 @@ function render({ model, el }) {
     const bands = [[r.band[0], r.band[1], "#bdd"]];
     phasePlot.draw({
       series: [{ y: r.phaseDeg }, { y: Array.from(r.omega, () => r.exactPhase), dash: "6 4" }],
-      bands, vlines: [[Math.min(r.alpha, 1 / r.alpha), "#999"], [Math.max(r.alpha, 1 / r.alpha), "#999"]],
+      bands, vlines: [[Math.min(r.alpha, 1 / r.alpha), "#666"], [Math.max(r.alpha, 1 / r.alpha), "#666"]],
     });
     magPlot.draw({ series: [{ y: r.magDb }, { y: r.exactMag, dash: "6 4" }], bands });
     const rows = {

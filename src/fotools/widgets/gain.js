@@ -15,7 +15,7 @@ import * as ui from "./ui.js";
 
 /** Colours of the unshaped and the shaped loop (red marks instability). */
 export const LOOP_COLORS = [ui.COLORS[0], ui.COLORS[2]];
-const UNSTABLE = "#d62728";
+const UNSTABLE = ui.COLORS[1];
 
 // ---- linear algebra (row-major Float64Array, n x n) ---------------------------
 
@@ -331,6 +331,26 @@ export function unstableText(loop, lo, hi) {
 
 // ---- drawing --------------------------------------------------------------------
 
+/** The time axis a step plot needs: 1.5 times the latest time at which any of the
+ * responses ys (sampled every dt s from t = 0) is still more than tol from its final
+ * value 1, rounded up to a nice number and at most tEnd. A response that never settles
+ * (or none at all) gives tEnd. */
+export function plotHorizon(ys, dt, tEnd, tol = 0.02) {
+  let last = 0;
+  for (const y of ys) {
+    if (!y) continue;
+    let k = y.length - 1;
+    while (k > 0 && Number.isFinite(y[k]) && Math.abs(y[k] - 1) <= tol) k--;
+    if (k === y.length - 1) return tEnd;
+    last = Math.max(last, k * dt);
+  }
+  if (!(last > 0)) return tEnd;
+  const want = 1.5 * last;
+  const mag = Math.pow(10, Math.floor(Math.log10(want)));
+  const nice = [1, 2, 2.5, 5, 10].map((f) => f * mag).find((v) => v >= want);
+  return Math.min(nice, tEnd);
+}
+
 const SVG = "http://www.w3.org/2000/svg";
 
 function svgEl(tag, attrs = {}) {
@@ -349,21 +369,22 @@ function ticks(lo, hi, count = 5) {
 }
 
 /** A linear time plot with fixed limits; draw(series) with {y, color, width, opacity, key}. */
-function timePlot(parent, { tEnd, ylim, width = 560, height = 260 }) {
-  const m = { l: 44, r: 12, t: 10, b: 34 };
+function timePlot(parent, { tEnd, tShow = tEnd, ylim, width = 560, height = 260 }) {
+  width = ui.fitWidth(parent, width);
+  const m = { l: 52, r: 12, t: 10, b: 34 };
   const svg = svgEl("svg", { viewBox: `0 0 ${width} ${height}`, width: "100%", class: "fo-plot fo-steps",
     role: "img", "aria-label": "closed-loop step responses", preserveAspectRatio: "xMidYMid meet" });
   svg.style.maxWidth = `${width}px`;
   svg.style.display = "block";
   parent.appendChild(svg);
-  const sx = (t) => m.l + (t / tEnd) * (width - m.l - m.r);
+  const sx = (t) => m.l + (t / tShow) * (width - m.l - m.r);
   const sy = (v) => m.t + ((ylim[1] - Math.min(Math.max(v, ylim[0] - 1), ylim[1] + 1)) / (ylim[1] - ylim[0]))
     * (height - m.t - m.b);
   const clipId = `fo-clip-${Math.random().toString(36).slice(2)}`;
   const clip = svgEl("clipPath", { id: clipId });
   clip.appendChild(svgEl("rect", { x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b }));
   svg.appendChild(clip);
-  for (const v of ticks(0, tEnd)) {
+  for (const v of ticks(0, tShow)) {
     svg.appendChild(svgEl("line", { x1: sx(v), x2: sx(v), y1: m.t, y2: height - m.b, stroke: "#eee" }));
     const tx = svgEl("text", { x: sx(v), y: height - m.b + 14, "text-anchor": "middle", "font-size": 11 });
     tx.textContent = String(v);
@@ -375,12 +396,17 @@ function timePlot(parent, { tEnd, ylim, width = 560, height = 260 }) {
     tx.textContent = String(v);
     svg.appendChild(tx);
   }
-  svg.appendChild(svgEl("line", { x1: m.l, x2: width - m.r, y1: sy(1), y2: sy(1), stroke: "#999", "stroke-dasharray": "2 3" }));
+  svg.appendChild(svgEl("line", { x1: m.l, x2: width - m.r, y1: sy(1), y2: sy(1), stroke: "#666", "stroke-dasharray": "2 3" }));
   const xl = svgEl("text", { x: (m.l + width - m.r) / 2, y: height - 4, "text-anchor": "middle", "font-size": 12 });
   xl.textContent = "t (s)";
   svg.appendChild(xl);
+  const yMid = (m.t + height - m.b) / 2;
+  const yl = svgEl("text", { x: 12, y: yMid, "text-anchor": "middle", "font-size": 12, "dominant-baseline": "central",
+    transform: `rotate(-90 12 ${yMid})`, class: "fo-ytitle" });
+  yl.textContent = "output y(t), unit step";
+  svg.appendChild(yl);
   svg.appendChild(svgEl("rect", { x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b,
-    fill: "none", stroke: "#888" }));
+    fill: "none", stroke: "#666" }));
   const lines = svgEl("g", { "clip-path": `url(#${clipId})` });
   svg.appendChild(lines);
   const note = svgEl("text", { x: width - m.r - 6, y: m.t + 16, "text-anchor": "end", "font-size": 12, fill: UNSTABLE,
@@ -415,9 +441,10 @@ function timePlot(parent, { tEnd, ylim, width = 560, height = 260 }) {
 /** A strip under the slider, on a log axis of K/K_n: each loop's stable gains in its
  * colour, unstable ones in red, and a mark at the current gain. */
 function stabilityStrip(parent, loops, lo, hi) {
-  const width = 560;
+  const width = ui.fitWidth(parent, 560);
   const rows = 10 * loops.length;
-  const svg = svgEl("svg", { viewBox: `0 0 ${width} ${rows + 16}`, width: "100%",
+  // room under the tick labels for the descender of "K_n"
+  const svg = svgEl("svg", { viewBox: `0 0 ${width} ${rows + 20}`, width: "100%", role: "img",
     class: "fo-stability", "aria-label": "gains at which each loop is stable" });
   svg.style.maxWidth = `${width}px`;
   svg.style.display = "block";
@@ -450,7 +477,7 @@ function render({ model, el }) {
   const tEnd = sim.n_steps * sim.dt;
   const KS = ui.slider(root, {
     name: "K", label: "gain K/K_n", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
-    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
+    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x), text: (v) => `${ui.fmt(v)} times K_n`,
   }, (v) => { model.set("K", v); model.save_changes(); }, say);
   const strip = stabilityStrip(root, loops, lim.K_min, lim.K_max);
   ui.legend(root, [...loops.map((l, i) => [`stable gains, ${l.label}`, LOOP_COLORS[i]]),
@@ -464,7 +491,11 @@ function render({ model, el }) {
     for (const r of e) if (r.y) for (const v of r.y) if (Number.isFinite(v)) top = Math.max(top, v);
   }
   top = Math.min(Math.ceil(top * 10 * 1.05) / 10, 3);
-  const plot = timePlot(root, { tEnd, ylim: [0, top] });
+  // the time axis fits the responses (the simulation runs longer, for the overshoot)
+  const tShow = plotHorizon([...ends, compute(sim, loops, 1)].flatMap((e) => e.map((r) => (r.stable ? r.y : null))),
+    sim.dt, tEnd);
+  const plot = timePlot(root, { tEnd, tShow, ylim: [0, top] });
+  root.dataset.tShow = String(tShow);
   const endNote = (i) => {  // e.g. "faint: 0.5 K_n; unstable at 2 K_n, not drawn"
     const rs = [lim.K_min, lim.K_max];
     const good = rs.filter((r, j) => ends[j][i].stable);

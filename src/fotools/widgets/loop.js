@@ -64,11 +64,11 @@ function render({ model, el }) {
   }, (v) => { model.set("realisation", v); model.save_changes(); });
   const nS = ui.slider(root, {
     name: "n_stages", label: "stages", min: 1, max: model.get("stages").length, step: 1,
-    value: model.get("n_stages"), digits: 1,
+    value: model.get("n_stages"), digits: 1, unit: "stages",
   }, (v) => { model.set("n_stages", Math.round(v)); model.save_changes(); }, say);
   const KS = ui.slider(root, {
     name: "K", label: "loop gain K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
-    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
+    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x), text: (v) => `K = ${ui.fmt(v)}`,
   }, (v) => { model.set("K", v); model.save_changes(); }, say);
   const setStage = (i, key, v) => {
     const stages = model.get("stages").map((s) => ({ ...s }));
@@ -85,11 +85,12 @@ function render({ model, el }) {
     const box = ui.div(root, "fo-stage");
     const q = ui.slider(box, {
       name: `q${i + 1}`, label: `q${i + 1} ${stageLabel(st)}`, min: -lim.q_max_abs, max: lim.q_max_abs,
-      step: 0.01, value: st.q,
+      step: 0.01, value: st.q, text: (v) => `q${i + 1} = ${ui.fmt(v)}`,
     }, (v) => setStage(i, "q", v), say);
     const a = ui.slider(box, {
       name: `a${i + 1}`, label: `a${i + 1}`, min: 0, max: lim.a_max, step: 0.001, value: st.a,
       toSlider: (v) => Math.log10(1 + v), fromSlider: (x) => Math.pow(10, x) - 1,
+      text: (v) => `a${i + 1} = ${ui.fmt(v)}`,
     }, (v) => setStage(i, "a", v), say);
     return { box, q, a };
   });
@@ -97,7 +98,7 @@ function render({ model, el }) {
   const phasePlot = ui.makePlot(root, { x: omega, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" });
   const magPlot = ui.makePlot(root, { x: omega, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 });
   ui.legend(root, [["open loop K L(jw)", ui.COLORS[0]], ["gain crossover", "#555", true],
-    [`flat band (phase within ±${model.get("tol_deg")} deg of its value at crossover)`, "#7a9"]]);
+    [`flat band (phase within ±${model.get("tol_deg")} deg of its value at crossover)`, ui.BAND_EDGE]]);
 
   let magLim = null;
   function redraw() {
@@ -115,7 +116,7 @@ function render({ model, el }) {
     const bands = [[r.band[0], r.band[1], "#bdd"]];
     phasePlot.draw({ series: [{ y: r.phaseDeg }], bands, vlines: [[r.wgc, "#555"]] });
     magLim = magLim || ui.paddedLimits([r.magDb], 30);
-    magPlot.draw({ series: [{ y: r.magDb }, { y: Array.from(omega, () => 0), dash: "2 3", color: "#888" }],
+    magPlot.draw({ series: [{ y: r.magDb }, { y: Array.from(omega, () => 0), dash: "2 3", color: "#666" }],
       bands, vlines: [[r.wgc, "#555"]], ylim: magLim });
     const rows = {
       wgc: ["gain crossover omega_gc (rad/s)", Number.isFinite(r.wgc) ? ui.fmt(r.wgc, 6) : "none in range"],

@@ -72,14 +72,14 @@ function render({ model, el }) {
   const aMax = fm.alphaFromQ(-lim.q_max_abs);
   const alS = ui.slider(root, {
     name: "alpha", label: "alpha", min: aMin, max: aMax, step: 0.001, value: fm.alphaFromQ(model.get("q")),
-    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
+    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x), text: (v) => `alpha = ${ui.fmt(v)}`,
   }, (v) => setQ(fm.qFromAlpha(v)), say);
   const aS = ui.slider(root, {
     name: "a", label: "a", min: 0, max: lim.a_max, step: 0.01, value: model.get("a"),
   }, (v) => { model.set("a", v); model.save_changes(); }, say);
   const KS = ui.slider(root, {
     name: "K", label: "K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
-    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x),
+    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x), text: (v) => `K = ${ui.fmt(v)}`,
   }, (v) => { model.set("K", v); model.save_changes(); }, say);
   const out = ui.readout(root);
   const x = fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq"));

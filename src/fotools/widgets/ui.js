@@ -5,7 +5,32 @@
 
 const SVG = "http://www.w3.org/2000/svg";
 
-export const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"];
+/** Line colours, each with a contrast of at least 4.5:1 against white and against the
+ * light grey (#ced6dd) that widget outputs sit on in the dark colour mode, so a curve
+ * (WCAG 1.4.11, 3:1) and the same colour as text (1.4.3, 4.5:1) are legible in both
+ * modes. tests/js/ui.test.mjs checks every colour. */
+export const COLORS = ["#1f5f99", "#b0211f", "#1a651a", "#6a3d9a", "#8a4b00"];
+
+/** Colour of the shaded band's edges and of its legend swatch (the band's own fill is a
+ * light tint, so its edges carry the contrast). */
+export const BAND_EDGE = "#1d6b5a";
+
+/** Background colours the explorers are drawn on: white, and the light grey a widget
+ * output has in the theme's dark mode. */
+export const BACKGROUNDS = ["#ffffff", "#ced6dd"];
+
+/** WCAG 2.1 relative luminance of a #rrggbb colour. */
+export function luminance(hex) {
+  const c = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16) / 255)
+    .map((v) => (v <= 0.04045 ? v / 12.92 : Math.pow((v + 0.055) / 1.055, 2.4)));
+  return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+}
+
+/** WCAG 2.1 contrast ratio of two #rrggbb colours (1 to 21). */
+export function contrast(a, b) {
+  const [hi, lo] = [luminance(a), luminance(b)].sort((x, y) => y - x);
+  return (hi + 0.05) / (lo + 0.05);
+}
 
 function svgEl(tag, attrs = {}) {
   const e = document.createElementNS(SVG, tag);
@@ -74,6 +99,7 @@ export function pathData(x, y, sx, sy) {
  * vlines: [[x, color]], points: [[x, y, color]], ylim}) redraws it.
  */
 export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220, cls }) {
+  width = fitWidth(parent, width);
   const m = { l: AXIS.left, r: 12, t: 10, b: 36 };
   const svg = svgEl("svg", {
     viewBox: `0 0 ${width} ${height}`,
@@ -116,7 +142,7 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
   });
   yl.textContent = ylabel;
   layers.axes.append(xl, yl, svgEl("rect", {
-    x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b, fill: "none", stroke: "#888",
+    x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b, fill: "none", stroke: "#666",
   }));
   const paths = [];
 
@@ -147,9 +173,14 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
       if (!(Number.isFinite(a) && Number.isFinite(b))) continue;
       const A = Math.max(sx(a), m.l);
       const B = Math.min(sx(b), width - m.r);
-      if (B > A) layers.bands.appendChild(svgEl("rect", {
-        x: A, y: m.t, width: B - A, height: height - m.t - m.b, fill: color || "#cde", opacity: 0.5, class: "fo-band",
-      }));
+      if (B > A) {
+        layers.bands.appendChild(svgEl("rect", {
+          x: A, y: m.t, width: B - A, height: height - m.t - m.b, fill: color || "#cde", opacity: 0.5, class: "fo-band",
+        }));
+        for (const E of [A, B]) layers.bands.appendChild(svgEl("line", {
+          x1: E, x2: E, y1: m.t, y2: height - m.b, stroke: BAND_EDGE, "stroke-width": 1.5, class: "fo-band-edge",
+        }));
+      }
     }
     while (paths.length < series.length) {
       const p = svgEl("path", { fill: "none", "stroke-width": 2 });
@@ -189,18 +220,52 @@ export function paddedLimits(ys, pad) {
   return [Math.floor((lo - pad) / 10) * 10, Math.ceil((hi + pad) / 10) * 10];
 }
 
-/** A legend line under a plot. */
+/** A legend line under a plot: for each item a short line in its colour (dashed when
+ * dash is set) and its name in the text colour of the page. */
 export function legend(parent, items) {
   const d = el("div", { class: "fo-legend" });
   d.style.fontSize = "0.85em";
   for (const [name, color, dash] of items) {
-    const s = el("span", {}, `${dash ? "- - " : "\u2014 "}${name}`);
-    s.style.color = color;
+    const s = el("span", { class: "fo-legend-item" });
     s.style.marginRight = "1em";
+    s.style.whiteSpace = "normal";
+    const sw = el("span", { class: "fo-swatch", "aria-hidden": "true", "data-color": color });
+    sw.style.display = "inline-block";
+    sw.style.width = "1.6em";
+    sw.style.marginRight = "0.3em";
+    sw.style.verticalAlign = "middle";
+    sw.style.borderTop = `3px ${dash ? "dashed" : "solid"} ${color}`;
+    s.append(sw, document.createTextNode(name));
     d.appendChild(s);
   }
   parent.appendChild(d);
   return d;
+}
+
+/** The width (SVG user units) a plot is drawn at: its natural width, or the width of
+ * its container when that is narrower (a phone), so that tick labels keep their font
+ * size instead of being scaled down with the whole drawing. */
+export function fitWidth(parent, width, minWidth = 300) {
+  const avail = (parent && parent.clientWidth) || (typeof window !== "undefined" ? window.innerWidth - 32 : width);
+  return Math.round(Math.min(width, Math.max(minWidth, avail)));
+}
+
+/** Text for a slider's aria-valuetext: the value (not the slider position) and its unit. */
+export function valueText(v, unit = "", digits = 4) {
+  return `${fmt(v, digits)}${unit ? ` ${unit}` : ""}`;
+}
+
+/** The value of a slider position: fromSlider(position), except that a position within
+ * half a step of either end gives that end exactly. A browser rounds the last position
+ * down to a whole number of steps, so log10(3) = 0.47712 ends at 0.477, which would give
+ * 10^0.477 - 1 = 1.9997 instead of 2. */
+export function positionValue(pos, { min, max, step, toSlider, fromSlider }) {
+  const lo = toSlider(min);
+  const hi = toSlider(max);
+  const s = Number(step) || 0;
+  if (s > 0 && pos > hi - s + 1e-9 * s) return max;
+  if (pos <= lo + s / 2 + 1e-12 * Math.abs(lo)) return min;
+  return fromSlider(pos);
 }
 
 /**
@@ -208,7 +273,8 @@ export function legend(parent, items) {
  * and onMessage(text) is called with the reason. toSlider/fromSlider map a value to
  * the slider position (e.g. log10 for a log slider).
  */
-export function slider(parent, { name, label, min, max, step, value, toSlider = (v) => v, fromSlider = (v) => v, digits = 4 },
+export function slider(parent, { name, label, min, max, step, value, toSlider = (v) => v, fromSlider = (v) => v, digits = 4,
+  unit = "", text = (v) => valueText(v, unit, digits) },
   onChange, onMessage) {
   const row = el("div", { class: "fo-control", "data-name": name });
   row.style.display = "flex";
@@ -229,14 +295,27 @@ export function slider(parent, { name, label, min, max, step, value, toSlider = 
   note.style.color = "#555";
   row.append(lab, range, box, note);
   parent.appendChild(row);
-  const set = (v, text = "") => {
+  // a slider whose range is a single value cannot move: show the value, say why
+  const fixed = !(toSlider(max) > toSlider(min));
+  if (fixed) {
+    range.hidden = true;
+    range.style.display = "none";
+    box.readOnly = true;
+    const why = el("span", { class: "fo-fixed" }, `fixed: only ${fmt(min, digits)} is possible here`);
+    why.style.fontSize = "0.85em";
+    row.insertBefore(why, note);
+  }
+  const ends = { min, max, step, toSlider, fromSlider };
+  const set = (v, note_ = "") => {
     range.value = String(toSlider(v));
+    range.setAttribute("aria-valuetext", text(v));
     box.value = String(+v.toPrecision(digits + 2));
-    note.textContent = text;
+    note.textContent = note_;
   };
   set(value);
   range.addEventListener("input", () => {
-    const v = fromSlider(parseFloat(range.value));
+    const v = positionValue(parseFloat(range.value), ends);
+    range.setAttribute("aria-valuetext", text(v));
     box.value = String(+v.toPrecision(digits + 2));
     onChange(v);
   });
@@ -263,11 +342,11 @@ export function slider(parent, { name, label, min, max, step, value, toSlider = 
 
 /** A row of radio buttons. */
 export function choice(parent, { name, label, options, value }, onChange) {
-  const row = el("div", { class: "fo-control", "data-name": name });
-  row.style.margin = "0.2em 0";
-  row.appendChild(el("span", {}, `${label} `));
-  const inputs = {};
   const uid = `${name}-${Math.random().toString(36).slice(2)}`;
+  const row = el("div", { class: "fo-control", "data-name": name, role: "radiogroup", "aria-labelledby": `${uid}-label` });
+  row.style.margin = "0.2em 0";
+  row.appendChild(el("span", { id: `${uid}-label` }, `${label} `));
+  const inputs = {};
   for (const [key, text] of options) {
     const lab = el("label", {});
     lab.style.marginRight = "1em";
@@ -282,9 +361,10 @@ export function choice(parent, { name, label, options, value }, onChange) {
   return { row, set: (key) => { if (inputs[key]) inputs[key].checked = true; } };
 }
 
-/** The live-number table: readout.set({key: [label, text]}). */
+/** The live-number table: readout.set({key: [label, text]}). A polite live region: a
+ * screen reader announces the numbers that changed, after the reader stops moving. */
 export function readout(parent) {
-  const box = el("div", { class: "fo-readout" });
+  const box = el("div", { class: "fo-readout", "aria-live": "polite" });
   box.style.fontFamily = "monospace";
   box.style.fontSize = "0.9em";
   box.style.margin = "0.4em 0";
@@ -292,6 +372,18 @@ export function readout(parent) {
   return {
     box,
     set(rows) {
+      // same rows as before: change only the texts that changed, so that the live
+      // region announces those and not the whole table on every slider step
+      const lines = [...box.children];
+      const same_ = lines.length === Object.keys(rows).length && Object.entries(rows).every(
+        ([key, [label]], i) => lines[i].dataset.key === key && lines[i].firstChild.textContent === `${label}: `);
+      if (same_) {
+        Object.values(rows).forEach(([, text], i) => {
+          const v = lines[i].lastChild;
+          if (v.textContent !== text) v.textContent = text;
+        });
+        return;
+      }
       box.replaceChildren();
       for (const [key, [label, text]] of Object.entries(rows)) {
         const line = el("div", { "data-key": key });
