@@ -31,6 +31,10 @@ jobs:
       # domain; the 404 page's links start with it. base_url is the site's address, for
       # each page's canonical link and og:url. The header's repository link comes from
       # GITHUB_REPOSITORY, which every job has (book/_ext/fotools_publish.py).
+      # the printed book, from the site `make test` built; `make book` then links it
+      # from every page and publishes it with the site (book/_ext/fotools_downloads.py)
+      - name: make pdf
+        run: make pdf
       - id: pages
         uses: actions/configure-pages@v5
       - name: make book

@@ -21,15 +21,43 @@ made where the markup is written, not by excluding axe rules:
   ``doc-biblioentry``, which is not a list item. Each citation is written as
   ``role="listitem"``.
 
+* **Figures** (WCAG 1.1.1): Sphinx gives an image without alt text its file
+  path as alt ("../_images/a6ae….png"). Every image inside a figure gets its
+  caption as alt text (``doctree-resolved``); an image with neither caption nor
+  alt is marked decorative (``alt=""``) and logged.
+* **Sharp figures**: the chapters' kernels draw matplotlib figures at twice
+  their pixel size (IPython's ``InlineBackend.figure_formats = {"retina"}``),
+  shown at their normal size, so they are sharp on a 2x screen. The setting
+  reaches every kernel the build starts through ``IPYTHONDIR``, a folder under
+  the build output holding one ``ipython_kernel_config.py``; no chapter and no
+  reader's own IPython profile changes.
+
 Contrast fixes (links inside exercise boxes) are in ``_static/fotools.css``.
 """
 
 from __future__ import annotations
 
+import os
 from html import escape
 from pathlib import Path
 
 from docutils import nodes
+from sphinx.util import logging
+
+_log = logging.getLogger(__name__)
+
+KERNEL_CONFIG = """\
+# Written by book/_ext/fotools_a11y.py for the book's build: figures at 2x, and the
+# figure check of book/_ext/fotools_figures.py after every cell.
+c.InlineBackend.figure_formats = {{"retina"}}
+c.InteractiveShellApp.exec_lines = [
+    "import sys as _s; _s.path.insert(0, {ext!r}); import fotools_figures as _f; "
+    "_f.install(); del _s, _f",
+]
+"""
+
+FIGURE_REPORT = "figure-check.jsonl"
+"""File (next to the site, in ``_build/``) where the kernels' figure check writes."""
 
 __all__ = ["setup", "TEMPLATES"]
 
@@ -41,6 +69,49 @@ def _add_templates(app, config):
     path = str(TEMPLATES)
     if path not in config.templates_path:
         config.templates_path.insert(0, path)
+
+
+def _retina_kernels(app, config):
+    """Point the kernels the build starts at an IPython profile that draws at 2x."""
+    ipydir = Path(app.outdir).parent / ".fotools-ipython"
+    profile = ipydir / "profile_default"
+    profile.mkdir(parents=True, exist_ok=True)
+    (profile / "ipython_kernel_config.py").write_text(
+        KERNEL_CONFIG.format(ext=str(Path(__file__).resolve().parent)), encoding="utf-8")
+    os.environ["IPYTHONDIR"] = str(ipydir)
+    report = Path(app.outdir).parent / FIGURE_REPORT
+    report.unlink(missing_ok=True)
+    report.touch()
+    os.environ["FOTOOLS_FIGURE_REPORT"] = str(report)
+
+
+def figure_alt_texts(doctree) -> int:
+    """Give every image in a figure its caption as alt text; return how many changed.
+
+    An image whose alt is missing or is its own path (Sphinx's fallback) counts as
+    having none. Images outside figures with no alt are marked decorative.
+    """
+    changed = 0
+    for fig in doctree.findall(nodes.figure):
+        caps = [c for c in fig.children if isinstance(c, nodes.caption)]
+        text = " ".join(caps[0].astext().split()) if caps else ""
+        for img in fig.findall(nodes.image):
+            alt = img.get("alt", "")
+            if text and (not alt or alt == img.get("uri")):
+                img["alt"] = text
+                changed += 1
+    for img in doctree.findall(nodes.image):
+        if not img.get("alt") or img.get("alt") == img.get("uri"):
+            img["alt"] = ""
+            img["classes"].append("fo-decorative")
+    return changed
+
+
+def _alt_texts(app, doctree, docname):
+    figure_alt_texts(doctree)
+    for img in doctree.findall(nodes.image):
+        if "fo-decorative" in img["classes"]:
+            _log.info(f"{docname}: image {img.get('uri')} has no caption or alt; marked decorative")
 
 
 def visit_hide_cell_input(self, node):
@@ -74,6 +145,8 @@ def setup(app):
     from myst_nb.sphinx_ import HideCodeCellNode
 
     app.connect("config-inited", _add_templates)
+    app.connect("config-inited", _retina_kernels)
+    app.connect("doctree-resolved", _alt_texts)
     app.add_node(HideCodeCellNode, override=True,
                  html=(visit_hide_cell_input, depart_hide_cell_input))
     app.add_node(nodes.citation, override=True, html=(visit_citation, depart_citation))
