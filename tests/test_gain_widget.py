@@ -191,6 +191,8 @@ def test_spread_is_that_of_overshoot_spread():
 def test_states_the_realisation_and_the_step():
     w = explorers()["foptd"]
     assert "order 42" in w.shaper and "44 states" in w.shaper
+    # named by its loop, so that a readout comparing two shaped loops is not ambiguous
+    assert w.shaper.endswith(f"{w.loops[1]['label']}: shaper of order 42, 44 states in its loop")
     assert (w.dt, w.n_steps, w.delay_steps) == (0.02, 3000, 50)
     assert [loop["kind"] for loop in w.loops] == ["foh", "foh"]
     assert [loop["kind"] for loop in explorers()["dc_motor"].loops] == ["zoh", "zoh"]

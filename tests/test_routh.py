@@ -168,7 +168,8 @@ def test_display_html_latex_and_text():
     arr = fo.routh_array([sp.Rational(1, 200) * alpha, 1, K])
     html = arr._repr_html_()
     assert "<table" in html and "s<sup>2</sup>" in html and "s<sup>0</sup>" in html
-    assert "0.005*alpha" in html
+    # entries are typeset (inline TeX for MathJax), not Python source such as 0.005*alpha
+    assert r"\(0.005 \alpha\)" in html and "*" not in html
     latex = arr._repr_latex_()
     assert latex.startswith("$$\\begin{array}") and "s^{0}" in latex and "\\alpha" in latex
     text = str(arr)

@@ -235,21 +235,25 @@ class RouthArray:
         return "\n".join(lines)
 
     def _repr_html_(self) -> str:
-        cells = self._cells(_plain)
+        # entries as inline TeX, \\( ... \\), which the book's MathJax and JupyterLab
+        # typeset: (-5 ε^2 + 12 ε - 36)/(2 ε - 6) as a fraction, not as Python source
+        cells = self._cells(_latex)
         td = 'style="padding:2px 14px;text-align:left;border:none"'
         th = 'style="padding:2px 10px;text-align:left;border:none;border-right:1px solid #888"'
         out = ['<table class="routh-array" style="border-collapse:collapse;width:auto">']
         for p, r in zip(self.powers, cells, strict=True):
-            tds = "".join(f"<td {td}>{html.escape(c)}</td>" for c in r)
+            tds = "".join(f"<td {td}>{_inline_math(c)}</td>" for c in r)
             out.append(f"<tr><th {th}>s<sup>{p}</sup></th>{tds}</tr>")
         out.append("</table>")
         notes = []
         if self.epsilon_rows:
-            notes.append("epsilon method in rows " + ", ".join(f"s^{k}" for k in self.epsilon_rows))
+            notes.append("epsilon method in rows "
+                         + ", ".join(f"\\(s^{{{k}}}\\)" for k in self.epsilon_rows))
         for k, aux in self.auxiliary:
-            notes.append(f"row of zeros below s^{k}; auxiliary polynomial {_plain(aux)}")
+            notes.append(f"row of zeros below \\(s^{{{k}}}\\); auxiliary polynomial "
+                         f"{_inline_math(_latex(aux))}")
         if notes:
-            out.append("<p>" + html.escape("; ".join(notes)) + "</p>")
+            out.append("<p>" + "; ".join(notes) + "</p>")
         return "".join(out)
 
     def _repr_latex_(self) -> str:
@@ -667,6 +671,11 @@ _PRINTER = StrPrinter({"full_prec": False})
 
 def _plain(e) -> str:
     return _PRINTER.doprint(_rational_to_float(sp.sympify(e))).replace("epsilon", "ε")
+
+
+def _inline_math(tex: str) -> str:
+    """``tex`` as inline math for an HTML output (empty stays empty), HTML-escaped."""
+    return f"\\({html.escape(tex)}\\)" if tex else ""
 
 
 def _latex(e) -> str:

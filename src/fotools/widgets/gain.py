@@ -185,7 +185,8 @@ class GainExplorer(Explorer):
         self._t_final = t_final
         super().__init__(omega=(1e-3, 1e3), n_freq=16, limits=dict(GAIN_LIMITS), K=K,
                          loops=loops, dt=dt, n_steps=n_steps, delay=delay, delay_steps=m,
-                         shaper=_describe(shaper, self._shaper_order, loops[1]["order"]),
+                         shaper=_describe(shaper, self._shaper_order, loops[1]["order"],
+                                          loops[1]["label"]),
                          spread_gains=list(SPREAD_GAINS))
 
     @classmethod
@@ -365,6 +366,8 @@ def _flat(a) -> list[float]:
     return [float(x) for x in np.asarray(a, dtype=float).ravel()]
 
 
-def _describe(text: str, shaper_order: int, model_order: int) -> str:
-    base = f"shaper realised with order {shaper_order} ({model_order} states in the shaped loop)"
-    return f"{text}: {base}" if text else base
+def _describe(text: str, shaper_order: int, model_order: int, label: str) -> str:
+    # named by the loop it belongs to: when both loops are shaped (the comparison
+    # chapter), "the shaped loop" would leave the reader guessing which one
+    base = f"{label}: shaper of order {shaper_order}, {model_order} states in its loop"
+    return f"{text}; {base}" if text else base
