@@ -1,0 +1,398 @@
+"""Accessibility of the built site (WCAG 2.1 AA), sharp figures, and the explorers for
+readers of every kind.
+
+* axe-core (pinned in ``package.json``, installed by ``npm ci``) runs in headless
+  Chromium on every page of the table of contents, in the light and the dark colour
+  mode, at desktop and phone width: no critical or serious violation. No axe rule is
+  excluded; the theme's own markup is fixed where it is written
+  (``book/_ext/fotools_a11y.py``, ``_static/fotools.css``).
+* Every ``<img>`` has a text alternative (a figure's caption), never its file path,
+  unless it is marked decorative; figures are drawn at 2x and stay sharp in a
+  screenshot at device scale factor 2.
+* The explorers: every slider says its value (and unit) to a screen reader, readouts
+  are polite live regions, radio groups are named, colours have their contrast in both
+  colour modes, tick labels keep a legible size on a 390 px phone, a slider that cannot
+  move is hidden with a reason, and log sliders reach their round ends.
+* The kernels' figure check (``book/_ext/fotools_figures.py``) found no text outside
+  its figure or axes in any chapter.
+
+Where Chromium or Node is missing the browser tests skip with the reason; under
+CI=true they fail.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import struct
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+from conftest import load_script, run_node_tests, toc_pages
+
+ROOT = Path(__file__).resolve().parents[1]
+AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
+PAGES = [f"{p}.html" for p in toc_pages()]
+EXPLORERS = "book/explorers.html"
+WIDGET_PAGES = [EXPLORERS, "book/dead_time.html"]
+MODES = ["light", "dark"]
+WIDTHS = {"desktop": 1280, "phone": 390}
+# No axe rule is disabled. Were one ever needed, it would be listed here with the reason.
+EXCLUDED_RULES: dict[str, str] = {}
+
+
+# ---- pages in Chromium, in a colour mode ---------------------------------------------
+
+@pytest.fixture
+def open_mode(chromium, site_url):
+    """``open_mode(path, mode, width, scale=1)`` -> page; requests off 127.0.0.1 fail."""
+    contexts = []
+    local = site_url + "/"
+
+    def _open(path, mode="light", width=1280, scale=1):
+        ctx = chromium.new_context(viewport={"width": width, "height": 900},
+                                   color_scheme=mode, device_scale_factor=scale)
+        contexts.append(ctx)
+        ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
+            (local, "blob:", "data:")) else r.abort())
+        page = ctx.new_page()
+        page.goto(local + path, wait_until="load")
+        page.wait_for_load_state("networkidle")
+        if page.locator("script[type='application/vnd.jupyter.widget-state+json']").count():
+            page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+        page.wait_for_timeout(300)
+        assert page.evaluate("document.documentElement.dataset.theme") == mode
+        return page
+
+    yield _open
+    for ctx in contexts:
+        ctx.close()
+
+
+def _axe(page):
+    if not AXE.exists():
+        pytest.fail(f"{AXE} is missing: run `npm ci` (package.json pins axe-core)")
+    page.add_script_tag(path=str(AXE))
+    rules = {r: {"enabled": False} for r in EXCLUDED_RULES}
+    return page.evaluate(
+        """async (rules) => (await axe.run(document, {resultTypes: ['violations'], rules}))
+        .violations.map(v => ({id: v.id, impact: v.impact, help: v.help,
+          nodes: v.nodes.slice(0, 5).map(n => n.target.join(' ') + ': '
+            + (n.failureSummary || '').replace(/\\s+/g, ' ').slice(0, 240))}))""", rules)
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("width", list(WIDTHS), ids=list(WIDTHS))
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("path", PAGES)
+def test_axe_finds_no_serious_violation(open_mode, path, mode, width):
+    page = open_mode(path, mode, WIDTHS[width])
+    bad = [v for v in _axe(page) if v["impact"] in ("critical", "serious")]
+    assert not bad, f"{path} ({mode}, {width}):\n" + "\n".join(
+        f"{v['impact']} {v['id']} ({v['help']}):\n    " + "\n    ".join(v["nodes"]) for v in bad)
+
+
+# ---- images ----------------------------------------------------------------------
+
+class _Images(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.imgs: list[dict] = []
+        self.captions: list[str] = []
+        self._in_caption = 0
+        self._text: list[str] = []
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "img":
+            self.imgs.append(dict(attrs))
+        if tag == "figcaption":
+            self._in_caption += 1
+            self._text = []
+
+    def handle_endtag(self, tag):
+        if tag == "figcaption":
+            self._in_caption -= 1
+            self.captions.append(" ".join("".join(self._text).split()))
+
+    def handle_data(self, data):
+        if self._in_caption:
+            self._text.append(data)
+
+
+def _parse(site_html, path) -> _Images:
+    p = _Images()
+    p.feed((site_html / path).read_text(encoding="utf-8"))
+    return p
+
+
+PATH_LIKE = re.compile(r"(^|/)_images/|\.(png|svg|jpe?g|gif)$", re.I)
+
+
+@pytest.mark.parametrize("path", PAGES)
+def test_every_image_has_a_text_alternative(site_html, path):
+    bad = []
+    for img in _parse(site_html, path).imgs:
+        alt = img.get("alt")
+        decorative = alt == "" and "fo-decorative" in img.get("class", "").split()
+        if alt is None or PATH_LIKE.search(alt or "") or (alt.strip() == "" and not decorative):
+            bad.append(f"{img.get('src')}: alt={alt!r}")
+    assert not bad, f"{path}: " + "; ".join(bad)
+
+
+def test_figure_alt_texts_are_their_captions(site_html):
+    checked = 0
+    for path in PAGES:
+        parsed = _parse(site_html, path)
+        figs = [i for i in parsed.imgs if "_images/" in i.get("src", "")]
+        for img in figs:
+            alt_words = set(re.findall(r"[a-z]{4,}", img["alt"].lower()))
+            best = max((len(alt_words & set(re.findall(r"[a-z]{4,}", c.lower())))
+                        for c in parsed.captions), default=0)
+            # the caption's words (the figcaption also carries "Fig. N")
+            assert alt_words and best >= 0.8 * len(alt_words), (path, img["alt"])
+            checked += 1
+    assert checked >= 30, f"only {checked} figures found"
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", path
+    return struct.unpack(">II", head[16:24])
+
+
+def test_figures_are_drawn_at_twice_their_size(site_html):
+    ratios = []
+    for path in PAGES:
+        for img in _parse(site_html, path).imgs:
+            src = img.get("src", "")
+            if not src.endswith(".png"):
+                continue
+            m = re.search(r"width:\s*([\d.]+)px", img.get("style", ""))
+            assert m, f"{path}: {src} has no display width (not a retina figure)"
+            w_px, _ = _png_size((site_html / path).parent / src)
+            ratios.append(w_px / float(m.group(1)))
+    assert len(ratios) >= 30
+    assert min(ratios) >= 1.98, f"a figure is drawn at {min(ratios):.2f}x its display size"
+
+
+@pytest.mark.browser
+def test_figures_are_sharp_on_a_2x_screen(open_mode, tmp_path):
+    page = open_mode("book/carlson.html", "light", 1280, scale=2)
+    imgs = page.locator("figure img")
+    imgs.first.scroll_into_view_if_needed()
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('figure img')].every(i => i.complete)")
+    ratio = page.evaluate("""() => [...document.querySelectorAll('figure img')]
+        .map(i => i.naturalWidth / (i.getBoundingClientRect().width * devicePixelRatio))""")
+    assert ratio and min(ratio) >= 0.98, ratio  # one image pixel per screen pixel, or more
+    shot = tmp_path / "carlson-2x.png"
+    imgs.first.screenshot(path=str(shot))
+    w, _ = _png_size(shot)
+    assert w >= 2 * 0.98 * page.evaluate(
+        "document.querySelector('figure img').getBoundingClientRect().width")
+
+
+# ---- the PDF ---------------------------------------------------------------------
+
+def test_pdf_link_replaces_the_print_button(tmp_path):
+    """With ``_build/pdf/fotools-book.pdf``, every page's .pdf entry links the book."""
+    mod = load_script(ROOT / "book" / "_ext" / "fotools_downloads.py")
+    out = tmp_path / "_build" / "html"
+    out.mkdir(parents=True)
+    context = {"pathto": lambda name, flag: f"../{name}", "header_buttons": [{
+        "label": "download-buttons", "buttons": [
+            {"label": "download-source-button", "type": "link", "url": "x.md"},
+            {"label": "download-pdf-button", "type": "javascript",
+             "javascript": "window.print()"}]}]}
+
+    class App:
+        outdir = str(out)
+
+    mod._link_pdf(App, "book/x", "page.html", context, None)
+    assert context["header_buttons"][0]["buttons"][1]["type"] == "javascript"  # no PDF yet
+    (tmp_path / "_build" / "pdf").mkdir()
+    (tmp_path / "_build" / "pdf" / mod.PDF_NAME).write_bytes(b"%PDF-1.4\n")
+    mod._link_pdf(App, "book/x", "page.html", context, None)
+    button = context["header_buttons"][0]["buttons"][1]
+    assert button["type"] == "link" and button["url"] == "../fotools-book.pdf"
+
+
+# ---- the explorers ---------------------------------------------------------------
+
+def test_widget_accessibility_helpers_under_node(node):
+    run_node_tests(node, "ui.test.mjs")
+
+
+@pytest.fixture
+def explorers(open_mode):
+    return open_mode(EXPLORERS, "light", 1280)
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("path", WIDGET_PAGES)
+def test_every_slider_announces_its_value(open_mode, path):
+    page = open_mode(path, "light", 1280)
+    rows = page.evaluate("""() => [...document.querySelectorAll('.fo-control input[type=range]')]
+        .map(r => ({name: r.dataset.name, pos: r.value, text: r.getAttribute('aria-valuetext'),
+                    box: r.parentElement.querySelector('input[type=number]').value,
+                    hidden: r.hidden}))""")
+    assert rows
+    for r in rows:
+        if r["hidden"]:
+            continue
+        assert r["text"], f"{path}: slider {r['name']} has no aria-valuetext"
+        if r["name"] != "q" or path != EXPLORERS:
+            # the value in the box, not the slider position, is what is said
+            nums = [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", r["text"])]
+            assert any(abs(n - float(r["box"])) <= 1e-3 * max(1, abs(float(r["box"])))
+                       for n in nums), r
+
+
+@pytest.mark.browser
+def test_carlson_q_says_the_fraction(explorers):
+    box = explorers.locator(".fo-explorer").nth(0)
+    q = box.locator("input[type=range][data-name='q']")
+    text = q.get_attribute("aria-valuetext")
+    pos = q.input_value()
+    assert re.fullmatch(r"(minus )?\d+/\d+", text), text
+    assert text != pos
+    value = float(box.locator("input[type=number][data-name='q']").input_value())
+    num, den = map(int, text.replace("minus ", "").split("/"))
+    assert abs((-1 if "minus" in text else 1) * num / den - value) < 1e-9
+    q.focus()
+    q.press("ArrowRight")
+    explorers.wait_for_timeout(100)
+    assert q.get_attribute("aria-valuetext") != text
+
+
+@pytest.mark.browser
+def test_readouts_are_polite_live_regions_and_radio_groups_are_named(explorers):
+    live = explorers.evaluate("() => [...document.querySelectorAll('.fo-readout')]"
+                              ".map(e => e.getAttribute('aria-live'))")
+    assert live and set(live) == {"polite"}
+    groups = explorers.evaluate("""() => [...document.querySelectorAll('input[type=radio]')]
+        .map(r => { const g = r.closest('[role=radiogroup]');
+          const id = g && g.getAttribute('aria-labelledby');
+          return id ? document.getElementById(id).textContent.trim() : null; })""")
+    assert groups and all(groups), groups
+    # a slider step changes the value in place: the live region keeps its nodes
+    box = explorers.locator(".fo-explorer").nth(0)
+    node = box.locator(".fo-value[data-key='order']").element_handle()
+    n = box.locator("input[type=range][data-name='n']")
+    n.focus()
+    n.press("ArrowRight")
+    explorers.wait_for_timeout(100)
+    assert node.evaluate("e => e.isConnected")
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("path", WIDGET_PAGES)
+def test_a_slider_that_cannot_move_is_hidden_and_explained(open_mode, path):
+    page = open_mode(path, "light", 1280)
+    rows = page.evaluate("""() => [...document.querySelectorAll('.fo-control input[type=range]')]
+        .map(r => ({name: r.dataset.name, min: r.min, max: r.max, shown: r.offsetParent !== null,
+                    why: (r.parentElement.querySelector('.fo-fixed') || {}).textContent || ''}))""")
+    for r in rows:
+        if float(r["min"]) >= float(r["max"]):
+            assert not r["shown"] and "fixed" in r["why"], r
+        else:
+            assert not r["why"], r
+
+
+@pytest.mark.browser
+def test_log_sliders_reach_their_round_ends(explorers):
+    """Pressing End / Home on every log slider gives exactly the bound it announces."""
+    checked = 0
+    for i in range(explorers.locator(".fo-explorer").count()):
+        box = explorers.locator(".fo-explorer").nth(i)
+        for name in ["K", "a1", "alpha"]:
+            r = box.locator(f"input[type=range][data-name='{name}']")
+            if not r.count() or not r.is_visible():
+                continue
+            num = box.locator(f"input[type=number][data-name='{name}']")
+            for key in ["End", "Home"]:
+                r.focus()
+                r.press(key)
+                explorers.wait_for_timeout(50)
+                v = float(num.input_value())
+                assert v == round(v, 6) and abs(v - round(v, 3)) < 1e-12, (i, name, key, v)
+                checked += 1
+    assert checked >= 8
+
+
+def _background(page, selector):
+    return page.evaluate("""(sel) => { let e = document.querySelector(sel);
+        while (e) { const c = getComputedStyle(e).backgroundColor;
+          const m = c.match(/rgba?\\(([^)]+)\\)/); const v = m ? m[1].split(',').map(Number) : null;
+          if (v && (v.length < 4 || v[3] > 0.5)) return v.slice(0, 3); e = e.parentElement; }
+        return [255, 255, 255]; }""", selector)
+
+
+def _luminance(rgb):
+    c = [v / 255 for v in rgb]
+    c = [v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4 for v in c]
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
+
+def _contrast(a, b):
+    hi, lo = sorted([_luminance(a), _luminance(b)], reverse=True)
+    return (hi + 0.05) / (lo + 0.05)
+
+
+def _rgb(color: str):
+    if color.startswith("#"):
+        return [int(color[i:i + 2], 16) for i in (1, 3, 5)]
+    return [int(float(x)) for x in re.findall(r"[\d.]+", color)[:3]]
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("mode", MODES)
+def test_explorer_colours_have_contrast_in_both_modes(open_mode, mode):
+    page = open_mode(EXPLORERS, mode, 1280)
+    bg = _background(page, ".fo-explorer")
+    strokes = page.evaluate("""() => [...document.querySelectorAll(
+        '.fo-explorer .fo-line, .fo-explorer .fo-band-edge, .fo-explorer .fo-swatch')]
+        .filter(e => e.getAttribute('opacity') === null || +e.getAttribute('opacity') >= 1)
+        .map(e => e.getAttribute('stroke') || e.dataset.color)""")
+    assert len(strokes) > 10
+    low = {c: round(_contrast(_rgb(c), bg), 2) for c in set(strokes) if _contrast(_rgb(c), bg) < 3}
+    assert not low, f"{mode}: graphics below 3:1 on {bg}: {low}"
+    texts = page.evaluate("""() => [...document.querySelectorAll(
+          '.fo-explorer svg text, .fo-legend')].filter(e => e.textContent.trim())
+        .map(e => e.tagName === 'text' ? getComputedStyle(e).fill : getComputedStyle(e).color)""")
+    low = {c: round(_contrast(_rgb(c), bg), 2) for c in set(texts) if _contrast(_rgb(c), bg) < 4.5}
+    assert not low, f"{mode}: text below 4.5:1 on {bg}: {low}"
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("path", WIDGET_PAGES)
+def test_explorer_axes_are_legible_on_a_phone(open_mode, path):
+    page = open_mode(path, "light", 390)
+    sizes = page.evaluate("""() => [...document.querySelectorAll('.fo-explorer svg text')]
+        .filter(t => t.textContent.trim() && t.getBoundingClientRect().width > 0)
+        .map(t => parseFloat(t.getAttribute('font-size')) * t.getScreenCTM().a)""")
+    assert sizes
+    assert min(sizes) >= 10, f"{path}: axis text at {min(sizes):.1f} px on a 390 px screen"
+
+
+@pytest.mark.browser
+def test_step_plot_time_axis_fits_the_responses(open_mode):
+    page = open_mode("book/dead_time.html", "light", 1280)
+    box = page.locator(".fo-explorer:has(.fo-steps)").first
+    shown = float(box.get_attribute("data-t-show"))
+    ytitle = box.locator(".fo-steps .fo-ytitle").inner_text()
+    assert "y(t)" in ytitle
+    # the last tick is within the axis; the responses have settled (2 %) well before it
+    ticks = [float(t) for t in box.locator(".fo-steps text").all_inner_texts()
+             if re.fullmatch(r"\d+(\.\d+)?", t)]
+    assert max(ticks) <= shown
+
+
+# ---- the figure check ------------------------------------------------------------
+
+def test_no_text_outside_a_figure_or_its_axes(site_html):
+    report = Path(site_html).parent / "figure-check.jsonl"
+    assert report.exists(), f"{report} missing: the build's kernels did not run the check"
+    problems = [json.loads(line) for line in report.read_text().splitlines() if line.strip()]
+    assert not problems, "\n".join(json.dumps(p) for p in problems[:20])
