@@ -302,7 +302,8 @@ def test_a_slider_that_cannot_move_is_hidden_and_explained(open_mode, path):
 
 @pytest.mark.browser
 def test_log_sliders_reach_their_round_ends(explorers):
-    """Pressing End / Home on every log slider gives exactly the bound it announces."""
+    """End / Home on every log slider give exactly its bounds: the values a typed number
+    beyond them is clamped to (before, the a slider's end was 1.9992 instead of 2)."""
     checked = 0
     for i in range(explorers.locator(".fo-explorer").count()):
         box = explorers.locator(".fo-explorer").nth(i)
@@ -311,12 +312,15 @@ def test_log_sliders_reach_their_round_ends(explorers):
             if not r.count() or not r.is_visible():
                 continue
             num = box.locator(f"input[type=number][data-name='{name}']")
-            for key in ["End", "Home"]:
+            for key, typed in [("End", 1e12), ("Home", -1e12)]:
+                num.fill(str(typed))
+                num.dispatch_event("change")
+                bound = num.input_value()
                 r.focus()
+                r.press("ArrowLeft" if key == "End" else "ArrowRight")
                 r.press(key)
                 explorers.wait_for_timeout(50)
-                v = float(num.input_value())
-                assert v == round(v, 6) and abs(v - round(v, 3)) < 1e-12, (i, name, key, v)
+                assert num.input_value() == bound, (i, name, key)
                 checked += 1
     assert checked >= 8
 
