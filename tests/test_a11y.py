@@ -345,6 +345,8 @@ def _contrast(a, b):
 
 
 def _rgb(color: str):
+    if re.fullmatch(r"#[0-9a-fA-F]{3}", color):
+        color = "#" + "".join(2 * c for c in color[1:])
     if color.startswith("#"):
         return [int(color[i:i + 2], 16) for i in (1, 3, 5)]
     return [int(float(x)) for x in re.findall(r"[\d.]+", color)[:3]]
@@ -375,7 +377,8 @@ def test_explorer_axes_are_legible_on_a_phone(open_mode, path):
     page = open_mode(path, "light", 390)
     sizes = page.evaluate("""() => [...document.querySelectorAll('.fo-explorer svg text')]
         .filter(t => t.textContent.trim() && t.getBoundingClientRect().width > 0)
-        .map(t => parseFloat(t.getAttribute('font-size')) * t.getScreenCTM().a)""")
+        .map(t => { const m = t.getScreenCTM();  // rotated titles: scale is |(a, b)|
+          return parseFloat(t.getAttribute('font-size')) * Math.hypot(m.a, m.b); })""")
     assert sizes
     assert min(sizes) >= 10, f"{path}: axis text at {min(sizes):.1f} px on a 390 px screen"
 
@@ -385,10 +388,10 @@ def test_step_plot_time_axis_fits_the_responses(open_mode):
     page = open_mode("book/dead_time.html", "light", 1280)
     box = page.locator(".fo-explorer:has(.fo-steps)").first
     shown = float(box.get_attribute("data-t-show"))
-    ytitle = box.locator(".fo-steps .fo-ytitle").inner_text()
+    ytitle = box.locator(".fo-steps .fo-ytitle").text_content()
     assert "y(t)" in ytitle
     # the last tick is within the axis; the responses have settled (2 %) well before it
-    ticks = [float(t) for t in box.locator(".fo-steps text").all_inner_texts()
+    ticks = [float(t) for t in box.locator(".fo-steps text").all_text_contents()
              if re.fullmatch(r"\d+(\.\d+)?", t)]
     assert max(ticks) <= shown
 

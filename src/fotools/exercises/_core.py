@@ -86,7 +86,7 @@ class CheckResult:
         return f"{self.label}: {mark}. {self.message}"
 
     def _repr_html_(self) -> str:
-        colour, mark = ("#1a7f37", "&#10004; correct") if self.passed else ("#b35900", "not yet")
+        colour, mark = ("#1a651a", "&#10004; correct") if self.passed else ("#8a4b00", "not yet")
         return (
             f'<div style="border-left:4px solid {colour};padding:0.3em 0.8em;">'
             f"<b>{html.escape(self.label)}</b>: <span style=\"color:{colour}\">{mark}</span>. "

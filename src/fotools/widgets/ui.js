@@ -372,26 +372,25 @@ export function readout(parent) {
   return {
     box,
     set(rows) {
-      // same rows as before: change only the texts that changed, so that the live
-      // region announces those and not the whole table on every slider step
-      const lines = [...box.children];
-      const same_ = lines.length === Object.keys(rows).length && Object.entries(rows).every(
-        ([key, [label]], i) => lines[i].dataset.key === key && lines[i].firstChild.textContent === `${label}: `);
-      if (same_) {
-        Object.values(rows).forEach(([, text], i) => {
-          const v = lines[i].lastChild;
-          if (v.textContent !== text) v.textContent = text;
-        });
-        return;
-      }
-      box.replaceChildren();
+      // rows are matched by key and only changed texts are written, so that the live
+      // region announces what changed, not the whole table on every slider step
+      const old = new Map([...box.children].map((line) => [line.dataset.key, line]));
+      let prev = null;
       for (const [key, [label, text]] of Object.entries(rows)) {
-        const line = el("div", { "data-key": key });
-        line.append(el("span", {}, `${label}: `));
-        const v = el("span", { class: "fo-value", "data-key": key }, text);
-        line.appendChild(v);
-        box.appendChild(line);
+        let line = old.get(key);
+        if (line) {
+          old.delete(key);
+        } else {
+          line = el("div", { "data-key": key });
+          line.append(el("span", {}), el("span", { class: "fo-value", "data-key": key }));
+        }
+        if (line.firstChild.textContent !== `${label}: `) line.firstChild.textContent = `${label}: `;
+        if (line.lastChild.textContent !== text) line.lastChild.textContent = text;
+        const want = prev ? prev.nextSibling : box.firstChild;
+        if (line !== want) box.insertBefore(line, want);
+        prev = line;
       }
+      for (const line of old.values()) line.remove();
     },
   };
 }
