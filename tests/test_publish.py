@@ -225,7 +225,8 @@ def test_the_pages_workflow_runs_the_readmes_commands_and_passes_the_base_path()
     flow = yaml.safe_load((ROOT / ".github" / "workflows" / "pages.yml").read_text())
     steps = flow["jobs"]["build"]["steps"]
     runs = [s["run"] for s in steps if "run" in s]
-    assert runs == ["bash .ci/run", "make book"]
+    # make pdf prints the site make test built; make book then links and publishes it
+    assert runs == ["bash .ci/run", "make pdf", "make book"]
     assert "make test" in (ROOT / ".ci" / "run").read_text()
     ids = {s.get("id"): s for s in steps}
     assert ids["pages"]["uses"].startswith("actions/configure-pages@")
