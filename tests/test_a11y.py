@@ -398,6 +398,29 @@ def test_step_plot_time_axis_fits_the_responses(open_mode):
 
 # ---- the figure check ------------------------------------------------------------
 
+def test_the_figure_check_finds_what_it_should():
+    """book/_ext/fotools_figures.py on figures with known faults (and one without)."""
+    import matplotlib.pyplot as plt
+
+    check = load_script(ROOT / "book" / "_ext" / "fotools_figures.py").text_outside
+    fig, ax = plt.subplots(figsize=(3, 2), layout="constrained")
+    ax.set(xlabel="t (s)", ylabel="output y")
+    ax.plot([0, 1], [0, 1], label="y")
+    ax.legend()
+    assert check(fig) == []
+    ax.text(1.05, 0.5, "K_n", transform=ax.transAxes)  # beyond the right spine
+    assert check(fig) == ["'K_n' lies outside its axes"]
+    fig2, ax2 = plt.subplots(figsize=(3, 2))
+    fig2.subplots_adjust(bottom=0.02)  # the x label falls off the canvas
+    ax2.set(xlabel="t (s)", ylabel="y")
+    assert check(fig2) == []  # shown with bbox_inches="tight", as the inline backend does
+    assert "'t (s)' lies outside the figure" in check(fig2, tight=False)
+    fig3, (a, b) = plt.subplots(1, 2, figsize=(5, 2), layout="constrained")
+    a.set(xlabel="f (rad/s)", ylabel="phase (deg)")
+    b.set(xlabel="f (rad/s)")  # own y range, no label: the comparison chapter's old fault
+    assert check(fig3) == ["an axes has no y-axis label"]
+
+
 def test_no_text_outside_a_figure_or_its_axes(site_html):
     report = Path(site_html).parent / "figure-check.jsonl"
     assert report.exists(), f"{report} missing: the build's kernels did not run the check"
