@@ -60,6 +60,7 @@ sphinx:
     fotools_downloads: book/_ext
     fotools_publish: book/_ext
     fotools_modmap: book/_ext
+    fotools_a11y: book/_ext
   extra_extensions:
     - sphinx_exercise
     - notfound.extension

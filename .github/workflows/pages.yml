@@ -27,6 +27,10 @@ jobs:
         run: bash .ci/run
         env:
           CI: "true"
+      # the printed book, from the site `make test` built; `make book` then links it
+      # from every page and publishes it with the site (book/_ext/fotools_downloads.py)
+      - name: make pdf
+        run: make pdf
       # base_path is "/<repository>" for a project site, "" for a user site or a custom
       # domain; the 404 page's links start with it. base_url is the site's address, for
       # each page's canonical link and og:url. The header's repository link comes from

@@ -23,6 +23,12 @@ address from ``book.json``.
 
 :func:`executed_notebook` is the one place that knows where the build leaves the
 executed notebooks.
+
+The theme's ``.pdf`` entry opens the browser's print dialog for one page. When
+the printed book exists (``make pdf`` writes ``_build/pdf/fotools-book.pdf``
+next to the site), the build copies it into the site as ``fotools-book.pdf``
+and that entry of every page becomes a link to it. The Pages workflow runs
+``make pdf`` before ``make book``, so the published site carries the PDF.
 """
 
 from __future__ import annotations
@@ -37,6 +43,34 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+
+PDF_NAME = "fotools-book.pdf"
+"""File name of the printed book, in ``_build/pdf/`` (``make pdf``) and in the site."""
+
+
+def printed_book(outdir) -> Path | None:
+    """The PDF ``make pdf`` wrote for the site in ``outdir`` (``_build/html``), if any."""
+    pdf = Path(outdir).parent / "pdf" / PDF_NAME
+    return pdf if pdf.is_file() else None
+
+
+def _link_pdf(app, pagename, templatename, context, doctree):
+    if printed_book(app.outdir) is None:
+        return
+    for group in context.get("header_buttons", []):
+        for i, button in enumerate(group.get("buttons", [])):
+            if button.get("label") == "download-pdf-button":
+                group["buttons"][i] = {
+                    "type": "link", "url": context["pathto"](PDF_NAME, 1), "text": ".pdf",
+                    "tooltip": "Download the whole book (PDF)", "icon": "fas fa-file-pdf",
+                    "label": "download-pdf-button",
+                }
+
+
+def _copy_pdf(app, exception):
+    pdf = printed_book(app.outdir)
+    if exception is None and app.builder.format == "html" and pdf is not None:
+        shutil.copy2(pdf, Path(app.outdir) / PDF_NAME)
 
 
 @functools.cache
@@ -220,4 +254,7 @@ def setup(app):
     # after sphinx-book-theme's launch buttons (priority 501)
     app.connect("html-page-context", _colab_to_published, priority=900)
     app.connect("build-finished", _write_notebooks)
+    # after sphinx-book-theme has built them (priority 501)
+    app.connect("html-page-context", _link_pdf, priority=600)
+    app.connect("build-finished", _copy_pdf)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

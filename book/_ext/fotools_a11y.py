@@ -1,0 +1,153 @@
+"""Accessibility fixes for the theme's own markup (WCAG 2.1 AA, checked by axe-core).
+
+A local Sphinx extension (``_config.yml``, ``sphinx: local_extensions``). The
+theme stack of jupyter-book 1.0.4 (pydata-sphinx-theme, sphinx-book-theme,
+myst-nb, docutils) writes markup that axe-core flags on every page;
+``tests/test_a11y.py`` runs axe on every page of the built site. The fixes are
+made where the markup is written, not by excluding axe rules:
+
+* **Search and colour-mode buttons** (``label-content-name-mismatch``): the
+  templates in ``book/_ext/templates/`` override pydata-sphinx-theme's
+  ``search-button-field.html`` and ``theme-switcher.html``. The search button is
+  named by its visible word "Search" (its ``Ctrl+K`` hint is hidden from screen
+  readers and announced as ``aria-keyshortcuts``); the colour-mode icons, whose
+  titles were text inside a button named "Color mode", are marked decorative.
+* **"Toggle hidden content" summaries** (``label-content-name-mismatch``):
+  myst-nb's hidden-input cells open with ``<summary aria-label="Toggle hidden
+  content">`` around the visible words "Show code cell source". The summary is
+  written without the aria-label, so its name is what a reader sees.
+* **The bibliography** (``aria-required-children``, critical): docutils wraps
+  citations in ``role="list"`` and gives each the deprecated DPUB role
+  ``doc-biblioentry``, which is not a list item. Each citation is written as
+  ``role="listitem"``.
+
+* **Figures** (WCAG 1.1.1): Sphinx gives an image without alt text its file
+  path as alt ("../_images/a6ae….png"). Every image inside a figure gets its
+  caption as alt text (``doctree-resolved``); an image with neither caption nor
+  alt is marked decorative (``alt=""``) and logged.
+* **Sharp figures**: the chapters' kernels draw matplotlib figures at twice
+  their pixel size (IPython's ``InlineBackend.figure_formats = {"retina"}``),
+  shown at their normal size, so they are sharp on a 2x screen. The setting
+  reaches every kernel the build starts through ``IPYTHONDIR``, a folder under
+  the build output holding one ``ipython_kernel_config.py``; no chapter and no
+  reader's own IPython profile changes.
+
+Contrast fixes (links inside exercise boxes) are in ``_static/fotools.css``.
+"""
+
+from __future__ import annotations
+
+import os
+from html import escape
+from pathlib import Path
+
+from docutils import nodes
+from sphinx.util import logging
+
+_log = logging.getLogger(__name__)
+
+KERNEL_CONFIG = """\
+# Written by book/_ext/fotools_a11y.py for the book's build: figures at 2x, and the
+# figure check of book/_ext/fotools_figures.py after every cell.
+c.InlineBackend.figure_formats = {{"retina"}}
+c.InteractiveShellApp.exec_lines = [
+    "import sys as _s; _s.path.insert(0, {ext!r}); import fotools_figures as _f; "
+    "_f.install(); del _s, _f",
+]
+"""
+
+FIGURE_REPORT = "figure-check.jsonl"
+"""File (next to the site, in ``_build/``) where the kernels' figure check writes."""
+
+__all__ = ["setup", "TEMPLATES"]
+
+TEMPLATES = Path(__file__).resolve().parent / "templates"
+"""Folder of the theme template overrides (searched before the theme's own)."""
+
+
+def _add_templates(app, config):
+    path = str(TEMPLATES)
+    if path not in config.templates_path:
+        config.templates_path.insert(0, path)
+
+
+def _retina_kernels(app, config):
+    """Point the kernels the build starts at an IPython profile that draws at 2x."""
+    ipydir = Path(app.outdir).parent / ".fotools-ipython"
+    profile = ipydir / "profile_default"
+    profile.mkdir(parents=True, exist_ok=True)
+    (profile / "ipython_kernel_config.py").write_text(
+        KERNEL_CONFIG.format(ext=str(Path(__file__).resolve().parent)), encoding="utf-8")
+    os.environ["IPYTHONDIR"] = str(ipydir)
+    report = Path(app.outdir).parent / FIGURE_REPORT
+    report.unlink(missing_ok=True)
+    report.touch()
+    os.environ["FOTOOLS_FIGURE_REPORT"] = str(report)
+
+
+def figure_alt_texts(doctree) -> int:
+    """Give every image in a figure its caption as alt text; return how many changed.
+
+    An image whose alt is missing or is its own path (Sphinx's fallback) counts as
+    having none. Images outside figures with no alt are marked decorative.
+    """
+    changed = 0
+    for fig in doctree.findall(nodes.figure):
+        caps = [c for c in fig.children if isinstance(c, nodes.caption)]
+        text = " ".join(caps[0].astext().split()) if caps else ""
+        for img in fig.findall(nodes.image):
+            alt = img.get("alt", "")
+            if text and (not alt or alt == img.get("uri")):
+                img["alt"] = text
+                changed += 1
+    for img in doctree.findall(nodes.image):
+        if not img.get("alt") or img.get("alt") == img.get("uri"):
+            img["alt"] = ""
+            img["classes"].append("fo-decorative")
+    return changed
+
+
+def _alt_texts(app, doctree, docname):
+    figure_alt_texts(doctree)
+    for img in doctree.findall(nodes.image):
+        if "fo-decorative" in img["classes"]:
+            _log.info(f"{docname}: image {img.get('uri')} has no caption or alt; marked decorative")
+
+
+def visit_hide_cell_input(self, node):
+    """myst-nb's ``HideCodeCellNode`` visitor, without the summary's aria-label."""
+    classes = " ".join(node["classes"])
+    self.body.append(f'<details class="admonition hide {classes}">\n')
+    self.body.append("<summary>\n")
+    self.body.append(f'<p class="collapsed admonition-title">{escape(node["prompt_show"])}</p>\n')
+    self.body.append(f'<p class="expanded admonition-title">{escape(node["prompt_hide"])}</p>\n')
+    self.body.append("</summary>\n")
+
+
+def depart_hide_cell_input(self, node):
+    self.body.append("</details>\n")
+
+
+def visit_citation(self, node):
+    """docutils' HTML5 citation, as a list item of its ``role="list"`` wrapper."""
+    if not isinstance(node.previous_sibling(), type(node)):
+        self.body.append('<div role="list" class="citation-list">\n')
+    self.body.append(self.starttag(node, "div", classes=[node.tagname], role="listitem"))
+
+
+def depart_citation(self, node):
+    self.body.append("</div>\n")
+    if not isinstance(node.next_node(descend=False, siblings=True), type(node)):
+        self.body.append("</div>\n")
+
+
+def setup(app):
+    from myst_nb.sphinx_ import HideCodeCellNode
+
+    app.connect("config-inited", _add_templates)
+    app.connect("config-inited", _retina_kernels)
+    app.connect("doctree-resolved", _alt_texts)
+    app.add_node(HideCodeCellNode, override=True,
+                 html=(visit_hide_cell_input, depart_hide_cell_input))
+    app.add_node(nodes.citation, override=True, html=(visit_citation, depart_citation))
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
