@@ -5,11 +5,12 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 HTML   := _build/html
 
-.PHONY: help venv book test lab bench serve pdf clean
+.PHONY: help venv book test check lab bench serve pdf clean
 
 help:
 	@echo "make book   build the HTML book into $(HTML), executing every chapter"
 	@echo "make test   run the unit tests, doctests, book build and browser tests"
+	@echo "make check  the quick tier: unit, doctest, property and JS tests (no book, no browser)"
 	@echo "make lab    open JupyterLab on book/"
 	@echo "make bench  build the book, then write the benchmark report _build/bench.md"
 	@echo "make serve  serve the built book on 127.0.0.1 (builds it if needed)"
@@ -30,6 +31,10 @@ book: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# the quick tier: everything but the book build, the notebook runs and the browser
+check: $(STAMP)
+	$(BIN)/python -m pytest -m "not book and not browser and not jupyterlab"
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=book

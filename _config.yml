@@ -5,8 +5,13 @@ copyright: "2026"
 only_build_toc_files: true
 exclude_patterns: [".venv", "_build", "node_modules", "README.md", "tests", "src", "bench", "tools", ".ci", ".pytest_cache", ".hypothesis", ".ruff_cache", ".jupyter_cache", "**/.ipynb_checkpoints", "book/_ext", "package.json", "package-lock.json"]
 
+# tools/execute.py executes the chapters in parallel into a jupyter-cache before Sphinx
+# runs (make book); Sphinx reads them from there. book/_ext/fotools_execute.py points
+# the cache path at the current library's cache (a change in src/fotools or the pins
+# starts an empty one), so no stale output can be served. A chapter missing from the
+# cache is executed by myst-nb itself.
 execute:
-  execute_notebooks: force
+  execute_notebooks: cache
   timeout: 120
   allow_errors: false
   stderr_output: show
@@ -53,6 +58,7 @@ sphinx:
     fotools_meta: book/_ext
     fotools_downloads: book/_ext
     fotools_publish: book/_ext
+    fotools_execute: book/_ext
   extra_extensions:
     - sphinx_exercise
     - notfound.extension

@@ -59,15 +59,123 @@ def toc_pages():
 
 @pytest.fixture(scope="session")
 def built_site():
-    """Build the book once per test session; return (process, path to _build/html)."""
+    """Build the book once per test session, as ``make book`` does; return (process, html).
+
+    Every test that needs the book (pages, browser, PDF, notebooks) shares this build.
+    The chapters come from the content-addressed cache of tools/execute.py, which a
+    change in src/fotools, in the pins or in a chapter's code invalidates, so no stale
+    output can pass (tests/test_execute.py). ``MPLBACKEND=Agg`` is set meanwhile, as on
+    a headless server or CI image: the build must still show every figure (issue 15).
+    The process carries ``execution``, the pre-step's report.
+    """
+    import os
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1]
     mod = load_script(root / "tools" / "build_book.py")
-    # fresh: re-read and re-execute every chapter, so a change in src/fotools alone
-    # cannot leave stale outputs behind a passing test
-    proc = mod.build(fresh=True)
+    before = os.environ.get("MPLBACKEND")
+    os.environ["MPLBACKEND"] = "Agg"
+    try:
+        proc = mod.build(progress=lambda line: print(line, flush=True))
+    finally:
+        if before is None:
+            os.environ.pop("MPLBACKEND", None)
+        else:
+            os.environ["MPLBACKEND"] = before
     return proc, root / "_build" / "html"
+
+
+def executed_notebooks(html):
+    """{docname: the executed notebook myst-nb wrote for that page} of a build's html folder."""
+    import nbformat
+
+    folder = html.parent / "jupyter_execute"
+    return {p.relative_to(folder).with_suffix("").as_posix(): nbformat.read(p, as_version=4)
+            for p in sorted(folder.rglob("*.ipynb"))}
+
+
+def glue_values(nb, glue_json=None):
+    """{name: text/plain} of every ``glue()`` in an executed notebook.
+
+    A raw nbclient notebook keeps them as scrapbook outputs; a notebook written by
+    myst-nb (``_build/jupyter_execute``) has moved them to ``<page>.glue.json``.
+    """
+    import json
+
+    values = {}
+    for c in nb.cells:
+        for o in c.get("outputs", []) if c.cell_type == "code" else []:
+            name = o.get("metadata", {}).get("scrapbook", {}).get("name")
+            if name:
+                data = o.get("data", {})
+                values[name] = next((v for k, v in data.items() if k.endswith("text/plain")),
+                                    None)
+    if glue_json is not None and glue_json.exists():
+        for name, o in json.loads(glue_json.read_text()).items():
+            values[name] = next((v for k, v in o.get("data", {}).items()
+                                 if k.endswith("text/plain")), None)
+    return values
+
+
+def figure_hashes(cell):
+    """SHA-256 of every PNG a code cell shows (not counting glued values)."""
+    import hashlib
+
+    out = []
+    for o in cell.get("outputs", []):
+        if o.get("metadata", {}).get("scrapbook"):
+            continue
+        png = o.get("data", {}).get("image/png")
+        if png:
+            out.append(hashlib.sha256("".join(png).strip().encode()).hexdigest())
+    return out
+
+
+@pytest.fixture(scope="session")
+def student_edition(tmp_path_factory):
+    """The student edition, written once: (out dir, notebooks, folder the zip was extracted to)."""
+    import zipfile
+    from pathlib import Path
+
+    student = load_script(Path(__file__).resolve().parents[1] / "tools" / "student.py")
+    out = tmp_path_factory.mktemp("student")
+    notebooks, zpath = student.build(out)
+    unpacked = tmp_path_factory.mktemp("unzipped")
+    with zipfile.ZipFile(zpath) as z:
+        z.extractall(unpacked)
+    return out, notebooks, unpacked / "fotools-student"
+
+
+@pytest.fixture(scope="session")
+def fresh_runs(student_edition):
+    """One fresh-kernel run of every chapter, outside the book build, all in parallel.
+
+    A chapter of the student edition runs as a student runs it: its notebook from the
+    zip, answers left empty, the zip's own ``fotools`` next to it. A chapter the edition
+    leaves out (the lecturer's notes) runs in full, converted with jupytext, from
+    ``book/``. One kernel per core (tools/execute.py's pool), a 120 s limit per cell.
+    Returns ``{docname: (executed notebook or None, seconds, error text)}``; together
+    with the build, no chapter is executed more than twice in a test session.
+    """
+    from pathlib import Path
+
+    import jupytext
+    import nbformat
+
+    root = Path(__file__).resolve().parents[1]
+    ex = load_script(root / "tools" / "execute.py")
+    _, notebooks, unpacked = student_edition
+    in_edition = {p.stem for p in notebooks}
+    items = {}
+    for md in ex.chapters(root):
+        name = ex.docname(md, root)
+        if md.stem in in_edition:
+            items[name] = (nbformat.read(unpacked / f"{md.stem}.ipynb", as_version=4), unpacked)
+        else:
+            nb = nbformat.reads(nbformat.writes(jupytext.read(md)), as_version=4)
+            items[name] = (nb, md.parent)
+    return {name: (nb, seconds, error)
+            for name, nb, seconds, error in ex.run_parallel(items, timeout=120)}
 
 
 # ---- browser tests: a local server for the built site and headless Chromium ----------

@@ -1,75 +1,102 @@
-"""Every chapter of ``_toc.yml`` runs top to bottom in a fresh kernel, outside the book build.
+"""Every chapter of ``_toc.yml`` runs top to bottom, in the build and in a fresh kernel.
 
-This is what a reader does who downloads a chapter's notebook and runs it with
-only ``requirements.txt`` installed: the MyST source is converted with jupytext
-into a temporary ``.ipynb`` and executed with nbclient, working directory
-``book/``, solutions included; a solution cell that ends in
-``fo.exercises.check(...)`` must show a passed check. One test per chapter, each bounded by a
-120 s wall-clock limit (and 120 s per cell). Marked ``book`` so that
-``pytest -m "not book"`` leaves it out.
+The checks on a chapter's outputs read the executed notebooks of the session's
+book build (``built_site``: ``_build/jupyter_execute``), so no chapter is executed
+again for them:
+
+* no cell shows an error, and a solution cell that ends in
+  ``fo.exercises.check(...)`` shows a passed check;
+* the notebook a reader downloads (the MyST source converted with jupytext) has
+  exactly the code cells the build executed.
+
+Execution itself is tested once per chapter, outside the build, in a fresh kernel
+(the ``fresh_runs`` fixture: the student notebook from the zip, or the full chapter
+where the edition leaves it out, all in parallel): it finishes without error, and
+every glued number and every figure it shares with the book is identical to the
+build's. So the parallel, cached build shows what a serial fresh execution shows.
+Marked ``book`` so that ``pytest -m "not book"`` leaves it out.
 """
 
 from __future__ import annotations
 
-import signal
-import time
 from pathlib import Path
 
 import jupytext
-import nbformat
 import pytest
-from conftest import load_script
-from nbclient import NotebookClient
+from conftest import executed_notebooks, figure_hashes, glue_values, load_script
 
 pytestmark = pytest.mark.book
 
 ROOT = Path(__file__).resolve().parents[1]
-LIMIT_S = 120
+_execute = load_script(ROOT / "tools" / "execute.py")
+PAGES = _execute.chapters(ROOT)
 
 
-_student = load_script(ROOT / "tools" / "student.py")
-PAGES = _student.toc_chapters()
+def _name(md: Path) -> str:
+    return _execute.docname(md, ROOT)
 
 
-class _WallClock(Exception):
-    pass
+@pytest.fixture(scope="module")
+def built(built_site):
+    proc, html = built_site
+    assert proc.returncode == 0, "the book must build:\n" + (proc.stdout + proc.stderr)[-3000:]
+    return html, executed_notebooks(html)
 
 
-def _alarm(signum, frame):
-    raise _WallClock(f"chapter did not finish within {LIMIT_S} s")
+def _code(nb):
+    return [c for c in nb.cells if c.cell_type == "code"]
 
 
 @pytest.mark.parametrize("md", PAGES, ids=lambda p: p.stem)
-def test_chapter_runs_in_a_fresh_kernel(md, tmp_path):
-    if not _student.is_notebook(md):
-        pytest.skip(f"{md.name} is a plain page (no kernelspec), nothing to execute")
-    nb = jupytext.read(md)
-    path = tmp_path / f"{md.stem}.ipynb"
-    nbformat.write(nb, path)
-    nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(nb, timeout=LIMIT_S, kernel_name="python3", allow_errors=False,
-                            resources={"metadata": {"path": str(ROOT / "book")}})
-    previous = signal.signal(signal.SIGALRM, _alarm)
-    signal.alarm(LIMIT_S)
-    start = time.perf_counter()
-    try:
-        client.execute()
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
-    elapsed = time.perf_counter() - start
-    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
-              if o.output_type == "error"]
+def test_chapter_ran_without_error_in_the_build(built, md):
+    _, notebooks = built
+    nb = notebooks[_name(md)]
+    errors = [o for c in _code(nb) for o in c.get("outputs", []) if o.output_type == "error"
+              and "raises-exception" not in c.metadata.get("tags", [])]
     assert not errors, [f"{e.ename}: {e.evalue}" for e in errors]
+    assert all(c.get("execution_count") for c in _code(nb)), "a code cell was not executed"
     if md.stem != "lecturer":  # the lecturer's page shows a wrong answer on purpose
         _worked_checks_pass(nb)
-    print(f"{md.stem}: executed in {elapsed:.1f} s")
+
+
+@pytest.mark.parametrize("md", PAGES, ids=lambda p: p.stem)
+def test_the_downloaded_notebook_has_the_cells_the_build_ran(built, md):
+    _, notebooks = built
+    downloaded = [c.source.strip() for c in _code(jupytext.read(md))]
+    assert downloaded == [c.source.strip() for c in _code(notebooks[_name(md)])]
+
+
+@pytest.mark.parametrize("md", PAGES, ids=lambda p: p.stem)
+def test_a_fresh_kernel_shows_the_books_numbers_and_figures(built, fresh_runs, md):
+    html, notebooks = built
+    name = _name(md)
+    fresh, seconds, error = fresh_runs[name]
+    assert fresh is not None and not error, error
+    book_nb = notebooks[name]
+    book_glue = glue_values(book_nb, html.parent / "jupyter_execute" / f"{name}.glue.json")
+    fresh_glue = glue_values(fresh)
+    shared = sorted(set(book_glue) & set(fresh_glue))
+    assert len(shared) >= 0.5 * len(book_glue), "too few glued values to compare"
+    assert {k: fresh_glue[k] for k in shared} == {k: book_glue[k] for k in shared}
+    # figures: the cells of the fresh run whose source is a cell of the book, in order
+    book_cells = _code(book_nb)
+    i, compared = 0, 0
+    for cell in _code(fresh):
+        j = next((j for j in range(i, len(book_cells))
+                  if book_cells[j].source.strip() == cell.source.strip()), None)
+        if j is None:
+            continue  # an answer cell of the student edition
+        assert figure_hashes(cell) == figure_hashes(book_cells[j]), cell.source[:200]
+        compared += len(figure_hashes(cell))
+        i = j + 1
+    print(f"{name}: fresh run {seconds:.1f} s, {len(shared)} glued values and "
+          f"{compared} figures identical to the book's")
 
 
 def _worked_checks_pass(nb):
     """A solution cell ending in fo.exercises.check(...) must show a passed check."""
-    for c in nb.cells:
-        lines = c.source.strip().splitlines() if c.cell_type == "code" else []
+    for c in _code(nb):
+        lines = c.source.strip().splitlines()
         if not lines or not lines[-1].startswith("fo.exercises.check("):
             continue
         shown = [o["data"].get("text/plain", "") for o in c.outputs

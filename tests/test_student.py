@@ -8,21 +8,21 @@
   to bottom with nbclient with the answer cells left empty, and the only
   exception raised is ``NotAnsweredError`` ("not answered yet"), once per
   answer cell (the cells are tagged ``raises-exception``, see tools/student.py).
+  These runs are the session's one fresh-kernel run of each chapter (the
+  ``fresh_runs`` fixture of conftest, in parallel), which tests/test_notebooks.py
+  also compares with the book's outputs.
 """
 
 from __future__ import annotations
 
 import re
-import zipfile
 from pathlib import Path
 
 import nbformat
 import pytest
 from conftest import load_script
-from nbclient import NotebookClient
 
 ROOT = Path(__file__).resolve().parents[1]
-CELL_TIMEOUT_S = 120
 
 
 student = load_script(ROOT / "tools" / "student.py")
@@ -30,14 +30,9 @@ CHAPTERS = student.student_chapters()
 
 
 @pytest.fixture(scope="module")
-def edition(tmp_path_factory):
-    """Build the edition once; return (out dir, notebooks, folder the zip was extracted to)."""
-    out = tmp_path_factory.mktemp("student")
-    notebooks, zpath = student.build(out)
-    unpacked = tmp_path_factory.mktemp("unzipped")
-    with zipfile.ZipFile(zpath) as z:
-        z.extractall(unpacked)
-    return out, notebooks, unpacked / "fotools-student"
+def edition(student_edition):
+    """The session's edition: (out dir, notebooks, folder the zip was extracted to)."""
+    return student_edition
 
 
 def _solution_lines(md: Path) -> list[str]:
@@ -118,12 +113,9 @@ def test_zip_holds_notebooks_readme_and_the_library(edition):
 
 @pytest.mark.book  # executes every chapter: deselect with -m "not book" for a quick run
 @pytest.mark.parametrize("md", CHAPTERS, ids=lambda p: p.stem)
-def test_student_notebook_runs_raising_only_not_answered(edition, md):
-    _, _, unpacked = edition
-    path = unpacked / f"{md.stem}.ipynb"
-    nb = nbformat.read(path, as_version=4)
-    NotebookClient(nb, timeout=CELL_TIMEOUT_S, kernel_name="python3",
-                   resources={"metadata": {"path": str(unpacked)}}).execute()
+def test_student_notebook_runs_raising_only_not_answered(fresh_runs, md):
+    nb, _, error = fresh_runs[md.relative_to(ROOT).with_suffix("").as_posix()]
+    assert nb is not None and not error, error
     for c in nb.cells:
         if c.cell_type != "code":
             continue
