@@ -207,7 +207,9 @@ def _build(repo: Path, monkeypatch):
     proc = mod.build(root=repo, cache_base=repo / "_build" / ".jupyter_cache")
     log = proc.stdout + proc.stderr
     assert proc.returncode == 0, log[-4000:]
-    assert "WARNING" not in log, log[-4000:]
+    warnings = [ln for ln in log.splitlines()  # the kernel's TCP notice is not the book's
+                if "WARNING" in ln and not ln.startswith("[IPKernelApp]")]
+    assert not warnings, log[-4000:]
     status = {o.docname: o.status for o in proc.execution.outcomes}
     return status, log
 
@@ -216,20 +218,27 @@ def _page(repo: Path, name: str) -> str:
     return (repo / "_build" / "html" / "book" / f"{name}.html").read_text()
 
 
+def _shown(html: str) -> str:
+    """The sentence of chapter A as the page shows it, glued number included."""
+    m = re.search(r"The probe (\w+) is <span[^>]*>([^<]*)</span>", html)
+    assert m, "the glued sentence is missing"
+    return f"The probe {m[1]} is {m[2]}"
+
+
 @pytest.mark.book
 def test_the_cache_never_serves_a_stale_output(probe_book, monkeypatch):
     repo = probe_book
     status, log = _build(repo, monkeypatch)
     assert status == {"book/a": "executed", "book/b": "executed"}
     assert "Executing notebook" not in log  # Sphinx took both from the cache
-    assert "The probe constant is 1.250" in _page(repo, "a")
+    assert _shown(_page(repo, "a")) == "The probe constant is 1.250"
     page_b = _page(repo, "b")
     assert 'id="fig-probe"' in page_b and "<img" in page_b  # Agg did not hide the figure
 
     _set_probe(repo, 2.5)  # a library constant changes: every chapter runs again
     status, _ = _build(repo, monkeypatch)
     assert status == {"book/a": "executed", "book/b": "executed"}
-    assert "The probe constant is 2.500" in _page(repo, "a")
+    assert _shown(_page(repo, "a")) == "The probe constant is 2.500"
 
     b = repo / "book" / "b.md"  # one chapter's code changes: only it runs again
     b.write_text(b.read_text().replace("plt.plot([0, 1], [0, 1]);", "plt.plot([0, 1], [1, 0]);"))
@@ -240,7 +249,7 @@ def test_the_cache_never_serves_a_stale_output(probe_book, monkeypatch):
     a.write_text(a.read_text().replace("The probe constant is", "The probe value is"))
     status, _ = _build(repo, monkeypatch)
     assert status == {"book/a": "cached", "book/b": "cached"}
-    assert "The probe value is 2.500" in _page(repo, "a")
+    assert _shown(_page(repo, "a")) == "The probe value is 2.500"
 
 
 @pytest.mark.book
@@ -255,5 +264,5 @@ def test_a_plain_jupyter_book_build_with_agg_shows_the_figures(probe_book, tmp_p
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-4000:]
     page = (tmp_path / "out" / "_build" / "html" / "book" / "b.html").read_text()
     assert 'id="fig-probe"' in page and "<img" in page
-    assert "The probe constant is 1.250" in \
-        (tmp_path / "out" / "_build" / "html" / "book" / "a.html").read_text()
+    assert _shown((tmp_path / "out" / "_build" / "html" / "book" / "a.html").read_text()) == \
+        "The probe constant is 1.250"

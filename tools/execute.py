@@ -111,13 +111,25 @@ def executed_notebook(docname: str, build_dir: Path = ROOT / "_build") -> Path:
 
 
 def chapters(root: Path = ROOT) -> list[Path]:
-    """The MyST notebooks of ``_toc.yml``, in reading order."""
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    try:
-        import student
-    finally:
-        sys.path.pop(0)
-    return [md for md in student.toc_chapters(root) if student.is_notebook(md)]
+    """The MyST notebooks (a jupytext header with a kernelspec) of ``_toc.yml``, in order."""
+    import yaml
+
+    def files(entry):
+        if isinstance(entry, dict):
+            if "file" in entry:
+                yield entry["file"]
+            for key in ("parts", "chapters", "sections"):
+                for sub in entry.get(key, []):
+                    yield from files(sub)
+
+    toc = yaml.safe_load((root / "_toc.yml").read_text())
+    out = []
+    for f in [toc["root"], *files({k: v for k, v in toc.items() if k != "root"})]:
+        md = root / f"{f}.md"
+        head = md.read_text(encoding="utf-8").split("\n---", 1)[0] if md.exists() else ""
+        if head.startswith("---") and "kernelspec:" in head:
+            out.append(md)
+    return out
 
 
 def _config(root: Path) -> dict:
