@@ -307,12 +307,18 @@ class LoopCase:
     flat : FlatBand
         Band around ``wgc`` where the phase stays within ``FLAT_TOL_DEG``.
     spread_paper : OvershootSpread
-        Over ``PAPER_GAINS`` times ``gain``.
+        Over ``PAPER_GAINS`` times ``gain``; simulated on first use (then kept),
+        so that a caller who needs only the frequency-domain figures does not
+        pay for the step responses.
     spread_wide : OvershootSpread
-        Over ``WIDE_GAINS`` times ``gain``.
+        Over ``WIDE_GAINS`` times ``gain``; simulated on first use, as above.
     model : control.StateSpace or control.TransferFunction
-        The rational model that was simulated (the dead time is kept apart,
-        exact: ``spread_paper.delay``).
+        The rational model that is simulated (the dead time is kept apart,
+        exact: ``delay``).
+    delay : float
+        Dead time of the loop in s.
+    t_final : float
+        Simulation horizon of the spreads in s.
 
     Examples
     --------
@@ -333,9 +339,17 @@ class LoopCase:
     pm_deg: float
     slope_deg_per_decade: float
     flat: FlatBand
-    spread_paper: OvershootSpread
-    spread_wide: OvershootSpread
     model: object
+    delay: float
+    t_final: float
+
+    @functools.cached_property
+    def spread_paper(self) -> OvershootSpread:
+        return _spread(self.model, self.gain * np.array(PAPER_GAINS), self.delay, self.t_final)
+
+    @functools.cached_property
+    def spread_wide(self) -> OvershootSpread:
+        return _spread(self.model, self.gain * np.array(WIDE_GAINS), self.delay, self.t_final)
 
     def steps(self, multipliers=PAPER_GAINS):
         """Step responses of ``model`` (exact delay) at ``gain`` times ``multipliers``.
@@ -622,12 +636,9 @@ def _measure(name, loop, gain, *, n=None, model=None, reference=None) -> LoopCas
         err_db, err_deg = 0.0, 0.0
     order = system.nstates if isinstance(system, ct.StateSpace) else len(system.den[0][0]) - 1
     t_final = _horizon(wgc, delay)
-    spreads = []
-    for mult in (PAPER_GAINS, WIDE_GAINS):
-        gains = gain * np.array(mult)
-        spreads.append(_spread(system, gains, delay, t_final))
+    # the step-response spreads are simulated when first read (LoopCase.spread_paper, ...)
     return LoopCase(name, loop, float(gain), int(order), float(err_db), float(err_deg), band,
-                    wgc, pm, slope, flat, spreads[0], spreads[1], system)
+                    wgc, pm, slope, flat, system, delay, t_final)
 
 
 def _model_error(model_loop, exact, band):
