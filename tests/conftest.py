@@ -174,6 +174,7 @@ def fresh_runs(student_edition):
         else:
             nb = nbformat.reads(nbformat.writes(jupytext.read(md)), as_version=4)
             items[name] = (nb, md.parent)
+    items = {name: items[name] for name in ex.slowest_first(items, root)}
     return {name: (nb, seconds, error)
             for name, nb, seconds, error in ex.run_parallel(items, timeout=120)}
 

@@ -282,6 +282,15 @@ def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
             yield name, executed, seconds, error
 
 
+def slowest_first(names, root: Path = ROOT, *, base: Path | None = None) -> list:
+    """``names`` (docnames) ordered by their last recorded execution time, slowest first.
+
+    A pool that starts the longest jobs first ends sooner; unknown names come first.
+    """
+    timings = _read_timings(base or cache_root(root))
+    return sorted(names, key=lambda name: -timings.get(name, 1e9))
+
+
 def _timings_path(base: Path) -> Path:
     return base / "timings.json"
 
@@ -342,9 +351,9 @@ def execute(root: Path = ROOT, *, base: Path | None = None, jobs: int | None = N
             progress(f"  {name:<22} cached")
             continue
         todo.append((md, name, nb, key))
-    # the slowest chapters first (by their last recorded time), so the pool ends sooner
     timings = _read_timings(path.parent)
-    todo.sort(key=lambda item: -timings.get(item[1], 1e9))
+    order = slowest_first([name for _, name, _, _ in todo], root, base=path.parent)
+    todo.sort(key=lambda item: order.index(item[1]))
     items = {name: (nb, md.parent) for md, name, nb, _ in todo}
     keys = {name: (md, key) for md, name, _, key in todo}
     for name, executed, seconds, error in run_parallel(items, timeout=timeout,
