@@ -214,45 +214,18 @@ class Report:
 
 
 def _run_one(nb_json: str, cwd: str, timeout: int, allow_errors: bool):
-    """Execute one notebook (JSON) in a fresh kernel; return (JSON, seconds, error text)."""
+    """Execute one notebook (JSON) in a fresh kernel; return (JSON, seconds, error text).
+
+    jupyter-cache's ``single_nb_execution``, as myst-nb's ``force`` mode calls it.
+    """
     import nbformat
     from jupyter_cache.executors.utils import single_nb_execution
 
-    os.environ["MPLBACKEND"] = INLINE_BACKEND  # the kernel inherits it
     nb = nbformat.reads(nb_json, as_version=4)
     result = single_nb_execution(nb, cwd=cwd, timeout=timeout, allow_errors=allow_errors,
                                  meta_override=True)
     error = result.exc_string if result.err is not None else ""
     return nbformat.writes(nb), result.time, error
-
-
-def _worker_main() -> int:
-    """``execute.py --worker CWD TIMEOUT ALLOW_ERRORS``: notebook JSON in, result JSON out."""
-    import json
-
-    cwd, timeout, allow = sys.argv[2], int(sys.argv[3]), sys.argv[4] == "1"
-    out, seconds, error = _run_one(sys.stdin.read(), cwd, timeout, allow)
-    sys.stdout.write(json.dumps({"nb": out, "seconds": seconds, "error": error}))
-    return 0
-
-
-def _run_in_subprocess(nb_json: str, cwd: str, timeout: int, allow_errors: bool):
-    """One worker of the pool: a separate Python process (and its kernel) per chapter.
-
-    A subprocess, not a fork, so that the caller's state (pytest, threads, zmq contexts)
-    cannot leak into the worker.
-    """
-    import json
-    import subprocess
-
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", cwd, str(timeout),
-           "1" if allow_errors else "0"]
-    env = {**os.environ, "MPLBACKEND": INLINE_BACKEND}
-    proc = subprocess.run(cmd, input=nb_json, capture_output=True, text=True, env=env)
-    if proc.returncode != 0:
-        return None, 0.0, f"worker exited with {proc.returncode}:\n{proc.stderr[-4000:]}"
-    res = json.loads(proc.stdout)
-    return res["nb"], res["seconds"], res["error"]
 
 
 def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
@@ -263,23 +236,36 @@ def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
     ``(name, executed notebook or None, seconds, error text)`` as each one finishes,
     in the order of ``items`` for the start. Used by :func:`execute` and by the
     tests' fresh-kernel runs (tests/conftest.py).
+
+    The pool is a pool of kernels: each thread drives one kernel process with
+    nbclient, so the work runs in parallel on the cores while this process only
+    relays messages. ``MPLBACKEND`` is set to the inline backend while they start
+    (a kernel inherits this process's environment), then restored.
     """
     import nbformat
 
     if not items:
         return
     workers = max(1, min(jobs or os.cpu_count() or 1, len(items)))
-    with cf.ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(_run_in_subprocess, nbformat.writes(nb), str(cwd), timeout,
-                               allow_errors): name for name, (nb, cwd) in items.items()}
-        for fut in cf.as_completed(futures):
-            name = futures[fut]
-            try:
-                out_json, seconds, error = fut.result()
-            except Exception as err:  # the worker could not even start
-                out_json, seconds, error = None, 0.0, f"{type(err).__name__}: {err}"
-            executed = nbformat.reads(out_json, as_version=4) if out_json else None
-            yield name, executed, seconds, error
+    before = os.environ.get("MPLBACKEND")
+    os.environ["MPLBACKEND"] = INLINE_BACKEND
+    try:
+        with cf.ThreadPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(_run_one, nbformat.writes(nb), str(cwd), timeout,
+                                   allow_errors): name for name, (nb, cwd) in items.items()}
+            for fut in cf.as_completed(futures):
+                name = futures[fut]
+                try:
+                    out_json, seconds, error = fut.result()
+                except Exception as err:  # the kernel could not even start
+                    out_json, seconds, error = None, 0.0, f"{type(err).__name__}: {err}"
+                executed = nbformat.reads(out_json, as_version=4) if out_json else None
+                yield name, executed, seconds, error
+    finally:
+        if before is None:
+            os.environ.pop("MPLBACKEND", None)
+        else:
+            os.environ["MPLBACKEND"] = before
 
 
 def slowest_first(names, root: Path = ROOT, *, base: Path | None = None) -> list:
@@ -379,8 +365,6 @@ def execute(root: Path = ROOT, *, base: Path | None = None, jobs: int | None = N
 
 
 def main() -> int:
-    if sys.argv[1:2] == ["--worker"]:
-        return _worker_main()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--jobs", type=int, default=None, help="kernels (default: all cores)")
     parser.add_argument("--cache", type=Path, default=None,
