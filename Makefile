@@ -32,9 +32,11 @@ book: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
-# the quick tier: everything but the book build, the notebook runs and the browser
+# the quick tier: everything but the book build, the notebook runs and the browser,
+# spread over the cores (pytest-xdist; make test stays in one process, so that the
+# book is built once for all its consumers)
 check: $(STAMP)
-	$(BIN)/python -m pytest -m "not book and not browser and not jupyterlab"
+	$(BIN)/python -m pytest -n auto -m "not book and not browser and not jupyterlab"
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=book
