@@ -2,7 +2,9 @@
 
 This runs the same script as ``make book`` (tools/build_book.py), so the
 test checks exactly what a reader gets. The built site is shared with the
-browser tests through the ``built_site`` fixture in conftest.
+browser tests through the ``built_site`` fixture in conftest, which builds with
+``MPLBACKEND=Agg`` set. The chapters are executed by the parallel pre-step
+(tools/execute.py) or come from its cache; Sphinx must execute none itself.
 """
 
 import re
@@ -33,3 +35,18 @@ def test_every_toc_page_exists(built_site):
     assert len(pages) >= 10  # the book has not lost its chapters
     for page in pages:
         assert (html / f"{page}.html").exists(), page
+
+
+def test_sphinx_executed_no_chapter_itself(built_site):
+    proc, html = built_site
+    assert proc.returncode == 0, "the book must build"
+    report = proc.execution
+    assert report is not None and not report.failed
+    assert {o.status for o in report.outcomes} <= {"executed", "cached"}
+    root = html.parents[1]
+    notebooks = [p for p in toc_pages()  # pages with a kernelspec; api.md, for one, has none
+                 if "kernelspec:" in (root / f"{p}.md").read_text().split("\n---", 1)[0]]
+    assert sorted(o.docname for o in report.outcomes) == sorted(notebooks)
+    log = (html.parent / "sphinx.log").read_text()  # the full log is kept
+    assert "Running Sphinx" in log
+    assert "Executing notebook" not in log, "myst-nb missed the cache and executed a chapter"

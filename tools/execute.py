@@ -216,14 +216,17 @@ class Report:
 def _run_one(nb_json: str, cwd: str, timeout: int, allow_errors: bool):
     """Execute one notebook (JSON) in a fresh kernel; return (JSON, seconds, error text).
 
-    jupyter-cache's ``single_nb_execution``, as myst-nb's ``force`` mode calls it.
+    jupyter-cache's ``single_nb_execution``, as myst-nb's ``force`` mode calls it. The
+    kernel's own log is kept to errors: its start-up notice about the TCP transport
+    would otherwise interleave with the progress lines (the notebook is unaffected).
     """
     import nbformat
     from jupyter_cache.executors.utils import single_nb_execution
 
     nb = nbformat.reads(nb_json, as_version=4)
     result = single_nb_execution(nb, cwd=cwd, timeout=timeout, allow_errors=allow_errors,
-                                 meta_override=True)
+                                 meta_override=True,
+                                 extra_arguments=["--IPKernelApp.log_level=ERROR"])
     error = result.exc_string if result.err is not None else ""
     return nbformat.writes(nb), result.time, error
 
