@@ -73,7 +73,7 @@ def _one_run(tmp: Path) -> dict:
         kw = {"root": repo, "cache_base": tmp / "cache"}
         res = {"load_before": os.getloadavg()[0]}
         res["cold"], executed, proc = _timed(mod.build, **kw)
-        res["n_cold"] = len(executed)
+        res["exec_cold"] = [f"all {len(executed)}"]
         res["chapters"] = {o.docname: o.seconds for o in proc.execution.outcomes}
         res["unchanged"], res["exec_unchanged"], _ = _timed(mod.build, **kw)
         md = repo / f"{CHAPTER}.md"
@@ -125,8 +125,8 @@ def run() -> list[str]:
         "",
         "| build | median (runs) | target | result | chapters executed |",
         "| --- | --- | --- | --- | --- |",
-        row("cold: empty cache, every chapter executed in parallel", "cold", COLD_TARGET_S)
-        + "",
+        row("cold: empty cache, every chapter executed in parallel", "cold", COLD_TARGET_S,
+            "exec_cold"),
         row("unchanged: nothing to do", "unchanged", None, "exec_unchanged"),
         row("one chapter touched (mtime)", "touched", TOUCH_TARGET_S, "exec_touched"),
         row("one chapter's code edited", "edited", TOUCH_TARGET_S, "exec_edited"),
