@@ -54,11 +54,11 @@ sphinx:
   # book/_ext/fotools_site.py serves RequireJS, the widget HTML manager, anywidget
   # and MathJax from the site (no CDN); see its docstring.
   local_extensions:
+    fotools_execute: book/_ext
     fotools_site: book/_ext
     fotools_meta: book/_ext
     fotools_downloads: book/_ext
     fotools_publish: book/_ext
-    fotools_execute: book/_ext
   extra_extensions:
     - sphinx_exercise
     - notfound.extension
