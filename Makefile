@@ -5,11 +5,12 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 HTML   := _build/html
 
-.PHONY: help venv book test lab bench serve pdf clean
+.PHONY: help venv book test check lab bench serve pdf clean
 
 help:
 	@echo "make book   build the HTML book into $(HTML), executing every chapter"
 	@echo "make test   run the unit tests, doctests, book build and browser tests"
+	@echo "make check  the quick tier: unit, doctest, property and JS tests (no book, no browser)"
 	@echo "make lab    open JupyterLab on the generated chapter notebooks (SRC=1: the .md sources)"
 	@echo "make bench  build the book, then write the benchmark report _build/bench.md"
 	@echo "make serve  serve the built book on 127.0.0.1 (builds it if needed)"
@@ -31,6 +32,12 @@ book: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# the quick tier: everything but the book build, the notebook runs and the browser,
+# spread over the cores (pytest-xdist; make test stays in one process, so that the
+# book is built once for all its consumers)
+check: $(STAMP)
+	$(BIN)/python -m pytest -n auto -m "not book and not browser and not jupyterlab"
 
 # The generated notebooks (what a reader downloads: values filled in, no raw MyST) are
 # copied to _build/lab, and copied again only when the book is rebuilt (cp -u), so edits
