@@ -422,7 +422,15 @@ def test_the_figure_check_finds_what_it_should():
 
 
 def test_no_text_outside_a_figure_or_its_axes(site_html):
-    report = Path(site_html).parent / "figure-check.jsonl"
-    assert report.exists(), f"{report} missing: the build's kernels did not run the check"
-    problems = [json.loads(line) for line in report.read_text().splitlines() if line.strip()]
+    # the kernels' figure check leaves its findings as outputs of the executed notebooks
+    # (cached with them); that it ran at all shows in the 2x figures tested above
+    import nbformat
+
+    mime = load_script(ROOT / "book" / "_ext" / "fotools_figures.py").MIME
+    executed = sorted((Path(site_html).parent / "jupyter_execute").rglob("*.ipynb"))
+    assert len(executed) >= 10, executed
+    problems = [(nb.name, p) for nb in executed
+                for cell in nbformat.read(nb, as_version=4).cells if cell.cell_type == "code"
+                for out in cell.get("outputs", []) if mime in out.get("data", {})
+                for p in out["data"][mime]]
     assert not problems, "\n".join(json.dumps(p) for p in problems[:20])

@@ -73,16 +73,48 @@ EXTRA_INPUTS = {"book/lecturer": _exercise_labels}
 
 # ---- keys and paths -------------------------------------------------------------------
 
+KERNEL_CONFIG = """\
+# Written by tools/execute.py for the book's kernels: figures at 2x (sharp on high-density
+# screens), and the figure check of book/_ext/fotools_figures.py after every cell.
+c.InlineBackend.figure_formats = {{"retina"}}
+c.InteractiveShellApp.exec_lines = [
+    "import sys as _s; _s.path.insert(0, {ext!r}); import fotools_figures as _f; "
+    "_f.install(); del _s, _f",
+]
+"""
+FIGURE_CHECK = ROOT / "book" / "_ext" / "fotools_figures.py"
+
+
+def kernel_profile(root: Path = ROOT) -> Path:
+    """Write the book's IPython profile (:data:`KERNEL_CONFIG`) and return its ``IPYTHONDIR``.
+
+    Every kernel of the build starts with ``IPYTHONDIR`` pointing here (the pre-step's
+    :func:`run_parallel`, and ``book/_ext/fotools_a11y.py`` for kernels Sphinx starts), so
+    no chapter and no reader's own profile changes.
+    """
+    ipydir = root / "_build" / ".fotools-ipython"
+    profile = ipydir / "profile_default"
+    profile.mkdir(parents=True, exist_ok=True)
+    text = KERNEL_CONFIG.format(ext=str(FIGURE_CHECK.parent))
+    target = profile / "ipython_kernel_config.py"
+    if not target.exists() or target.read_text(encoding="utf-8") != text:
+        target.write_text(text, encoding="utf-8")
+    return ipydir
+
+
 def env_key(root: Path = ROOT) -> str:
-    """SHA-256 of ``src/fotools`` (every file but bytecode) and the pinned requirements."""
+    """SHA-256 of ``src/fotools`` (every file but bytecode), the pinned requirements and the
+    kernels' profile (:data:`KERNEL_CONFIG` and the figure check it loads)."""
     h = hashlib.sha256()
     pkg = root / "src" / "fotools"
     files = sorted(p for p in pkg.rglob("*") if p.is_file() and "__pycache__" not in p.parts
                    and p.suffix != ".pyc")
-    for p in [*files, root / "requirements.txt", root / "constraints.txt"]:
+    check = root / FIGURE_CHECK.relative_to(ROOT)
+    for p in [*files, root / "requirements.txt", root / "constraints.txt", check]:
         h.update(p.relative_to(root).as_posix().encode() + b"\0")
         h.update(p.read_bytes() if p.exists() else b"<missing>")
         h.update(b"\0")
+    h.update(KERNEL_CONFIG.encode())
     return h.hexdigest()
 
 
@@ -242,16 +274,18 @@ def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
 
     The pool is a pool of kernels: each thread drives one kernel process with
     nbclient, so the work runs in parallel on the cores while this process only
-    relays messages. ``MPLBACKEND`` is set to the inline backend while they start
-    (a kernel inherits this process's environment), then restored.
+    relays messages. ``MPLBACKEND`` is set to the inline backend and ``IPYTHONDIR`` to
+    the book's profile (:func:`kernel_profile`) while they start (a kernel inherits this
+    process's environment), then restored.
     """
     import nbformat
 
     if not items:
         return
     workers = max(1, min(jobs or os.cpu_count() or 1, len(items)))
-    before = os.environ.get("MPLBACKEND")
+    before = {k: os.environ.get(k) for k in ("MPLBACKEND", "IPYTHONDIR")}
     os.environ["MPLBACKEND"] = INLINE_BACKEND
+    os.environ["IPYTHONDIR"] = str(kernel_profile())
     try:
         with cf.ThreadPoolExecutor(max_workers=workers) as pool:
             futures = {pool.submit(_run_one, nbformat.writes(nb), str(cwd), timeout,
@@ -265,10 +299,11 @@ def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
                 executed = nbformat.reads(out_json, as_version=4) if out_json else None
                 yield name, executed, seconds, error
     finally:
-        if before is None:
-            os.environ.pop("MPLBACKEND", None)
-        else:
-            os.environ["MPLBACKEND"] = before
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def slowest_first(names, root: Path = ROOT, *, base: Path | None = None) -> list:

@@ -216,6 +216,7 @@ _ADMONITIONS = {"note", "tip", "hint", "important", "warning", "caution", "atten
                 "danger", "error", "seealso", "admonition"}
 _PY_ROLES = {"func", "meth", "class", "mod", "attr", "data", "exc", "obj", "const"}
 _HTML_ROLES = {"sub": "sub", "sup": "sup", "kbd": "kbd"}
+FIGURE_CHECK_MIME = "application/vnd.fotools.figure-check+json"
 _WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 
 
@@ -391,6 +392,8 @@ class _Converter:
         data = out.get("data")
         if data is None:
             return out
+        if FIGURE_CHECK_MIME in data:
+            return None  # the build's figure check (book/_ext/fotools_figures.py), not for readers
         if _WIDGET_MIME in data:
             plain = str(data.get("text/plain", ""))
             m = re.search(r"(\w+) object at", plain) or re.match(r"\s*([\w.]+)\(", plain)

@@ -29,15 +29,19 @@ made where the markup is written, not by excluding axe rules:
   their pixel size (IPython's ``InlineBackend.figure_formats = {"retina"}``),
   shown at their normal size, so they are sharp on a 2x screen. The setting
   reaches every kernel the build starts through ``IPYTHONDIR``, a folder under
-  the build output holding one ``ipython_kernel_config.py``; no chapter and no
-  reader's own IPython profile changes.
+  the build output holding one ``ipython_kernel_config.py``, written by
+  ``tools/execute.py`` (``kernel_profile``) for the pre-step's kernels and here
+  for any kernel Sphinx starts; no chapter and no reader's own IPython profile
+  changes.
 
 Contrast fixes (links inside exercise boxes) are in ``_static/fotools.css``.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import sys
 from html import escape
 from pathlib import Path
 
@@ -45,19 +49,6 @@ from docutils import nodes
 from sphinx.util import logging
 
 _log = logging.getLogger(__name__)
-
-KERNEL_CONFIG = """\
-# Written by book/_ext/fotools_a11y.py for the book's build: figures at 2x, and the
-# figure check of book/_ext/fotools_figures.py after every cell.
-c.InlineBackend.figure_formats = {{"retina"}}
-c.InteractiveShellApp.exec_lines = [
-    "import sys as _s; _s.path.insert(0, {ext!r}); import fotools_figures as _f; "
-    "_f.install(); del _s, _f",
-]
-"""
-
-FIGURE_REPORT = "figure-check.jsonl"
-"""File (next to the site, in ``_build/``) where the kernels' figure check writes."""
 
 __all__ = ["setup", "TEMPLATES"]
 
@@ -72,17 +63,14 @@ def _add_templates(app, config):
 
 
 def _retina_kernels(app, config):
-    """Point the kernels the build starts at an IPython profile that draws at 2x."""
-    ipydir = Path(app.outdir).parent / ".fotools-ipython"
-    profile = ipydir / "profile_default"
-    profile.mkdir(parents=True, exist_ok=True)
-    (profile / "ipython_kernel_config.py").write_text(
-        KERNEL_CONFIG.format(ext=str(Path(__file__).resolve().parent)), encoding="utf-8")
-    os.environ["IPYTHONDIR"] = str(ipydir)
-    report = Path(app.outdir).parent / FIGURE_REPORT
-    report.unlink(missing_ok=True)
-    report.touch()
-    os.environ["FOTOOLS_FIGURE_REPORT"] = str(report)
+    """Point the kernels Sphinx starts at the book's IPython profile (2x figures, figure
+    check): the one the pre-step's kernels use (``tools/execute.py``)."""
+    spec = importlib.util.spec_from_file_location(
+        "fotools_execute_tool", Path(__file__).resolve().parents[2] / "tools" / "execute.py")
+    tool = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = tool  # dataclasses look their module up by name
+    spec.loader.exec_module(tool)
+    os.environ["IPYTHONDIR"] = str(tool.kernel_profile())
 
 
 def figure_alt_texts(doctree) -> int:

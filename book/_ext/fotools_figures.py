@@ -1,21 +1,25 @@
 """The figure check: no text of a matplotlib figure outside its figure or axes, no unlabelled axis.
 
-Loaded into every kernel of the book's build by ``book/_ext/fotools_a11y.py``
-(through the IPython profile it writes). After each cell, before the inline
+Loaded into every kernel of the book's build through the IPython profile that
+``tools/execute.py`` writes (:func:`kernel_profile` there), both in the parallel
+pre-step and in any kernel Sphinx starts. After each cell, before the inline
 backend shows and closes the figures, :func:`text_outside` looks at every open
-figure; what it finds is appended, one JSON line per problem with the chapter
-and the text, to the file named by ``FOTOOLS_FIGURE_REPORT`` (under the build
-output). ``tests/test_a11y.py`` fails on any line, so a clipped tick label, a
-legend or title pushed off the canvas, or an annotation outside its axes fails
-``make test``.
+figure; what it finds becomes an output of that cell with the MIME type
+:data:`MIME` (one entry per problem). The finding so travels with the executed
+notebook, and with it into the execution cache: a chapter served from the cache
+still carries it. The page does not show it (myst-nb drops unknown MIME types,
+``_config.yml`` silences that warning), nor does the downloadable notebook
+(``tools/notebooks.py`` drops it); ``tests/test_a11y.py`` fails on any, so a
+clipped tick label, a legend or title pushed off the canvas, or an annotation
+outside its axes fails ``make test``.
 """
 
 from __future__ import annotations
 
-import json
-import os
+__all__ = ["text_outside", "install", "MIME"]
 
-__all__ = ["text_outside", "install"]
+MIME = "application/vnd.fotools.figure-check+json"
+"""MIME type of the figure check's findings in a cell's outputs."""
 
 TOL_PX = 1.0
 """Slack, in pixels, for antialiasing at the edges."""
@@ -109,15 +113,14 @@ def install(shell=None) -> None:
     """Check every open figure after each cell of this kernel (see the module docstring)."""
     import matplotlib.pyplot as plt
     from IPython import get_ipython
+    from IPython.display import publish_display_data
 
     shell = shell or get_ipython()
-    report = os.environ.get("FOTOOLS_FIGURE_REPORT")
-    if shell is None or not report:
+    if shell is None:
         return
-    state = {"cell": 0}
 
     def check(*_):
-        state["cell"] += 1
+        found = []
         for num in plt.get_fignums():
             fig = plt.figure(num)
             try:
@@ -125,10 +128,9 @@ def install(shell=None) -> None:
             except Exception as err:  # the check must never break a chapter
                 problems = [f"the figure check failed: {err!r}"]
             labels = [t for ax in fig.axes for t in (ax.get_title(), ax.get_ylabel()) if t]
-            for problem in problems:
-                with open(report, "a", encoding="utf-8") as f:
-                    f.write(json.dumps({"cell": state["cell"], "figure": labels[:3],
-                                        "problem": problem}) + "\n")
+            found += [{"figure": labels[:3], "problem": p} for p in problems]
+        if found:
+            publish_display_data({MIME: found})  # no text/plain: the page shows nothing
 
     # first in line: the inline backend's own post_execute hook shows and closes figures
     shell.events.callbacks["post_execute"].insert(0, check)
