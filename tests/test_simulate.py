@@ -12,6 +12,11 @@ from hypothesis import strategies as st
 import fotools as fo
 from fotools.simulate import (
     UnstableLoopWarning,
+    _delay_radius,
+    _delay_radius_dense,
+    _delay_stable,
+    _foh,
+    _rational_ss,
     closed_loop_step,
     closed_loop_step_pade,
     closed_loop_steps,
@@ -163,3 +168,42 @@ def test_no_delay_matches_python_control_step_response(p1, p2, z, K):
     res = closed_loop_step(L, K=K, t_final=10.0, dt=0.01)
     _, ref = ct.step_response(ct.feedback(K * L, 1), res.t)
     np.testing.assert_allclose(res.y, ref, atol=1e-9)
+
+
+# -- the delay-line stability test against the dense eigensolve it replaced ---------------
+
+_S = ct.tf("s")
+
+
+@pytest.mark.parametrize("L", [1 / (_S + 1), 1 / (_S * (_S + 1)), (_S + 2) / (_S**2 + 0.5 * _S + 1),
+                               (2 * _S + 1) / (_S + 3), 1 / (_S * (_S + 1) * (_S + 2)),
+                               fo.carlson(0.5, 2) / (_S + 1)],
+                         ids=["lag", "type1", "lead", "biproper", "type1-3", "carlson"])
+@pytest.mark.parametrize("K", [0.3, 1.0, 2.5, 6.0])
+@pytest.mark.parametrize(("m", "dt"), [(1, 0.5), (5, 0.1), (40, 0.02)])
+def test_delay_radius_matches_dense_eigensolve(L, K, m, dt):
+    # reference: numpy.linalg.eigvals of the (n + m)-state companion matrix of the sampled loop
+    A, B, C, D, _ = _rational_ss(L, 0.0)
+    Phi, G0, G1 = _foh(A, B, dt)
+    c = C.ravel()
+    dense = _delay_radius_dense(Phi, G0, G1, c, D, K, m)
+    assert _delay_radius(Phi, G0, G1, c, D, K, m) == pytest.approx(dense, rel=1e-9, abs=1e-12)
+    if abs(dense - 1.0) > 1e-6:  # the verdict is well posed away from the circle
+        assert _delay_stable(Phi, G0, G1, c, D, K, m) == (dense <= 1.0 + 1e-9)
+
+
+def test_delay_stability_cost_does_not_grow_with_delay_steps():
+    # regression: closed_loop_step(1/(s+1), delay=1, t_final=1) built a dense 3000 x 3000
+    # eigenproblem (34 s); the count is independent of m, so 10**5 delay steps are fine.
+    # Reference radius: the continuous loop's rightmost root of s + 1 + exp(-s) = 0 is
+    # s = W_0(-e) - 1 = -0.605021 + 1.788188j (mpmath.lambertw), so the sampled radius is
+    # exp(-0.605021 dt) up to O(dt^2).
+    res = fo.closed_loop_step(1 / (_S + 1), delay=1.0, t_final=1.0)
+    assert res.delay_steps == 3000 and res.stable
+    m = 100_000
+    A, B, C, D, _ = _rational_ss(1 / (_S + 1), 0.0)
+    Phi, G0, G1 = _foh(A, B, 1.0 / m)
+    assert _delay_stable(Phi, G0, G1, C.ravel(), D, 1.0, m)
+    r = _delay_radius(Phi, G0, G1, C.ravel(), D, 1.0, m)
+    assert math.log(r) * m == pytest.approx(-0.605020917292707, rel=1e-4)
+    assert not _delay_stable(Phi, G0, G1, C.ravel(), D, 3.0, m)  # K_m = 2.2618 (exact delay)

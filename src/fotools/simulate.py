@@ -30,6 +30,7 @@ from typing import NamedTuple
 import control as ct
 import numpy as np
 import scipy.linalg as sla
+from scipy.optimize import brentq, minimize_scalar
 
 from . import _validate as _v
 from .fractional import ExactLoop
@@ -147,7 +148,10 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
     Stability is decided exactly for the simulated system: with delay, the
     sampled loop (plant state plus a delay line of ``delay_steps`` error
     samples) is a finite linear recursion, and the loop is called unstable
-    when its spectral radius exceeds :math:`1 + 10^{-9}`. As ``dt`` shrinks this
+    when its spectral radius exceeds :math:`1 + 10^{-9}`. The roots of its
+    characteristic polynomial :math:`z^m a(z) + K b(z)` inside that circle are
+    counted by the argument principle, at a cost independent of ``delay_steps``
+    (no :math:`m \times m` eigenproblem). As ``dt`` shrinks this
     converges to the stability of the continuous delay loop. Without delay
     the continuous closed-loop eigenvalues are used.
 
@@ -411,14 +415,207 @@ def _with_delay(A, B, C, D, gains, dt, m, n_steps):
         yk = cx + D * u1p
         y[k + 1] = yk
         e_plus[k + 1] = 1.0 - yk
-    stable = np.array([_delay_radius(Phi, G0, G1, c, D, K, m) <= 1.0 + 1e-9 for K in gains])
+    stable = np.array([_delay_stable(Phi, G0, G1, c, D, K, m) for K in gains])
     y_left = 1.0 - e_minus
     y_left[0] = 0.0  # e(0-) = 0 as r(0-) = 0, so y(0-) = 0
     return y.T.copy(), y_left.T.copy(), stable
 
 
-def _delay_radius(Phi, G0, G1, c, D, K, m):
-    """Spectral radius of the homogeneous sampled delay loop.
+_STABLE_RADIUS = 1.0 + 1e-9
+
+
+def _delay_stable(Phi, G0, G1, c, D, K, m) -> bool:
+    """Whether every root of the sampled delay loop has modulus <= 1 + 1e-9.
+
+    One argument-principle count on the circle (:class:`_DelayChar`); its cost is
+    independent of m. Falls back to the dense solve in the (measure-zero) case that the
+    count cannot be decided on the circle.
+    """
+    ch = _DelayChar(Phi, G0, G1, c, D, K, m)
+    for r in (_STABLE_RADIUS, 1.0 + 2e-9, 1.0 + 5e-10):
+        k = ch.count_inside(r)
+        if k is not None:
+            return k == ch.n + m
+    return _delay_radius_dense(Phi, G0, G1, c, D, K, m) <= _STABLE_RADIUS
+
+
+def _delay_radius(Phi, G0, G1, c, D, K, m, *, rtol=1e-12) -> float:
+    """Spectral radius of the homogeneous sampled delay loop (bisection on the count).
+
+    Same value as :func:`_delay_radius_dense` (to ``rtol``), at a cost independent of
+    the number of delay steps m.
+    """
+    ch = _DelayChar(Phi, G0, G1, c, D, K, m)
+    total = ch.n + m
+
+    def full(r):
+        return ch.count_inside(r) == total
+
+    lo, hi = 0.5, 1.0 + 2.0 ** -20
+    for _ in range(60):
+        if full(hi):
+            break
+        lo, hi = hi, hi * 2
+    for _ in range(1100):
+        if not full(lo):
+            break
+        hi, lo = lo, lo / 2
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if full(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+class _DelayChar:
+    r"""The characteristic function of the sampled delay loop on circles |z| = r.
+
+    The homogeneous loop has characteristic polynomial p(z) = z^m a(z) + K b(z), with
+    a(z) = det(zI - Phi) and b(z)/a(z) = H(z) = D + c (zI - Phi)^{-1} (G0 + z G1); so
+    p = z^m a (1 + L) with L = K H(z) / z^m. The number of roots inside |z| < r follows
+    from the argument principle without expanding p: on arcs where |L| < 1 the change of
+    arg(1 + L) is a principal value; where |L| > 1, arg(1 + L) = arg(K H) - m t +
+    arg(1 + 1/L), again a principal value plus the slowly varying phase of H. The cost
+    does not depend on m.
+    """
+
+    def __init__(self, Phi, G0, G1, c, D, K, m):
+        self.Phi, self.G0, self.G1, self.c, self.D, self.K, self.m = Phi, G0, G1, c, D, K, m
+        n = Phi.shape[0]
+        self.n = n
+        self.lam = np.linalg.eigvals(Phi) if n else np.zeros(0, complex)
+        # zeros of H (finite eigenvalues of the Rosenbrock pencil): only to place grid points
+        if n:
+            M = np.zeros((n + 1, n + 1))
+            N = np.zeros((n + 1, n + 1))
+            M[:n, :n], M[:n, n], M[n, :n], M[n, n] = Phi, G0, -c, -D
+            N[:n, :n], N[:n, n] = np.eye(n), -G1
+            al, be = sla.eig(M, N, right=False, homogeneous_eigvals=True)
+            fin = np.abs(be) > 1e-10 * np.abs(al)
+            self.zeta = al[fin] / be[fin]
+        else:
+            self.zeta = np.zeros(0, complex)
+
+    def H(self, z):
+        z = np.atleast_1d(np.asarray(z, dtype=complex))
+        if self.n == 0:
+            return np.full(z.shape, complex(self.D))
+        A = z[:, None, None] * np.eye(self.n) - self.Phi[None]
+        rhs = (self.G0[None, :] + z[:, None] * self.G1[None, :])[..., None]
+        try:
+            x = np.linalg.solve(A, rhs)[..., 0]
+        except np.linalg.LinAlgError:  # z is an eigenvalue of Phi
+            return np.full(z.shape, complex(np.inf))
+        return self.D + x @ self.c
+
+    def count_inside(self, r, grid=1024):
+        """Roots of p in |z| < r, or None if it cannot be decided (a root on the circle)."""
+        m, lam = self.m, self.lam
+        logr = math.log(r)
+
+        def logKH(t):
+            return np.log(self.K * self.H(r * np.exp(1j * np.asarray(t, dtype=float))) + 0j)
+
+        def g(t):  # log|L|
+            return float(np.real(logKH([t])[0])) - m * logr
+
+        roots = np.concatenate([lam, self.zeta])
+        t0 = 0.12345678901234  # start off the real axis, where roots often sit
+        near = np.maximum(np.abs(1.0 - np.abs(roots) / r), 1e-12)
+        fine = np.geomspace(1e-2, 1e2, 13)
+        extra = (((np.angle(roots) - t0) % (2 * np.pi) + t0)[:, None]
+                 + np.concatenate([fine, -fine, [0.0]])[None, :] * near[:, None]).ravel()
+        t = np.unique(np.concatenate([t0 + np.linspace(0.0, 2 * np.pi, grid + 1), extra]))
+        t = t[(t >= t0) & (t <= t0 + 2 * np.pi)]
+        for _ in range(8):  # refine until the phase of H moves < pi/4 between samples
+            lh = logKH(t)
+            if not np.all(np.isfinite(lh)):
+                return None
+            jump = np.abs(np.diff(np.imag(lh)))
+            jump = np.minimum(jump, 2 * np.pi - jump)
+            bad = np.nonzero(jump > np.pi / 4)[0]
+            if bad.size == 0:
+                break
+            t = np.unique(np.concatenate([t, 0.5 * (t[bad] + t[bad + 1])]))
+        else:
+            return None
+        gv = np.real(lh) - m * logr
+        # a pair of crossings between two samples shows as an extremum that stays on
+        # one side on the grid: polish it
+        d = np.diff(gv)
+        add = []
+        for i in np.nonzero(d[:-1] * d[1:] < 0)[0] + 1:
+            sgn = 1.0 if d[i - 1] > 0 else -1.0
+            if sgn * gv[i] > 0:
+                continue
+            res = minimize_scalar(lambda x, sgn=sgn: -sgn * g(x), bounds=(t[i - 1], t[i + 1]),
+                                  method="bounded", options={"xatol": 1e-15})
+            if sgn * g(res.x) > 0:
+                add.append(res.x)
+        if add:
+            t = np.unique(np.concatenate([t, add]))
+            lh = logKH(t)
+            gv = np.real(lh) - m * logr
+        big = gv > 0  # |L| > 1
+        idx = np.nonzero(big[:-1] != big[1:])[0]
+        if idx.size == 0:
+            if not big[0]:  # Rouche: p has the roots of z^m a
+                return m + int(np.sum(np.abs(lam) < r))
+            # |L| > 1 on the whole circle: arg p changes as arg(a) + arg(K H)
+            total = 2 * np.pi * np.sum(np.abs(lam) < r) + np.sum(_wrap(np.diff(np.imag(lh))))
+            k = total / (2 * np.pi)
+            return int(round(k)) if abs(k - round(k)) < 1e-3 else None
+        else:
+            cross = np.array([brentq(g, t[i], t[i + 1], xtol=1e-15, rtol=1e-15) for i in idx])
+            starts_big = [bool(big[i + 1]) for i in idx]
+            cross = np.append(cross, cross[0] + 2 * np.pi)
+            idx = np.append(idx, idx[0] + t.size - 1)
+        # samples of arg(K H) unwrapped along the (cyclically extended) grid
+        ph = np.unwrap(np.imag(np.concatenate([lh, lh[1:]])))
+        lc = logKH(cross)
+        total = 0.0
+        for j in range(cross.size - 1):
+            ta, tb = cross[j], cross[j + 1]
+            La, Lb = np.exp(lc[j] - m * (logr + 1j * ta)), np.exp(lc[j + 1] - m * (logr + 1j * tb))
+            da = _darg(lam, r, ta, tb)
+            if not starts_big[j]:
+                total += m * (tb - ta) + da + float(np.angle(1 + Lb) - np.angle(1 + La))
+            else:
+                phs = np.concatenate([[np.imag(lc[j])], ph[idx[j] + 1: idx[j + 1] + 1],
+                                      [np.imag(lc[j + 1])]])
+                dH = float(np.sum(_wrap(np.diff(phs))))
+                total += da + dH + float(np.angle(1 + 1 / Lb) - np.angle(1 + 1 / La))
+        k = total / (2 * np.pi)
+        if not math.isfinite(k) or abs(k - round(k)) > 1e-3:
+            return None
+        return int(round(k))
+
+
+def _wrap(x):
+    return (x + np.pi) % (2 * np.pi) - np.pi
+
+
+def _darg(alpha, r, ta, tb):
+    """Continuous change of arg(r e^{it} - alpha) for t from ta to tb (alpha off the circle)."""
+    if alpha.size == 0:
+        return 0.0
+    inside = np.abs(alpha) < r
+    a_in, a_out = alpha[inside], alpha[~inside]
+    out = a_in.size * (tb - ta)
+    ea, eb = np.exp(1j * ta), np.exp(1j * tb)
+    out += np.sum(np.angle(1 - a_in / (r * eb)) - np.angle(1 - a_in / (r * ea)))
+    out += np.sum(np.angle(1 - r * eb / a_out) - np.angle(1 - r * ea / a_out))
+    return float(out)
+
+
+
+def _delay_radius_dense(Phi, G0, G1, c, D, K, m):
+    """Spectral radius of the homogeneous sampled delay loop, by a dense eigensolve.
+
+    Cubic in m and memory m**2: kept as the reference for the tests and the benchmark
+    (``bench/bench_stability.py``); the library uses :func:`_delay_stable`.
 
     State z_k = [x_k, e_{k-1}, ..., e_{k-m}], with e_k = -c x_k - D K e_{k-m} and
     x_{k+1} = Phi x_k + K G0 e_{k-m} + K G1 e_{k+1-m}.

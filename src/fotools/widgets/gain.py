@@ -30,7 +30,7 @@ from .. import _validate as _v
 from ..isodamping import _dc_gain, overshoot_spread
 from ..simulate import (
     UnstableLoopWarning,
-    _delay_radius,
+    _delay_stable,
     _foh,
     _rational_ss,
     _step_size,
@@ -310,7 +310,7 @@ def _loop_state(A, B, C, D, nominal, label, dt, m, n_steps, delay) -> dict:
         state.update(kind="foh", Phi=_flat(Phi), G0=_flat(G0), G1=_flat(G1), c=_flat(c))
 
         def stable(rel):
-            return _delay_radius(Phi, G0, G1, c, D, rel * nominal, m) <= 1.0 + 1e-9
+            return _delay_stable(Phi, G0, G1, c, D, rel * nominal, m)
     else:
         state.update(kind="zoh", A=_flat(A), B=_flat(B), C=_flat(C))
 
