@@ -83,3 +83,30 @@ def test_bad_input():
         ideal_step(1.5, [1.0], method="euler")
     with pytest.raises(ValueError, match="t"):
         ideal_step(1.5, [-1.0])
+
+
+def _series_120_digits(gamma, x):
+    """1 - E_gamma(-x^gamma) summed in 120-digit arithmetic (independent of the library)."""
+    import mpmath
+
+    with mpmath.workdps(120):
+        z, g = -mpmath.mpf(x) ** mpmath.mpf(gamma), mpmath.mpf(gamma)
+        total, k = mpmath.mpf(0), 0
+        while True:
+            term = z**k / mpmath.gamma(g * k + 1)
+            total += term
+            if k > 10 and abs(term) < mpmath.mpf(10) ** -100:
+                return float(1 - total)
+            k += 1
+
+
+@pytest.mark.parametrize(("gamma", "wc", "t"), [(1.99, 1.0, 60.0), (1.99, 2.0, 25.0),
+                                                (1.9, 1.0, 40.0), (1.6, 0.5, 100.0),
+                                                (1.2, 1.0, 50.0), (0.7, 3.0, 10.0)])
+def test_talbot_at_large_times_against_120_digit_series(gamma, wc, t):
+    # regression: Talbot's contour missed the poles wc exp(+-j pi/gamma) and returned
+    # 1.0000029 for gamma = 1.99, t = 60 (truth 1.5964589, 120-digit series)
+    ref = _series_120_digits(gamma, wc * t)
+    assert ideal_step(gamma, [t], wc=wc, method="talbot")[0] == pytest.approx(ref, abs=1e-12)
+    if wc * t <= 60:
+        assert ideal_step(gamma, [t], wc=wc)[0] == pytest.approx(ref, abs=1e-12)

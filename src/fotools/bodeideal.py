@@ -95,7 +95,13 @@ def ideal_step(gamma, t, *, wc=1.0, method="series") -> np.ndarray:
     method : {"series", "talbot"}, optional
         Mittag-Leffler series in 40-digit arithmetic, or Talbot's numerical
         inversion of :math:`1/(s(1 + (s/\omega_c)^\gamma))` (mpmath); the
-        two are independent.
+        two are independent. For :math:`\gamma > 1` the transform has two
+        poles at :math:`\omega_c e^{\pm j\pi/\gamma}`, which Talbot's
+        contour misses at large :math:`\omega_c t` (it then returned 1.0000029
+        instead of 1.5965 at :math:`\gamma = 1.99`, :math:`\omega_c t = 60`);
+        their residues are subtracted and added back in closed form, and the
+        inversion is repeated at a higher degree: if the two disagree by more
+        than 1e-10 a ``ValueError`` says so.
 
     Returns
     -------
@@ -124,12 +130,7 @@ def ideal_step(gamma, t, *, wc=1.0, method="series") -> np.ndarray:
             raise ValueError(f"the series is limited to wc*t <= 60, got wc*t = {wc * t.max()}")
         return np.array([float(1 - _ml(gamma, 1.0, -mpmath.mpf(wc * x) ** gamma)) for x in t])
     if method == "talbot":
-        with mpmath.workdps(30):
-            def F(s):
-                return 1 / (s * (1 + (s / wc) ** gamma))
-
-            return np.array([0.0 if x == 0 else float(mpmath.invertlaplace(F, x, method="talbot"))
-                             for x in t])
+        return np.array([_talbot_step(gamma, wc, x) for x in t])
     raise ValueError(f"method must be 'series' or 'talbot', got {method!r}")
 
 
@@ -184,6 +185,32 @@ def _gamma(gamma) -> float:
     if not 0 < g < 2:
         raise ValueError(f"gamma must lie in (0, 2), got {gamma!r}")
     return g
+
+
+def _talbot_step(gamma: float, wc: float, t: float) -> float:
+    """1 - E_gamma(-(wc t)^gamma) by Talbot's inversion, with the poles taken out."""
+    if t == 0:
+        return 0.0
+    with mpmath.workdps(30):
+        g, w = mpmath.mpf(gamma), mpmath.mpf(wc)
+        poles = []
+        if gamma > 1:  # (s/wc)^gamma = -1 on the principal sheet; residue of F is -1/gamma
+            p = w * mpmath.expjpi(1 / g)
+            poles = [p, mpmath.conj(p)]
+
+        def F(s):
+            return 1 / (s * (1 + (s / w) ** g)) + sum(1 / (g * (s - p)) for p in poles)
+
+        def invert(degree):
+            y = mpmath.invertlaplace(F, t, method="talbot", degree=degree)
+            return y - sum(mpmath.exp(p * t) for p in poles).real / g
+
+        y1, y2 = invert(70), invert(100)
+    if not abs(y1 - y2) <= 1e-10 * max(1.0, abs(y2)):
+        raise ValueError(f"Talbot's inversion did not converge at t = {t!r} (wc = {wc!r}, "
+                         f"gamma = {gamma!r}): degrees 70 and 100 give {float(y1):.10g} and "
+                         f"{float(y2):.10g}; use method='series' (wc*t <= 60)")
+    return float(y2)
 
 
 def _ml(a, b, z):
