@@ -240,7 +240,7 @@ def test_bad_input():
         fo.marginal_gain("L")
     with pytest.raises(ValueError, match="pade_order needs a delay"):
         fo.marginal_gain(1 / (s + 1), pade_order=3)
-    with pytest.raises(ValueError, match="pade_order must be >= 1"):
+    with pytest.raises(ValueError, match=r"pade_order must be an integer in \[1, 20\]"):
         fo.marginal_gain(1 / (s + 1), delay=1.0, pade_order=0)
     with pytest.raises(ValueError, match="delay must be >= 0"):
         fo.marginal_gain(1 / (s + 1), delay=-1.0)

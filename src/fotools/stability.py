@@ -78,10 +78,13 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
         Proper SISO open loop; the gain K multiplies it.
     delay : float, optional
         Dead time :math:`T` in seconds, >= 0. Without ``pade_order`` it is
-        treated exactly (then L must be strictly proper).
+        treated exactly (then L must be strictly proper, and ``delay`` times
+        the modulus of the fastest pole or zero of L must lie in [1e-12, 300]:
+        the search grid grows with that product, which bounds the cost to about
+        a second).
     pade_order : int, optional
         Replace the dead time by ``ct.pade(delay, pade_order)``; needs
-        ``delay``.
+        ``delay``. An integer from 1 to 20.
 
     Returns
     -------
@@ -98,9 +101,10 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
     TypeError
         If L is not a transfer function, or pade_order not an integer.
     ValueError
-        If L is improper or has no poles, ``delay`` < 0, ``pade_order`` is
-        given without ``delay`` or is < 1, an exact delay is asked for with a
-        biproper L, or the direction in which a root crosses cannot be decided.
+        If L is improper or has no poles, ``delay`` < 0 or out of the range
+        above, ``pade_order`` is given without ``delay`` or is outside 1..20,
+        an exact delay is asked for with a biproper L, or the direction in
+        which a root crosses cannot be decided.
 
     Notes
     -----
@@ -144,7 +148,8 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
         raise ValueError("L must have at least one pole (denominator degree >= 1), "
                          f"got {L}")
     if pade_order is not None:
-        n = _v.integer(pade_order, "pade_order", minimum=1)
+        n = _v.integer(pade_order, "pade_order", minimum=1, maximum=20,
+                       why=" (ct.pade loses accuracy above order 20)")
         if delay is None:
             raise ValueError("pade_order needs a delay, got delay=None")
         T = _v.nonnegative(delay, "delay")
@@ -159,6 +164,7 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
         raise ValueError("with an exact delay L must be strictly proper (a biproper L with "
                          "dead time is a neutral system); use pade_order=..., got numerator "
                          f"degree {num.size - 1} over {den.size - 1}")
+    _check_delay_scale(num, den, T)
     return _delay_marginal(num, den, T)
 
 
@@ -263,6 +269,29 @@ def gain_crossover_estimate(L, K, *, delay=None) -> CrossoverEstimate:
     else:
         slope = -20.0 * math.log10(ratio) / math.log10(m.w_pc / w_gc)
     return CrossoverEstimate(float(est), float(w_gc), float(m.w_pc), float(m.K_m), float(slope))
+
+
+# -- input limits ------------------------------------------------------------------------
+
+#: Largest and smallest delay x (fastest pole or zero of L, rad/s) with an exact delay: the
+#: phase crossings are found on a grid whose size grows with the product, and below the
+#: lower limit the crossings lie beyond floating point.
+_DELAY_SCALE_MAX = 300.0
+_DELAY_SCALE_MIN = 1e-12
+
+
+def _check_delay_scale(num, den, T):
+    roots = np.concatenate([np.roots(den), np.roots(num) if num.size > 1 else []])
+    w = [abs(x) for x in roots if abs(x) > 1e-12]
+    if not w:
+        return
+    prod = T * max(w)
+    if not _DELAY_SCALE_MIN <= prod <= _DELAY_SCALE_MAX:
+        raise ValueError(
+            f"delay times the fastest pole or zero of L must lie in [{_DELAY_SCALE_MIN:g}, "
+            f"{_DELAY_SCALE_MAX:g}] for the exact-delay search (its grid grows with it), got "
+            f"delay = {_v.show(T)} s and {_v.show(max(w))} rad/s (product {_v.show(prod)}); "
+            "use pade_order=..., or rescale time")
 
 
 # -- rational loops ---------------------------------------------------------------------
