@@ -3,6 +3,14 @@
 Each check raises a :class:`ValueError` (bad value) or :class:`TypeError`
 (wrong type) whose message names the parameter, the allowed range and the
 value received, e.g. ``"q must lie in (-1, 1) and not be 0, got 1.2"``.
+
+Modelled on scipy's ``check_finite`` and ``maxiter``: every number is checked
+to be a real, finite number (not a bool, string, None or complex; integers too
+large for a float, such as ``10**400``, are refused cleanly instead of raising
+``OverflowError``), integer parameters refuse floats, and size parameters
+(orders, grid densities, step counts) have an upper bound that is checked
+before any expensive work (:func:`at_most`). Values are shown rounded to six
+significant digits (:func:`show`).
 """
 
 from __future__ import annotations
@@ -15,16 +23,33 @@ import control as ct
 import numpy as np
 
 
+def show(x) -> str:
+    """A value for an error message: floats to 6 significant digits, huge integers by size."""
+    if isinstance(x, bool):
+        return repr(x)
+    if isinstance(x, numbers.Integral | np.integer):
+        x = int(x)
+        return str(x) if abs(x) < 10**15 else f"an integer of {len(str(abs(x)))} digits"
+    if isinstance(x, Fraction):
+        return str(x)
+    if isinstance(x, float | np.floating):
+        return f"{float(x):.6g}"
+    text = repr(x)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def real_scalar(x, name: str) -> float:
     """Return ``x`` as a finite float, or raise naming ``name``."""
-    if isinstance(x, bool) or not isinstance(x, numbers.Real | np.floating | np.integer):
-        if isinstance(x, np.ndarray) and x.ndim == 0 and np.isrealobj(x):
-            x = x.item()
-        else:
-            raise TypeError(f"{name} must be a real number, got {x!r} of type {type(x).__name__}")
-    value = float(x)
+    if isinstance(x, np.ndarray) and x.ndim == 0 and x.dtype.kind in "iuf":
+        x = x.item()
+    if isinstance(x, bool | np.bool_) or not isinstance(x, numbers.Real | np.floating | np.integer):
+        raise TypeError(f"{name} must be a real number, got {show(x)} of type {type(x).__name__}")
+    try:
+        value = float(x)
+    except OverflowError:
+        value = math.inf
     if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {x!r}")
+        raise ValueError(f"{name} must be finite (a float), got {show(x)}")
     return value
 
 
@@ -32,7 +57,7 @@ def positive(x, name: str) -> float:
     """A finite real number > 0."""
     value = real_scalar(x, name)
     if value <= 0:
-        raise ValueError(f"{name} must be > 0, got {x!r}")
+        raise ValueError(f"{name} must be > 0, got {show(x)}")
     return value
 
 
@@ -40,7 +65,7 @@ def nonnegative(x, name: str) -> float:
     """A finite real number >= 0."""
     value = real_scalar(x, name)
     if value < 0:
-        raise ValueError(f"{name} must be >= 0, got {x!r}")
+        raise ValueError(f"{name} must be >= 0, got {show(x)}")
     return value
 
 
@@ -48,65 +73,97 @@ def nonzero(x, name: str) -> float:
     """A finite real number != 0."""
     value = real_scalar(x, name)
     if value == 0:
-        raise ValueError(f"{name} must not be 0, got {x!r}")
+        raise ValueError(f"{name} must not be 0, got {show(x)}")
     return value
 
 
 def order_q(q, name: str = "q") -> float:
     """A fractional order in (-1, 1), not 0 (q > 0 differentiates, q < 0 integrates)."""
-    if isinstance(q, Fraction):
-        value = float(q)
-    else:
-        value = real_scalar(q, name)
+    value = real_scalar(q, name)
     if not (-1.0 < value < 1.0) or value == 0.0:
-        raise ValueError(f"{name} must lie in (-1, 1) and not be 0, got {q!r}")
+        raise ValueError(f"{name} must lie in (-1, 1) and not be 0, got {show(q)}")
     return value
 
 
 def any_order(q, name: str = "q") -> float:
     """A finite real fractional order, any sign (0 allowed), as used in exact factors."""
-    if isinstance(q, Fraction):
-        return float(q)
     return real_scalar(q, name)
 
 
-def integer(n, name: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
-    """An integer within ``[minimum, maximum]``."""
-    if isinstance(n, bool) or not isinstance(n, numbers.Integral | np.integer):
-        if isinstance(n, float) and n.is_integer():
-            n = int(n)
-        else:
-            raise TypeError(f"{name} must be an integer, got {n!r} of type {type(n).__name__}")
+def integer(n, name: str, *, minimum: int | None = None, maximum: int | None = None,
+            why: str = "") -> int:
+    """An integer (not a float, not a bool) within ``[minimum, maximum]``.
+
+    ``why`` is appended to the message of the upper bound (the reason for the limit).
+    """
+    if isinstance(n, np.ndarray) and n.ndim == 0 and n.dtype.kind in "iu":
+        n = n.item()
+    if isinstance(n, bool | np.bool_) or not isinstance(n, numbers.Integral | np.integer):
+        raise TypeError(f"{name} must be an integer, got {show(n)} of type {type(n).__name__}")
     n = int(n)
+    rng = f"[{'-inf' if minimum is None else minimum}, {'inf' if maximum is None else maximum}]"
     if minimum is not None and n < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {n}")
+        raise ValueError(f"{name} must be an integer in {rng}, got {show(n)}")
     if maximum is not None and n > maximum:
-        raise ValueError(f"{name} must be <= {maximum}, got {n}")
+        raise ValueError(f"{name} must be an integer in {rng}, got {show(n)}{why}")
     return n
+
+
+def at_most(value, name: str, maximum, why: str = "") -> None:
+    """Refuse a derived size (``value``) above ``maximum`` before the work is done."""
+    if not value <= maximum:
+        raise ValueError(f"{name} gives {show(value)}, above the limit {show(maximum)}{why}")
+
+
+def in_range(x, name: str, low: float, high: float, *, why: str = "") -> float:
+    """A finite real number in the closed interval ``[low, high]``."""
+    value = real_scalar(x, name)
+    if not low <= value <= high:
+        raise ValueError(f"{name} must lie in [{show(low)}, {show(high)}], got {show(x)}{why}")
+    return value
 
 
 def omega(w, name: str = "omega") -> np.ndarray:
     """Frequencies in rad/s: a scalar or 1-D array of finite values > 0, as a float array."""
-    try:
-        arr = np.asarray(w, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise TypeError(f"{name} must be real frequencies in rad/s, got {w!r}") from err
+    arr = real_array(w, name, what="real frequencies in rad/s")
     if arr.ndim > 1:
         raise ValueError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
     arr = np.atleast_1d(arr)
     if arr.size == 0:
         raise ValueError(f"{name} must hold at least one frequency, got an empty array")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {w!r}")
+        raise ValueError(f"{name} must be finite, got {show(arr[~np.isfinite(arr)][0])}")
     if np.any(arr <= 0):
         bad = arr[arr <= 0][0]
-        raise ValueError(f"{name} must be > 0 rad/s, got {bad!r}")
+        raise ValueError(f"{name} must be > 0 rad/s, got {show(bad)}")
     return arr
+
+
+def real_array(x, name: str, *, what: str = "real numbers") -> np.ndarray:
+    """``x`` as a float array; strings, None, bools, complex and objects are refused."""
+    if isinstance(x, str | bytes) or x is None:
+        raise TypeError(f"{name} must be {what}, got {show(x)} of type {type(x).__name__}")
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as err:  # ragged nested sequences
+        raise TypeError(f"{name} must be {what}, got {show(x)}") from err
+    if arr.dtype.kind not in "iuf":
+        if arr.dtype.kind == "O":
+            try:
+                arr = np.array([real_scalar(v, name) for v in arr.ravel()]).reshape(arr.shape)
+            except (TypeError, ValueError) as err:
+                raise TypeError(f"{name} must be {what}, got {show(x)}") from err
+        else:
+            raise TypeError(f"{name} must be {what}, got {show(x)} of dtype {arr.dtype}")
+    return arr.astype(float)
 
 
 def siso_tf(sys, name: str = "L") -> ct.TransferFunction:
     """A SISO :class:`control.TransferFunction` (state space is converted)."""
     if isinstance(sys, ct.StateSpace):
+        if not all(np.all(np.isfinite(np.asarray(M, dtype=complex)))
+                   for M in (sys.A, sys.B, sys.C, sys.D)):
+            raise ValueError(f"{name} must have finite state-space matrices")
         sys = ct.ss2tf(sys)
     if not isinstance(sys, ct.TransferFunction):
         raise TypeError(
@@ -116,6 +173,15 @@ def siso_tf(sys, name: str = "L") -> ct.TransferFunction:
         raise ValueError(f"{name} must be SISO, got {sys.noutputs}x{sys.ninputs}")
     if not sys.isctime():
         raise ValueError(f"{name} must be a continuous-time system, got dt={sys.dt}")
+    num = np.asarray(sys.num[0][0], dtype=complex)
+    den = np.asarray(sys.den[0][0], dtype=complex)
+    if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
+        raise ValueError(f"{name} must have finite coefficients, got numerator {num.real} "
+                         f"and denominator {den.real}")
+    if np.any(num.imag != 0) or np.any(den.imag != 0):
+        raise ValueError(f"{name} must have real coefficients")
+    if not np.any(den != 0):
+        raise ValueError(f"{name} must have a nonzero denominator")
     return sys
 
 

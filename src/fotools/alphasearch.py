@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import control as ct
 import numpy as np
@@ -171,7 +172,9 @@ def characteristic_polynomial(plant, controller, *, include_inverse_alpha=True,
     include_inverse_alpha : bool, optional
         Keep the :math:`1/\alpha` of eq. 16 (default) or leave it out.
     K, alpha, s : sympy.Symbol, optional
-        Symbols to use (default ``K``, ``alpha``, ``s``).
+        Symbols to use (default ``K``, ``alpha``, ``s``). ``K`` and ``alpha``
+        may also be finite real numbers (or real sympy expressions); ``s``
+        must be a Symbol.
 
     Returns
     -------
@@ -188,9 +191,11 @@ def characteristic_polynomial(plant, controller, *, include_inverse_alpha=True,
     """
     plant = _v.siso_tf(plant, "plant")
     controller = _v.siso_tf(controller, "controller")
-    K = sp.Symbol("K") if K is None else K
-    alpha = sp.Symbol("alpha") if alpha is None else alpha
+    K = sp.Symbol("K") if K is None else _symbol_or_real(K, "K")
+    alpha = sp.Symbol("alpha") if alpha is None else _symbol_or_real(alpha, "alpha")
     s = sp.Symbol("s") if s is None else s
+    if not isinstance(s, sp.Symbol):
+        raise TypeError(f"s must be a sympy.Symbol, got {s!r} of type {type(s).__name__}")
     num = _sym_poly(plant.num[0][0], s) * _sym_poly(controller.num[0][0], s)
     den = _sym_poly(plant.den[0][0], s) * _sym_poly(controller.den[0][0], s)
     if include_inverse_alpha:
@@ -198,6 +203,16 @@ def characteristic_polynomial(plant, controller, *, include_inverse_alpha=True,
     else:
         expr = (alpha * s + 1) * den + K * (s + alpha) * num
     return sp.Poly(sp.expand(expr), s)
+
+
+def _symbol_or_real(x, name):
+    """A sympy Symbol or expression, or a finite real number (as a sympy number)."""
+    if isinstance(x, sp.Basic):
+        if x.is_number and not x.is_real:
+            raise ValueError(f"{name} must be real, got {x}")
+        return x
+    value = _v.real_scalar(x, name)
+    return sp.Rational(x) if isinstance(x, int | Fraction) else sp.Float(value)
 
 
 def paper_routh_rows(K=None, alpha=None) -> dict:

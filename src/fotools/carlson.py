@@ -73,6 +73,14 @@ CARLSON_MAX_ORDER = 50
 #: Largest order :func:`carlson_polynomials` builds in exact arithmetic.
 _EXACT_MAX_ORDER = 5000
 
+_MAX_DENOMINATOR = 10**6
+
+#: Largest number of Newton steps accepted (the iteration has converged to double
+#: precision long before: the phase error falls like (1/3)^((p+1)^n) near the centre).
+_MAX_STEPS = 100
+_STEPS_WHY = (" (Carlson's iteration converges quadratically; more steps only raise the "
+              "order)")
+
 
 class CarlsonPolynomials(NamedTuple):
     """Exact integer numerator and denominator of a Carlson approximant at 1 rad/s.
@@ -92,9 +100,10 @@ def order_fraction(q, *, max_denominator=10) -> Fraction:
     Parameters
     ----------
     q : float or fractions.Fraction
-        Order in (-1, 1), not 0. A Fraction is used as it is.
+        Order in (-1, 1), not 0. A Fraction is used as it is (denominator at
+        most 10**6).
     max_denominator : int, optional
-        Largest p tried for a float q (default 10).
+        Largest p tried for a float q (default 10, at most 10**6).
 
     Returns
     -------
@@ -118,8 +127,11 @@ def order_fraction(q, *, max_denominator=10) -> Fraction:
     """
     value = _v.order_q(q, "q")
     if isinstance(q, Fraction):
+        _v.integer(q.denominator, "the denominator of q", maximum=_MAX_DENOMINATOR,
+                   why=" (the order grows with it)")
         return q
-    maxden = _v.integer(max_denominator, "max_denominator", minimum=2)
+    maxden = _v.integer(max_denominator, "max_denominator", minimum=2,
+                        maximum=_MAX_DENOMINATOR)
     f = Fraction(value).limit_denominator(maxden)
     if abs(float(f) - value) > 1e-9 * abs(value):
         raise ValueError(
@@ -137,7 +149,7 @@ def carlson_order(q, n, *, max_denominator=10) -> int:
     q : float or fractions.Fraction
         Order in (-1, 1), not 0 (see :func:`order_fraction`).
     n : int
-        Number of Newton steps, >= 1.
+        Number of Newton steps, an integer from 1 to 100.
     max_denominator : int, optional
         As in :func:`order_fraction`.
 
@@ -153,7 +165,7 @@ def carlson_order(q, n, *, max_denominator=10) -> int:
     10
     """
     f = order_fraction(q, max_denominator=max_denominator)
-    n = _v.integer(n, "n", minimum=1)
+    n = _steps(n)
     return _order(abs(f.numerator), f.denominator, n)
 
 
@@ -165,7 +177,7 @@ def carlson_polynomials(q, n, *, max_denominator=10) -> CarlsonPolynomials:
     q : float or fractions.Fraction
         Order in (-1, 1), not 0 (see :func:`order_fraction`).
     n : int
-        Number of Newton steps, >= 1.
+        Number of Newton steps, an integer from 1 to 100.
     max_denominator : int, optional
         As in :func:`order_fraction`.
 
@@ -190,7 +202,7 @@ def carlson_polynomials(q, n, *, max_denominator=10) -> CarlsonPolynomials:
     CarlsonPolynomials(num=(9, 84, 126, 36, 1), den=(1, 36, 126, 84, 9), q=Fraction(1, 2))
     """
     f = order_fraction(q, max_denominator=max_denominator)
-    n = _v.integer(n, "n", minimum=1)
+    n = _steps(n)
     m, p = abs(f.numerator), f.denominator
     order = _order(m, p, n)
     if order > _EXACT_MAX_ORDER:
@@ -215,7 +227,7 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
         Order in (-1, 1), not 0; a float must be m/p with p <= ``max_denominator``
         (see :func:`order_fraction`).
     n : int
-        Number of Newton steps, >= 1.
+        Number of Newton steps, an integer from 1 to 100.
     about : float, optional
         Centre frequency in rad/s, > 0: the approximant of :math:`s^q` at 1
         rad/s with :math:`s \to s/\text{about}`, so its phase is symmetric about
@@ -234,8 +246,10 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
     ------
     ValueError
         If q is outside (-1, 1), 0, not finite or not a small m/p; if n < 1;
-        if about is not finite or <= 0; if the order exceeds
-        :data:`CARLSON_MAX_ORDER` (use :func:`carlson_response` instead).
+        if about is not finite, <= 0, or so far from 1 that its powers leave
+        floating point (order * |log10(about)| > 250); if the order exceeds
+        :data:`CARLSON_MAX_ORDER` (use :func:`carlson_response` instead). Both
+        are checked before any polynomial is built.
 
     Notes
     -----
@@ -256,15 +270,22 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
     >>> round(float(np.degrees(np.angle(H10(10j)))), 3)
     -44.959
     """
-    poly = carlson_polynomials(q, n, max_denominator=max_denominator)
+    f = order_fraction(q, max_denominator=max_denominator)
+    order = carlson_order(f, n)
     w0 = _v.positive(about, "about")
-    order = len(poly.den) - 1
-    if order > CARLSON_MAX_ORDER:
+    if order > CARLSON_MAX_ORDER:  # refused before any polynomial is built
         raise ValueError(
-            f"n = {n} gives order {order} for q = {poly.q}, above CARLSON_MAX_ORDER = "
+            f"n = {n} gives order {order} for q = {f}, above CARLSON_MAX_ORDER = "
             f"{CARLSON_MAX_ORDER}: an expanded polynomial of that order is not accurate in "
             "floating point; lower n, or use carlson_response for the frequency response"
         )
+    if order * abs(math.log10(w0)) > 250:
+        raise ValueError(
+            f"about must keep about**order within floating point: order {order} with "
+            f"about = {_v.show(about)} gives coefficients near 1e{order * math.log10(w0):+.0f}; "
+            f"use about in [1e{-250 / order:.3g}, 1e{250 / order:.3g}] rad/s, or scale "
+            "frequencies instead")
+    poly = carlson_polynomials(f, n)
     return _to_tf(poly.num, poly.den, w0)
 
 
@@ -279,7 +300,7 @@ def carlson_response(q, n, omega, *, about=1.0, max_denominator=10) -> np.ndarra
     q : float or fractions.Fraction
         Order in (-1, 1), not 0 (see :func:`order_fraction`).
     n : int
-        Number of Newton steps, >= 1.
+        Number of Newton steps, an integer from 1 to 100.
     omega : float or array_like
         Frequencies in rad/s, all > 0.
     about : float, optional
@@ -300,7 +321,7 @@ def carlson_response(q, n, omega, *, about=1.0, max_denominator=10) -> np.ndarra
     array([80.9984, 81.    , 80.9984])
     """
     f = order_fraction(q, max_denominator=max_denominator)
-    n = _v.integer(n, "n", minimum=1)
+    n = _steps(n)
     w = _v.omega(omega)
     w0 = _v.positive(about, "about")
     m, p = abs(f.numerator), f.denominator
@@ -384,6 +405,10 @@ def carlson_eq3_response(m, p, n, omega) -> np.ndarray:
 
 
 # -- private helpers: integer polynomials, lowest power first ---------------------
+
+
+def _steps(n) -> int:
+    return _v.integer(n, "n", minimum=1, maximum=_MAX_STEPS, why=_STEPS_WHY)
 
 
 def _order(m: int, p: int, n: int) -> int:

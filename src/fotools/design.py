@@ -270,7 +270,7 @@ def shaper_targets(plant, controller, *, wgc, pm_deg=None, delay=None) -> Shaper
     controller : control.TransferFunction
         :math:`G_c`.
     wgc : float
-        Gain crossover in rad/s, > 0.
+        Gain crossover in rad/s, in [1e-100, 1e100].
     pm_deg : float, optional
         Target phase margin in degrees, in (0, 180).
     delay : float, optional
@@ -364,7 +364,8 @@ def shaper_reachable(base_slope, phase_change_rad, *, stages, q_max=Q_MAX) -> np
     Parameters
     ----------
     base_slope, phase_change_rad : float or array_like
-        :math:`\sigma_0` (rad per neper) and :math:`\Delta` (rad), broadcast together.
+        :math:`\sigma_0` (rad per neper) and :math:`\Delta` (rad), finite real
+        numbers, broadcast together.
     stages : int
         1 to 3.
     q_max : float, optional
@@ -397,8 +398,16 @@ def shaper_reachable(base_slope, phase_change_rad, *, stages, q_max=Q_MAX) -> np
     """
     n = _v.integer(stages, "stages", minimum=1, maximum=3)
     q_max = _qmax(q_max)
-    sigma, delta = np.broadcast_arrays(np.asarray(base_slope, float), np.asarray(phase_change_rad,
-                                                                                  float))
+    sigma, delta = (_v.real_array(x, name) for x, name in ((base_slope, "base_slope"),
+                                                          (phase_change_rad, "phase_change_rad")))
+    for x, name in ((sigma, "base_slope"), (delta, "phase_change_rad")):
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"{name} must be finite, got {_v.show(x[~np.isfinite(x)][0])}")
+    try:
+        sigma, delta = np.broadcast_arrays(sigma, delta)
+    except ValueError as err:
+        raise ValueError(f"base_slope and phase_change_rad must broadcast together, got "
+                         f"shapes {sigma.shape} and {delta.shape}") from err
     px, py = delta.ravel(), -sigma.ravel()
     theta = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)
     d = np.stack([np.cos(theta), np.sin(theta)])  # (2, D)
@@ -428,7 +437,7 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     controller : control.TransferFunction
         :math:`G_c` (PID).
     wgc : float
-        Gain crossover in rad/s, > 0.
+        Gain crossover in rad/s, in [1e-100, 1e100].
     pm_deg : float, optional
         Target phase margin in degrees, in (0, 180). Without it the phase
         margin is free and the flat band alone is widened.
@@ -486,13 +495,18 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     [True, True, True]
     """
     base = _base_loop(plant, controller, delay)
-    wgc = _v.positive(wgc, "wgc")
+    wgc = _v.in_range(wgc, "wgc", 1e-100, 1e100, why=" rad/s")
     n = _v.integer(stages, "stages", minimum=1, maximum=3)
     pm = _pm(pm_deg)
     if form not in _FORMS:
         raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
     q_max = _qmax(q_max)
     problem = _Problem(base, wgc, pm, n, form, q_max)
+    if not (np.all(np.isfinite(problem.base_lnmag)) and np.all(np.isfinite(problem.base_phase))
+            and math.isfinite(problem.sigma)):
+        raise ValueError(f"wgc = {_v.show(wgc)} rad/s: the base loop's gain or phase is not "
+                         f"finite in floating point within {_DECADES} decades of wgc; choose a "
+                         "wgc where |L| is representable, or rescale time")
     if form == "shifted":
         stages_found = _solve_shifted(problem)
     else:

@@ -92,7 +92,8 @@ def q_from_alpha(alpha) -> float:
     Raises
     ------
     ValueError
-        If alpha is not finite, <= 0 or equal to 1.
+        If alpha is not finite, <= 0, equal to 1, or so far from 1 (beyond
+        about 1e16 or below 1e-16) that q rounds to -1 or 1.
 
     Notes
     -----
@@ -108,7 +109,11 @@ def q_from_alpha(alpha) -> float:
     a = _v.positive(alpha, "alpha")
     if a == 1.0:
         raise ValueError("alpha must be > 0 and not 1 (alpha = 1 is q = 0), got 1.0")
-    return (1.0 - a) / (1.0 + a)
+    q = (1.0 - a) / (1.0 + a)
+    if not abs(q) < 1.0:  # alpha beyond about 1e16 (or below 1e-16) rounds q to -1 (or 1)
+        raise ValueError(f"alpha must lie in [1e-15, 1e15] so that q stays inside (-1, 1) in "
+                         f"floating point, got {_v.show(alpha)} (q rounds to {q:+.0f})")
+    return q
 
 
 def carlson_first_order(q) -> ct.TransferFunction:

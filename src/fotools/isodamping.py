@@ -21,6 +21,7 @@ Units: ``phase_slope`` is in rad per neper (per unit of :math:`\ln\omega`);
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -105,10 +106,11 @@ def gain_crossover(L, *, w_range=(1e-4, 1e4), points_per_decade=200):
     L : control.TransferFunction, control.StateSpace or ExactLoop
         Open loop.
     w_range : (float, float), optional
-        Search interval in rad/s.
+        Search interval in rad/s, at most 30 decades wide.
     points_per_decade : int, optional
         Density of the scan that brackets each crossing (refined by Brent's
-        method to machine precision).
+        method to machine precision); at most 10**6 scan points in all (the
+        limit is checked before the grid is allocated).
 
     Returns
     -------
@@ -125,7 +127,7 @@ def gain_crossover(L, *, w_range=(1e-4, 1e4), points_per_decade=200):
     loop = _as_loop(L)
     lo, hi = _w_range(w_range)
     ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
-    x = np.linspace(math.log(lo), math.log(hi), int(ppd * math.log10(hi / lo)) + 2)
+    x = np.linspace(math.log(lo), math.log(hi), _scan_size(ppd, lo, hi))
 
     def f(lnw):
         return np.log(loop.magnitude(np.exp(lnw)))
@@ -209,9 +211,10 @@ def flat_band(L, wgc, tol_deg, *, decades=4.0, points_per_decade=400) -> FlatBan
         Allowed deviation of the continuous phase from its value at ``wgc``,
         in degrees, > 0.
     decades : float, optional
-        Search at most this many decades on each side.
+        Search at most this many decades on each side (at most 15).
     points_per_decade : int, optional
-        Scan density; each edge is refined by Brent's method.
+        Scan density; each edge is refined by Brent's method. With
+        ``decades`` it may give at most 10**6 scan points.
 
     Returns
     -------
@@ -236,6 +239,11 @@ def flat_band(L, wgc, tol_deg, *, decades=4.0, points_per_decade=400) -> FlatBan
     tol = _v.positive(tol_deg, "tol_deg")
     decades = _v.positive(decades, "decades")
     ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
+    _v.at_most(decades, "decades", _MAX_DECADES / 2, " on each side")
+    if not 1e-300 < wgc * 10.0 ** -decades and wgc * 10.0**decades < 1e300:
+        raise ValueError(f"wgc = {_v.show(wgc)} rad/s with decades = {_v.show(decades)} leaves "
+                         "floating point; narrow decades")
+    _scan_size(ppd, 1.0, 10.0**decades)
     phi0 = float(loop.phase_deg(np.array([wgc]))[0])
 
     def excess(lnw):
@@ -301,7 +309,11 @@ def realise(L, n, *, band, about=None) -> Realisation:
         Exact loop. Rational inputs are passed through (order of the
         rational part, zero error).
     n : int
-        Carlson iterations per factor, 1 to 4.
+        Carlson iterations per factor, 1 to 4, such that the approximant of
+        :math:`s^{1/p}` (q rounded to m/p, p <= 10) has order
+        :math:`((p+1)^n - 1)/p \le 40` (p = 2 up to n = 4, p <= 4 up to n = 3,
+        any p at n = 2): its roots are found in 50-digit arithmetic, which
+        bounds the cost to seconds. Larger orders are refused up front.
     band : (float, float)
         Frequency band in rad/s over which the realisation error is measured
         (normally a few decades around the gain crossover).
@@ -377,11 +389,14 @@ def step_metrics(t, y, final_value, *, settle_tol=0.02, y_left=None) -> StepMetr
     Parameters
     ----------
     t, y : array_like
-        Sample times (s) and output.
+        Sample times (s, strictly increasing) and output: 1-D, finite, of
+        the same length (at least 2). A response that turns NaN or infinite
+        (a diverging simulation) is refused, not measured.
     final_value : float
         Steady-state value (not read from the tail of ``y``), not 0.
     settle_tol : float, optional
-        Settling band as a fraction of ``final_value`` (0.02 = 2 %).
+        Settling band as a fraction of ``final_value`` (0.02 = 2 %), in
+        (0, 1].
     y_left : array_like, optional
         Left limits of the output at the samples (``StepResult.y_left``).
         A response with jumps can peak just *before* a jump; with
@@ -404,11 +419,13 @@ def step_metrics(t, y, final_value, *, settle_tol=0.02, y_left=None) -> StepMetr
     >>> m.overshoot_pct, round(m.settling_time, 2)              # ln 50 = 3.91
     (0.0, 3.91)
     """
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
+    t = _samples(t, "t")
+    y = _samples(y, "y", size=t.size)
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("t must be strictly increasing")
     yf = _v.nonzero(final_value, "final_value")
-    tol = _v.positive(settle_tol, "settle_tol")
-    yl = y if y_left is None else np.asarray(y_left, dtype=float)
+    tol = _v.in_range(settle_tol, "settle_tol", 1e-12, 1.0)
+    yl = y if y_left is None else _samples(y_left, "y_left", size=t.size)
     sgn = np.sign(yf)
     reach = np.maximum(sgn * y, sgn * yl)  # the larger of the two limits, in the step direction
     k = int(np.argmax(reach))
@@ -562,14 +579,45 @@ def _as_loop(L):
     )
 
 
+def _samples(x, name, *, size=None):
+    """A finite 1-D float array of at least 2 samples (of length ``size`` if given)."""
+    arr = _v.real_array(x, name)
+    if arr.ndim != 1 or arr.size < 2:
+        raise ValueError(f"{name} must be a 1-D array of at least 2 samples, got shape "
+                         f"{arr.shape}")
+    if size is not None and arr.size != size:
+        raise ValueError(f"{name} must have the length of t ({size}), got {arr.size}")
+    if not np.all(np.isfinite(arr)):
+        k = int(np.argmax(~np.isfinite(arr)))
+        raise ValueError(f"{name} must be finite, got {arr[k]} at index {k}")
+    return arr
+
+
+#: Widest frequency range accepted (decades), so that every grid stays bounded.
+_MAX_DECADES = 30
+#: Largest scan size of :func:`gain_crossover` and :func:`flat_band`.
+_MAX_SCAN_POINTS = 10**6
+
+
 def _w_range(w_range, name="w_range"):
-    try:
-        lo, hi = (float(v) for v in w_range)
-    except (TypeError, ValueError) as err:
-        raise TypeError(f"{name} must be a pair (w_low, w_high) in rad/s, got {w_range!r}") from err
-    if not (0 < lo < hi < math.inf):
+    if isinstance(w_range, str | bytes) or not hasattr(w_range, "__len__") or len(w_range) != 2:
+        raise TypeError(f"{name} must be a pair (w_low, w_high) in rad/s, got {_v.show(w_range)}")
+    lo = _v.positive(w_range[0], f"{name}[0]")
+    hi = _v.positive(w_range[1], f"{name}[1]")
+    if not lo < hi:
         raise ValueError(f"{name} must satisfy 0 < w_low < w_high < inf, got {w_range!r}")
+    if math.log10(hi / lo) > _MAX_DECADES:
+        raise ValueError(f"{name} must span at most {_MAX_DECADES} decades, got "
+                         f"{math.log10(hi / lo):.3g} ({_v.show(lo)} to {_v.show(hi)} rad/s)")
     return lo, hi
+
+
+def _scan_size(ppd, lo, hi) -> int:
+    """Points of a log scan at ``ppd`` points per decade, bounded before allocation."""
+    n = int(ppd * math.log10(hi / lo)) + 2
+    _v.at_most(n, "points_per_decade x decades", _MAX_SCAN_POINTS,
+               " grid points; lower points_per_decade or narrow the range")
+    return n
 
 
 def _dc_gain(system):
@@ -615,10 +663,7 @@ def _carlson_zpk(q: float, n: int, about: float):
         z, po = np.zeros(0), np.zeros(0)
         gain = 1.0
     else:
-        num, den = _carlson_polys(p, n)
-        z, zk = _roots(num)
-        po, pk = _roots(den)
-        gain = zk / pk
+        z, po, gain = _carlson_roots(p, n)
     z, po = np.tile(z, m), np.tile(po, m)
     if p == 1:
         z = np.zeros(m)
@@ -628,6 +673,30 @@ def _carlson_zpk(q: float, n: int, about: float):
     # H(s/about) * about^q: roots scale by about, gain by about^(q - deg num + deg den)
     gain = gain * about ** (float(frac) - len(z) + len(po))
     return z * about, po * about, gain
+
+
+#: Largest order of the 1/p approximant that :func:`realise` factors (its roots are found
+#: in 50-digit arithmetic, some seconds at order 40: p = 2 with n = 4, p = 3 with n = 3).
+_REALISE_MAX_ORDER = 40
+
+
+@functools.lru_cache(maxsize=64)
+def _carlson_roots(p: int, n: int):
+    """Zeros, poles and gain of the n-step approximant of s^(1/p) at 1 rad/s (cached)."""
+    order = ((p + 1) ** n - 1) // p
+    if order > _REALISE_MAX_ORDER:
+        raise ValueError(
+            f"n = {n} gives a Carlson approximant of s^(1/{p}) of order {order}, above the "
+            f"{_REALISE_MAX_ORDER} that realise factors in bounded time (its roots are found in "
+            "50-digit arithmetic); lower n (or use a q with a smaller denominator)")
+    num, den = _carlson_polys(p, n)
+    po, pk = _roots(den)
+    ratio = num[-1] / den[0]
+    if all(a == ratio * b for a, b in zip(num, reversed(den), strict=True)):
+        # centred at 1 rad/s the numerator is the denominator reversed: zeros = 1/poles
+        return 1.0 / po, po, float(num[-1]) / pk
+    z, zk = _roots(num)
+    return z, po, zk / pk
 
 
 def _factor_zpk(f: FractionalFactor, n: int, centre: float):

@@ -29,6 +29,7 @@ on each side.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import control as ct
@@ -149,7 +150,9 @@ def oustaloup(q, *, w_low, w_high, order) -> ct.TransferFunction:
     ------
     ValueError
         If q is outside (-1, 1) or 0, ``w_low >= w_high``, an edge is not
-        > 0, or ``order`` is outside 1..4.
+        > 0, ``order`` is outside 1..4, or the edges are so far from 1 rad/s
+        that the expanded coefficients leave floating point
+        (:math:`(2N+1)\max|\log_{10}\omega| > 250`).
 
     Notes
     -----
@@ -168,6 +171,12 @@ def oustaloup(q, *, w_low, w_high, order) -> ct.TransferFunction:
     q = _v.order_q(q)
     n = _v.integer(order, "order", minimum=1, maximum=OUSTALOUP_MAX_TF_ORDER)
     zpk = oustaloup_zpk(q, w_low=w_low, w_high=w_high, order=n)
+    span = (2 * n + 1) * max(abs(math.log10(_v.positive(w_low, "w_low"))),
+                             abs(math.log10(_v.positive(w_high, "w_high"))))
+    if span > 250:  # the expanded coefficients are products of 2N + 1 corner frequencies
+        raise ValueError(f"w_low = {_v.show(w_low)} and w_high = {_v.show(w_high)} rad/s with "
+                         f"order {n} give polynomial coefficients near 1e{span:.0f}, beyond "
+                         "floating point; use oustaloup_zpk (factored), or rescale frequencies")
     num = zpk.gain * np.real(np.poly(zpk.zeros))
     den = np.real(np.poly(zpk.poles))
     return ct.tf(num, den)

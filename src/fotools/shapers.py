@@ -279,7 +279,8 @@ def shifted_peak_frequency(q, a) -> float:
     9.3533
     """
     alpha, a, _ = _alpha_a_K(q, a, 1.0)
-    return math.sqrt((alpha + a) * (1.0 + alpha * a) / alpha)
+    # sqrt((alpha + a)(1 + alpha a)/alpha), written so that a up to 1e308 does not overflow
+    return math.sqrt(alpha + a) * math.sqrt(1.0 / alpha + a)
 
 
 def shifted_peak_phase_deg(q, a) -> float:
