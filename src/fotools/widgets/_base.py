@@ -76,9 +76,14 @@ class Explorer(anywidget.AnyWidget):
         return {}
 
     def _clamped(self, value, lo: float, hi: float, name: str) -> float:
-        """Clamp a value set from the front end or Python; say so in ``message``."""
-        value, message = clamp(float(value), lo, hi, name)
-        if message:
+        """Clamp a value set from the front end or Python; say so in ``message``.
+
+        A value that is not a finite real number (NaN, inf, a string) is refused with a
+        ValueError or TypeError naming it, not clamped; a valid value clears an earlier
+        clamping message.
+        """
+        value, message = clamp(_v.real_scalar(value, name.strip("|")), lo, hi, name)
+        if message or self.message.startswith(f"{name} = "):
             self.message = message
         return value
 
@@ -120,15 +125,19 @@ def _finite_or_none(x):
 
 def clamp(value: float, lo: float, hi: float, name: str) -> tuple[float, str]:
     """Clamp ``value`` into ``[lo, hi]``; return it and a message (empty if it was inside)."""
+    if not math.isfinite(value):  # NaN fails both comparisons below
+        raise ValueError(f"{name} must be a finite number in [{_v.show(lo)}, {_v.show(hi)}], "
+                         f"got {value}")
     if value < lo:
-        return lo, f"{name} = {value} is below {lo}; clamped to {lo}"
+        return lo, f"{name} = {_v.show(value)} is below {_v.show(lo)}; clamped to {_v.show(lo)}"
     if value > hi:
-        return hi, f"{name} = {value} is above {hi}; clamped to {hi}"
+        return hi, f"{name} = {_v.show(value)} is above {_v.show(hi)}; clamped to {_v.show(hi)}"
     return value, ""
 
 
 def within(value: float, lo: float, hi: float, name: str) -> float:
     """Return ``value`` if it lies in ``[lo, hi]`` (the slider bounds), else raise ValueError."""
+    value = _v.real_scalar(value, name)
     if not lo <= value <= hi:
         raise ValueError(f"{name} must be in [{lo}, {hi}] (the slider bounds), got {value!r}")
     return value

@@ -56,7 +56,7 @@ function render({ model, el }) {
   }, (v, typed) => {
     const i = nearestFraction(grid, v);
     if (typed !== undefined && Math.abs(qs[i] - v) > 1e-12 && v === typed) {
-      say(`q = ${typed} is not on the grid of fractions m/p (p <= ${model.get("p_max")}); using ${qs[i].toFixed(4)}`);
+      say(`q = ${ui.short(typed)} is not on the grid of fractions m/p (p <= ${model.get("p_max")}); using ${qs[i].toFixed(4)}`);
     }
     model.set("q", qs[i]);
     model.save_changes();

@@ -407,8 +407,9 @@ export function logspace(lo, hi, n) {
 
 /** Clamp x into [lo, hi]; returns {value, message} (message empty if x was inside). */
 export function clamp(x, lo, hi, name) {
-  if (!Number.isFinite(x)) return { value: lo, message: `${name} must be a number; set to ${lo}` };
-  if (x < lo) return { value: lo, message: `${name} = ${x} is below ${lo}; clamped to ${lo}` };
-  if (x > hi) return { value: hi, message: `${name} = ${x} is above ${hi}; clamped to ${hi}` };
+  const r = (v) => String(+v.toPrecision(4)); // 4 significant digits in the message
+  if (!Number.isFinite(x)) return { value: lo, message: `${name} must be a number; set to ${r(lo)}` };
+  if (x < lo) return { value: lo, message: `${name} = ${r(x)} is below ${r(lo)}; clamped to ${r(lo)}` };
+  if (x > hi) return { value: hi, message: `${name} = ${r(x)} is above ${r(hi)}; clamped to ${r(hi)}` };
   return { value: x, message: "" };
 }

@@ -75,7 +75,7 @@ function render({ model, el }) {
     let val = v;
     if (key === "q" && Math.abs(val) < lim.q_min_abs) {
       val = val < 0 ? -lim.q_min_abs : lim.q_min_abs;
-      say(`q${i + 1} = ${v} is too close to 0; set to ${val}`);
+      say(`q${i + 1} = ${ui.short(v)} is too close to 0; set to ${ui.short(val)}`);
     }
     stages[i][key] = val;
     model.set("stages", stages);

@@ -148,9 +148,10 @@ class LoopExplorer(Explorer):
         out = []
         for i, st in enumerate(proposal["value"]):
             st = dict(st)
-            mag = self._clamped(abs(float(st["q"])), LOOP_LIMITS["q_min_abs"],
-                                LOOP_LIMITS["q_max_abs"], f"|q{i + 1}|")
-            st["q"] = math.copysign(mag, float(st["q"]))
+            q = _v.real_scalar(st["q"], f"q{i + 1}")
+            mag = self._clamped(abs(q), LOOP_LIMITS["q_min_abs"], LOOP_LIMITS["q_max_abs"],
+                                f"|q{i + 1}|")
+            st["q"] = math.copysign(mag, q)
             st["a"] = self._clamped(st["a"], 0.0, LOOP_LIMITS["a_max"], f"a{i + 1}")
             out.append(st)
         return out
@@ -158,6 +159,10 @@ class LoopExplorer(Explorer):
     @t.validate("K")
     def _valid_K(self, proposal):
         return self._clamped(proposal["value"], LOOP_LIMITS["K_min"], LOOP_LIMITS["K_max"], "K")
+
+    @t.validate("delay")
+    def _valid_delay(self, proposal):
+        return _v.nonnegative(proposal["value"], "delay")
 
     # -- fotools side ---------------------------------------------------------
     def exact_parts(self) -> tuple[ExactLoop, list[dict]]:

@@ -60,7 +60,7 @@ function render({ model, el }) {
     let q = v;
     if (Math.abs(q) < lim.q_min_abs) {
       q = q < 0 ? -lim.q_min_abs : lim.q_min_abs;
-      say(`q = ${v} is too close to 0 (identity shaper); set to ${q}`);
+      say(`q = ${ui.short(v)} is too close to 0 (identity shaper); set to ${ui.short(q)}`);
     }
     model.set("q", q);
     model.save_changes();

@@ -27,6 +27,12 @@ export function fmt(x, digits = 4) {
   return x.toPrecision(digits);
 }
 
+/** A number for a message: 4 significant digits, no float noise (7.438e-5, not
+ * 0.00007438158792232628). */
+export function short(x) {
+  return Number.isFinite(x) ? String(+x.toPrecision(4)) : String(x);
+}
+
 /** Plot geometry (SVG user units): the left margin holds the y tick labels, right-aligned
  * at left - 4, and the rotated y title, centred at titleX. */
 export const AXIS = { left: 66, titleX: 10, tickFont: 11, titleFont: 12 };
@@ -235,9 +241,12 @@ export function slider(parent, { name, label, min, max, step, value, toSlider = 
     note.textContent = text;
   };
   set(value);
+  // a valid value clears the message line (onMessage("")) before onChange, which may
+  // set a message of its own
   range.addEventListener("input", () => {
     const v = fromSlider(parseFloat(range.value));
     box.value = String(+v.toPrecision(digits + 2));
+    onMessage("");
     onChange(v);
   });
   box.addEventListener("change", () => {
@@ -246,15 +255,15 @@ export function slider(parent, { name, label, min, max, step, value, toSlider = 
     let msg = "";
     if (!Number.isFinite(raw)) {
       v = min;
-      msg = `${name} must be a number; set to ${min}`;
+      msg = `${name} must be a number; set to ${short(min)}`;
     } else if (raw < min) {
       v = min;
-      msg = `${name} = ${raw} is below ${min}; clamped to ${min}`;
+      msg = `${name} = ${short(raw)} is below ${short(min)}; clamped to ${short(min)}`;
     } else if (raw > max) {
       v = max;
-      msg = `${name} = ${raw} is above ${max}; clamped to ${max}`;
+      msg = `${name} = ${short(raw)} is above ${short(max)}; clamped to ${short(max)}`;
     }
-    if (msg) onMessage(msg);
+    onMessage(msg);
     set(v);
     onChange(v, raw);
   });

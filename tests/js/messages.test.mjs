@@ -1,0 +1,69 @@
+// The explorers' message line: clamping messages show rounded values and clear once the
+// value is valid again (issue 15). ui.slider against a minimal stand-in for the DOM.
+// Run: node --test tests/js/messages.test.mjs
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import * as fm from "../../src/fotools/widgets/fomath.js";
+import * as ui from "../../src/fotools/widgets/ui.js";
+
+class FakeNode {
+  constructor(tag) {
+    Object.assign(this, { tag, children: [], attrs: {}, style: {}, listeners: {}, textContent: "", value: "" });
+  }
+  setAttribute(k, v) { this.attrs[k] = v; }
+  appendChild(c) { this.children.push(c); return c; }
+  append(...cs) { this.children.push(...cs); }
+  addEventListener(type, f) { (this.listeners[type] ||= []).push(f); }
+  fire(type) { for (const f of this.listeners[type] || []) f(); }
+}
+globalThis.document = {
+  createElement: (tag) => new FakeNode(tag),
+  createElementNS: (_ns, tag) => new FakeNode(tag),
+  createTextNode: (text) => Object.assign(new FakeNode("#text"), { textContent: text }),
+};
+
+function makeSlider(onChange = () => {}) {
+  const root = new FakeNode("div");
+  const line = ui.messageLine(root);
+  const say = (t) => { line.textContent = t; };
+  const s = ui.slider(root, { name: "q", label: "q", min: 0.01, max: 0.99, step: 0.01, value: 0.5 },
+    onChange, say);
+  return { s, line };
+}
+
+test("short: four significant digits, no float noise", () => {
+  assert.equal(ui.short(0.00007438158792232628), "0.00007438");
+  assert.equal(ui.short(1 / 3), "0.3333");
+  assert.equal(ui.short(123456.789), "123500");
+  assert.equal(ui.short(2), "2");
+  assert.equal(ui.short(NaN), "NaN");
+});
+
+test("a typed value out of range gives a rounded message that clears when valid again", () => {
+  const { s, line } = makeSlider();
+  s.box.value = "0.00007438158792232628";
+  s.box.fire("change");
+  assert.equal(line.textContent, "q = 0.00007438 is below 0.01; clamped to 0.01");
+  s.box.value = "0.4";                      // a valid typed value clears the message
+  s.box.fire("change");
+  assert.equal(line.textContent, "");
+  s.box.value = "5";
+  s.box.fire("change");
+  assert.match(line.textContent, /^q = 5 is above 0.99; clamped to 0.99$/);
+  s.range.value = "0.3";                    // so does a slider move
+  s.range.fire("input");
+  assert.equal(line.textContent, "");
+});
+
+test("a message set by onChange itself survives (it is set after the clearing)", () => {
+  const { s, line } = makeSlider(() => { line.textContent = "q = 0.01 is too close to 0"; });
+  s.range.value = "0.01";
+  s.range.fire("input");
+  assert.equal(line.textContent, "q = 0.01 is too close to 0");
+});
+
+test("fomath.clamp rounds the values it reports", () => {
+  assert.equal(fm.clamp(0.00007438158792232628, 0.01, 1, "q").message,
+    "q = 0.00007438 is below 0.01; clamped to 0.01");
+  assert.equal(fm.clamp(2 / 3 + 1, 0, 1, "a").message, "a = 1.667 is above 1; clamped to 1");
+});
