@@ -117,3 +117,135 @@ def test_realise_within_its_limit_matches_carlson():
     np.testing.assert_allclose(H, ref, rtol=1e-6)
     assert math.degrees(np.angle(H[10])) == pytest.approx(30.0, abs=1e-6)
     assert fo.realise(loop, 3, band=(0.1, 10.0)).max_phase_error_deg == r.max_phase_error_deg
+
+
+# -- widgets -------------------------------------------------------------------------------
+
+
+def _loop_explorer():
+    from fotools.widgets import LoopExplorer
+
+    return LoopExplorer(fo.dc_motor(), fo.pid(1.64, 2.64, 0.0), [(0.33, 0.0)], K=300.0)
+
+
+@pytest.mark.parametrize("name", ["K", "a", "q"])
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_shaper_explorer_refuses_non_finite(name, value):
+    # regression: clamp compared with < and >, which NaN never satisfies: K = nan was kept
+    from fotools.widgets import ShaperExplorer
+
+    w = ShaperExplorer()
+    before = getattr(w, name)
+    with pytest.raises(ValueError, match=name):
+        setattr(w, name, value)
+    assert getattr(w, name) == before
+
+
+@pytest.mark.parametrize(("name", "value"), [("K", math.nan), ("K", math.inf),
+                                             ("delay", -math.inf), ("delay", math.nan),
+                                             ("delay", math.inf), ("delay", -1.0)])
+def test_loop_explorer_refuses_bad_values(name, value):
+    w = _loop_explorer()
+    before = getattr(w, name)
+    with pytest.raises(ValueError, match=name):
+        setattr(w, name, value)
+    assert getattr(w, name) == before
+
+
+def test_loop_explorer_refuses_nan_stage():
+    w = _loop_explorer()
+    with pytest.raises(ValueError, match="q1"):
+        w.stages = [{**w.stages[0], "q": math.nan}]
+
+
+def test_clamping_message_is_rounded_and_clears_when_valid_again():
+    from fotools.widgets import ShaperExplorer
+
+    w = ShaperExplorer()
+    w.q = 0.00007438158792232628
+    assert w.message == "|q| = 7.43816e-05 is below 0.01; clamped to 0.01"
+    w.q = 0.4
+    assert w.message == ""
+    w.K = 1e6
+    assert w.message.startswith("K = 1e+06 is above")
+    w.a = 1.0  # a valid value of another parameter leaves K's message alone
+    assert w.message.startswith("K = ")
+    w.K = 2.0
+    assert w.message == ""
+
+
+def test_js_messages_round_and_clear_under_node(node):
+    from conftest import run_node_tests
+
+    run_node_tests(node, "messages.test.mjs")
+
+
+# -- exercise checkers ---------------------------------------------------------------------
+
+
+def _round_sig(x, digits=4):
+    """x rounded to ``digits`` significant figures, elementwise (0 stays 0)."""
+    x = np.asarray(x, dtype=float)
+    safe = np.where(x == 0, 1.0, np.abs(x))
+    scale = 10.0 ** (digits - 1 - np.floor(np.log10(safe)))
+    return np.where(x == 0, 0.0, np.round(x * scale) / scale)
+
+
+def _numeric_labels():
+    from fotools import exercises
+
+    return [lb for lb in exercises.labels()
+            if exercises.exercise(lb).kind in ("number", "array", "tf")]
+
+
+@pytest.mark.parametrize("label", _numeric_labels())
+def test_worked_answer_rounded_to_4_significant_figures_passes(label):
+    # regression: ex-single-stage-2 refused 0.7854 for pi/4 (tolerance 1e-6) and ex-dc-2
+    # 10.49 for 10.4856 (1e-4): honest rounding to 4 significant figures must pass
+    from fotools import exercises
+
+    ex = exercises.exercise(label)
+    ref = ex.solution()
+    if ex.kind == "tf":
+        answer = ct.tf(_round_sig(ref.num[0][0]), _round_sig(ref.den[0][0]))
+    elif ex.kind == "number":
+        answer = float(_round_sig(float(ref))) if math.isfinite(float(ref)) else float(ref)
+    else:
+        ref = np.asarray(ref)
+        answer = _round_sig(ref.real) + (1j * _round_sig(ref.imag) if np.iscomplexobj(ref) else 0)
+    result = exercises.check(label, answer)
+    assert result.passed, result.message
+
+
+@pytest.mark.parametrize("expr", ["((p + 1)**n - 1)*p**-1.0", "((1.0*p + 1)**n - 1)/p",
+                                  "0.5*(2*(p + 1)**n - 2)/p"])
+def test_sympy_answer_written_with_exact_decimals_passes(expr):
+    # regression: ((1.0*p + 1)**n - 1)/p for ex-carlson-3 was rejected with a generic message
+    import sympy as sp
+
+    from fotools import exercises
+
+    n, p = sp.symbols("n p")
+    answer = sp.sympify(expr, locals={"n": n, "p": p})
+    assert answer.atoms(sp.Float)
+    assert exercises.check("ex-carlson-3", answer).passed
+
+
+def test_sympy_answer_with_rounded_decimals_is_told_so():
+    import sympy as sp
+
+    from fotools import exercises
+
+    n, p = sp.symbols("n p")
+    result = exercises.check("ex-carlson-3", ((p + 1) ** n - 1) * sp.Float(0.3333) * 3 / p)
+    assert not result.passed and "rounding of its decimal numbers" in result.message
+    wrong = exercises.check("ex-carlson-3", ((p + 1) ** n - 1) * sp.Float(0.5) / p)
+    assert not wrong.passed and "rounding" not in wrong.message
+
+
+@pytest.mark.parametrize("label", ["ex-dc-2", "ex-single-stage-1", "ex-carlson-1"])
+def test_huge_integer_answer_gets_a_message_not_overflow(label):
+    from fotools import exercises
+
+    result = exercises.check(label, 10**400)
+    assert not result.passed and "too large for floating point" in result.message

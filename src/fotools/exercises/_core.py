@@ -330,8 +330,36 @@ def _compare(ex: Exercise, value, ref) -> tuple[bool, str]:
         if extra:
             return False, f" (it uses {', '.join(extra)}, not among the symbols " \
                           f"{', '.join(sorted(str(s) for s in r.free_symbols)) or '(none)'})"
-        return sp.simplify(a - r) == 0, ""
+        if sp.simplify(a - r) == 0:
+            return True, ""
+        floats = a.atoms(sp.Float)
+        if floats:
+            # an equivalent expression written with decimals (0.5 for 1/2): exact decimals
+            # are read as fractions; rounded ones (0.333) are told apart from a wrong formula
+            exact = sp.nsimplify(a, rational=True)
+            if sp.simplify(exact - r) == 0:
+                return True, ""
+            if _numerically_equal(a, r, rtol=1e-3):
+                return False, (f" (it matches only up to the rounding of its decimal numbers "
+                               f"{', '.join(sorted(str(f) for f in floats))[:80]}: write them "
+                               "exactly, e.g. sympy.Rational(1, 3) for 1/3)")
+        return False, ""
     raise AssertionError(ex.kind)  # pragma: no cover
+
+
+def _numerically_equal(a, r, *, rtol: float) -> bool:
+    """Whether two expressions agree at a few points of their symbols (names matched)."""
+    syms = sorted(a.free_symbols | r.free_symbols, key=lambda x: x.name)
+    for point in ((2, 3, 5, 7, 11), (3, 4, 2, 5, 6), (5, 2, 3, 4, 9)):
+        values = dict(zip(syms, point[: len(syms)] + (13,) * max(0, len(syms) - 5),
+                          strict=False))
+        try:
+            va, vr = complex(a.subs(values).evalf()), complex(r.subs(values).evalf())
+        except (TypeError, ValueError):
+            return False
+        if not abs(va - vr) <= rtol * max(abs(vr), 1e-300):
+            return False
+    return True
 
 
 def _response(sys: ct.TransferFunction, w: np.ndarray) -> np.ndarray:
@@ -364,9 +392,14 @@ def _coerce(ex: Exercise, answer, kind: str | None = None):
             x = x.real
         if isinstance(x, bool) or not isinstance(x, numbers.Real):
             return None, f"{want}; {got}."
-        if math.isnan(float(x)):
+        try:
+            value = float(x)
+        except OverflowError:  # an int such as 10**400
+            return None, f"{want}; got an integer of {len(str(abs(int(x))))} digits, too " \
+                         "large for floating point."
+        if math.isnan(value):
             return None, f"{want}; got nan, which is not a number."
-        return float(x), None
+        return value, None
     if kind == "array":
         if isinstance(answer, str | bytes | dict | set) or isinstance(answer, ct.LTI):
             return None, f"{want}; {got}."
@@ -374,6 +407,8 @@ def _coerce(ex: Exercise, answer, kind: str | None = None):
             arr = np.asarray(answer)
             if arr.dtype == object:
                 arr = arr.astype(complex)
+        except OverflowError:  # ints such as 10**400
+            return None, f"{want}; {got}, with an integer too large for floating point."
         except (TypeError, ValueError):
             return None, f"{want}; {got}, which is not an array of numbers."
         if not np.issubdtype(arr.dtype, np.number) or np.issubdtype(arr.dtype, np.bool_):

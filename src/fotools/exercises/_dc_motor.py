@@ -152,7 +152,7 @@ EXERCISES = [
         kind="number",
         what="alpha*",
         reference=_alpha_star,
-        rtol=1e-4,
+        rtol=1e-3,  # 4 significant figures pass; the figure's alpha grid does not
         mistakes=[
             Mistake("read alpha* off the figure's alpha grid",
                     "That is close, but at the resolution of the figure's alpha grid: solve "

@@ -85,7 +85,7 @@ EXERCISES = [
         kind="array",
         what="[u, phase per unit order in radians]",
         reference=_stage_optimum,
-        rtol=1e-6,
+        rtol=1e-3,  # 0.7854 for pi/4 (4 significant figures) passes
         mistakes=[
             Mistake("gave the phase in degrees",
                     "Your phase is in degrees; give it in radians (pi/4).",
