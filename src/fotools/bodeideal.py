@@ -67,7 +67,11 @@ def bode_ideal(gamma, wc) -> ExactLoop:
     """
     gamma = _gamma(gamma)
     wc = _v.positive(wc, "wc")
-    return ExactLoop(factors=(FractionalFactor(-gamma, K=wc**gamma),))
+    gain = math.exp(min(gamma * math.log(wc), 709.0))
+    if not 0.0 < gain < math.inf:
+        raise ValueError(f"wc must keep wc**gamma within floating point, got wc = {_v.show(wc)} "
+                         f"with gamma = {_v.show(gamma)}")
+    return ExactLoop(factors=(FractionalFactor(-gamma, K=gain),))
 
 
 def ideal_phase_margin_deg(gamma) -> float:

@@ -15,6 +15,8 @@ by the iso-damping metrics needs no finite differences.
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass, field
 
 import control as ct
@@ -151,6 +153,10 @@ class ExactLoop:
 
     def __post_init__(self):
         object.__setattr__(self, "rational", _v.siso_tf(self.rational, "rational"))
+        if isinstance(self.factors, FractionalFactor) or not isinstance(self.factors,
+                                                                         tuple | list):
+            raise TypeError(f"factors must be a tuple of FractionalFactor, got "
+                            f"{type(self.factors).__name__}")
         facs = tuple(self.factors)
         for i, f in enumerate(facs):
             if not isinstance(f, FractionalFactor):
@@ -165,6 +171,7 @@ class ExactLoop:
         r"""Complex response :math:`L(j\omega)`, one value per frequency."""
         w = _v.omega(omega)
         num, den = _num_den(self.rational)
+        _polyval_range(w, num, den)
         H = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
         for f in self.factors:
             H = H * f.response(w)
@@ -222,6 +229,7 @@ class ExactLoop:
         w = _v.omega(omega)
         jw = 1j * w
         num, den = _num_den(self.rational)
+        _polyval_range(w, num, den)
         # d ln R / d ln w = jw * (N'/N - D'/D)
         d = jw * (np.polyval(np.polyder(num), jw) / np.polyval(num, jw)
                   - np.polyval(np.polyder(den), jw) / np.polyval(den, jw))
@@ -279,6 +287,8 @@ def exact_loop(*parts, delay=0.0) -> ExactLoop:
     """
     loop = ExactLoop(delay=delay)
     for i, part in enumerate(parts):
+        if isinstance(part, numbers.Real) and not isinstance(part, bool):
+            part = _v.nonzero(part, f"parts[{i}]")
         prod = loop.__mul__(part)
         if prod is NotImplemented:
             raise TypeError(
@@ -316,6 +326,16 @@ def exact_frd(*parts, omega, delay=0.0) -> ct.FrequencyResponseData:
     (1.5708, 1.5708)
     """
     return exact_loop(*parts, delay=delay).frd(omega)
+
+
+def _polyval_range(w, num, den, name="omega"):
+    """Refuse frequencies at which the rational part's powers of w leave floating point."""
+    deg = max(num.size, den.size) - 1
+    top = float(np.max(w))
+    if deg > 0 and deg * abs(math.log10(top)) > 300:
+        raise ValueError(f"{name} = {_v.show(top)} rad/s is beyond the range where the rational "
+                         f"part of degree {deg} can be evaluated in floating point "
+                         f"(omega**{deg} overflows)")
 
 
 def _num_den(sys: ct.TransferFunction):

@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _validate as _v
-from .fractional import ExactLoop, FractionalFactor
+from .fractional import ExactLoop, FractionalFactor, _num_den, _polyval_range
 from .simulate import closed_loop_steps
 
 __all__ = [
@@ -82,7 +82,9 @@ def phase_slope(L, w):
     >>> round(float(phase_slope(ct.tf([1], [1, 1]), 1.0)[0]), 6)  # -w/(1+w^2) at w = 1
     -0.5
     """
-    return np.imag(_as_loop(L).log_derivative(_v.omega(w, "w")))
+    loop, w = _as_loop(L), _v.omega(w, "w")
+    _in_range(loop, w, "w")
+    return np.imag(loop.log_derivative(w))
 
 
 def phase_slope_deg_per_decade(L, w):
@@ -127,6 +129,7 @@ def gain_crossover(L, *, w_range=(1e-4, 1e4), points_per_decade=200):
     loop = _as_loop(L)
     lo, hi = _w_range(w_range)
     ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
+    _in_range(loop, np.array([lo, hi]), "w_range")
     x = np.linspace(math.log(lo), math.log(hi), _scan_size(ppd, lo, hi))
 
     def f(lnw):
@@ -154,7 +157,9 @@ def phase_margin_deg(L, wgc):
     45.0
     """
     w = _v.positive(wgc, "wgc")
-    return float(180.0 + _as_loop(L).phase_deg(np.array([w]))[0])
+    loop = _as_loop(L)
+    _in_range(loop, np.array([w]), "wgc")
+    return float(180.0 + loop.phase_deg(np.array([w]))[0])
 
 
 class FlatBand(NamedTuple):
@@ -244,6 +249,7 @@ def flat_band(L, wgc, tol_deg, *, decades=4.0, points_per_decade=400) -> FlatBan
         raise ValueError(f"wgc = {_v.show(wgc)} rad/s with decades = {_v.show(decades)} leaves "
                          "floating point; narrow decades")
     _scan_size(ppd, 1.0, 10.0**decades)
+    _in_range(loop, np.array([wgc * 10.0**decades, wgc * 10.0**-decades]), "wgc")
     phi0 = float(loop.phase_deg(np.array([wgc]))[0])
 
     def excess(lnw):
@@ -577,6 +583,11 @@ def _as_loop(L):
     raise TypeError(
         f"L must be a control.TransferFunction, StateSpace or ExactLoop, got {type(L).__name__}"
     )
+
+
+def _in_range(loop, w, name):
+    """Frequencies where the loop's rational part can be evaluated (named in the error)."""
+    _polyval_range(w, *_num_den(loop.rational), name)
 
 
 def _samples(x, name, *, size=None):

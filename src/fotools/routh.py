@@ -449,7 +449,13 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
             raise ValueError(f"poly must be a polynomial in {s}, got {poly}") from err
         arr = routh_array(p)
     else:
-        arr = routh_array(poly, s=s)
+        if isinstance(poly, str | bytes) or not hasattr(poly, "__len__"):
+            raise TypeError(f"poly must be a sympy expression, a sympy.Poly or a sequence of "
+                            f"coefficients, got {poly!r} of type {type(poly).__name__}")
+        try:
+            arr = routh_array(poly, s=s)
+        except (TypeError, ValueError) as err:
+            raise type(err)(f"poly: {err}") from err
     col = arr.first_column
     flip = -1 if arr.signs()[0] == -1 else 1
     conds = []

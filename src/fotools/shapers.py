@@ -384,9 +384,11 @@ def shifted_a_for_peak(q, omega_r) -> float:
     if w < 1.0:
         raise ValueError(f"omega_r must be >= 1 rad/s for the shifted shaper, got {omega_r!r}")
     b = 1.0 + alpha**2
-    c = alpha * (1.0 - w**2)
-    # stable form of (-b + sqrt(b^2 - 4 alpha c)) / (2 alpha) for c <= 0
-    return max(0.0, -2.0 * c / (b + math.sqrt(b * b - 4.0 * alpha * c)))
+    # c = alpha (1 - w^2) <= 0; the stable form (-2c)/(b + sqrt(b^2 - 4 alpha c)) of the
+    # root, with r = sqrt(w^2 - 1) kept as sqrt(w - 1) sqrt(w + 1) so that w up to 1e308
+    # does not overflow
+    r = math.sqrt(w - 1.0) * math.sqrt(w + 1.0)
+    return max(0.0, (2.0 * alpha * r) * (r / (b + math.hypot(b, 2.0 * alpha * r))))
 
 
 # -- private helpers -----------------------------------------------------------------

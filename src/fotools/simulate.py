@@ -45,6 +45,8 @@ __all__ = [
 ]
 
 _DEFAULT_STEPS = 3000
+#: Largest number of time steps simulated (t_final/dt), checked before any work.
+_MAX_STEPS = 200_000
 
 
 class UnstableLoopWarning(RuntimeWarning):
@@ -120,7 +122,8 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
     dt : float, optional
         Step size in s. With a delay, ``delay/dt`` must be an integer and
         ``dt <= delay``. Default: about ``t_final/3000``, adjusted so that the
-        delay is a whole number of steps.
+        delay is a whole number of steps. ``t_final/dt`` may be at most
+        200,000 steps (refused before any work).
 
     Returns
     -------
@@ -172,6 +175,7 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
     >>> res.stable
     True
     """
+    K = _v.nonzero(K, "K")
     sweep = closed_loop_steps(L, [K], delay=delay, t_final=t_final, dt=dt)
     y = sweep.y[0]
     return StepResult(sweep.t, y, 1.0 - y, sweep.dt, sweep.delay_steps, bool(sweep.stable[0]),
@@ -217,6 +221,8 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
         _v.nonzero(g, "gains")
     t_final = _v.positive(t_final, "t_final")
     dt, m = _step_size(dt, delay, t_final)
+    _v.at_most(t_final / dt, "t_final/dt", _MAX_STEPS,
+               " time steps; raise dt or shorten t_final")
     n_steps = max(int(math.ceil(t_final / dt - 1e-9)), 1)
     t = np.arange(n_steps + 1) * dt
     if np.any(np.isclose(1.0 + gains * D, 0.0)):
@@ -269,6 +275,7 @@ def closed_loop_step_pade(L, *, K=1.0, delay, order, t_final, dt=None) -> StepRe
     >>> round(float(abs(pade.y - exact.y).max()), 3)    # slow: the corner at t = 1
     0.02
     """
+    K = _v.nonzero(K, "K")
     delay = _v.positive(delay, "delay")
     order = _v.integer(order, "order", minimum=1, maximum=20)
     num, den = ct.pade(delay, order)
