@@ -587,7 +587,11 @@ def _as_loop(L):
 
 def _in_range(loop, w, name):
     """Frequencies where the loop's rational part can be evaluated (named in the error)."""
-    _polyval_range(w, *_num_den(loop.rational), name)
+    rational = getattr(loop, "rational", None)
+    if rational is None:  # e.g. the designer's shaped loops, which check their own input
+        rational = getattr(getattr(loop, "base", None), "rational", None)
+    if isinstance(rational, ct.TransferFunction):
+        _polyval_range(w, *_num_den(rational), name)
 
 
 def _samples(x, name, *, size=None):

@@ -19,7 +19,7 @@ import traitlets as t
 
 from .. import _validate as _v
 
-__all__ = ["Explorer", "clamp", "within"]
+__all__ = ["Explorer", "FiniteFloat", "clamp", "within"]
 
 
 class Explorer(anywidget.AnyWidget):
@@ -121,6 +121,21 @@ def _finite_or_none(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
+
+
+class FiniteFloat(t.Float):
+    """A Float trait that refuses what is not a real number (10**400 raised OverflowError).
+
+    The value is checked by :func:`fotools._validate.real_scalar` before traitlets' own
+    conversion, so the error is a ValueError or TypeError naming the trait; NaN and inf
+    pass through to the explorer's own validator, which refuses them by name.
+    """
+
+    def validate(self, obj, value):
+        if isinstance(value, float) and not math.isfinite(value):
+            return super().validate(obj, value)
+        _v.real_scalar(value, self.name)
+        return super().validate(obj, value)
 
 
 def clamp(value: float, lo: float, hi: float, name: str) -> tuple[float, str]:

@@ -10,7 +10,7 @@ import traitlets as t
 from scipy.optimize import brentq
 
 from .. import _validate as _v
-from ._base import Explorer
+from ._base import Explorer, FiniteFloat
 from ._esm import bundle
 
 __all__ = ["CarlsonExplorer", "fraction_grid"]
@@ -78,7 +78,7 @@ class CarlsonExplorer(Explorer):
     _esm = bundle("carlson.js")
     _state_names = ("q", "n")
 
-    q = t.Float(0.5).tag(sync=True)
+    q = FiniteFloat(0.5).tag(sync=True)
     n = t.Int(2).tag(sync=True)
     grid = t.List().tag(sync=True)
     p_max = t.Int(6).tag(sync=True)

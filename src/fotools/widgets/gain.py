@@ -36,7 +36,7 @@ from ..simulate import (
     _step_size,
     closed_loop_steps,
 )
-from ._base import Explorer
+from ._base import Explorer, FiniteFloat
 from ._esm import bundle
 
 __all__ = ["GainExplorer", "GainNumbers", "GAIN_LIMITS"]
@@ -128,11 +128,11 @@ class GainExplorer(Explorer):
     _esm = bundle("gain.js")
     _state_names = ("K",)
 
-    K = t.Float(1.0).tag(sync=True)
+    K = FiniteFloat(1.0).tag(sync=True)
     loops = t.List(t.Dict()).tag(sync=True)
     dt = t.Float(0.01).tag(sync=True)
     n_steps = t.Int(1).tag(sync=True)
-    delay = t.Float(0.0).tag(sync=True)
+    delay = FiniteFloat(0.0).tag(sync=True)
     delay_steps = t.Int(0).tag(sync=True)
     shaper = t.Unicode("").tag(sync=True)
     spread_gains = t.List(t.Float()).tag(sync=True)

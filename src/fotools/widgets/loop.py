@@ -13,7 +13,7 @@ from scipy.optimize import brentq
 from .. import _validate as _v
 from .. import shapers
 from ..fractional import ExactLoop, FractionalFactor, fractional_response
-from ._base import Explorer, within
+from ._base import Explorer, FiniteFloat, within
 from ._esm import bundle
 
 __all__ = ["LoopExplorer", "Stage", "LoopNumbers", "LOOP_LIMITS"]
@@ -112,10 +112,10 @@ class LoopExplorer(Explorer):
     plant_den = t.List(t.Float()).tag(sync=True)
     ctrl_num = t.List(t.Float()).tag(sync=True)
     ctrl_den = t.List(t.Float()).tag(sync=True)
-    delay = t.Float(0.0).tag(sync=True)
+    delay = FiniteFloat(0.0).tag(sync=True)
     stages = t.List(t.Dict()).tag(sync=True)
     n_stages = t.Int(1).tag(sync=True)
-    K = t.Float(1.0).tag(sync=True)
+    K = FiniteFloat(1.0).tag(sync=True)
     realisation = t.Enum(["exact", "first-order"], "exact").tag(sync=True)
     tol_deg = t.Float(2.0).tag(sync=True)
 

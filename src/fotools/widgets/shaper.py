@@ -9,7 +9,7 @@ import traitlets as t
 from .. import _validate as _v
 from .. import shapers
 from ..firstorder import alpha_from_q, q_from_alpha
-from ._base import Explorer, within
+from ._base import Explorer, FiniteFloat, within
 from ._esm import bundle
 
 __all__ = ["ShaperExplorer", "SHAPER_LIMITS"]
@@ -66,9 +66,9 @@ class ShaperExplorer(Explorer):
     _esm = bundle("shaper.js")
     _state_names = ("q", "a", "form")
 
-    q = t.Float(0.5).tag(sync=True)
-    a = t.Float(1.0).tag(sync=True)
-    K = t.Float(1.0).tag(sync=True)
+    q = FiniteFloat(0.5).tag(sync=True)
+    a = FiniteFloat(1.0).tag(sync=True)
+    K = FiniteFloat(1.0).tag(sync=True)
     form = t.Enum(["offset", "shifted"], "shifted").tag(sync=True)
     param = t.Enum(["q", "alpha"], "q").tag(sync=True)
 
