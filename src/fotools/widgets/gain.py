@@ -30,13 +30,13 @@ from .. import _validate as _v
 from ..isodamping import _dc_gain, overshoot_spread
 from ..simulate import (
     UnstableLoopWarning,
-    _delay_radius,
+    _delay_stable,
     _foh,
     _rational_ss,
     _step_size,
     closed_loop_steps,
 )
-from ._base import Explorer
+from ._base import Explorer, FiniteFloat
 from ._esm import bundle
 
 __all__ = ["GainExplorer", "GainNumbers", "GAIN_LIMITS"]
@@ -128,11 +128,11 @@ class GainExplorer(Explorer):
     _esm = bundle("gain.js")
     _state_names = ("K",)
 
-    K = t.Float(1.0).tag(sync=True)
+    K = FiniteFloat(1.0).tag(sync=True)
     loops = t.List(t.Dict()).tag(sync=True)
     dt = t.Float(0.01).tag(sync=True)
     n_steps = t.Int(1).tag(sync=True)
-    delay = t.Float(0.0).tag(sync=True)
+    delay = FiniteFloat(0.0).tag(sync=True)
     delay_steps = t.Int(0).tag(sync=True)
     shaper = t.Unicode("").tag(sync=True)
     spread_gains = t.List(t.Float()).tag(sync=True)
@@ -311,7 +311,7 @@ def _loop_state(A, B, C, D, nominal, label, dt, m, n_steps, delay) -> dict:
         state.update(kind="foh", Phi=_flat(Phi), G0=_flat(G0), G1=_flat(G1), c=_flat(c))
 
         def stable(rel):
-            return _delay_radius(Phi, G0, G1, c, D, rel * nominal, m) <= 1.0 + 1e-9
+            return _delay_stable(Phi, G0, G1, c, D, rel * nominal, m)
     else:
         state.update(kind="zoh", A=_flat(A), B=_flat(B), C=_flat(C))
 

@@ -13,7 +13,7 @@ from scipy.optimize import brentq
 from .. import _validate as _v
 from .. import shapers
 from ..fractional import ExactLoop, FractionalFactor, fractional_response
-from ._base import Explorer, within
+from ._base import Explorer, FiniteFloat, within
 from ._esm import bundle
 
 __all__ = ["LoopExplorer", "Stage", "LoopNumbers", "LOOP_LIMITS"]
@@ -112,10 +112,10 @@ class LoopExplorer(Explorer):
     plant_den = t.List(t.Float()).tag(sync=True)
     ctrl_num = t.List(t.Float()).tag(sync=True)
     ctrl_den = t.List(t.Float()).tag(sync=True)
-    delay = t.Float(0.0).tag(sync=True)
+    delay = FiniteFloat(0.0).tag(sync=True)
     stages = t.List(t.Dict()).tag(sync=True)
     n_stages = t.Int(1).tag(sync=True)
-    K = t.Float(1.0).tag(sync=True)
+    K = FiniteFloat(1.0).tag(sync=True)
     realisation = t.Enum(["exact", "first-order"], "exact").tag(sync=True)
     tol_deg = t.Float(2.0).tag(sync=True)
 
@@ -148,9 +148,10 @@ class LoopExplorer(Explorer):
         out = []
         for i, st in enumerate(proposal["value"]):
             st = dict(st)
-            mag = self._clamped(abs(float(st["q"])), LOOP_LIMITS["q_min_abs"],
-                                LOOP_LIMITS["q_max_abs"], f"|q{i + 1}|")
-            st["q"] = math.copysign(mag, float(st["q"]))
+            q = _v.real_scalar(st["q"], f"q{i + 1}")
+            mag = self._clamped(abs(q), LOOP_LIMITS["q_min_abs"], LOOP_LIMITS["q_max_abs"],
+                                f"|q{i + 1}|")
+            st["q"] = math.copysign(mag, q)
             st["a"] = self._clamped(st["a"], 0.0, LOOP_LIMITS["a_max"], f"a{i + 1}")
             out.append(st)
         return out
@@ -158,6 +159,10 @@ class LoopExplorer(Explorer):
     @t.validate("K")
     def _valid_K(self, proposal):
         return self._clamped(proposal["value"], LOOP_LIMITS["K_min"], LOOP_LIMITS["K_max"], "K")
+
+    @t.validate("delay")
+    def _valid_delay(self, proposal):
+        return _v.nonnegative(proposal["value"], "delay")
 
     # -- fotools side ---------------------------------------------------------
     def exact_parts(self) -> tuple[ExactLoop, list[dict]]:
