@@ -148,3 +148,32 @@ def test_bad_input():
         approximation_error(0.5, "H", band=BAND)
     assert math.isfinite(approximation_error(0.5, approximate(0.5, method="cfe", band=BAND,
                                                               order=2), band=BAND).phase_deg)
+
+
+@pytest.mark.parametrize("M", [1, 2, 4])
+def test_refined_oustaloup_is_fomcons_formula(M):
+    # FOMCON's oustapp(..., 'ref') / new_fod, written out here independently: 2M + 1 pairs
+    # w'_k, w_k = wb mu^((k + M + 1/2 -+ r/2)/(2M + 1)), k = -M..M, mu = wh/wb, times
+    # (d wh/b)^r (d s^2 + b wh s)/(d (1 - r) s^2 + b wh s + d r), b = 10, d = 9
+    r, (wb, wh), b, d = 0.4, BAND, 10.0, 9.0
+    k = np.arange(-M, M + 1)
+    wkp = (wh / wb) ** ((k + M + 0.5 - 0.5 * r) / (2 * M + 1)) * wb
+    wk = (wh / wb) ** ((k + M + 0.5 + 0.5 * r) / (2 * M + 1)) * wb
+    w = np.geomspace(1e-4, 1e4, 41)
+    s = 1j * w
+    ref = ((d * wh / b) ** r * np.prod((s[:, None] + wkp) / (s[:, None] + wk), axis=1)
+           * (d * s**2 + b * wh * s) / (d * (1 - r) * s**2 + b * wh * s + d * r))
+    h = approximation_zpk(r, method="refined-oustaloup", band=BAND, order=2 * M + 1)
+    assert np.allclose(h.response(w), ref, rtol=1e-12)
+
+
+@pytest.mark.parametrize("method", APPROXIMATION_METHODS)
+def test_frequency_scale_invariance(method):
+    # s^q on the band c*(w_low, w_high) at c*w equals c^q times s^q on (w_low, w_high) at w;
+    # every method's approximant must share this (the refined filter as printed does not,
+    # its constant term d q assumes w_low w_high = 1: it is applied in s/wc here)
+    q, c = 0.33 if method != "carlson" else 1 / 3, 0.265
+    w = np.geomspace(1e-3, 1e3, 25)
+    h1 = approximation_zpk(q, method=method, band=BAND, order=3)
+    h2 = approximation_zpk(q, method=method, band=(c * BAND[0], c * BAND[1]), order=3)
+    assert np.allclose(h2.response(c * w), c**q * h1.response(w), rtol=1e-9)

@@ -26,7 +26,23 @@ method                   ``order``            degree (zeros = poles)
   :math:`\omega_k = \omega_b\omega_u^{(2k-1+q)/N}`, :math:`\omega_u =
   \sqrt{\omega_h/\omega_b}`, times :math:`(d\omega_h/b)^q (ds^2 +
   b\omega_h s)/(d(1-q)s^2 + b\omega_h s + dq)` with :math:`b = 10`,
-  :math:`d = 9`, which improves the fit near the band edges. For
+  :math:`d = 9`, which improves the fit near the band edges. This is the
+  formula of Xue's FOTF ``new_fod`` and of FOMCON's ``oustapp(..., 'ref')``
+  (whose :math:`2M+1` pairs are this ``order`` :math:`N = 2M+1`; the two agree
+  to 1e-15 for a band centred at 1 rad/s, ``tests/test_approximations.py``).
+  The published correcting factor is not invariant under a change of
+  frequency scale: its constant term :math:`dq` carries no frequency, which
+  holds only for :math:`\omega_b\omega_h = 1`. FOMCON and FOTF use it as
+  printed on any band; on :math:`[\omega_c/100, 100\omega_c]` with
+  :math:`\omega_c = 0.265` rad/s it puts a pole inside the band and errs by
+  21 degrees at :math:`\omega_c/10` for :math:`q = 0.33`, :math:`N = 5`.
+  Here the formula is applied in the normalised frequency
+  :math:`s/\omega_c` and scaled back by :math:`\omega_c^q`, so the filter is
+  the same on every band of the same width. As published, its gain is
+  :math:`(d/b)^q` below :math:`|s^q|` in mid-band (-0.46 dB for
+  :math:`q = 1/2`): the Oustaloup product contributes
+  :math:`(\omega/\omega_h)^q` there and the printed gain is
+  :math:`(d\omega_h/b)^q`, not :math:`\omega_h^q`. Kept as published. For
   :math:`0 < q < 1` it has a zero *at the origin* (the filter
   differentiates at very low frequency); for :math:`q < 0` it is the
   reciprocal of the filter for :math:`|q|`, so it has a pole at the origin.
@@ -281,6 +297,10 @@ def _clean(r):
 
 
 def _refined_oustaloup(q, lo, hi, N, b=10.0, d=9.0):
+    # The published formula is written for a band centred at 1 rad/s (its constant
+    # term d q carries no frequency); build it in s/wc and scale back, s^q = wc^q (s/wc)^q.
+    wc = math.sqrt(lo * hi)
+    lo, hi = lo / wc, hi / wc
     k = np.arange(1, N + 1)
     wu = math.sqrt(hi / lo)
     wkp = lo * wu ** ((2 * k - 1 - q) / N)
@@ -289,7 +309,7 @@ def _refined_oustaloup(q, lo, hi, N, b=10.0, d=9.0):
     z = np.concatenate([-wkp, [0.0, -b * hi / d]])
     p = np.concatenate([-wk, np.roots([d * (1 - q), b * hi, d * q])])
     gain = (d * hi / b) ** q * d / (d * (1 - q))
-    return z, p, gain
+    return z * wc, p * wc, gain * wc**q
 
 
 def _matsuda(q, lo, hi, N):
