@@ -83,3 +83,43 @@ def test_bad_input():
         monje_tuning(fo.foptd(), wgc=0.5, pm_deg=190.0)
     with pytest.raises(TypeError, match="plant"):
         monje_tuning("G", wgc=0.5, pm_deg=60.0)
+
+
+def _foptd_raw(s):
+    return 5 * np.exp(-s) / (1.5 * s + 1)
+
+
+def _dc_motor_raw(s):
+    return 0.01 / ((0.01 * s + 0.1) * (0.5 * s + 1.0) + 0.01**2)
+
+
+@pytest.mark.parametrize("name", ["foptd", "dc"])
+def test_monje_conditions_from_the_raw_formula(name):
+    # conditions 1-5 recomputed outside the library: C(s) = Kp + Ki s^-lam + Kd s^mu and the
+    # plant written out, |T| and |S| on 20,001 frequencies (they resolve the dead time's ripple)
+    if name == "foptd":
+        plant, case, G = fo.foptd(), cases.foptd_case("exact"), _foptd_raw
+    else:
+        plant, case, G = fo.dc_motor(), cases.dc_motor_case("cascade_exact"), _dc_motor_raw
+    wgc, pm = case.wgc, case.pm_deg
+    d = monje_tuning(plant, wgc=wgc, pm_deg=pm, A_db=-5.0, B_db=-10.0)
+
+    def L(w):
+        s = 1j * w
+        return (d.Kp + d.Ki * s ** (-d.lam) + d.Kd * s**d.mu) * G(s)
+
+    Lc = L(wgc)
+    assert abs(abs(Lc) - 1) < 1e-9
+    assert abs(180 + np.degrees(np.angle(Lc)) - pm) < 1e-7
+    h = 1e-5
+    assert abs(np.angle(L(wgc * (1 + h)) / L(wgc * (1 - h))) / (2 * h)) < 1e-6
+    w = np.geomspace(10 * wgc, 1e5 * wgc, 20001)
+    t_max = np.max(20 * np.log10(np.abs(L(w) / (1 + L(w)))))
+    assert t_max <= -5.0
+    assert abs(t_max - d.t_max_db) < 0.02   # the library's grid resolves the ripple's peak
+    w = np.geomspace(1e-5 * wgc, wgc / 10, 20001)
+    assert np.max(20 * np.log10(np.abs(1 / (1 + L(w))))) <= -10.0
+    # lambda (dead time) or mu (DC motor) wants to reach 1: the design sits at the search
+    # bound, and says so
+    assert d.at_bound
+    assert (d.lam if name == "foptd" else d.mu) == pytest.approx(0.99, abs=1e-4)

@@ -10,9 +10,13 @@ parameters for a plant :math:`G` from five specifications at once:
 4. noise rejection: :math:`|T(j\omega)| \le A` dB for :math:`\omega \ge \omega_t`;
 5. output disturbance rejection: :math:`|S(j\omega)| \le B` dB for :math:`\omega \le \omega_s`.
 
-:func:`monje_tuning` solves 1-3 as equalities and 4-5 as inequalities with SLSQP,
-minimising the largest :math:`|T|` above :math:`\omega_t` (the controller's noise
-gain), from several starting points. The loop stays exact
+:func:`monje_tuning` meets 1-3 exactly (for fixed orders they are a 3x3 linear
+system in the gains) and searches the orders :math:`(\lambda, \mu)` on a mesh of
+:math:`[0.01, 0.99]^2`, refined by Nelder-Mead, for the smallest largest
+:math:`|T|` above :math:`\omega_t` (the controller's noise gain) among the orders
+that meet 4-5 with non-negative gains and a stable loop. An order at 0.01 or
+0.99 means the optimum lies at the edge of the fractional range (an integer
+order would do better there); ``FopidDesign.at_bound`` says so. The loop stays exact
 (:class:`FopidLoop`: fractional powers on the principal branch, dead time
 exact); :func:`fotools.fractional_step` simulates it without approximation, and
 :func:`fopid_controller` realises the controller with any method of
@@ -149,6 +153,11 @@ class FopidDesign(NamedTuple):
     t_max_db: float
     s_max_db: float
 
+    @property
+    def at_bound(self) -> bool:
+        """True if :math:`\\lambda` or :math:`\\mu` ended at the search bound 0.01 or 0.99."""
+        return any(abs(x - b) < 1e-4 for x in (self.lam, self.mu) for b in (0.01, 0.99))
+
 
 def fopid_loop(plant, Kp, Ki, lam, Kd, mu) -> FopidLoop:
     """The loop :math:`C G` for a plant (TransferFunction, DeadTimePlant or ExactLoop).
@@ -212,6 +221,8 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
     (True, 60.0)
     >>> round(float(d.loop.log_derivative(0.5)[0].imag), 9)    # flat phase at crossover
     0.0
+    >>> d.at_bound, round(d.lam, 2)    # lambda wants to be 1 on this plant: PI D^mu
+    (True, 0.99)
     """
     loop0 = _plant_loop(plant)
     wgc = _v.positive(wgc, "wgc")
@@ -221,8 +232,9 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
     wt = 10.0 * wgc if wt is None else _v.positive(wt, "wt")
     ws = wgc / 10.0 if ws is None else _v.positive(ws, "ws")
     n = _v.integer(grid, "grid", minimum=5)
-    w_hi = np.geomspace(wt, 1e3 * wt, 120)
-    w_lo = np.geomspace(ws * 1e-3, ws, 120)
+    # dense enough to resolve the dead-time ripple of |T| (period 2 pi/L rad/s)
+    w_hi = np.geomspace(wt, 1e3 * wt, 1500)
+    w_lo = np.geomspace(ws * 1e-3, ws, 300)
     wc = np.array([wgc])
     target = np.exp(1j * (math.radians(pm) - math.pi)) / loop0.response(wc)[0]
     sigma_g = float(loop0.log_derivative(wc)[0].imag)
