@@ -419,7 +419,8 @@ def _times(t) -> np.ndarray:
     if t.ndim != 1 or t.size == 0:
         raise ValueError(f"t must be a non-empty 1-D array of times, got shape {t.shape}")
     if np.any(~np.isfinite(t)) or np.any(t < 0):
-        raise ValueError(f"t must be finite and >= 0 s, got min {t.min()!r}")
+        bad = float(t[~np.isfinite(t) | (t < 0)][0])
+        raise ValueError(f"t must be finite and >= 0 s, got {bad!r}")
     if np.any(np.diff(t) <= 0):
         raise ValueError("t must be strictly increasing")
     return t
