@@ -177,3 +177,20 @@ def test_frequency_scale_invariance(method):
     h1 = approximation_zpk(q, method=method, band=BAND, order=3)
     h2 = approximation_zpk(q, method=method, band=(c * BAND[0], c * BAND[1]), order=3)
     assert np.allclose(h2.response(c * w), c**q * h1.response(w), rtol=1e-9)
+
+
+def test_refined_oustaloup_printed_formula_is_tied_to_one_rad_per_s():
+    # the printed constant term d q assumes w_low w_high = 1: on [wc/100, 100 wc], wc = 0.265,
+    # FOMCON's formula errs by about 21 degrees at wc/10 for q = 0.33 (2M + 1 = 5 pairs);
+    # approximation_zpk, which applies it in s/wc, stays within a degree there
+    r, M, wc, b, d = 0.33, 2, 0.265, 10.0, 9.0
+    wb, wh = wc / 100, wc * 100
+    k = np.arange(-M, M + 1)
+    wkp = (wh / wb) ** ((k + M + 0.5 - 0.5 * r) / (2 * M + 1)) * wb
+    wk = (wh / wb) ** ((k + M + 0.5 + 0.5 * r) / (2 * M + 1)) * wb
+    s = 1j * wc / 10
+    printed = ((d * wh / b) ** r * np.prod((s + wkp) / (s + wk))
+               * (d * s**2 + b * wh * s) / (d * (1 - r) * s**2 + b * wh * s + d * r))
+    assert abs(np.degrees(np.angle(printed)) - 90 * r) == pytest.approx(21.3, abs=0.1)
+    h = approximation_zpk(r, method="refined-oustaloup", band=(wb, wh), order=2 * M + 1)
+    assert abs(np.degrees(np.angle(h.response(wc / 10)[0])) - 90 * r) < 1.0
