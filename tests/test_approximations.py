@@ -148,3 +148,49 @@ def test_bad_input():
         approximation_error(0.5, "H", band=BAND)
     assert math.isfinite(approximation_error(0.5, approximate(0.5, method="cfe", band=BAND,
                                                               order=2), band=BAND).phase_deg)
+
+
+@pytest.mark.parametrize("M", [1, 2, 4])
+def test_refined_oustaloup_is_fomcons_formula(M):
+    # FOMCON's oustapp(..., 'ref') / new_fod, written out here independently: 2M + 1 pairs
+    # w'_k, w_k = wb mu^((k + M + 1/2 -+ r/2)/(2M + 1)), k = -M..M, mu = wh/wb, times
+    # (d wh/b)^r (d s^2 + b wh s)/(d (1 - r) s^2 + b wh s + d r), b = 10, d = 9
+    r, (wb, wh), b, d = 0.4, BAND, 10.0, 9.0
+    k = np.arange(-M, M + 1)
+    wkp = (wh / wb) ** ((k + M + 0.5 - 0.5 * r) / (2 * M + 1)) * wb
+    wk = (wh / wb) ** ((k + M + 0.5 + 0.5 * r) / (2 * M + 1)) * wb
+    w = np.geomspace(1e-4, 1e4, 41)
+    s = 1j * w
+    ref = ((d * wh / b) ** r * np.prod((s[:, None] + wkp) / (s[:, None] + wk), axis=1)
+           * (d * s**2 + b * wh * s) / (d * (1 - r) * s**2 + b * wh * s + d * r))
+    h = approximation_zpk(r, method="refined-oustaloup", band=BAND, order=2 * M + 1)
+    assert np.allclose(h.response(w), ref, rtol=1e-12)
+
+
+@pytest.mark.parametrize("method", APPROXIMATION_METHODS)
+def test_frequency_scale_invariance(method):
+    # s^q on the band c*(w_low, w_high) at c*w equals c^q times s^q on (w_low, w_high) at w;
+    # every method's approximant must share this (the refined filter as printed does not,
+    # its constant term d q assumes w_low w_high = 1: it is applied in s/wc here)
+    q, c = 0.33 if method != "carlson" else 1 / 3, 0.265
+    w = np.geomspace(1e-3, 1e3, 25)
+    h1 = approximation_zpk(q, method=method, band=BAND, order=3)
+    h2 = approximation_zpk(q, method=method, band=(c * BAND[0], c * BAND[1]), order=3)
+    assert np.allclose(h2.response(c * w), c**q * h1.response(w), rtol=1e-9)
+
+
+def test_refined_oustaloup_printed_formula_is_tied_to_one_rad_per_s():
+    # the printed constant term d q assumes w_low w_high = 1: on [wc/100, 100 wc], wc = 0.265,
+    # FOMCON's formula errs by about 21 degrees at wc/10 for q = 0.33 (2M + 1 = 5 pairs);
+    # approximation_zpk, which applies it in s/wc, stays within a degree there
+    r, M, wc, b, d = 0.33, 2, 0.265, 10.0, 9.0
+    wb, wh = wc / 100, wc * 100
+    k = np.arange(-M, M + 1)
+    wkp = (wh / wb) ** ((k + M + 0.5 - 0.5 * r) / (2 * M + 1)) * wb
+    wk = (wh / wb) ** ((k + M + 0.5 + 0.5 * r) / (2 * M + 1)) * wb
+    s = 1j * wc / 10
+    printed = ((d * wh / b) ** r * np.prod((s + wkp) / (s + wk))
+               * (d * s**2 + b * wh * s) / (d * (1 - r) * s**2 + b * wh * s + d * r))
+    assert abs(np.degrees(np.angle(printed)) - 90 * r) == pytest.approx(21.3, abs=0.1)
+    h = approximation_zpk(r, method="refined-oustaloup", band=(wb, wh), order=2 * M + 1)
+    assert abs(np.degrees(np.angle(h.response(wc / 10)[0])) - 90 * r) < 1.0
