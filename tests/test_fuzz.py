@@ -45,6 +45,8 @@ _CTRL = fo.pid(1.64, 2.64, 0.0)
 _T = np.linspace(0.0, 10.0, 201)
 _Y = 1 - np.exp(-_T) * np.cos(2 * _T)
 _K, _X = sp.symbols("K x")
+_FLOOP = fo.exact_loop(_LAG, fo.FractionalFactor(-0.5))  # 1/((s+1) s^0.5)
+_PLANT2 = 1 / (_S * (_S + 1))
 
 #: name -> (positional arguments, keyword arguments) of a call that succeeds.
 CALLS = {
@@ -112,6 +114,27 @@ CALLS = {
     "shaper_reachable": ((-0.2, 0.5), {"stages": 1, "q_max": 0.99}),
     "shaper_targets": ((fo.dc_motor(), fo.cases.dc_motor_controller()), {"wgc": 0.265}),
     "single_stage_shaper": ((-0.2, 0.5), {"q_max": 0.99}),
+    # ground truth and the alternatives (issue 18)
+    "approximate": ((0.5,), {"method": "oustaloup", "band": (0.01, 100.0), "order": 2}),
+    "approximation_zpk": ((0.5,), {"method": "oustaloup", "band": (0.01, 100.0), "order": 2}),
+    "approximation_error": ((0.5, fo.approximate(0.5, method="oustaloup", band=(0.01, 100.0),
+                                                  order=2)), {"band": (0.1, 10.0), "points": 101}),
+    "FopidLoop": ((fo.exact_loop(_LAG), 1.0, 0.5, 0.5, 0.1, 0.5), {}),
+    "fopid_loop": ((_LAG, 1.0, 0.5, 0.5, 0.1, 0.5), {}),
+    "fopid_controller": ((fo.monje_tuning(_PLANT2, wgc=1.0, pm_deg=60.0, A_db=-5.0, B_db=-10.0,
+                                          grid=11),), {"order": 2, "band": (0.01, 100.0)}),
+    "pid_tuning": ((_PLANT2,), {"wgc": 1.0, "pm_deg": 60.0}),
+    "monje_tuning": ((_PLANT2,), {"wgc": 1.0, "pm_deg": 60.0, "A_db": -5.0, "B_db": -10.0,
+                                  "grid": 11}),
+    "fractional_step": ((_FLOOP,), {"K": 1.0, "t": [0.5, 1.0]}),
+    "loop_at": ((_FLOOP, [1j, 2j]), {}),
+    "loop_stable": ((_FLOOP,), {"K": 1.0}),
+    "rhp_zero_count": ((_FLOOP,), {"K": 1.0}),
+    "matignon_stable": (([1.0, 1.0], 0.5), {}),
+    "realise_loop": ((_FLOOP,), {"method": "oustaloup", "order": 2, "wgc": 1.0}),
+    "loop_metrics": ((_FLOOP,), {"gain": 1.0, "n_points": 200}),
+    "robustness_note": (("eq24",), {}),
+    "verdict_robustness": (("eq24",), {}),
 }
 
 #: Public names that are modules, constants, exceptions, warnings or result containers
@@ -124,6 +147,8 @@ NOT_ENTRY_POINTS = {
     "FlatBand", "OvershootSpread", "Realisation", "StepMetrics", "RouthArray",
     "RouthConditions", "CrossoverEstimate", "MarginalGain", "AlphaSearch", "OustaloupZpk",
     "DesignResiduals", "FlatPhaseDesign", "OffsetStagesLoop", "ShaperStage", "ShaperTargets",
+    "APPROXIMATION_METHODS", "ApproximationError", "ApproximationZpk", "FopidDesign",
+    "FractionalStep", "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness",
 }
 
 #: Entry points whose documented results include inf or NaN (K_m = inf: stable for every
@@ -134,12 +159,15 @@ NONFINITE_OK = {
     "step_metrics", "overshoot_spread", "alpha_search", "closed_loop_step",
     "closed_loop_step_pade", "closed_loop_steps", "closed_loop_modes", "flat_phase",
     "flat_band", "offset_band", "valid_band", "realise", "shaper_targets",
+    "loop_at",  # NaN at a pole or branch point of L (documented)
+    "pid_tuning",  # t_max_db and s_max_db are NaN: pid_tuning does not evaluate them
 }
 
 #: Expensive entry points: fewer examples keep the suite within its time budget.
 SLOW = {"flat_phase": 3, "shaper_targets": 4, "alpha_search": 4, "realise": 4,
         "overshoot_spread": 4, "marginal_gain": 6, "stability_ratio": 6, "ideal_overshoot_pct": 4,
-        "ideal_peak": 4, "ideal_step": 6, "routh_conditions": 6, "characteristic_polynomial": 6}
+        "ideal_peak": 4, "ideal_step": 6, "routh_conditions": 6, "characteristic_polynomial": 6,
+        "monje_tuning": 4, "loop_metrics": 4, "fopid_controller": 6}
 
 _BAD_FIXED = [math.nan, math.inf, -math.inf, 0, 0.0, -1, -1.0, -0.5, 1e300, -1e300, 1e-300,
               10**400, -(10**400), True, False, None, "1", "x", 1j, 1 + 2j, [], [1.0, 2.0, 3.0],

@@ -174,10 +174,10 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
     >>> H.degree, round(float(np.degrees(np.angle(H.response(1.0)[0]))), 6)   # 45 at the centre
     (4, 45.0)
     """
-    if method not in APPROXIMATION_METHODS:
+    if not isinstance(method, str) or method not in APPROXIMATION_METHODS:
         raise ValueError(f"method must be one of {APPROXIMATION_METHODS}, got {method!r}")
     q_in = q
-    q = _v.order_q(float(q))
+    q = _v.order_q(q)
     lo, hi = _band(band)
     order = _v.integer(order, "order", minimum=1, maximum=_MAX_ORDER[method])
     wc = math.sqrt(lo * hi)
@@ -258,9 +258,9 @@ def approximation_error(q, approximation, *, band, points=801) -> ApproximationE
     >>> bool(e.phase_deg < 0.6), bool(e.gain_db < 0.1)
     (True, True)
     """
-    q = _v.order_q(float(q))
+    q = _v.order_q(q)
     lo, hi = _band(band)
-    n = _v.integer(points, "points", minimum=2)
+    n = _v.integer(points, "points", minimum=2, maximum=10**6)
     w = np.geomspace(lo, hi, n)
     if isinstance(approximation, ApproximationZpk):
         H = approximation.response(w)

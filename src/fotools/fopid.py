@@ -150,6 +150,8 @@ class FopidDesign(NamedTuple):
     loop: FopidLoop
     met: bool
     residuals: tuple
+    #: largest |T| and |S| (dB) over Monje's bands; NaN from :func:`pid_tuning`, which
+    #: does not evaluate them
     t_max_db: float
     s_max_db: float
 
@@ -199,7 +201,7 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
     A_db, B_db : float, optional
         Bounds on :math:`|T|` above ``wt`` and on :math:`|S|` below ``ws``, dB.
     grid : int, optional
-        Mesh size for the orders, >= 5.
+        Mesh size for the orders, 5 to 201.
 
     Returns
     -------
@@ -226,12 +228,13 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
     """
     loop0 = _plant_loop(plant)
     wgc = _v.positive(wgc, "wgc")
-    pm = _v.real_scalar(pm_deg, "pm_deg")
-    if not 0 < pm < 180:
-        raise ValueError(f"pm_deg must lie in (0, 180), got {pm_deg!r}")
+    pm = _pm_deg(pm_deg)
     wt = 10.0 * wgc if wt is None else _v.positive(wt, "wt")
     ws = wgc / 10.0 if ws is None else _v.positive(ws, "ws")
-    n = _v.integer(grid, "grid", minimum=5)
+    A_db = _v.real_scalar(A_db, "A_db")
+    B_db = _v.real_scalar(B_db, "B_db")
+    n = _v.integer(grid, "grid", minimum=5, maximum=201)
+    _plant_at(loop0, np.array([ws * 1e-3, wgc, 1e3 * wt]), names="wgc, wt and ws")
     # dense enough to resolve the dead-time ripple of |T| (period 2 pi/L rad/s)
     w_hi = np.geomspace(wt, 1e3 * wt, 1500)
     w_lo = np.geomspace(ws * 1e-3, ws, 300)
@@ -312,9 +315,9 @@ def pid_tuning(plant, *, wgc, pm_deg, flat=True) -> FopidDesign:
     """
     loop0 = _plant_loop(plant)
     wgc = _v.positive(wgc, "wgc")
-    pm = _v.real_scalar(pm_deg, "pm_deg")
+    pm = _pm_deg(pm_deg)
     wc = np.array([wgc])
-    target = np.exp(1j * (math.radians(pm) - math.pi)) / loop0.response(wc)[0]
+    target = np.exp(1j * (math.radians(pm) - math.pi)) / _plant_at(loop0, wc)
     sigma_g = float(loop0.log_derivative(wc)[0].imag)
     s = 1j * wgc
     a, b = 1 / s, s
@@ -328,7 +331,8 @@ def pid_tuning(plant, *, wgc, pm_deg, flat=True) -> FopidDesign:
     L = FopidLoop(loop0, max(kp, 0.0), max(ki, 0.0), 1.0, max(kd, 0.0), 1.0) if ok else None
     if L is None:
         what = "crossover, margin and flat phase" if flat else "crossover and margin"
-        raise ValueError(f"no PID with non-negative gains meets {what} here: "
+        raise ValueError(f"no PID with non-negative gains meets {what} at wgc = "
+                         f"{_v.show(wgc)} rad/s, pm_deg = {_v.show(pm)}: "
                          f"Kp={kp:.4g}, Ki={ki:.4g}, Kd={kd:.4g}")
     d = L.log_derivative(wc)[0]
     res = (float(np.log(L.magnitude(wc)[0])),
@@ -342,8 +346,10 @@ def fopid_controller(design, *, method="oustaloup", order=3, band) -> ct.Transfe
     Parameters
     ----------
     design : FopidDesign or FopidLoop
+        With integer orders (:func:`pid_tuning`: :math:`\lambda = \mu = 1`) the
+        terms :math:`1/s` and :math:`s` are kept exact (an ideal derivative).
     method, order : str, int
-        As in :func:`fotools.approximate`.
+        As in :func:`fotools.approximate`, for the fractional orders.
     band : tuple of float
         Band of both approximants, rad/s.
 
@@ -360,16 +366,46 @@ def fopid_controller(design, *, method="oustaloup", order=3, band) -> ct.Transfe
     >>> bool(abs(complex(C(0.5j)) / d.loop.controller(0.5j) - 1) < 0.05)
     True
     """
+    if not isinstance(design, FopidDesign | FopidLoop):
+        raise TypeError(f"design must be a FopidDesign or FopidLoop, got "
+                        f"{type(design).__name__}")
     Kp, Ki, lam, Kd, mu = (design.Kp, design.Ki, design.lam, design.Kd, design.mu)
     C = ct.tf([Kp], [1.0])
     if Ki:
-        C = C + Ki * approximate(-lam, method=method, band=band, order=order)
+        C = C + Ki * _power(-lam, method=method, band=band, order=order)
     if Kd:
-        C = C + Kd * approximate(mu, method=method, band=band, order=order)
+        C = C + Kd * _power(mu, method=method, band=band, order=order)
     return ct.minreal(C, verbose=False) if isinstance(C, ct.TransferFunction) else C
 
 
+def _power(q, *, method, band, order):
+    """s^q: exact for the integer orders of a PID (q = 0, +-1, e.g. from :func:`pid_tuning`),
+    else :func:`fotools.approximate`."""
+    if q in (0.0, 1.0, -1.0):
+        return ct.tf([1.0, 0.0][: 2 if q > 0 else 1], [1.0] if q >= 0 else [1.0, 0.0])
+    return approximate(q, method=method, band=band, order=order)
+
+
 # -- private helpers ---------------------------------------------------------
+
+
+def _pm_deg(pm_deg) -> float:
+    pm = _v.real_scalar(pm_deg, "pm_deg")
+    if not 0 < pm < 180:
+        raise ValueError(f"pm_deg must lie in (0, 180), got {_v.show(pm_deg)}")
+    return pm
+
+
+def _plant_at(loop0, w, *, names="wgc"):
+    """The plant's response at ``w``, with a refusal that names the frequency parameter."""
+    try:
+        r = loop0.response(w)
+    except ValueError as err:
+        raise ValueError(f"{names}: {err}") from err
+    if not np.all(np.isfinite(r)) or np.any(r == 0):
+        raise ValueError(f"{names}: the plant's response is not finite and non-zero there "
+                         f"({_v.show(float(w[0]))} to {_v.show(float(w[-1]))} rad/s)")
+    return r[0] if r.size == 1 else r
 
 
 def _pos(x):

@@ -125,10 +125,7 @@ def matignon_stable(coeffs, q) -> MatignonResult:
     q = _v.real_scalar(q, "q")
     if not 0 < q < 2:
         raise ValueError(f"q must lie in (0, 2), got {q!r}")
-    try:
-        a = np.asarray(coeffs, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"coeffs must be real numbers, got {coeffs!r}") from err
+    a = _v.real_array(coeffs, "coeffs")
     if a.ndim != 1 or a.size < 2 or not np.all(np.isfinite(a)):
         raise ValueError(f"coeffs must be a 1-D array of at least two finite reals, got {coeffs!r}")
     a = np.trim_zeros(a, "b")

@@ -34,6 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import _validate as _v
 from . import cases
 from .approximations import APPROXIMATION_METHODS, approximation_zpk
 from .fractional import ExactLoop, exact_loop
@@ -138,6 +139,9 @@ def realise_loop(loop, *, method, order, wgc):
     >>> L.poles.size, L.delay      # 2N + 1 = 7 poles for 1/(H + 1), and the exact delay
     (7, 1.0)
     """
+    wgc = _v.positive(wgc, "wgc")
+    if not isinstance(method, str) or method not in APPROXIMATION_METHODS:
+        raise ValueError(f"method must be one of {APPROXIMATION_METHODS}, got {method!r}")
     if isinstance(loop, cases.OffsetShapedLoop):
         base = loop.base
         z, p, k = _zpk(loop.q, method, order, wgc)
@@ -185,8 +189,21 @@ def loop_metrics(loop, *, gain, method="exact", order=0, n_points=600) -> Realis
     >>> round(m.wgc, 3), round(m.slope_deg_per_decade, 1), round(m.spread_paper_pct, 1)
     (0.662, -67.0, 14.4)
     """
+    if not isinstance(loop, ExactLoop | cases.OffsetShapedLoop | cases.ZpkShapedLoop):
+        raise TypeError("loop must be an ExactLoop, cases.OffsetShapedLoop or "
+                        f"cases.ZpkShapedLoop, got {type(loop).__name__}")
+    gain = _v.positive(gain, "gain")
+    if not isinstance(method, str) or method not in ("exact", *APPROXIMATION_METHODS):
+        raise ValueError(f"method must be 'exact' or one of {APPROXIMATION_METHODS}, "
+                         f"got {method!r}")
+    order = _v.integer(order, "order", minimum=0)
+    n_points = _v.integer(n_points, "n_points", minimum=50, maximum=20000)
     scaled = loop * gain if isinstance(loop, ExactLoop) else loop.scaled(gain)
-    wgc = float(gain_crossover(scaled, w_range=(1e-6, 1e4))[0])
+    crossings = gain_crossover(scaled, w_range=(1e-6, 1e4))
+    if crossings.size == 0:
+        raise ValueError("gain: the loop has no gain crossover in [1e-6, 1e4] rad/s at "
+                         f"gain = {_v.show(gain)}")
+    wgc = float(crossings[0])
     slope = float(phase_slope_deg_per_decade(scaled, wgc)[0])
     delay = loop.delay
     t_final = _horizon(wgc, delay)
@@ -207,7 +224,6 @@ def loop_metrics(loop, *, gain, method="exact", order=0, n_points=600) -> Realis
                            0.0, 0.0, stable)
 
 
-@functools.lru_cache(maxsize=4)
 def verdict_robustness(claim) -> Robustness:
     """Re-run a claim's flatness and iso-damping verdicts on the exact loop and ten realisations.
 
@@ -231,8 +247,13 @@ def verdict_robustness(claim) -> Robustness:
     realisations); the result is cached. ``tests/test_robustness.py`` checks
     it against the case studies' own models.
     """
-    if claim not in CLAIMS:
+    if not isinstance(claim, str) or claim not in CLAIMS:
         raise ValueError(f"claim must be one of {tuple(CLAIMS)}, got {claim!r}")
+    return _verdict_robustness(claim)
+
+
+@functools.lru_cache(maxsize=4)
+def _verdict_robustness(claim) -> Robustness:
     if claim == "eq21":
         loop, gain = cases.dc_motor_loop("cascade_exact"), cases.dc_motor_case("cascade_exact").gain
     else:

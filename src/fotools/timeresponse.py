@@ -114,7 +114,7 @@ def fractional_step(loop, *, K=1.0, t, method="auto", tol=1e-6, dt=None) -> Frac
     K : float, optional
         Loop gain, not 0.
     t : array_like
-        Times in s, >= 0, 1-D, increasing.
+        Times in s, >= 0, 1-D, increasing, at most 1e6 s.
     method : {"auto", "talbot", "product-integration"}, optional
         ``"talbot"``: numerical inverse Laplace transform (raises where its
         contour or its error control fails). ``"product-integration"``: the
@@ -168,7 +168,7 @@ def fractional_step(loop, *, K=1.0, t, method="auto", tol=1e-6, dt=None) -> Frac
     loop = _as_loop(loop)
     K = _v.nonzero(K, "K")
     tol = _v.positive(tol, "tol")
-    if method not in _METHODS:
+    if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     t = _times(t)
     D = K * _high_frequency_gain(loop)
@@ -191,6 +191,11 @@ def fractional_step(loop, *, K=1.0, t, method="auto", tol=1e-6, dt=None) -> Frac
     if np.any(todo):
         y_b, err_b = _product_integration(loop, K, D, t, dt)
         y[todo], err[todo], used[todo] = y_b[todo], err_b[todo], "product-integration"
+    if not np.all(np.isfinite(y)):
+        raise ValueError(
+            f"no finite response at K = {_v.show(K)} up to t = {_v.show(float(t[-1]))} s: the "
+            "gain or the horizon is beyond what either method resolves (at most "
+            f"{_T_MAX_S:g} s)")
     kinds = sorted(set(used.tolist()), key=["talbot", "product-integration"].index)
     return FractionalStep(t, y, err, "+".join(kinds), used.astype(str), float(np.max(err)))
 
@@ -207,7 +212,8 @@ def loop_at(loop, s) -> np.ndarray:
     -------
     numpy.ndarray
         :math:`L(s)`, same shape as ``s``; the factors :math:`(s + a)^q` have
-        their cut on :math:`(-\infty, -a]`.
+        their cut on :math:`(-\infty, -a]`. At a pole or a branch point of
+        :math:`L` the value is not finite (NaN).
 
     Examples
     --------
@@ -218,7 +224,12 @@ def loop_at(loop, s) -> np.ndarray:
     2j
     """
     loop = _as_loop(loop)
-    s = np.asarray(s, dtype=complex)
+    try:
+        s = np.asarray(s, dtype=complex)
+    except (TypeError, ValueError, OverflowError) as err:
+        raise TypeError(f"s must be complex numbers, got {s!r}") from err
+    if not np.all(np.isfinite(s)):
+        raise ValueError(f"s must be finite complex numbers, got {s!r}")
     return _eval(loop, s, with_delay=True)
 
 
@@ -414,8 +425,11 @@ def _as_loop(loop) -> _Parts:
     return _Parts(loop.rational, loop.factors, (), (), loop.delay)
 
 
+_T_MAX_S = 1e6  # the longest horizon fractional_step accepts
+
+
 def _times(t) -> np.ndarray:
-    t = np.atleast_1d(np.asarray(t, dtype=float))
+    t = np.atleast_1d(_v.real_array(t, "t", what="times in s"))
     if t.ndim != 1 or t.size == 0:
         raise ValueError(f"t must be a non-empty 1-D array of times, got shape {t.shape}")
     if np.any(~np.isfinite(t)) or np.any(t < 0):
@@ -423,6 +437,8 @@ def _times(t) -> np.ndarray:
         raise ValueError(f"t must be finite and >= 0 s, got {bad!r}")
     if np.any(np.diff(t) <= 0):
         raise ValueError("t must be strictly increasing")
+    if t[-1] > _T_MAX_S:
+        raise ValueError(f"t must be at most {_T_MAX_S:g} s, got {_v.show(float(t[-1]))}")
     return t
 
 
