@@ -39,6 +39,9 @@ def _copy_inputs(dest: Path) -> Path:
     for name in ("requirements.txt", "constraints.txt", "_config.yml", "_toc.yml"):
         shutil.copy(ROOT / name, dest / name)
     shutil.copytree(ROOT / "book", dest / "book", ignore=shutil.ignore_patterns("_ext"))
+    # the kernels' figure check is part of the environment key
+    (dest / "book" / "_ext").mkdir()
+    shutil.copy(ROOT / "book" / "_ext" / "fotools_figures.py", dest / "book" / "_ext")
     return dest
 
 
@@ -161,6 +164,7 @@ mystnb:
 import matplotlib.pyplot as plt
 
 plt.plot([0, 1], [0, 1]);
+plt.xlabel("t (s)"); plt.ylabel("y");
 ```
 """
 
@@ -170,7 +174,8 @@ def probe_book(tmp_path):
     """A two-chapter book beside a copy of the repository's tools and library."""
     repo = tmp_path / "repo"
     (repo / "book" / "_ext").mkdir(parents=True)
-    shutil.copy(ROOT / "book" / "_ext" / "fotools_execute.py", repo / "book" / "_ext")
+    for ext in ("fotools_execute.py", "fotools_figures.py"):  # the kernels load the check
+        shutil.copy(ROOT / "book" / "_ext" / ext, repo / "book" / "_ext")
     shutil.copytree(ROOT / "tools", repo / "tools",
                     ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copytree(ROOT / "src" / "fotools", repo / "src" / "fotools",

@@ -247,7 +247,7 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
     ValueError
         If q is outside (-1, 1), 0, not finite or not a small m/p; if n < 1;
         if about is not finite, <= 0, or so far from 1 that its powers leave
-        floating point (order * |log10(about)| > 250); if the order exceeds
+        floating point (``order * abs(log10(about)) > 250``); if the order exceeds
         :data:`CARLSON_MAX_ORDER` (use :func:`carlson_response` instead). Both
         are checked before any polynomial is built.
 

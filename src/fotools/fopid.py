@@ -150,8 +150,8 @@ class FopidDesign(NamedTuple):
     loop: FopidLoop
     met: bool
     residuals: tuple
-    #: largest |T| and |S| (dB) over Monje's bands; NaN from :func:`pid_tuning`, which
-    #: does not evaluate them
+    #: largest :math:`|T|` and :math:`|S|` (dB) over Monje's bands; NaN from
+    #: :func:`pid_tuning`, which does not evaluate them
     t_max_db: float
     s_max_db: float
 
