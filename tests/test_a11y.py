@@ -166,7 +166,7 @@ def test_figures_are_drawn_at_twice_their_size(site_html):
     for path in PAGES:
         for img in _parse(site_html, path).imgs:
             src = img.get("src", "")
-            if not src.endswith(".png"):
+            if not src.endswith(".png") or "_static/" in src:  # theme icons are not figures
                 continue
             m = re.search(r"width:\s*([\d.]+)px", img.get("style", ""))
             assert m, f"{path}: {src} has no display width (not a retina figure)"

@@ -65,8 +65,9 @@ class ModuleMapDirective(SphinxDirective):
         for path in sorted(tool.PACKAGE.rglob("*.py")):
             self.env.note_dependency(str(path))
         mm = tool.module_map()
-        figure = nodes.raw("", f'<div class="fotools-module-map-wrap">{tool.svg(mm)}</div>',
-                           format="html")
+        # on a phone the map scrolls sideways in its box, which keyboard users must reach
+        figure = nodes.raw("", '<div class="fotools-module-map-wrap" tabindex="0" role="region" '
+                           f'aria-label="Module map">{tool.svg(mm)}</div>', format="html")
         private = {}
         for a, b, name in mm.private_crossings:
             private.setdefault(a, []).append(f"{b}.{name}")
