@@ -10,23 +10,13 @@ Run: ``python bench/run.py --only approximations``.
 
 from __future__ import annotations
 
-import math
-import time
+from _timing import best_of
 
 import fotools as fo
 
 Q, BAND, INNER = 0.5, (1e-2, 1e2), (1e-1, 1e1)
 ORDERS = {"carlson": (2, 3), "oustaloup": (2, 4), "refined-oustaloup": (4, 8),
           "matsuda": (4, 8), "cfe": (4, 8)}
-
-
-def _best_of(fn, repeats=5):
-    best = math.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def run() -> list[str]:
@@ -36,9 +26,9 @@ def run() -> list[str]:
     for method, orders in ORDERS.items():
         for n in orders:
             h = fo.approximation_zpk(Q, method=method, band=BAND, order=n)
-            t_zpk = _best_of(lambda m=method, k=n: fo.approximation_zpk(Q, method=m, band=BAND,
+            t_zpk = best_of(lambda m=method, k=n: fo.approximation_zpk(Q, method=m, band=BAND,
                                                                         order=k))
-            t_sys = _best_of(lambda m=method, k=n: fo.approximate(Q, method=m, band=BAND,
+            t_sys = best_of(lambda m=method, k=n: fo.approximate(Q, method=m, band=BAND,
                                                                   order=k))
             e = fo.approximation_error(Q, h, band=INNER)
             rows.append(f"| {method} | {n} | {h.degree} | {1e3 * t_zpk:.2f} | "

@@ -13,10 +13,10 @@
 from __future__ import annotations
 
 import math
-import time
 
 import control as ct
 import numpy as np
+from _timing import best_of
 
 import fotools as fo
 from fotools import cases
@@ -32,15 +32,6 @@ def run() -> list[str]:
     return lines
 
 
-def _best_of(fn, repeats=5):
-    best = math.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def _sweep_section():
     gains = np.linspace(0.8, 1.2, 21)
     rows = [
@@ -52,7 +43,7 @@ def _sweep_section():
     for name, system in (("PID eq. 23 + plant eq. 22", pid.rational),
                          ("with Carlson n=3 shaper (eq. 24)", shaped.system)):
         sweep = fo.closed_loop_steps(system, gains, delay=1.0, t_final=60.0, dt=0.01)
-        t = _best_of(lambda s=system: fo.closed_loop_steps(s, gains, delay=1.0, t_final=60.0,
+        t = best_of(lambda s=system: fo.closed_loop_steps(s, gains, delay=1.0, t_final=60.0,
                                                              dt=0.01))
         states = ct.ss(system).nstates
         rows.append(f"| {name} | {states} | {sweep.t.size - 1} | {sweep.delay_steps} | "

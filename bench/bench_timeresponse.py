@@ -11,24 +11,14 @@ Run: ``python bench/run.py --only timeresponse``.
 
 from __future__ import annotations
 
-import math
-import time
-
 import numpy as np
+from _timing import best_of
 
 import fotools as fo
 from fotools import cases
 
 TARGET_S = 1.0
 
-
-def _best_of(fn, repeats=3):
-    best = math.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def run() -> list[str]:
@@ -46,8 +36,8 @@ def run() -> list[str]:
         for method in ("auto", "talbot", "product-integration"):
             res = fo.fractional_step(loop, K=K, t=t, method=method)
             results[method] = res
-            sec = _best_of(lambda m=method, L=loop, k=K, tt=t: fo.fractional_step(
-                L, K=k, t=tt, method=m))
+            sec = best_of(lambda m=method, L=loop, k=K, tt=t: fo.fractional_step(
+                L, K=k, t=tt, method=m), repeats=3)
             target = TARGET_S if (targeted and method == "auto") else None
             verdict = "-" if target is None else ("pass" if sec < target else "FAIL")
             rows.append(f"| {name} | {res.method} (asked: {method}) | {sec:.3f} | "
