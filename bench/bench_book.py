@@ -20,7 +20,9 @@ safe. The rebuilds, in order:
 from __future__ import annotations
 
 import importlib.util
+import math
 import os
+import re
 import shutil
 import statistics
 import tempfile
@@ -75,6 +77,8 @@ def _one_run(tmp: Path) -> dict:
         res["cold"], executed, proc = _timed(mod.build, **kw)
         res["exec_cold"] = [f"all {len(executed)}"]
         res["chapters"] = {o.docname: o.seconds for o in proc.execution.outcomes}
+        found = re.search(r"Sphinx (\d+(?:\.\d+)?) s", proc.stdout)
+        res["sphinx_cold"] = float(found.group(1)) if found else math.nan
         res["unchanged"], res["exec_unchanged"], _ = _timed(mod.build, **kw)
         md = repo / f"{CHAPTER}.md"
         os.utime(md)
@@ -127,6 +131,7 @@ def run() -> list[str]:
         "| --- | --- | --- | --- | --- |",
         row("cold: empty cache, every chapter executed in parallel", "cold", COLD_TARGET_S,
             "exec_cold"),
+        row("of which Sphinx (reading and writing the pages)", "sphinx_cold"),
         row("unchanged: nothing to do", "unchanged", None, "exec_unchanged"),
         row("one chapter touched (mtime)", "touched", TOUCH_TARGET_S, "exec_touched"),
         row("one chapter's code edited", "edited", TOUCH_TARGET_S, "exec_edited"),

@@ -422,7 +422,8 @@ def _with_delay(A, B, C, D, gains, dt, m, n_steps):
         yk = cx + D * u1p
         y[k + 1] = yk
         e_plus[k + 1] = 1.0 - yk
-    stable = np.array([_delay_stable(Phi, G0, G1, c, D, K, m) for K in gains])
+    char = _DelayChar(Phi, G0, G1, c, D, m)  # one for every gain: log H is shared
+    stable = np.array([char.stable(K) for K in gains])
     y_left = 1.0 - e_minus
     y_left[0] = 0.0  # e(0-) = 0 as r(0-) = 0, so y(0-) = 0
     return y.T.copy(), y_left.T.copy(), stable
@@ -438,12 +439,7 @@ def _delay_stable(Phi, G0, G1, c, D, K, m) -> bool:
     independent of m. Falls back to the dense solve in the (measure-zero) case that the
     count cannot be decided on the circle.
     """
-    ch = _DelayChar(Phi, G0, G1, c, D, K, m)
-    for r in (_STABLE_RADIUS, 1.0 + 2e-9, 1.0 + 5e-10):
-        k = ch.count_inside(r)
-        if k is not None:
-            return k == ch.n + m
-    return _delay_radius_dense(Phi, G0, G1, c, D, K, m) <= _STABLE_RADIUS
+    return _DelayChar(Phi, G0, G1, c, D, m).stable(K)
 
 
 def _delay_radius(Phi, G0, G1, c, D, K, m, *, rtol=1e-12) -> float:
@@ -452,11 +448,11 @@ def _delay_radius(Phi, G0, G1, c, D, K, m, *, rtol=1e-12) -> float:
     Same value as :func:`_delay_radius_dense` (to ``rtol``), at a cost independent of
     the number of delay steps m.
     """
-    ch = _DelayChar(Phi, G0, G1, c, D, K, m)
+    ch = _DelayChar(Phi, G0, G1, c, D, m)
     total = ch.n + m
 
     def full(r):
-        return ch.count_inside(r) == total
+        return ch.count_inside(r, K) == total
 
     lo, hi = 0.5, 1.0 + 2.0 ** -20
     for _ in range(60):
@@ -486,10 +482,17 @@ class _DelayChar:
     arg(1 + L) is a principal value; where |L| > 1, arg(1 + L) = arg(K H) - m t +
     arg(1 + 1/L), again a principal value plus the slowly varying phase of H. The cost
     does not depend on m.
+
+    H does not depend on the gain K, so one object serves every gain of a sweep: the
+    samples of log H on each circle (the grid refined until the phase of H moves less
+    than pi/4 between samples) are computed once per radius and reused; only the
+    points that depend on K (the crossings |L| = 1 and the polished extrema) are
+    evaluated per gain.
     """
 
-    def __init__(self, Phi, G0, G1, c, D, K, m):
-        self.Phi, self.G0, self.G1, self.c, self.D, self.K, self.m = Phi, G0, G1, c, D, K, m
+    def __init__(self, Phi, G0, G1, c, D, m):
+        self.Phi, self.G0, self.G1, self.c, self.D, self.m = Phi, G0, G1, c, D, m
+        self._circles = {}  # radius -> (t, log H(r e^{it})) or None (not decidable)
         n = Phi.shape[0]
         self.n = n
         self.lam = np.linalg.eigvals(Phi) if n else np.zeros(0, complex)
@@ -517,17 +520,24 @@ class _DelayChar:
             return np.full(z.shape, complex(np.inf))
         return self.D + x @ self.c
 
-    def count_inside(self, r, grid=1024):
-        """Roots of p in |z| < r, or None if it cannot be decided (a root on the circle)."""
-        m, lam = self.m, self.lam
-        logr = math.log(r)
+    def stable(self, K) -> bool:
+        """Whether every root for gain K has modulus <= 1 + 1e-9 (see _delay_stable)."""
+        for r in (_STABLE_RADIUS, 1.0 + 2e-9, 1.0 + 5e-10):
+            k = self.count_inside(r, K)
+            if k is not None:
+                return k == self.n + self.m
+        return _delay_radius_dense(self.Phi, self.G0, self.G1, self.c, self.D, K,
+                                   self.m) <= _STABLE_RADIUS
 
-        def logKH(t):
-            return np.log(self.K * self.H(r * np.exp(1j * np.asarray(t, dtype=float))) + 0j)
+    def _log_h(self, r, t):
+        return np.log(self.H(r * np.exp(1j * np.asarray(t, dtype=float))) + 0j)
 
-        def g(t):  # log|L|
-            return float(np.real(logKH([t])[0])) - m * logr
-
+    def _circle(self, r, grid):
+        """Samples (t, log H) on |z| = r, refined until arg H moves < pi/4 between them."""
+        key = (r, grid)
+        if key in self._circles:
+            return self._circles[key]
+        lam = self.lam
         roots = np.concatenate([lam, self.zeta])
         t0 = 0.12345678901234  # start off the real axis, where roots often sit
         near = np.maximum(np.abs(1.0 - np.abs(roots) / r), 1e-12)
@@ -536,17 +546,40 @@ class _DelayChar:
                  + np.concatenate([fine, -fine, [0.0]])[None, :] * near[:, None]).ravel()
         t = np.unique(np.concatenate([t0 + np.linspace(0.0, 2 * np.pi, grid + 1), extra]))
         t = t[(t >= t0) & (t <= t0 + 2 * np.pi)]
+        out = None
         for _ in range(8):  # refine until the phase of H moves < pi/4 between samples
-            lh = logKH(t)
+            lh = self._log_h(r, t)
             if not np.all(np.isfinite(lh)):
-                return None
+                break
             jump = np.abs(np.diff(np.imag(lh)))
             jump = np.minimum(jump, 2 * np.pi - jump)
             bad = np.nonzero(jump > np.pi / 4)[0]
             if bad.size == 0:
+                out = (t, lh)
                 break
             t = np.unique(np.concatenate([t, 0.5 * (t[bad] + t[bad + 1])]))
-        else:
+        self._circles[key] = out
+        return out
+
+    def count_inside(self, r, K, grid=1024):
+        """Roots of p in |z| < r for gain K, or None if it cannot be decided (a root on
+        the circle)."""
+        m, lam = self.m, self.lam
+        logr = math.log(r)
+        logK = np.log(complex(K))
+
+        def logKH(t):
+            return logK + self._log_h(r, t)
+
+        def g(t):  # log|L|
+            return float(np.real(logKH([t])[0])) - m * logr
+
+        circle = self._circle(r, grid)
+        if circle is None:
+            return None
+        t, lh = circle
+        lh = logK + lh
+        if not np.all(np.isfinite(lh)):
             return None
         gv = np.real(lh) - m * logr
         # a pair of crossings between two samples shows as an extremum that stays on
@@ -561,9 +594,9 @@ class _DelayChar:
                                   method="bounded", options={"xatol": 1e-15})
             if sgn * g(res.x) > 0:
                 add.append(res.x)
-        if add:
-            t = np.unique(np.concatenate([t, add]))
-            lh = logKH(t)
+        if add:  # only the new points are evaluated; the circle's samples are kept
+            t, first = np.unique(np.concatenate([t, add]), return_index=True)
+            lh = np.concatenate([lh, logKH(add)])[first]
             gv = np.real(lh) - m * logr
         big = gv > 0  # |L| > 1
         idx = np.nonzero(big[:-1] != big[1:])[0]

@@ -30,7 +30,7 @@ from .. import _validate as _v
 from ..isodamping import _dc_gain, overshoot_spread
 from ..simulate import (
     UnstableLoopWarning,
-    _delay_stable,
+    _DelayChar,
     _foh,
     _rational_ss,
     _step_size,
@@ -310,8 +310,10 @@ def _loop_state(A, B, C, D, nominal, label, dt, m, n_steps, delay) -> dict:
         c = C.ravel()
         state.update(kind="foh", Phi=_flat(Phi), G0=_flat(G0), G1=_flat(G1), c=_flat(c))
 
+        char = _DelayChar(Phi, G0, G1, c, D, m)  # one for every gain: log H is shared
+
         def stable(rel):
-            return _delay_stable(Phi, G0, G1, c, D, rel * nominal, m)
+            return char.stable(rel * nominal)
     else:
         state.update(kind="zoh", A=_flat(A), B=_flat(B), C=_flat(C))
 
