@@ -149,17 +149,77 @@ def student_edition(tmp_path_factory, site_html):
     return out, notebooks, unpacked / "fotools-student"
 
 
+def make_venv(path):
+    """A fresh venv (no site packages) with Python 3.11; return its python."""
+    import shutil
+    import subprocess
+    import sys
+
+    subprocess.run([shutil.which("python3.11") or sys.executable, "-m", "venv", str(path)],
+                   check=True)
+    return path / "bin" / "python"
+
+
+def pip_install(python, *args, cwd=None):
+    """``python -m pip install --quiet ...``; a failure fails the test with pip's tail."""
+    import subprocess
+
+    proc = subprocess.run([str(python), "-m", "pip", "install", "--quiet",
+                           "--disable-pip-version-check", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=1200)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+def write_kernelspec(folder, python, name):
+    """A kernelspec ``name`` for ``python`` under ``folder/kernels`` (a JUPYTER_PATH entry).
+
+    Its kernels use the inline backend (never the environment's ``MPLBACKEND``) and start
+    without ``PYTHONPATH``, so they import what the venv holds, not the repository.
+    """
+    import json
+
+    spec = folder / "kernels" / name
+    spec.mkdir(parents=True, exist_ok=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [str(python), "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": name, "language": "python",
+        "env": {"MPLBACKEND": "module://matplotlib_inline.backend_inline", "PYTHONPATH": ""}}))
+    return name
+
+
+STUDENT_KERNEL = "fotools-student-venv"
+
+
 @pytest.fixture(scope="session")
-def fresh_runs(student_edition):
+def student_venv(tmp_path_factory, student_edition):
+    """A fresh venv set up as the student zip's README says, with its one install step
+    (``pip install -r requirements.txt`` in the unzipped folder), and a kernelspec for
+    it: ``(python, JUPYTER_PATH folder, kernel name)``."""
+    _, _, unpacked = student_edition
+    readme = (unpacked / "README.md").read_text()
+    assert "    pip install -r requirements.txt\n" in readme
+    base = tmp_path_factory.mktemp("student-venv")
+    python = make_venv(base / "venv")
+    pip_install(python, "-r", "requirements.txt", cwd=unpacked)  # the README's install step
+    jupyter = base / "jupyter"
+    return python, jupyter, write_kernelspec(jupyter, python, STUDENT_KERNEL)
+
+
+@pytest.fixture(scope="session")
+def fresh_runs(student_edition, student_venv):
     """One fresh-kernel run of every chapter, outside the book build, all in parallel.
 
     A chapter of the student edition runs as a student runs it: its notebook from the
-    zip, answers left empty, the zip's own ``fotools`` next to it. A chapter the edition
-    leaves out (the lecturer's notes) runs in full, converted with jupytext, from
-    ``book/``. One kernel per core (tools/execute.py's pool), a 120 s limit per cell.
-    Returns ``{docname: (executed notebook or None, seconds, error text)}``; together
-    with the build, no chapter is executed more than twice in a test session.
+    zip, answers left empty, in the venv the zip's README sets up (``student_venv``:
+    its wheel of ``fotools``, the pinned versions of its constraints), from the
+    unzipped folder. A chapter the edition leaves out (the lecturer's notes) runs in
+    full, converted with jupytext, from ``book/``, in the repository's environment. One
+    kernel per core (tools/execute.py's pool), a 120 s limit per cell. Returns
+    ``{docname: (executed notebook or None, seconds, error text)}``; together with the
+    build, no chapter is executed more than twice in a test session (the other venv
+    tests run only an install cell, and JupyterLab a notebook's first explorer).
     """
+    import os
     from pathlib import Path
 
     import jupytext
@@ -168,18 +228,30 @@ def fresh_runs(student_edition):
     root = Path(__file__).resolve().parents[1]
     ex = load_script(root / "tools" / "execute.py")
     _, notebooks, unpacked = student_edition
+    _, jupyter, kernel = student_venv
     in_edition = {p.stem for p in notebooks}
     items = {}
     for md in ex.chapters(root):
         name = ex.docname(md, root)
         if md.stem in in_edition:
-            items[name] = (nbformat.read(unpacked / f"{md.stem}.ipynb", as_version=4), unpacked)
+            items[name] = (nbformat.read(unpacked / f"{md.stem}.ipynb", as_version=4),
+                           unpacked, kernel)
         else:
             nb = nbformat.reads(nbformat.writes(jupytext.read(md)), as_version=4)
             items[name] = (nb, md.parent)
     items = {name: items[name] for name in ex.slowest_first(items, root)}
-    return {name: (nb, seconds, error)
-            for name, nb, seconds, error in ex.run_parallel(items, timeout=120)}
+    saved = {k: os.environ.get(k) for k in ("JUPYTER_PATH",)}
+    os.environ["JUPYTER_PATH"] = os.pathsep.join(
+        p for p in (str(jupyter), saved["JUPYTER_PATH"]) if p)
+    try:
+        return {name: (nb, seconds, error)
+                for name, nb, seconds, error in ex.run_parallel(items, timeout=120)}
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 # ---- browser tests: a local server for the built site and headless Chromium ----------

@@ -6,15 +6,17 @@ the launch buttons, and fresh virtual environments that install only what a read
   raw MyST, the glued numbers (checked against closed forms), every output and every
   explorer's static figure; each link in it points at a page and anchor that exist.
 * Fresh venvs (marker ``venv``, slow; one per purpose): the wheel alone imports and
-  computes, and with ``[widgets]`` builds an explorer; three notebooks downloaded from
-  the served site run top to bottom from an empty folder; the student zip runs after
-  its README's one install step.
+  computes, and with ``[widgets]`` builds an explorer; a notebook downloaded from the
+  served site installs fotools from its first cell in an empty folder; the student zip
+  runs after its README's one install step (the chapters of ``fresh_runs`` run there).
 """
 
 from __future__ import annotations
 
+import cmath
 import hashlib
 import json
+import math
 import os
 import re
 import shutil
@@ -31,7 +33,7 @@ from urllib.parse import parse_qs, unquote, urldefrag, urlsplit
 import nbformat
 import pytest
 import yaml
-from conftest import load_script
+from conftest import load_script, make_venv, pip_install, write_kernelspec
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/notebooks.py, as tools/student.py imports it
@@ -478,18 +480,7 @@ def served_site(tmp_path_factory, build_dir, book):
     proc.wait(timeout=10)
 
 
-def _venv(path: Path) -> Path:
-    """A fresh venv (no site packages) with Python 3.11; return its python."""
-    subprocess.run([shutil.which("python3.11") or sys.executable, "-m", "venv", str(path)],
-                   check=True)
-    return path / "bin" / "python"
-
-
-def _pip(python: Path, *args, cwd=None):
-    proc = subprocess.run([str(python), "-m", "pip", "install", "--quiet",
-                           "--disable-pip-version-check", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=1200)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+_venv, _pip = make_venv, pip_install
 
 
 def _run(python: Path, code: str, cwd: Path) -> str:
@@ -535,79 +526,91 @@ def test_the_wheel_alone_installs_and_computes_then_the_extra_builds_an_explorer
 
 def _kernel(tmp_path: Path, python: Path, monkeypatch) -> str:
     """A kernelspec for ``python`` (found through JUPYTER_PATH); return its name."""
-    name = "fotools-fresh"
-    spec = tmp_path / "jupyter" / "kernels" / name
-    spec.mkdir(parents=True)
-    (spec / "kernel.json").write_text(json.dumps({
-        "argv": [str(python), "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-        "display_name": "fresh venv", "language": "python",
-        "env": {"MPLBACKEND": "module://matplotlib_inline.backend_inline"}}))
     monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
     monkeypatch.delenv("PYTHONPATH", raising=False)
-    return name
+    return write_kernelspec(tmp_path / "jupyter", python, "fotools-fresh")
 
 
-def _execute(path: Path, kernel: str) -> nbformat.NotebookNode:
+def _execute(nb: nbformat.NotebookNode, kernel: str, cwd: Path) -> nbformat.NotebookNode:
     from nbclient import NotebookClient
 
-    nb = nbformat.read(path, as_version=4)
     NotebookClient(nb, timeout=300, kernel_name=kernel,
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+                   resources={"metadata": {"path": str(cwd)}}).execute()
     return nb
+
+
+def _errors(nb) -> list:
+    return [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
+            if o.output_type == "error"]
 
 
 @pytest.mark.book
 @pytest.mark.venv
-def test_three_downloaded_notebooks_run_in_a_fresh_venv(tmp_path, served_site, monkeypatch,
-                                                        book):
+def test_a_downloaded_notebook_sets_itself_up_in_a_bare_venv(tmp_path, served_site,
+                                                             monkeypatch, book):
+    """A notebook downloaded from the served site, in an empty folder, with a bare kernel.
+
+    Its first cell installs fotools (with the explorers) from the site's wheel, its
+    imports then resolve, and the library computes; a second notebook finds fotools
+    installed. Only these cells run: the chapters themselves run twice in a test
+    session, in the build and in ``fresh_runs`` (issue 20).
+    """
     url, _ = served_site
     python = _venv(tmp_path / "venv")
     _pip(python, "ipykernel")  # a bare Jupyter kernel: fotools comes from the first cell
     kernel = _kernel(tmp_path, python, monkeypatch)
     work = tmp_path / "empty"
     work.mkdir()
-    for docname in ("book/dead_time", "book/explorers", "book/carlson"):
+    probe = nbformat.v4.new_code_cell(
+        "import cmath, math\n"
+        "H = fo.carlson(0.5, 2)\n"
+        "print(repr(math.degrees(cmath.phase(complex(H(1j))))), fo.widgets.CarlsonExplorer)")
+    for docname in ("book/dead_time", "book/carlson"):
         path = work / f"{Path(docname).name}.ipynb"
         urllib.request.urlretrieve(f"{url}{docname}.ipynb", path)
-        nb = _execute(path, kernel)
+        full = nbformat.read(path, as_version=4)
+        code = [c for c in full.cells if c.cell_type == "code"]
+        assert "fotools-install" in code[0].metadata.get("tags", [])
+        nb = nbformat.v4.new_notebook(cells=[code[0], code[1], probe],
+                                      metadata=full.metadata)  # install, imports, probe
+        _execute(nb, kernel, work)
+        assert _errors(nb) == [], (docname, _errors(nb)[:1])
         first = "".join(o.get("text", "") for o in nb.cells[0].outputs)
         if docname == "book/dead_time":
             assert first == (f"installing fotools {book['version']} from the wheel on "
                              f"{url}_downloads/{book['wheel']}\n")
         else:
             assert first == f"fotools {book['version']} is installed: nothing to do\n"
-        errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
-                  if o.output_type == "error"]
-        assert errors == [], (docname, errors[:1])
-        figures = sum("image/png" in o.get("data", {}) for c in nb.cells
-                      if c.cell_type == "code" for o in c.outputs)
-        assert figures > 0
-        if docname == "book/explorers":  # run, each explorer is a live widget again
-            live = sum("application/vnd.jupyter.widget-view+json" in o.get("data", {})
-                       for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-            assert live == 4
+        shown = "".join(o.get("text", "") for o in nb.cells[2].outputs).split()
+        s, h = 1j, 1.0  # Carlson's iteration for s^(1/2) by hand at s = j
+        for _ in range(2):
+            h = h * (h**2 + 3 * s) / (3 * h**2 + s)
+        assert float(shown[0]) == pytest.approx(math.degrees(cmath.phase(h)), abs=1e-9)
+        assert "CarlsonExplorer" in shown[-1]
 
 
 @pytest.mark.book
 @pytest.mark.venv
-def test_the_student_zip_runs_after_its_one_install_step(tmp_path, build_dir, monkeypatch):
-    _, zpath = student.build(tmp_path / "student", build_dir=build_dir)
-    with zipfile.ZipFile(zpath) as z:
-        z.extractall(tmp_path / "unzipped")
-    folder = tmp_path / "unzipped" / "fotools-student"
-    readme = (folder / "README.md").read_text()
-    assert "    pip install -r requirements.txt\n" in readme
-    python = _venv(tmp_path / "venv")
-    _pip(python, "-r", "requirements.txt", cwd=folder)  # the README's install step
-    kernel = _kernel(tmp_path, python, monkeypatch)
-    for name in ("carlson", "dead_time"):
-        nb = _execute(folder / f"{name}.ipynb", kernel)
+def test_the_student_zip_runs_after_its_one_install_step(student_venv, fresh_runs):
+    """The student chapters of ``fresh_runs`` ran in the venv the zip's README sets up,
+    with the zip's own fotools; the explorers are live widgets there."""
+    python, _, _ = student_venv
+    where = _run(python, "import fotools; print(fotools.__file__)", python.parent)
+    assert Path(where.strip()).is_relative_to(python.parents[1])  # the venv, not src/
+    for name in ("book/carlson", "book/dead_time"):
+        nb, _, error = fresh_runs[name]
+        assert nb is not None and not error, error
         for c in nb.cells:
             if c.cell_type != "code":
                 continue
             errors = [o.ename for o in c.outputs if o.output_type == "error"]
             expected = ["NotAnsweredError"] if "fo.exercises.check(" in c.source else []
             assert errors == expected, (name, c.source[:200], errors)
+    nb, _, error = fresh_runs["book/explorers"]
+    assert nb is not None and not error, error
+    live = sum("application/vnd.jupyter.widget-view+json" in o.get("data", {})
+               for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    assert live == 4
 
 
 # ---- JupyterLab, from a generated notebook --------------------------------------------
@@ -616,12 +619,32 @@ def _paths(box) -> list[str]:
     return box.locator("path.fo-line").evaluate_all("els => els.map(e => e.getAttribute('d'))")
 
 
+def _lab_notebook(generated: Path, dest: Path) -> Path:
+    """Two explorers of the generated explorers notebook, for JupyterLab: its install and
+    import cells, Carlson's explorer and the DC-motor loop's (the chapter itself runs
+    twice in a test session, in the build and in ``fresh_runs``)."""
+    nb = nbformat.read(generated, as_version=4)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    keep = [code[0], code[1],
+            next(c for c in code if "fo.widgets.CarlsonExplorer(" in c.source),
+            next(c for c in code if "fo.widgets.LoopExplorer(fo.dc_motor()" in c.source)]
+    for c in keep:
+        c.outputs, c.execution_count = [], None
+    nb.cells = keep
+    nbformat.write(nb, dest)
+    return dest
+
+
 @pytest.mark.book
 @pytest.mark.browser
 @pytest.mark.jupyterlab
 def test_explorers_render_and_respond_in_jupyterlab_from_the_generated_notebook(
         tmp_path, site_html, chromium, lab_server, run_in_lab):
-    with lab_server(tmp_path, site_html / "book" / "explorers.ipynb") as url:
+    (tmp_path / "src").mkdir()
+    (tmp_path / "lab").mkdir()
+    notebook = _lab_notebook(site_html / "book" / "explorers.ipynb",
+                             tmp_path / "src" / "explorers.ipynb")
+    with lab_server(tmp_path / "lab", notebook) as url:
         ctx = chromium.new_context(viewport={"width": 1280, "height": 900})
         blocked = []
         ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(url)
@@ -630,7 +653,7 @@ def test_explorers_render_and_respond_in_jupyterlab_from_the_generated_notebook(
         errors = []
         page.on("pageerror", lambda e: errors.append(str(e)))
         try:
-            run_in_lab(page, url, "explorers.ipynb", ".fo-explorer", 4)
+            run_in_lab(page, url, "explorers.ipynb", ".fo-explorer", 2)
             box = page.locator(".fo-explorer").nth(0)  # Carlson's approximant
             box.scroll_into_view_if_needed()
             before = _paths(box)
@@ -641,6 +664,26 @@ def test_explorers_render_and_respond_in_jupyterlab_from_the_generated_notebook(
             assert _paths(box) != before
             # the cell the reader saw unrun said how to get the explorer
             assert page.locator(".jp-Notebook").inner_text().count("live explorer") == 0
+
+            box = page.locator(".fo-explorer").nth(1)  # the DC-motor loop
+            box.scroll_into_view_if_needed()
+            box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)
+            before = _paths(box)
+            slider = box.locator("input[type=range][data-name='K']")
+            # log slider: position 3 is K = 1e3, where the loop has a gain crossover
+            slider.evaluate("el => { el.value = '3'; el.dispatchEvent(new Event('input')); }")
+            page.wait_for_timeout(100)
+            assert _paths(box) != before
+            # the Python observer recomputes the numbers with fotools; they come back for
+            # the new state and are shown beside the browser's own
+            box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)
+            wgc_js = _numbers(box.locator(".fo-value[data-key='wgc']").inner_text())[0]
+            wgc_kernel = _numbers(box.locator(".fo-value[data-key='kernel']").inner_text())[0]
+            assert wgc_kernel == pytest.approx(wgc_js, rel=1e-5)
             assert not errors, errors
         finally:
             ctx.close()
+
+
+def _numbers(text: str) -> list[float]:
+    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]

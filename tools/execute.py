@@ -245,20 +245,23 @@ class Report:
                 f"{len(self.failed)} failed")
 
 
-def _run_one(nb_json: str, cwd: str, timeout: int, allow_errors: bool):
+def _run_one(nb_json: str, cwd: str, timeout: int, allow_errors: bool,
+             kernel_name: str | None = None):
     """Execute one notebook (JSON) in a fresh kernel; return (JSON, seconds, error text).
 
     jupyter-cache's ``single_nb_execution``, as myst-nb's ``force`` mode calls it. The
     kernel's own log is kept to errors: its start-up notice about the TCP transport
     would otherwise interleave with the progress lines (the notebook is unaffected).
+    ``kernel_name`` overrides the notebook's kernelspec (the tests' fresh venv).
     """
     import nbformat
     from jupyter_cache.executors.utils import single_nb_execution
 
     nb = nbformat.reads(nb_json, as_version=4)
+    extra = {"kernel_name": kernel_name} if kernel_name else {}
     result = single_nb_execution(nb, cwd=cwd, timeout=timeout, allow_errors=allow_errors,
                                  meta_override=True,
-                                 extra_arguments=["--IPKernelApp.log_level=ERROR"])
+                                 extra_arguments=["--IPKernelApp.log_level=ERROR"], **extra)
     error = result.exc_string if result.err is not None else ""
     return nbformat.writes(nb), result.time, error
 
@@ -267,7 +270,8 @@ def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
                  jobs: int | None = None):
     """Execute notebooks in fresh kernels, ``jobs`` (default ``os.cpu_count()``) at a time.
 
-    ``items`` maps a name to ``(notebook, working directory)``. Yields
+    ``items`` maps a name to ``(notebook, working directory)``, or to ``(notebook,
+    working directory, kernel name)`` to run it in another kernelspec. Yields
     ``(name, executed notebook or None, seconds, error text)`` as each one finishes,
     in the order of ``items`` for the start. Used by :func:`execute` and by the
     tests' fresh-kernel runs (tests/conftest.py).
@@ -288,8 +292,9 @@ def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
     os.environ["IPYTHONDIR"] = str(kernel_profile())
     try:
         with cf.ThreadPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_run_one, nbformat.writes(nb), str(cwd), timeout,
-                                   allow_errors): name for name, (nb, cwd) in items.items()}
+            futures = {pool.submit(_run_one, nbformat.writes(item[0]), str(item[1]), timeout,
+                                   allow_errors, *item[2:]): name
+                       for name, item in items.items()}
             for fut in cf.as_completed(futures):
                 name = futures[fut]
                 try:

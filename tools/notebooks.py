@@ -158,11 +158,14 @@ else:
 _GLUE_SHIM = '''\
 try:
     from myst_nb import glue
-except ImportError:  # outside the book's build: glue() only shows a value when asked to
+except ImportError:  # outside the book's build: the record myst-nb's glue() writes
     def glue(name, variable, display=True):
-        if display:
-            from IPython.display import display as _show
-            _show(variable)'''
+        from IPython.core.formatters import format_display_data
+        from IPython.display import display as _show
+        data, meta = format_display_data(variable)
+        prefix = "" if display else "application/papermill.record/"
+        _show({prefix + k: v for k, v in data.items()}, raw=True,
+              metadata={**meta, "scrapbook": {"name": name, "mime_prefix": prefix}})'''
 
 
 # ---- glue -------------------------------------------------------------------------------
