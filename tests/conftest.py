@@ -267,6 +267,72 @@ def pytest_configure(config):
     config.addinivalue_line(
         "markers", "jupyterlab: starts JupyterLab and drives a notebook headless (slow; "
         "deselect with -m 'not jupyterlab')")
+    _count_chapter_executions()
+
+
+# ---- issue 20: no chapter is executed more than twice in a test session ----------------
+# (the build, and one fresh-kernel run). Every notebook execution in this process goes
+# through nbclient (tools/execute.py's pool, the tests' own runs); each is matched to the
+# chapter whose code cells it mostly holds. A session that executes a chapter a third
+# time fails, naming it; the terminal summary lists the counts.
+
+MAX_CHAPTER_EXECUTIONS = 2
+_EXECUTIONS: dict = {}
+
+
+def chapter_of(nb, chapters: dict) -> str | None:
+    """The chapter (docname) of which ``nb`` holds at least half the code cells, or None.
+
+    ``chapters`` maps a docname to the set of its code cells' stripped sources.
+    """
+    cells = {c.source.strip() for c in nb.cells if c.cell_type == "code"}
+    best, share = None, 0.5
+    for name, code in chapters.items():
+        if code and len(cells & code) / len(code) >= share:
+            best, share = name, len(cells & code) / len(code)
+    return best
+
+
+def _count_chapter_executions():
+    import threading
+    from pathlib import Path
+
+    import jupytext
+    import nbclient
+    from nbclient.util import run_sync
+
+    root = Path(__file__).resolve().parents[1]
+    ex = load_script(root / "tools" / "execute.py")
+    chapters = {ex.docname(md, root): {c.source.strip() for c in jupytext.read(md).cells
+                                       if c.cell_type == "code"}
+                for md in ex.chapters(root)}
+    lock = threading.Lock()
+    original = nbclient.NotebookClient.async_execute
+
+    async def counted(self, *args, **kwargs):
+        name = chapter_of(self.nb, chapters)
+        if name is not None:
+            with lock:
+                _EXECUTIONS[name] = _EXECUTIONS.get(name, 0) + 1
+        return await original(self, *args, **kwargs)
+
+    # execute is run_sync(async_execute), bound when the class was made: wrap both
+    nbclient.NotebookClient.async_execute = counted
+    nbclient.NotebookClient.execute = run_sync(counted)
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _EXECUTIONS:
+        counts = ", ".join(f"{k.split('/')[-1]} {v}" for k, v in sorted(_EXECUTIONS.items()))
+        terminalreporter.write_line(f"chapter executions in this session: {counts}")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    over = {k: v for k, v in _EXECUTIONS.items() if v > MAX_CHAPTER_EXECUTIONS}
+    if over:
+        print(f"\nFAILED: chapters executed more than {MAX_CHAPTER_EXECUTIONS} times in one "
+              f"session (issue 20): {over}")
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
 def _skip_or_fail(reason: str):

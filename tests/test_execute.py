@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import load_script
+from conftest import chapter_of, load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 ex = load_script(ROOT / "tools" / "execute.py")
@@ -271,3 +271,26 @@ def test_a_plain_jupyter_book_build_with_agg_shows_the_figures(probe_book, tmp_p
     assert 'id="fig-probe"' in page and "<img" in page
     assert _shown((tmp_path / "out" / "_build" / "html" / "book" / "a.html").read_text()) == \
         "The probe constant is 1.250"
+
+
+def test_the_execution_count_knows_a_chapter_by_its_code_cells():
+    """conftest counts chapter executions (at most 2 a session): a chapter's notebook, or
+    one with answer cells in place of a few solutions, is that chapter; a notebook of a
+    few of its cells (JupyterLab's two explorers) is none."""
+    import jupytext
+
+    chapters = {ex.docname(md, ROOT): {c.source.strip() for c in jupytext.read(md).cells
+                                       if c.cell_type == "code"}
+                for md in ex.chapters(ROOT)}
+    for md in ex.chapters(ROOT):
+        nb = jupytext.read(md)
+        assert chapter_of(nb, chapters) == ex.docname(md, ROOT)
+        code = [c for c in nb.cells if c.cell_type == "code"]
+        if len(code) >= 4:  # a student edition: a quarter of the cells are answers now
+            for c in code[: len(code) // 4]:
+                c.source = "# your answer here"
+            assert chapter_of(nb, chapters) == ex.docname(md, ROOT)
+    nb = jupytext.read(ROOT / "book" / "explorers.md")
+    nb.cells = [c for c in nb.cells if c.cell_type == "code"
+                and ("CarlsonExplorer(" in c.source or "LoopExplorer(fo.dc_motor()" in c.source)]
+    assert len(nb.cells) == 2 and chapter_of(nb, chapters) is None
