@@ -33,6 +33,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _validate as _v
+from .carlson import carlson_polynomials
 from .fractional import ExactLoop, FractionalFactor, _num_den, _polyval_range
 from .simulate import closed_loop_steps
 
@@ -659,20 +660,6 @@ def _dc_gain(system):
     return float(num[-1] / den[-1])
 
 
-def _carlson_polys(p: int, n: int):
-    """Carlson's iteration for H^p = s, exact: (num, den) ascending Fractions, den monic."""
-    G = [Fraction(0), Fraction(1)]
-    num, den = [Fraction(1)], [Fraction(1)]
-    for _ in range(n):
-        nump, denp = _ppow(num, p), _ppow(den, p)
-        gd = _pmul(G, denp)
-        new_num = _pmul(num, _padd(_pscale(nump, p - 1), _pscale(gd, p + 1)))
-        new_den = _pmul(den, _padd(_pscale(nump, p + 1), _pscale(gd, p - 1)))
-        lead = new_den[-1]
-        num, den = [c / lead for c in new_num], [c / lead for c in new_den]
-    return num, den
-
-
 def _carlson_zpk(q: float, n: int, about: float):
     """Zeros, poles, gain of Carlson's approximant of s^q centred at ``about`` rad/s.
 
@@ -712,9 +699,10 @@ def _carlson_roots(p: int, n: int):
             f"n = {n} gives a Carlson approximant of s^(1/{p}) of order {order}, above the "
             f"{_REALISE_MAX_ORDER} that realise factors in bounded time (its roots are found in "
             "50-digit arithmetic); lower n (or use a q with a smaller denominator)")
-    num, den = _carlson_polys(p, n)
+    # Carlson's iteration for H^p = s, exact (fotools.carlson): ascending coefficients
+    num, den = (tuple(reversed(c)) for c in carlson_polynomials(Fraction(1, p), n)[:2])
     po, pk = _roots(den)
-    ratio = num[-1] / den[0]
+    ratio = Fraction(num[-1], den[0])
     if all(a == ratio * b for a, b in zip(num, reversed(den), strict=True)):
         # centred at 1 rad/s the numerator is the denominator reversed: zeros = 1/poles
         return 1.0 / po, po, float(num[-1]) / pk
@@ -829,28 +817,3 @@ def _errors(system, loop: ExactLoop, w):
     gain_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
     phase_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
     return gain_db, phase_deg
-
-
-def _padd(a, b):
-    n = max(len(a), len(b))
-    return [(a[i] if i < len(a) else 0) + (b[i] if i < len(b) else 0) for i in range(n)]
-
-
-def _pmul(a, b):
-    out = [Fraction(0)] * (len(a) + len(b) - 1)
-    for i, x in enumerate(a):
-        if x:
-            for j, y in enumerate(b):
-                out[i + j] += x * y
-    return out
-
-
-def _pscale(a, k):
-    return [k * x for x in a]
-
-
-def _ppow(a, p):
-    out = [Fraction(1)]
-    for _ in range(p):
-        out = _pmul(out, a)
-    return out
