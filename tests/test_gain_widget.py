@@ -1,10 +1,11 @@
 """fotools.widgets.GainExplorer: the Python side, and the vectors its JS simulation is tested on.
 
-The front end (src/fotools/widgets/gain.js) re-runs fotools.closed_loop_step in the
-page. ``node --test tests/js/gain.test.mjs`` checks it against
-tests/data/gain_vectors.json, which this module generates from fotools
-(``python tests/test_gain_widget.py`` rewrites it; ``test_gain_vectors_are_current``
-regenerates it and compares with the checked-in file).
+The front end (src/fotools/widgets/gain.js, simulating with simulate.js on
+linalg.js) re-runs fotools.closed_loop_step in the page.
+``node --test tests/js/gain.test.mjs`` checks it against tests/data/gain_vectors.json,
+which this module generates from fotools (``python tests/test_gain_widget.py``
+rewrites it; ``test_gain_vectors_are_current`` regenerates it and compares with the
+checked-in file).
 """
 
 from __future__ import annotations
@@ -121,8 +122,9 @@ def test_gain_vectors_are_current():
 
 
 def test_js_gain_simulation_matches_fotools_under_node(node):
-    """Runs ``node --test tests/js/gain.test.mjs``: gain.js against the vectors, to 1e-9."""
-    run_node_tests(node, "gain.test.mjs")
+    """Runs ``node --test`` on tests/js/gain.test.mjs (simulate.js and gain.js against the
+    vectors, to 1e-9) and tests/js/linalg.test.mjs (linalg.js against closed forms)."""
+    run_node_tests(node, "gain.test.mjs", "linalg.test.mjs")
 
 
 # ---- the Python side -------------------------------------------------------------

@@ -4,7 +4,9 @@ Each explorer is an :class:`anywidget.AnyWidget`. Its front end is a
 self-contained ES module (no imports; see :mod:`fotools.widgets._esm`) that
 draws SVG from closed-form complex responses, so it stays live on the static
 site where no kernel runs. The math lives in ``fomath.js``, a port of the
-fotools formulas that ``tests/js`` checks against fotools on shared vectors.
+fotools formulas that ``tests/js`` checks against fotools on shared vectors; the
+gain explorer's step responses in ``simulate.js`` (on ``linalg.js``); the
+controls and SVG helpers in ``ui.js``.
 
 A chapter embeds one in one line::
 

@@ -32,7 +32,8 @@ export function contrast(a, b) {
   return (hi + 0.05) / (lo + 0.05);
 }
 
-function svgEl(tag, attrs = {}) {
+/** An SVG element with the given attributes (the one SVG helper of every explorer). */
+export function svgEl(tag, attrs = {}) {
   const e = document.createElementNS(SVG, tag);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
   return e;
@@ -85,7 +86,7 @@ export function linTicks(lo, hi, count = 5) {
   return out;
 }
 
-/** SVG path data for a polyline (x log-scaled); non-finite points break the line. */
+/** SVG path data for a polyline through (sx(x[i]), sy(y[i])); non-finite points break the line. */
 export function pathData(x, y, sx, sy) {
   let d = "";
   let pen = false;
