@@ -10,7 +10,7 @@ HTML   := _build/html
 help:
 	@echo "make book   build the HTML book into $(HTML), executing every chapter"
 	@echo "make test   run the unit tests, doctests, book build and browser tests"
-	@echo "make check  the quick tier: unit, doctest, property and JS tests (no book, no browser)"
+	@echo "make check  the quick tier: unit, doctest, property and JS tests and the JS lint (no book, no browser)"
 	@echo "make lab    open JupyterLab on the generated chapter notebooks (SRC=1: the .md sources)"
 	@echo "make bench  build the book, then write the benchmark report _build/bench.md"
 	@echo "make serve  serve the built book on 127.0.0.1 (builds it if needed)"
@@ -30,13 +30,20 @@ $(STAMP): requirements.txt constraints.txt pyproject.toml
 book: $(STAMP)
 	$(BIN)/python tools/build_book.py
 
-test: $(STAMP)
+# the pinned npm packages (package-lock.json): the site's loaders, axe-core, ESLint;
+# without npm the tests that need them skip and say why
+NODE_STAMP := node_modules/.package-lock.json
+
+$(NODE_STAMP): package.json package-lock.json
+	npm ci --ignore-scripts --no-audit --no-fund || echo "npm ci failed (or npm is missing): the JS lint and the vendored loaders are not tested"
+
+test: $(STAMP) $(NODE_STAMP)
 	$(BIN)/python -m pytest
 
 # the quick tier: everything but the book build, the notebook runs and the browser,
 # spread over the cores (pytest-xdist; make test stays in one process, so that the
 # book is built once for all its consumers)
-check: $(STAMP)
+check: $(STAMP) $(NODE_STAMP)
 	$(BIN)/python -m pytest -n auto -m "not book and not browser and not jupyterlab"
 
 # The generated notebooks (what a reader downloads: values filled in, no raw MyST) are

@@ -86,7 +86,7 @@ export function polyder(coeffs) {
 /** Roots of a real polynomial: exact zeros at the origin, closed forms up to degree 2,
  * Durand-Kerner beyond (the explorers' plants and controllers are of low order). */
 export function polyRoots(coeffs) {
-  let c = coeffs.slice();
+  const c = coeffs.slice();
   while (c.length && c[0] === 0) c.shift();
   const roots = [];
   while (c.length > 1 && c[c.length - 1] === 0) {
