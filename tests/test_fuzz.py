@@ -10,6 +10,12 @@ Each call must, within a per-call time limit, either
   inf/NaN results, listed in ``NONFINITE_OK``), or
 * raise ``ValueError`` or ``TypeError`` whose message names the parameter.
 
+Then each public function (``INVARIANTS``, keyed by name) is called with valid but
+extreme values, and its result must pass the invariants its docstring documents,
+checked against an independent reference where there is one; every other public name
+is listed in ``NOTHING_TO_CHECK`` with the reason (modules, constants, exceptions,
+result classes).
+
 The time limit (``LIMIT_S``, SIGALRM) is a hang detector, not a speed target. The
 hypothesis profile is fixed and derandomized, so the suite is reproducible and bounded
 (``MAX_EXAMPLES`` per entry point).
@@ -1065,8 +1071,10 @@ def _inv_alpha_search(draw, name):
 # ---- rational approximations of s^q ----
 
 #: Phase error at the band centre, in degrees per unit |q|, for orders 3-4 (Carlson 2-3)
-#: over a band two decades either side: Oustaloup's is documented (|q|(0.57 + ripple));
-#: the others are the measured envelope over q in (-1, 1) and centres 1e-4..1e4 rad/s
+#: over a band two decades either side: Oustaloup's is documented (the edge error,
+#: |q| 0.57 deg two decades inside each edge, from both edges at the centre: 1.15 |q|, and a
+#: ripple that is small at 2-4 pairs per decade); the others are the measured envelope over
+#: q in (-1, 1) and centres 1e-4..1e4 rad/s
 #: (Matsuda interpolates on the real axis and the refined filter is fitted at the edges,
 #: so neither is exact at the centre).
 _CENTRE_TOL = {"carlson": 0.5, "oustaloup": 1.2, "refined-oustaloup": 16.0, "matsuda": 20.0,
@@ -1136,9 +1144,9 @@ def _inv_single_stage(draw, name):
     delta = draw(st.floats(-3.0, 3.0).filter(lambda d: abs(d) > 1e-9))
     q_max = draw(st.floats(0.05, 1.0))
     stage = _run(fo.single_stage_shaper, sigma, delta, q_max=q_max)
-    reach = _run(fo.shaper_reachable, sigma, delta, stages=1, q_max=q_max)
-    assert np.asarray(reach).dtype == bool
     if name == "shaper_reachable":
+        reach = _run(fo.shaper_reachable, sigma, delta, stages=1, q_max=q_max)
+        assert np.asarray(reach).dtype == bool
         assert bool(np.all(reach)) == (stage is not None), (sigma, delta, stage, reach)
         return
     if stage is None:
