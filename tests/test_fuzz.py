@@ -933,6 +933,9 @@ def _inv_step_metrics(draw, name):
     assert m.overshoot_pct == pytest.approx(100 * math.exp(-math.pi * zeta / math.sqrt(
         1 - zeta**2)), abs=100 * (wd * (t[1] - t[0])) ** 2)
     assert m.peak_time == pytest.approx(math.pi / wd, abs=2 * (t[1] - t[0]))
+    # measured in the step's direction: the mirrored response has the same metrics
+    assert _run(fo.step_metrics, t, -y, -final, settle_tol=0.02)[:3] == pytest.approx(
+        tuple(m)[:3], nan_ok=True)
     outside = np.abs(y - final) > 0.02 * abs(final)
     last = t[np.nonzero(outside)[0][-1] + 1] if outside.any() else t[0]
     assert m.settling_time == pytest.approx(last, abs=t[1] - t[0])

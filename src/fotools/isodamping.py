@@ -420,10 +420,11 @@ def step_metrics(t, y, final_value, *, settle_tol=0.02, y_left=None) -> StepMetr
     Returns
     -------
     StepMetrics
-        Overshoot is :math:`100 (\\max y - y_\\infty)/|y_\\infty|`, at least 0;
-        the settling time is the first sample after which ``y`` stays within
-        the band (NaN if it leaves it at the last sample); the peak time is
-        the time of the maximum, NaN when there is no overshoot.
+        Overshoot is :math:`100 (\\max y - y_\\infty)/|y_\\infty|`, at least 0,
+        measured in the direction of the step (for :math:`y_\\infty < 0`, of
+        :math:`-y`); the settling time is the first sample after which ``y``
+        stays within the band (NaN if it leaves it at the last sample); the peak
+        time is the time of the maximum, NaN when there is no overshoot.
 
     Examples
     --------
