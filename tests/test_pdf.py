@@ -1,17 +1,21 @@
 """`make pdf`: every chapter printed by headless Chromium, joined into one PDF.
 
 Checks that the pages are not blank (rendered with pdftoppm) and that the
-equations are typeset, not left as raw LaTeX (no ``\\frac`` in the text layer).
+equations are typeset, not left as raw LaTeX (no ``\\frac`` in the text layer);
+and that ``make book`` after ``make pdf`` (the Pages workflow's order) publishes the
+PDF in the site and links it from every page.
 """
 
 import os
 import shutil
 import subprocess
 import sys
+from html.parser import HTMLParser
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import load_script, toc_pages
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.browser
@@ -57,6 +61,46 @@ def test_equations_are_typeset(book_pdf):
     assert "Routh" in text and "Carlson" in text
     assert "\\frac" not in text, "raw LaTeX in the PDF: MathJax did not typeset the page"
     assert "$$" not in text
+
+
+@pytest.fixture(scope="module")
+def book_after_pdf(book_pdf):
+    """``make book`` again on the session's build after ``make pdf`` (book_pdf): the
+    chapters come from the cache, and Sphinx writes every page again because the PDF
+    appeared (``book/_ext/fotools_downloads.py``), though no source changed."""
+    proc = load_script(ROOT / "tools" / "build_book.py").build()
+    assert proc.returncode == 0, proc.stdout[-3000:]
+    assert not proc.execution.executed, "nothing changed, yet chapters were executed"
+    return ROOT / "_build" / "html"
+
+
+class _PdfButton(HTMLParser):
+    """The ``href`` of the theme's download-menu entry for the PDF, if it is a link."""
+
+    def __init__(self):
+        super().__init__()
+        self.found = []  # (tag, href) of every element with the button's class
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if "btn-download-pdf-button" in (attrs.get("class") or "").split():
+            self.found.append((tag, attrs.get("href")))
+
+
+def test_make_book_after_make_pdf_links_the_pdf_from_every_page(book_after_pdf, book_pdf):
+    site_copy = book_after_pdf / book_pdf.name
+    assert site_copy.read_bytes() == book_pdf.read_bytes(), "the site's PDF is not the print"
+    pages = toc_pages()
+    assert len(pages) >= 10
+    for page in pages:
+        html = book_after_pdf / f"{page}.html"
+        parser = _PdfButton()
+        parser.feed(html.read_text(encoding="utf-8"))
+        assert len(parser.found) == 1, f"{page}: {parser.found}"
+        tag, href = parser.found[0]
+        assert tag == "a" and href, f"{page}: the .pdf entry is a {tag}, not a link"
+        target = (html.parent / href).resolve()
+        assert target == site_copy.resolve(), f"{page}: links {href}, not the book's PDF"
 
 
 def _print(args, name):

@@ -28,7 +28,11 @@ The theme's ``.pdf`` entry opens the browser's print dialog for one page. When
 the printed book exists (``make pdf`` writes ``_build/pdf/fotools-book.pdf``
 next to the site), the build copies it into the site as ``fotools-book.pdf``
 and that entry of every page becomes a link to it. The Pages workflow runs
-``make pdf`` before ``make book``, so the published site carries the PDF.
+``make pdf`` before ``make book``, so the published site carries the PDF. Whether
+the PDF exists is a configuration value (``fotools_printed_book``) that rebuilds
+the HTML: when it changes, Sphinx writes every page again even if no source
+changed (a ``make book`` right after ``make pdf`` would otherwise copy the PDF
+but link it from no page). Without the PDF, an older copy in the site is removed.
 """
 
 from __future__ import annotations
@@ -54,6 +58,11 @@ def printed_book(outdir) -> Path | None:
     return pdf if pdf.is_file() else None
 
 
+def _note_printed_book(app, config):
+    # an "html" value: a change makes the html builder write every page again (.buildinfo)
+    config.fotools_printed_book = PDF_NAME if printed_book(app.outdir) else ""
+
+
 def _link_pdf(app, pagename, templatename, context, doctree):
     if printed_book(app.outdir) is None:
         return
@@ -68,9 +77,13 @@ def _link_pdf(app, pagename, templatename, context, doctree):
 
 
 def _copy_pdf(app, exception):
-    pdf = printed_book(app.outdir)
-    if exception is None and app.builder.format == "html" and pdf is not None:
-        shutil.copy2(pdf, Path(app.outdir) / PDF_NAME)
+    if exception is not None or app.builder.format != "html":
+        return
+    pdf, site_copy = printed_book(app.outdir), Path(app.outdir) / PDF_NAME
+    if pdf is not None:
+        shutil.copy2(pdf, site_copy)
+    else:  # no page links it now
+        site_copy.unlink(missing_ok=True)
 
 
 @functools.cache
@@ -254,6 +267,8 @@ def setup(app):
     # after sphinx-book-theme's launch buttons (priority 501)
     app.connect("html-page-context", _colab_to_published, priority=900)
     app.connect("build-finished", _write_notebooks)
+    app.add_config_value("fotools_printed_book", "", "html", types=[str])
+    app.connect("config-inited", _note_printed_book)
     # after sphinx-book-theme has built them (priority 501)
     app.connect("html-page-context", _link_pdf, priority=600)
     app.connect("build-finished", _copy_pdf)
