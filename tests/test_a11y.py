@@ -13,8 +13,10 @@ readers of every kind.
   are polite live regions, radio groups are named, colours have their contrast in both
   colour modes, tick labels keep a legible size on a 390 px phone, a slider that cannot
   move is hidden with a reason, and log sliders reach their round ends.
-* The kernels' figure check (``book/_ext/fotools_figures.py``) found no text outside
-  its figure or axes in any chapter.
+* The kernels' figure check (``book/_ext/fotools_figures.py``) recorded every figure
+  the chapters show: no text outside its figure or axes, every axis labelled (with its
+  unit where it has one), and no step-response plot whose time axis runs on long after
+  every response has settled.
 
 Where Chromium or Node is missing the browser tests skip with the reason; under
 CI=true they fail.
@@ -421,16 +423,138 @@ def test_the_figure_check_finds_what_it_should():
     assert check(fig3) == ["an axes has no y-axis label"]
 
 
-def test_no_text_outside_a_figure_or_its_axes(site_html):
-    # the kernels' figure check leaves its findings as outputs of the executed notebooks
-    # (cached with them); that it ran at all shows in the 2x figures tested above
+MAX_FLAT_TAIL = 0.4
+"""At most this share of a time axis may lie after every plotted response has settled
+(within 2 %): the chapters end their axes at 1.5x the slowest settling time."""
+
+# a label that names one of these quantities carries its unit, e.g. "time t (s)"
+UNITS = [(re.compile(r"\btime\b|^t\b"), re.compile(r"\(s\)")),
+         (re.compile(r"\bfrequency\b|\bomega\b|^\$\\omega\$|\bcrossover\b"),
+          re.compile(r"\(rad/s\)")),
+         (re.compile(r"\bphase\b|\bmargin\b"), re.compile(r"\((deg|rad)\)")),
+         (re.compile(r"\bmagnitude\b"), re.compile(r"\(dB\)"))]
+
+
+def _missing_unit(label: str) -> bool:
+    return any(name.search(label) and not unit.search(label) for name, unit in UNITS)
+
+
+def test_the_figure_check_measures_labels_and_flat_tails():
+    """axes_report on figures with known labels and settling times; settled_at against
+    python-control's step_info (an independent implementation of the 2 % settling time)."""
+    import control as ct
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    mod = load_script(ROOT / "book" / "_ext" / "fotools_figures.py")
+    t = np.linspace(0.0, 30.0, 3001)
+    resp = ct.step_response(ct.tf([1.0], [1.0, 0.8, 1.0]), t)  # zeta 0.4, wn 1 rad/s
+    y = np.squeeze(resp.outputs)
+    reference = ct.step_info(y, t)["SettlingTime"]  # final value: the last sample
+    assert mod.settled_at(t, y) == pytest.approx(reference, abs=0.011)  # one sample
+    assert 8.0 < reference < 10.0  # 4 / (zeta wn) = 10 s is the envelope's estimate
+    fig, (a, b) = plt.subplots(1, 2, figsize=(6, 2.5), layout="constrained")
+    a.plot(t, y, label="y")
+    a.plot(t, 1.0 - np.exp(-t), label="first order")  # settles at ln 50 = 3.9 s
+    a.plot([0, 30], [1.02, 1.02], "k:")  # a guide: two points, not a response
+    a.axhline(1.0, color="0.5")  # axes coordinates in x: not a response
+    a.plot(t[::100], y[::100], "o")  # markers only: not a response
+    a.set(xlabel="time t (s)", ylabel="output y", xlim=(0.0, 30.0))
+    b.semilogx(np.logspace(-2, 2, 50), np.linspace(0, 90, 50))
+    b.set(xlabel="frequency (rad/s)")
+    first, second = mod.axes_report(fig)
+    assert first["settled"] == pytest.approx(reference, abs=0.011)
+    assert first["flat_tail"] == pytest.approx(1 - first["settled"] / 30.0)
+    assert (second["xlabel"], second["ylabel"], second["flat_tail"]) == \
+        ("frequency (rad/s)", "", None)
+    a.set_xlim(0.0, np.ceil(1.5 * reference))  # as the chapters do
+    assert mod.axes_report(fig)[0]["flat_tail"] < MAX_FLAT_TAIL
+    rec = mod.figure_record(fig)
+    assert rec["problems"] == ["an axes has no y-axis label"]
+    assert _missing_unit("time (t)") and _missing_unit("phase") and not _missing_unit("y")
+    assert not _missing_unit("phase at 1 rad/s (deg)")
+
+
+def test_the_figure_checks_examples():
+    import doctest
+
+    mod = load_script(ROOT / "book" / "_ext" / "fotools_figures.py")
+    result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted >= 20 and result.failed == 0, result
+
+
+def test_the_downloadable_notebook_keeps_the_figure_not_its_record():
+    import nbformat
+
+    nbconv = load_script(ROOT / "tools" / "notebooks.py")
+    mime = load_script(ROOT / "book" / "_ext" / "fotools_figures.py").MIME
+    cell = nbformat.v4.new_code_cell("fig, ax = plt.subplots()")
+    record = {"figure": [], "problems": [], "axes": []}
+    cell.outputs = [nbformat.v4.new_output("display_data", data={
+                        "image/png": "iVBOR", "text/plain": "<Figure>", mime: record}),
+                    nbformat.v4.new_output("display_data", data={mime: [record]})]
+    nb = nbformat.v4.new_notebook(metadata={"kernelspec": {
+        "name": "python3", "display_name": "Python 3", "language": "python"}})
+    nb.cells = [cell]
+    out = nbconv.convert(nb, links=nbconv.Links(docname="book/x"))
+    assert [o.get("data") for c in out.cells for o in c.get("outputs", [])] == \
+        [{"image/png": "iVBOR", "text/plain": "<Figure>"}]
+
+
+def _figure_records(site_html):
+    """(chapter, figure name, record) for every figure output of the executed chapters."""
     import nbformat
 
     mime = load_script(ROOT / "book" / "_ext" / "fotools_figures.py").MIME
     executed = sorted((Path(site_html).parent / "jupyter_execute").rglob("*.ipynb"))
     assert len(executed) >= 10, executed
-    problems = [(nb.name, p) for nb in executed
-                for cell in nbformat.read(nb, as_version=4).cells if cell.cell_type == "code"
-                for out in cell.get("outputs", []) if mime in out.get("data", {})
-                for p in out["data"][mime]]
+    found = []
+    for nb in executed:
+        for cell in nbformat.read(nb, as_version=4).cells:
+            if cell.cell_type != "code":
+                continue
+            name = cell.metadata.get("mystnb", {}).get("figure", {}).get("name", "")
+            for out in cell.get("outputs", []):
+                data = out.get("data", {})
+                if "image/png" in data or mime in data:
+                    found.append((nb.stem, name, data.get(mime)))
+    return found
+
+
+def test_every_figure_was_checked(site_html):
+    # the record rides on the figure's own output, next to its PNG: a figure without it
+    # was shown by a kernel without the check, and the tests below would pass vacuously
+    records = _figure_records(site_html)
+    assert len(records) >= 30, len(records)
+    unchecked = [(nb, name) for nb, name, rec in records if rec is None]
+    assert not unchecked, unchecked
+
+
+def test_no_text_outside_a_figure_or_its_axes(site_html):
+    problems = [(nb, name, p) for nb, name, rec in _figure_records(site_html) if rec
+                for p in (rec if isinstance(rec, list) else rec["problems"])]
     assert not problems, "\n".join(json.dumps(p) for p in problems[:20])
+
+
+def test_every_axis_has_a_label_with_its_unit(site_html):
+    axes = [(nb, name, a) for nb, name, rec in _figure_records(site_html) if rec
+            for a in rec["axes"]]
+    assert len(axes) >= 35, len(axes)
+    unlabelled = [(nb, name, axis) for nb, name, a in axes for axis in ("xlabel", "ylabel")
+                  if a[axis] == ""]
+    assert not unlabelled, unlabelled
+    no_unit = [(nb, name, a[axis]) for nb, name, a in axes for axis in ("xlabel", "ylabel")
+               if a[axis] and _missing_unit(a[axis])]
+    assert not no_unit, no_unit
+
+
+def test_step_plots_end_soon_after_every_response_settles(site_html):
+    timed = [(nb, name, a) for nb, name, rec in _figure_records(site_html) if rec
+             for a in rec["axes"] if a["flat_tail"] is not None]
+    # the step plots of the approximation, dead-time, DC-motor, comparison and
+    # fractional chapters, and the gain explorers' static views
+    assert len(timed) >= 10, [(nb, name) for nb, name, _ in timed]
+    flat = [(nb, name, a["title"], f"settled at {a['settled']:.3g} s of {a['xlim']}: "
+             f"last {a['flat_tail']:.0%} flat") for nb, name, a in timed
+            if a["flat_tail"] > MAX_FLAT_TAIL]
+    assert not flat, "\n".join(map(str, flat))

@@ -112,6 +112,8 @@ sphinx:
     fotools_execute: book/_ext
   config:
     nb_execution_raise_on_error: true
+    # every figure's output carries the figure check's record, as in _config.yml
+    suppress_warnings: ["mystnb.unknown_mime_type"]
 """
 
 TOC = """\

@@ -392,8 +392,10 @@ class _Converter:
         data = out.get("data")
         if data is None:
             return out
-        if FIGURE_CHECK_MIME in data:
-            return None  # the build's figure check (book/_ext/fotools_figures.py), not for readers
+        if FIGURE_CHECK_MIME in data:  # the build's figure check (book/_ext/fotools_figures.py)
+            del data[FIGURE_CHECK_MIME]  # is not for readers; the figure it rides on is
+            if not data:
+                return None
         if _WIDGET_MIME in data:
             plain = str(data.get("text/plain", ""))
             m = re.search(r"(\w+) object at", plain) or re.match(r"\s*([\w.]+)\(", plain)
