@@ -27,7 +27,7 @@ import numpy as np
 import traitlets as t
 
 from .. import _validate as _v
-from ..isodamping import _dc_gain, overshoot_spread
+from ..isodamping import _dc_gain, overshoot_spread, step_metrics
 from ..simulate import (
     UnstableLoopWarning,
     _DelayChar,
@@ -263,12 +263,15 @@ class GainExplorer(Explorer):
         """Static view: both step responses at the current gain, faint at the ends of the range.
 
         For readers without JavaScript; unstable responses are not drawn (the
-        legend says so). Returns the matplotlib Axes.
+        legend says so). The time axis ends at 1.5 times the slowest drawn
+        response's 2 % settling time, rounded up to a whole second (at most
+        ``t_final``). Returns the matplotlib Axes.
         """
         import matplotlib.pyplot as plt
 
         ax = ax if ax is not None else plt.figure(figsize=(6.4, 3.4)).add_subplot()
         ends = (GAIN_LIMITS["K_min"], GAIN_LIMITS["K_max"])
+        settled = []
         for i, loop in enumerate(self.loops):
             color = ("C0", "C2")[i]  # as the page (gain.js LOOP_COLORS)
             rels = (ends[0], self.K, ends[1])
@@ -288,8 +291,11 @@ class GainExplorer(Explorer):
                     continue
                 ax.plot(sweep.t, sweep.y[j], color=color, lw=1.8 if j == 1 else 0.8,
                         alpha=1.0 if j == 1 else 0.35, label=labels[j])
+                settled.append(step_metrics(sweep.t, sweep.y[j], 1.0).settling_time)
+        if settled:
+            ax.set_xlim(0.0, min(math.ceil(1.5 * max(settled)), self._t_final))
         ax.set_xlabel("t (s)")
-        ax.set_ylabel("y")
+        ax.set_ylabel("output y")
         ax.set_ylim(0, 2)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small")
