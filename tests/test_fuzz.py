@@ -120,6 +120,7 @@ CALLS = {
     "approximation_error": ((0.5, fo.approximate(0.5, method="oustaloup", band=(0.01, 100.0),
                                                   order=2)), {"band": (0.1, 10.0), "points": 101}),
     "FopidLoop": ((fo.exact_loop(_LAG), 1.0, 0.5, 0.5, 0.1, 0.5), {}),
+    "as_loop": ((_LAG,), {}),
     "fopid_loop": ((_LAG, 1.0, 0.5, 0.5, 0.1, 0.5), {}),
     "fopid_controller": ((fo.monje_tuning(_PLANT2, wgc=1.0, pm_deg=60.0, A_db=-5.0, B_db=-10.0,
                                           grid=11),), {"order": 2, "band": (0.01, 100.0)}),
@@ -148,7 +149,7 @@ NOT_ENTRY_POINTS = {
     "RouthConditions", "CrossoverEstimate", "MarginalGain", "AlphaSearch", "OustaloupZpk",
     "DesignResiduals", "FlatPhaseDesign", "OffsetStagesLoop", "ShaperStage", "ShaperTargets",
     "APPROXIMATION_METHODS", "ApproximationError", "ApproximationZpk", "FopidDesign",
-    "FractionalStep", "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness",
+    "FractionalStep", "Loop", "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness",
 }
 
 #: Entry points whose documented results include inf or NaN (K_m = inf: stable for every

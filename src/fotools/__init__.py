@@ -53,7 +53,6 @@ from .design import (
     DesignResiduals,
     DesignWarning,
     FlatPhaseDesign,
-    OffsetStagesLoop,
     ShaperStage,
     ShaperTargets,
     flat_phase,
@@ -64,7 +63,6 @@ from .design import (
 from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
 from .fopid import (
     FopidDesign,
-    FopidLoop,
     fopid_controller,
     fopid_loop,
     monje_tuning,
@@ -85,6 +83,7 @@ from .isodamping import (
     realise,
     step_metrics,
 )
+from .loops import FopidLoop, Loop, OffsetStagesLoop, as_loop
 from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
 from .oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .plants import DeadTimePlant, dc_motor, foptd
@@ -183,6 +182,8 @@ __all__ = [
     "FractionalFactor",
     "exact_frd",
     "exact_loop",
+    "Loop",
+    "as_loop",
     "fractional_response",
     "ClosedLoopModes",
     "closed_loop_modes",

@@ -89,7 +89,8 @@ import mpmath
 import numpy as np
 
 from . import _validate as _v
-from .isodamping import _carlson_zpk, _zpk_ss
+from ._statespace import zpk_ss
+from .isodamping import _carlson_zpk
 from .oustaloup import oustaloup_zpk
 
 __all__ = [
@@ -231,7 +232,7 @@ def approximate(q, *, method, band, order):
         num = h.gain * np.real(np.poly(h.zeros)) if h.zeros.size else np.array([h.gain])
         den = np.real(np.poly(h.poles)) if h.poles.size else np.array([1.0])
         return ct.tf(num, den)
-    return _zpk_ss(h.zeros, h.poles, h.gain)
+    return zpk_ss(h.zeros, h.poles, h.gain)
 
 
 def approximation_error(q, approximation, *, band, points=801) -> ApproximationError:

@@ -39,7 +39,7 @@ shaper :math:`K(s^q + a)` of eq. 9 with :math:`q = 0.66`, :math:`a = 1`,
 * ``"first_order"`` -- with :math:`1/\mathrm{offset\_shaper}(0.66, 1)`, the
   first-order realisation of eq. 9 inverted (the paper's Fig. 3);
 * ``"exact"`` -- with the exact :math:`1/((j\omega)^{0.66} + 1)`
-  (:class:`OffsetShapedLoop`);
+  (:class:`~fotools.loops.OffsetShapedLoop`);
 * ``"carlson1"``, ``"carlson2"``, ``"carlson3"`` -- with
   :math:`1/(H_n(s) + 1)`, :math:`H_n` Carlson's n-step approximant of
   :math:`s^{2/3}` at 1 rad/s (:func:`fotools.carlson_polynomials`; 0.66 is
@@ -66,15 +66,13 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
+from ._statespace import zpk_ss
 from .carlson import carlson_polynomials
 from .controllers import pid
-from .fractional import ExactLoop, FractionalFactor, _root_angle, exact_loop
+from .fractional import ExactLoop, FractionalFactor, exact_loop
 from .isodamping import (
     FlatBand,
     OvershootSpread,
-    _series,
-    _tf_ss,
-    _zpk_ss,
     flat_band,
     gain_crossover,
     overshoot_spread,
@@ -82,6 +80,7 @@ from .isodamping import (
     phase_slope,
     realise,
 )
+from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop  # the loop classes live in loops
 from .plants import dc_motor, foptd
 from .shapers import offset_shaper, shifted_shaper
 from .simulate import UnstableLoopWarning, closed_loop_steps
@@ -92,8 +91,6 @@ __all__ = [
     "FLAT_TOL_DEG",
     "DC_MOTOR_VARIANTS",
     "FOPTD_VARIANTS",
-    "OffsetShapedLoop",
-    "ZpkShapedLoop",
     "LoopCase",
     "dc_motor_controller",
     "foptd_controller",
@@ -117,168 +114,6 @@ FOPTD_VARIANTS = ("pid", "first_order", "exact", "carlson1", "carlson2", "carlso
 _CARLSON_N_DC = 2  # Carlson iterations used to simulate the exact eq. 21 cascade
 
 
-class _Derived:
-    """Evaluation methods shared by loops built on an ExactLoop ``base``."""
-
-    @property
-    def delay(self) -> float:
-        """Dead time of the loop in s."""
-        return self.base.delay
-
-    def phase_deg(self, omega) -> np.ndarray:
-        """Continuous phase in degrees."""
-        return np.degrees(self.phase_rad(omega))
-
-    def magnitude(self, omega) -> np.ndarray:
-        """Magnitude at ``omega``."""
-        return np.abs(self.response(omega))
-
-    def frd(self, omega) -> ct.FrequencyResponseData:
-        """The response as :class:`control.FrequencyResponseData`."""
-        w = np.sort(_v.omega(omega))
-        return ct.frd(self.response(w), w)
-
-
-@dataclass(frozen=True)
-class OffsetShapedLoop(_Derived):
-    r"""An exact loop divided by an offset factor: :math:`L(s)/(K(s^q + a))`.
-
-    Eq. 24's shaper :math:`1/(s^{0.66} + 1)` is not a product of
-    :math:`(s+a)^q` factors, so :class:`~fotools.fractional.ExactLoop` cannot
-    hold it; this class has the same evaluation interface (``response``,
-    ``phase_rad``, ``phase_deg``, ``magnitude``, ``log_derivative``,
-    ``frd``), so every function of :mod:`fotools.isodamping` accepts it.
-
-    Parameters
-    ----------
-    base : ExactLoop
-        The rest of the loop (controller, plant, delay).
-    q : float
-        Order of the offset factor, in (-1, 1), not 0.
-    a : float
-        Offset, >= 0.
-    K : float, optional
-        Gain, > 0.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> L = OffsetShapedLoop(exact_loop(), 0.5, 1.0)          # 1/(sqrt(s) + 1)
-    >>> bool(np.isclose(L.response(4.0)[0], 1 / (np.sqrt(4j) + 1)))
-    True
-    """
-
-    base: ExactLoop
-    q: float
-    a: float
-    K: float = 1.0
-
-    def __post_init__(self):
-        if not isinstance(self.base, ExactLoop):
-            raise TypeError(f"base must be an ExactLoop, got {type(self.base).__name__}")
-        object.__setattr__(self, "q", _v.order_q(self.q))
-        object.__setattr__(self, "a", _v.nonnegative(self.a, "a"))
-        object.__setattr__(self, "K", _v.positive(self.K, "K"))
-
-    def _offset(self, w):
-        return self.K * (np.exp(self.q * np.log(1j * w)) + self.a)
-
-    def response(self, omega) -> np.ndarray:
-        """Complex response at ``omega`` (rad/s)."""
-        w = _v.omega(omega)
-        return self.base.response(w) / self._offset(w)
-
-    def phase_rad(self, omega) -> np.ndarray:
-        """Continuous phase in rad (the offset factor's angle stays in (0, q pi/2))."""
-        w = _v.omega(omega)
-        return self.base.phase_rad(w) - np.angle(self._offset(w))
-
-    def log_derivative(self, omega) -> np.ndarray:
-        r"""Analytic :math:`d\ln L/d\ln\omega`; the offset factor gives :math:`q s^q/(s^q + a)`."""
-        w = _v.omega(omega)
-        sq = np.exp(self.q * np.log(1j * w))
-        return self.base.log_derivative(w) - self.q * sq / (sq + self.a)
-
-    def scaled(self, gain) -> OffsetShapedLoop:
-        """The same loop times a gain."""
-        return OffsetShapedLoop(self.base * gain, self.q, self.a, self.K)
-
-
-@dataclass(frozen=True, eq=False)
-class ZpkShapedLoop(_Derived):
-    r"""An exact loop times a rational shaper kept in zero-pole-gain form.
-
-    For high-order realised shapers (Carlson approximants of order 10-40),
-    whose expanded polynomials are inaccurate in floating point. Same
-    evaluation interface as :class:`~fotools.fractional.ExactLoop`; the phase
-    is continuous (summed root angles) and ``system`` is a well-conditioned
-    state-space cascade of base and shaper, for simulation.
-
-    Parameters
-    ----------
-    base : ExactLoop
-        The rest of the loop (rational part and delay; no fractional factors).
-    zeros, poles : array_like
-        Zeros and poles of the shaper (left half-plane).
-    gain : float
-        Its gain: shaper = gain * prod(s - z)/prod(s - p).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> L = ZpkShapedLoop(exact_loop(), [-1.0], [-2.0], 3.0)      # 3 (s+1)/(s+2)
-    >>> bool(np.isclose(L.response(1.0)[0], 3 * (1j + 1) / (1j + 2)))
-    True
-    """
-
-    base: ExactLoop
-    zeros: np.ndarray
-    poles: np.ndarray
-    gain: float
-
-    def __post_init__(self):
-        if not isinstance(self.base, ExactLoop) or self.base.factors:
-            raise TypeError("base must be an ExactLoop without fractional factors")
-        object.__setattr__(self, "zeros", np.asarray(self.zeros, dtype=complex))
-        object.__setattr__(self, "poles", np.asarray(self.poles, dtype=complex))
-        object.__setattr__(self, "gain", _v.nonzero(self.gain, "gain"))
-        if self.zeros.size > self.poles.size:
-            raise ValueError("the shaper must be proper: more zeros than poles")
-
-    @functools.cached_property
-    def system(self) -> ct.StateSpace:
-        """Rational part (base times shaper) as a state-space cascade, without the delay."""
-        return _series([_tf_ss(self.base.rational), _zpk_ss(self.zeros, self.poles, self.gain)])
-
-    def response(self, omega) -> np.ndarray:
-        """Complex response at ``omega`` (rad/s)."""
-        w = _v.omega(omega)
-        jw = 1j * w[:, None]
-        shaper = self.gain * np.prod(jw - self.zeros, axis=1) / np.prod(jw - self.poles, axis=1)
-        return self.base.response(w) * shaper
-
-    def phase_rad(self, omega) -> np.ndarray:
-        """Continuous phase in rad."""
-        w = _v.omega(omega)
-        ph = self.base.phase_rad(w) + (np.pi if self.gain < 0 else 0.0)
-        for z in self.zeros:
-            ph = ph + _root_angle(z, w)
-        for p in self.poles:
-            ph = ph - _root_angle(p, w)
-        return ph
-
-    def log_derivative(self, omega) -> np.ndarray:
-        r"""Analytic :math:`d\ln L/d\ln\omega`."""
-        w = _v.omega(omega)
-        jw = 1j * w[:, None]
-        d = np.sum(jw / (jw - self.zeros), axis=1) - np.sum(jw / (jw - self.poles), axis=1)
-        return self.base.log_derivative(w) + d
-
-    def scaled(self, gain) -> ZpkShapedLoop:
-        """The same loop times a gain."""
-        return ZpkShapedLoop(self.base * gain, self.zeros, self.poles, self.gain)
-
-
 @dataclass(frozen=True)
 class LoopCase:
     """Measured iso-damping figures of one loop of a case study.
@@ -287,8 +122,10 @@ class LoopCase:
     ----------
     name : str
         Variant name (e.g. ``"cascade_exact"``).
-    loop : ExactLoop or OffsetShapedLoop
-        The exact loop at gain 1 (the frequency-domain metrics use it).
+    loop : Loop
+        The exact loop at gain 1 (:class:`~fotools.fractional.ExactLoop`,
+        :class:`~fotools.loops.OffsetShapedLoop` or
+        :class:`~fotools.loops.ZpkShapedLoop`); the frequency-domain metrics use it.
     gain : float
         Nominal loop gain K the metrics refer to.
     model_order : int
@@ -329,7 +166,7 @@ class LoopCase:
     """
 
     name: str
-    loop: object
+    loop: Loop
     gain: float
     model_order: int
     model_error_db: float
@@ -339,7 +176,7 @@ class LoopCase:
     pm_deg: float
     slope_deg_per_decade: float
     flat: FlatBand
-    model: object
+    model: ct.StateSpace | ct.TransferFunction
     delay: float
     t_final: float
 
@@ -463,7 +300,7 @@ def carlson_offset_inverse(q, a, n, *, about=1.0) -> ct.StateSpace:
     >>> H.nstates, round(abs(complex(H(1j))), 4)    # exact |1/(j^(2/3) + 1)| = 0.5774
     (10, 0.577)
     """
-    return _zpk_ss(*_carlson_offset_zpk(q, a, n, about))
+    return zpk_ss(*_carlson_offset_zpk(q, a, n, about))
 
 
 def foptd_loop(variant):
@@ -477,7 +314,7 @@ def foptd_loop(variant):
     -------
     ExactLoop, OffsetShapedLoop or ZpkShapedLoop
         With the exact 1 s dead time; the Carlson variants keep their
-        high-order shaper in zero-pole form (:class:`ZpkShapedLoop`).
+        high-order shaper in zero-pole form (:class:`~fotools.loops.ZpkShapedLoop`).
 
     Raises
     ------
@@ -609,15 +446,15 @@ def _clean(roots):
     return np.concatenate([r[r.imag == 0], upper, upper.conj()])
 
 
-def _first_crossover(loop):
+def _first_crossover(loop: Loop):
     w = gain_crossover(loop, w_range=(1e-7, 1e4))
     if w.size == 0:
         raise ValueError("the loop has no gain crossover in (1e-7, 1e4) rad/s")
     return float(w[0])
 
 
-def _measure(name, loop, gain, *, n=None, model=None, reference=None) -> LoopCase:
-    scaled = loop * gain if isinstance(loop, ExactLoop) else loop.scaled(gain)
+def _measure(name, loop: Loop, gain, *, n=None, model=None, reference=None) -> LoopCase:
+    scaled = loop.scaled(gain)
     wgc = _first_crossover(scaled)
     band = (wgc / 10.0, wgc * 10.0)
     pm = phase_margin_deg(scaled, wgc)
@@ -641,7 +478,7 @@ def _measure(name, loop, gain, *, n=None, model=None, reference=None) -> LoopCas
                     wgc, pm, slope, flat, system, delay, t_final)
 
 
-def _model_error(model_loop, exact, band):
+def _model_error(model_loop: Loop, exact: Loop, band):
     w = np.logspace(math.log10(band[0]), math.log10(band[1]), 400)
     ratio = model_loop.response(w) / exact.response(w)
     return (float(np.max(np.abs(20 * np.log10(np.abs(ratio))))),

@@ -58,7 +58,7 @@ import numpy as np
 from scipy.optimize import differential_evolution, least_squares, minimize
 
 from . import _validate as _v
-from .cases import WIDE_GAINS, ZpkShapedLoop, _horizon, _spread
+from .cases import WIDE_GAINS, _horizon, _spread
 from .fractional import ExactLoop, FractionalFactor, exact_loop
 from .isodamping import (
     FlatBand,
@@ -68,6 +68,7 @@ from .isodamping import (
     phase_margin_deg,
     phase_slope,
 )
+from .loops import Loop, OffsetStagesLoop, ZpkShapedLoop  # OffsetStagesLoop lives in loops
 from .oustaloup import oustaloup_zpk
 from .plants import DeadTimePlant
 
@@ -79,7 +80,6 @@ __all__ = [
     "ShaperTargets",
     "FlatPhaseDesign",
     "DesignResiduals",
-    "OffsetStagesLoop",
     "flat_phase",
     "shaper_targets",
     "single_stage_shaper",
@@ -143,69 +143,6 @@ class DesignResiduals(NamedTuple):
 
 
 @dataclass(frozen=True, eq=False)
-class OffsetStagesLoop:
-    r"""An exact loop times offset stages: :math:`L_0(s)\prod_i (s^{q_i} + a_i)`.
-
-    Same evaluation interface as :class:`~fotools.fractional.ExactLoop`
-    (``response``, ``phase_rad``, ``phase_deg``, ``magnitude``,
-    ``log_derivative``), so :mod:`fotools.isodamping` measures it.
-
-    Examples
-    --------
-    >>> import numpy as np, fotools as fo
-    >>> L = OffsetStagesLoop(fo.exact_loop(), (ShaperStage(0.5, 1.0),))
-    >>> bool(np.isclose(L.response(4.0)[0], np.sqrt(4j) + 1))
-    True
-    """
-
-    base: ExactLoop
-    stages: tuple
-
-    @property
-    def delay(self) -> float:
-        """Dead time of the loop in s."""
-        return self.base.delay
-
-    def response(self, omega) -> np.ndarray:
-        """Complex response at ``omega`` (rad/s)."""
-        w = _v.omega(omega)
-        out = self.base.response(w)
-        for st in self.stages:
-            out = out * (np.exp(st.q * np.log(1j * w)) + st.a)
-        return out
-
-    def phase_rad(self, omega) -> np.ndarray:
-        """Continuous phase in rad (each offset factor's angle lies between 0 and q pi/2)."""
-        w = _v.omega(omega)
-        ph = self.base.phase_rad(w)
-        for st in self.stages:
-            ph = ph + np.angle(np.exp(st.q * np.log(1j * w)) + st.a)
-        return ph
-
-    def phase_deg(self, omega) -> np.ndarray:
-        """Continuous phase in degrees."""
-        return np.degrees(self.phase_rad(omega))
-
-    def magnitude(self, omega) -> np.ndarray:
-        """Magnitude at ``omega``."""
-        return np.abs(self.response(omega))
-
-    def log_derivative(self, omega) -> np.ndarray:
-        r"""Analytic :math:`d\ln L/d\ln\omega`; a stage adds :math:`q s^q/(s^q + a)`."""
-        w = _v.omega(omega)
-        d = self.base.log_derivative(w)
-        for st in self.stages:
-            z = np.exp(st.q * np.log(1j * w))
-            d = d + st.q * z / (z + st.a)
-        return d
-
-    def __mul__(self, gain):
-        return OffsetStagesLoop(self.base * gain, self.stages)
-
-    __rmul__ = __mul__
-
-
-@dataclass(frozen=True, eq=False)
 class FlatPhaseDesign:
     """Result of :func:`flat_phase`: the design, its loops, its metrics, whether it met the targets.
 
@@ -223,8 +160,9 @@ class FlatPhaseDesign:
     """Target gain crossover, rad/s."""
     pm_target_deg: float
     """Target phase margin, degrees (nan if none was given)."""
-    loop: object
-    """The exact shaped loop (ExactLoop or OffsetStagesLoop), gain K included."""
+    loop: Loop
+    """The exact shaped loop (ExactLoop or :class:`~fotools.loops.OffsetStagesLoop`), gain K
+    included."""
     realised: ZpkShapedLoop
     """Rational loop: each stage replaced by Oustaloup's filter, delay kept exact."""
     shaper_order: int
@@ -751,13 +689,13 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
     else:
         unit = OffsetStagesLoop(pb.base, tuple(stage_list))
     K = float(1.0 / unit.magnitude(w)[0])
-    loop = unit * K
+    loop = unit.scaled(K)
     slope = float(phase_slope(loop, w)[0]) * 180.0 / math.pi * math.log(10.0)
     pm = phase_margin_deg(loop, wgc)
     gain_db = float(20.0 * np.log10(loop.magnitude(w)[0]))
     flat = flat_band(loop, wgc, FLAT_TOL_DEG, decades=_DECADES)
     crossings = gain_crossover(loop, w_range=(wgc / 1e3, wgc * 1e3))
-    gain_band = tuple(_nearest_crossover(loop * g, wgc) for g in (0.5, 2.0))
+    gain_band = tuple(_nearest_crossover(loop.scaled(g), wgc) for g in (0.5, 2.0))
     realised, order, err_db, err_deg = _realise(pb, stage_list, K, loop)
     misses = []
     if abs(slope) > _TOL_SLOPE * 180.0 / math.pi * math.log(10.0):
@@ -797,12 +735,12 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
                            sp, met, msg)
 
 
-def _nearest_crossover(loop, wgc):
+def _nearest_crossover(loop: Loop, wgc):
     w = gain_crossover(loop, w_range=(wgc / 1e4, wgc * 1e4))
     return float(w[np.argmin(np.abs(np.log(w / wgc)))]) if w.size else math.nan
 
 
-def _realise(pb: _Problem, stage_list, K, loop):
+def _realise(pb: _Problem, stage_list, K, loop: Loop):
     """Oustaloup realisation of every stage, in zero-pole form around the base loop."""
     zeros, poles, gain = [], [], K
     for s in stage_list:

@@ -17,7 +17,7 @@ system in the gains) and searches the orders :math:`(\lambda, \mu)` on a mesh of
 that meet 4-5 with non-negative gains and a stable loop. An order at 0.01 or
 0.99 means the optimum lies at the edge of the fractional range (an integer
 order would do better there); ``FopidDesign.at_bound`` says so. The loop stays exact
-(:class:`FopidLoop`: fractional powers on the principal branch, dead time
+(:class:`~fotools.loops.FopidLoop`: fractional powers on the principal branch, dead time
 exact); :func:`fotools.fractional_step` simulates it without approximation, and
 :func:`fopid_controller` realises the controller with any method of
 :mod:`fotools.approximations` (the same one as the shapers it is compared with).
@@ -34,7 +34,6 @@ Trans. Automatic Control 44(1), 1999, 208-214.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import control as ct
@@ -44,99 +43,10 @@ from scipy.optimize import minimize
 from . import _validate as _v
 from .approximations import approximate
 from .fractional import ExactLoop, exact_loop
+from .loops import FopidLoop  # the loop class lives in fotools.loops
 
-__all__ = ["FopidLoop", "FopidDesign", "fopid_loop", "monje_tuning", "pid_tuning",
+__all__ = ["FopidDesign", "fopid_loop", "monje_tuning", "pid_tuning",
            "fopid_controller"]
-
-
-@dataclass(frozen=True)
-class FopidLoop:
-    r"""An exact loop times :math:`K_p + K_i s^{-\lambda} + K_d s^{\mu}`.
-
-    Same evaluation interface as :class:`~fotools.fractional.ExactLoop`
-    (``response``, ``phase_rad``, ``phase_deg``, ``magnitude``,
-    ``log_derivative``, ``scaled``, ``delay``), so the iso-damping metrics of
-    :mod:`fotools.isodamping` and :func:`fotools.fractional_step` accept it.
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> L = FopidLoop(exact_loop(ct.tf([1], [1, 1])), 1.0, 0.5, 0.5, 0.0, 0.5)
-    >>> complex(np.round(L.response(1.0)[0], 6)) == complex(np.round(
-    ...     (1 + 0.5 * (1j) ** -0.5) / (1j + 1), 6))
-    True
-    """
-
-    base: ExactLoop
-    Kp: float
-    Ki: float
-    lam: float
-    Kd: float
-    mu: float
-
-    def __post_init__(self):
-        if not isinstance(self.base, ExactLoop):
-            raise TypeError(f"base must be an ExactLoop, got {type(self.base).__name__}")
-        for name in ("Kp", "Ki", "Kd"):
-            object.__setattr__(self, name, _v.nonnegative(getattr(self, name), name))
-        for name in ("lam", "mu"):
-            x = _v.real_scalar(getattr(self, name), name)
-            if not 0 <= x <= 1:
-                raise ValueError(f"{name} must lie in [0, 1], got {x!r}")
-            object.__setattr__(self, name, x)
-
-    @property
-    def delay(self) -> float:
-        """Dead time in s."""
-        return self.base.delay
-
-    def controller(self, s) -> np.ndarray:
-        """:math:`C(s)` at complex points (principal branch)."""
-        s = np.asarray(s, dtype=complex)
-        return (self.Kp + self.Ki * np.exp(-self.lam * np.log(s))
-                + self.Kd * np.exp(self.mu * np.log(s)))
-
-    def response(self, omega) -> np.ndarray:
-        """Complex response at ``omega`` (rad/s)."""
-        w = _v.omega(omega)
-        return self.base.response(w) * self.controller(1j * w)
-
-    def phase_rad(self, omega) -> np.ndarray:
-        """Continuous phase in rad (C's real part is positive, so its angle is in (-pi/2, pi/2))."""
-        w = _v.omega(omega)
-        return self.base.phase_rad(w) + np.angle(self.controller(1j * w))
-
-    def phase_deg(self, omega) -> np.ndarray:
-        """Continuous phase in degrees."""
-        return np.degrees(self.phase_rad(omega))
-
-    def magnitude(self, omega) -> np.ndarray:
-        """Magnitude at ``omega``."""
-        return np.abs(self.response(omega))
-
-    def log_derivative(self, omega) -> np.ndarray:
-        r""":math:`d\ln L/d\ln\omega`, analytic."""
-        w = _v.omega(omega)
-        s = 1j * w
-        dC = (-self.lam * self.Ki * np.exp(-self.lam * np.log(s))
-              + self.mu * self.Kd * np.exp(self.mu * np.log(s)))
-        return self.base.log_derivative(w) + dC / self.controller(s)
-
-    def frd(self, omega) -> ct.FrequencyResponseData:
-        """The response as :class:`control.FrequencyResponseData`."""
-        w = np.sort(_v.omega(omega))
-        return ct.frd(self.response(w), w)
-
-    def scaled(self, gain) -> FopidLoop:
-        """The same loop times a gain."""
-        return FopidLoop(self.base * gain, self.Kp, self.Ki, self.lam, self.Kd, self.mu)
-
-    @property
-    def fractional_pid(self) -> tuple[float, float, float, float, float]:
-        """``(Kp, Ki, lam, Kd, mu)``: the factor :func:`fotools.fractional_step` multiplies
-        :attr:`base` by (read there by name, so that :mod:`fotools.timeresponse` needs no
-        import of this module, which imports it)."""
-        return (self.Kp, self.Ki, self.lam, self.Kd, self.mu)
 
 
 class FopidDesign(NamedTuple):
@@ -425,7 +335,7 @@ def _plant_loop(plant) -> ExactLoop:
                     f"got {type(plant).__name__}")
 
 
-def _stable_guess(loop) -> bool:
+def _stable_guess(loop: FopidLoop) -> bool:
     from .timeresponse import rhp_zero_count
 
     try:

@@ -124,7 +124,8 @@ class ExactLoop:
     Build it with :func:`exact_loop`, or multiply parts together:
     ``ExactLoop * TransferFunction``, ``ExactLoop * FractionalFactor``,
     ``ExactLoop * ExactLoop`` and ``ExactLoop * number`` all give an
-    :class:`ExactLoop`.
+    :class:`ExactLoop`. It is a :class:`fotools.loops.Loop`, the base of the
+    other loops of :mod:`fotools.loops`; scale it with :meth:`scaled`.
 
     Parameters
     ----------
@@ -243,6 +244,12 @@ class ExactLoop:
         return ct.frd(self.response(w), w)
 
     # -- algebra ----------------------------------------------------------
+    def scaled(self, gain) -> ExactLoop:
+        """The same loop times ``gain`` (a real number, not 0): the scaling of every
+        :class:`fotools.loops.Loop`; ``loop * gain`` gives the same loop."""
+        gain = float(_v.nonzero(gain, "gain"))
+        return ExactLoop(self.rational * gain, self.factors, self.delay)
+
     def __mul__(self, other):
         if isinstance(other, ExactLoop):
             return ExactLoop(self.rational * other.rational, self.factors + other.factors,
@@ -252,8 +259,7 @@ class ExactLoop:
         if isinstance(other, ct.TransferFunction | ct.StateSpace):
             return ExactLoop(self.rational * _v.siso_tf(other, "other"), self.factors, self.delay)
         if isinstance(other, int | float | np.number) and not isinstance(other, bool):
-            gain = float(_v.nonzero(other, "gain"))
-            return ExactLoop(self.rational * gain, self.factors, self.delay)
+            return self.scaled(other)
         return NotImplemented
 
     __rmul__ = __mul__

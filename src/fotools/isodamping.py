@@ -33,7 +33,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _validate as _v
+from ._statespace import series, tf_ss, zpk_ss
 from .fractional import ExactLoop, FractionalFactor, _num_den, _polyval_range
+from .loops import Loop, as_loop
 from .simulate import closed_loop_steps
 
 __all__ = [
@@ -62,13 +64,14 @@ ISO_SPREAD_PCT = 2.0
 """Largest overshoot spread (percentage points) that the book calls iso-damped."""
 
 
-def phase_slope(L, w):
+def phase_slope(L: Loop | ct.TransferFunction | ct.StateSpace, w):
     r"""Phase slope :math:`d\angle L(j\omega)/d\ln\omega` in rad per neper.
 
     Parameters
     ----------
-    L : control.TransferFunction, control.StateSpace or ExactLoop
-        The open loop (any object with ``log_derivative(w)`` also works).
+    L : Loop, control.TransferFunction or control.StateSpace
+        The open loop (any :class:`fotools.loops.Loop`; a rational system is read as
+        an :class:`~fotools.fractional.ExactLoop`).
     w : float or array_like
         Frequencies in rad/s, > 0.
 
@@ -90,12 +93,12 @@ def phase_slope(L, w):
     >>> round(float(phase_slope(ct.tf([1], [1, 1]), 1.0)[0]), 6)  # -w/(1+w^2) at w = 1
     -0.5
     """
-    loop, w = _as_loop(L), _v.omega(w, "w")
+    loop, w = as_loop(L), _v.omega(w, "w")
     _in_range(loop, w, "w")
     return np.imag(loop.log_derivative(w))
 
 
-def phase_slope_deg_per_decade(L, w):
+def phase_slope_deg_per_decade(L: Loop | ct.TransferFunction | ct.StateSpace, w):
     """Phase slope in degrees per decade (:func:`phase_slope` times 180 ln10 / pi).
 
     Examples
@@ -108,12 +111,13 @@ def phase_slope_deg_per_decade(L, w):
     return phase_slope(L, w) * _DEG_PER_DECADE
 
 
-def gain_crossover(L, *, w_range=(1e-4, 1e4), points_per_decade=200):
+def gain_crossover(L: Loop | ct.TransferFunction | ct.StateSpace, *, w_range=(1e-4, 1e4),
+                   points_per_decade=200):
     """All gain crossover frequencies (:math:`|L(j\\omega)| = 1`) inside ``w_range``.
 
     Parameters
     ----------
-    L : control.TransferFunction, control.StateSpace or ExactLoop
+    L : Loop, control.TransferFunction or control.StateSpace
         Open loop.
     w_range : (float, float), optional
         Search interval in rad/s, at most 30 decades wide.
@@ -134,7 +138,7 @@ def gain_crossover(L, *, w_range=(1e-4, 1e4), points_per_decade=200):
     >>> [round(float(w), 6) for w in gain_crossover(ct.tf([2], [1, 0]))]
     [2.0]
     """
-    loop = _as_loop(L)
+    loop = as_loop(L)
     lo, hi = _w_range(w_range)
     ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
     _in_range(loop, np.array([lo, hi]), "w_range")
@@ -154,7 +158,7 @@ def gain_crossover(L, *, w_range=(1e-4, 1e4), points_per_decade=200):
     return np.unique(np.array(out, dtype=float))
 
 
-def phase_margin_deg(L, wgc):
+def phase_margin_deg(L: Loop | ct.TransferFunction | ct.StateSpace, wgc):
     """Phase margin :math:`180 + \\angle L(j\\omega_{gc})` in degrees, from the continuous phase.
 
     Examples
@@ -165,7 +169,7 @@ def phase_margin_deg(L, wgc):
     45.0
     """
     w = _v.positive(wgc, "wgc")
-    loop = _as_loop(L)
+    loop = as_loop(L)
     _in_range(loop, np.array([w]), "wgc")
     return float(180.0 + loop.phase_deg(np.array([w]))[0])
 
@@ -211,12 +215,13 @@ FlatBand.clipped.__doc__ = (
 )
 
 
-def flat_band(L, wgc, tol_deg, *, decades=4.0, points_per_decade=400) -> FlatBand:
+def flat_band(L: Loop | ct.TransferFunction | ct.StateSpace, wgc, tol_deg, *, decades=4.0,
+              points_per_decade=400) -> FlatBand:
     r"""The widest interval around ``wgc`` where the phase stays within ``tol_deg``.
 
     Parameters
     ----------
-    L : control.TransferFunction, control.StateSpace or ExactLoop
+    L : Loop, control.TransferFunction or control.StateSpace
         Open loop.
     wgc : float
         Centre frequency in rad/s (normally the gain crossover).
@@ -247,7 +252,7 @@ def flat_band(L, wgc, tol_deg, *, decades=4.0, points_per_decade=400) -> FlatBan
     >>> round(fb.w_low, 4), round(fb.w_high, 4)      # tan(40 deg), tan(50 deg)
     (0.8391, 1.1918)
     """
-    loop = _as_loop(L)
+    loop = as_loop(L)
     wgc = _v.positive(wgc, "wgc")
     tol = _v.positive(tol_deg, "tol_deg")
     decades = _v.positive(decades, "decades")
@@ -314,7 +319,8 @@ class Realisation:
     max_phase_error_deg: float
 
 
-def realise(L, n, *, band, about=None) -> Realisation:
+def realise(L: ExactLoop | ct.TransferFunction | ct.StateSpace, n, *, band,
+            about=None) -> Realisation:
     r"""Replace each fractional factor :math:`K(s+a)^q` of an exact loop by a Carlson approximant.
 
     Parameters
@@ -375,13 +381,13 @@ def realise(L, n, *, band, about=None) -> Realisation:
         L = ExactLoop(rational=_v.siso_tf(L, "L"))
     if not isinstance(L, ExactLoop):
         raise TypeError(f"L must be an ExactLoop or a rational system, got {type(L).__name__}")
-    sections = [_tf_ss(L.rational)]
+    sections = [tf_ss(L.rational)]
     orders = []
     for f in L.factors:
         z, p, k = _factor_zpk(f, n, centre)
         orders.append(len(p))
-        sections.append(_zpk_ss(z, p, k))
-    system = _series(sections)
+        sections.append(zpk_ss(z, p, k))
+    system = series(sections)
     w = np.logspace(math.log10(lo), math.log10(hi), 400)
     gain_db, phase_deg = _errors(system, L, w)
     return Realisation(system, L.delay, n, tuple(orders), system.nstates, (lo, hi),
@@ -495,7 +501,8 @@ class OvershootSpread:
     realisation: Realisation | None
 
 
-def overshoot_spread(L, gains, *, delay=0.0, t_final, dt=None, n=None, band=None,
+def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.StateSpace, gains, *,
+                     delay=0.0, t_final, dt=None, n=None, band=None,
                      settle_tol=0.02) -> OvershootSpread:
     r"""Overshoot, settling and peak time of :math:`KL e^{-s\tau}` for each gain, and their spread.
 
@@ -581,19 +588,7 @@ def overshoot_spread(L, gains, *, delay=0.0, t_final, dt=None, n=None, band=None
 # -- private helpers ---------------------------------------------------------
 
 
-def _as_loop(L):
-    if isinstance(L, ExactLoop):
-        return L
-    if isinstance(L, ct.TransferFunction | ct.StateSpace):
-        return ExactLoop(rational=_v.siso_tf(L, "L"))
-    if all(hasattr(L, a) for a in ("response", "phase_deg", "log_derivative", "magnitude")):
-        return L  # any exact-response object with the ExactLoop interface
-    raise TypeError(
-        f"L must be a control.TransferFunction, StateSpace or ExactLoop, got {type(L).__name__}"
-    )
-
-
-def _in_range(loop, w, name):
+def _in_range(loop: Loop, w, name):
     """Frequencies where the loop's rational part can be evaluated (named in the error)."""
     rational = getattr(loop, "rational", None)
     if rational is None:  # e.g. the designer's shaped loops, which check their own input
@@ -742,76 +737,6 @@ def _roots(coeffs_ascending):
         r = mpmath.polyroots(desc, maxsteps=400, extraprec=400)
     r = np.array([complex(v) for v in r])
     return np.where(np.abs(r.imag) < 1e-12 * np.maximum(1.0, np.abs(r)), r.real, r), lead
-
-
-def _groups(roots):
-    """Monic real polynomials of degree <= 2, in order of root magnitude.
-
-    Conjugate pairs stay together; real roots are paired with their
-    neighbour in magnitude, so that matching pole and zero groups nearly
-    cancel and every section of the cascade stays close to unit gain.
-    """
-    roots = np.asarray(roots, dtype=complex)
-    items = sorted([(abs(r), np.array([1.0, -2 * r.real, abs(r) ** 2])) for r in roots
-                    if r.imag > 0] + [(abs(r.real), np.array([1.0, -r.real])) for r in roots
-                                      if r.imag == 0], key=lambda x: x[0])
-    out, pending = [], None
-    for _, poly in items:
-        if len(poly) == 3:
-            out.append(poly)
-        elif pending is None:
-            pending = poly
-        else:
-            out.append(np.polymul(pending, poly))
-            pending = None
-    if pending is not None:
-        out.append(pending)
-    return out
-
-
-def _zpk_ss(zeros, poles, gain) -> ct.StateSpace:
-    """Well-conditioned cascade of first/second-order sections for a proper zpk."""
-    dens = _groups(poles)
-    nums = [np.array([1.0]) for _ in dens]
-    room = [len(d) - 1 for d in dens]
-    for zg in _groups(zeros):  # in magnitude order: each group goes to the first free section
-        deg = len(zg) - 1
-        for i in range(len(dens)):
-            if room[i] >= deg:
-                nums[i] = np.polymul(nums[i], zg)
-                room[i] -= deg
-                break
-        else:
-            raise ValueError("cannot fit the zeros into proper sections (more zeros than poles?)")
-    parts = [_tf_ss(ct.tf(nu, de)) for nu, de in zip(nums, dens, strict=True)]
-    if not parts:
-        return ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[gain]])
-    parts[-1] = parts[-1] * gain
-    return _series(parts)
-
-
-def _tf_ss(sys):
-    return sys if isinstance(sys, ct.StateSpace) else ct.ss(_v.proper_tf(sys, "L"))
-
-
-def _series(parts):
-    """Series connection u -> parts[0] -> parts[1] -> ... (plain matrices, no naming)."""
-    A = np.zeros((0, 0))
-    B = np.zeros((0, 1))
-    C = np.zeros((1, 0))
-    D = np.ones((1, 1))
-    for s in parts:
-        A2, B2, C2, D2 = (np.atleast_2d(np.asarray(m, dtype=float))
-                          for m in (s.A, s.B, s.C, s.D))
-        n1, n2 = A.shape[0], A2.shape[0] if A2.size else 0
-        if n2 == 0:
-            C, D = D2 @ C, D2 @ D
-            continue
-        A = np.block([[A, np.zeros((n1, n2))], [B2.reshape(n2, 1) @ C, A2]])
-        B = np.vstack([B, B2.reshape(n2, 1) @ D])
-        C = np.hstack([D2 @ C, C2.reshape(1, n2)])
-        D = D2 @ D
-    return ct.ss(A, B, C, D)
 
 
 def _ss_response(sys: ct.StateSpace, w):

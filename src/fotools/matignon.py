@@ -36,9 +36,11 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import control as ct
 import numpy as np
 
 from . import _validate as _v
+from .loops import Loop
 from .timeresponse import _as_loop, _high_frequency_gain, rhp_zero_count
 
 __all__ = ["MatignonResult", "LoopStability", "matignon_stable", "loop_stable"]
@@ -147,7 +149,7 @@ def matignon_stable(coeffs, q) -> MatignonResult:
     return MatignonResult(bool(margin > 0), q, lam, arg_deg, margin, poles)
 
 
-def loop_stable(loop, *, K=1.0) -> LoopStability:
+def loop_stable(loop: Loop | ct.TransferFunction, *, K=1.0) -> LoopStability:
     r"""Closed-loop stability of :math:`KL/(1 + KL)` by the argument principle (exact response).
 
     For loops with non-commensurate fractional factors, shifted factors
@@ -156,7 +158,9 @@ def loop_stable(loop, *, K=1.0) -> LoopStability:
 
     Parameters
     ----------
-    loop : ExactLoop, OffsetShapedLoop, ZpkShapedLoop or TransferFunction
+    loop : Loop or control.TransferFunction
+        As in :func:`fotools.fractional_step` (an ExactLoop, or an OffsetShapedLoop,
+        ZpkShapedLoop or FopidLoop on one).
     K : float, optional
         Loop gain, not 0.
 

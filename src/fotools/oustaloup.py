@@ -36,6 +36,7 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
+from ._statespace import zpk_ss
 
 __all__ = ["OUSTALOUP_MAX_TF_ORDER", "OustaloupZpk", "oustaloup", "oustaloup_zpk"]
 
@@ -64,9 +65,7 @@ class OustaloupZpk(NamedTuple):
 
     def ss(self) -> ct.StateSpace:
         """The filter as a cascade of sections (:class:`control.StateSpace`)."""
-        from .isodamping import _zpk_ss  # the shared cascade builder
-
-        return _zpk_ss(self.zeros, self.poles, self.gain)
+        return zpk_ss(self.zeros, self.poles, self.gain)
 
 
 def oustaloup_zpk(q, *, w_low, w_high, order) -> OustaloupZpk:

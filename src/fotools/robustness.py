@@ -46,6 +46,7 @@ from .isodamping import (
     phase_slope_deg_per_decade,
     step_metrics,
 )
+from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop, as_loop
 from .simulate import UnstableLoopWarning
 from .timeresponse import fractional_step
 
@@ -107,12 +108,12 @@ class Robustness(NamedTuple):
     iso_robust: bool
 
 
-def realise_loop(loop, *, method, order, wgc):
+def realise_loop(loop: ExactLoop | OffsetShapedLoop, *, method, order, wgc) -> ZpkShapedLoop:
     r"""Replace every fractional operator of a loop by one approximation.
 
     Parameters
     ----------
-    loop : ExactLoop or cases.OffsetShapedLoop
+    loop : ExactLoop or OffsetShapedLoop
         An exact loop: factors :math:`K(s+a)^q` are replaced by
         :math:`K H(s + a)`, an offset factor :math:`1/(K(s^q + a))` by
         :math:`1/(K(H(s) + a))`, with :math:`H \approx s^q`.
@@ -128,7 +129,7 @@ def realise_loop(loop, *, method, order, wgc):
 
     Returns
     -------
-    cases.ZpkShapedLoop
+    ZpkShapedLoop
         The exact rational part and delay, times the realised shaper in
         zero-pole form (``.system`` for simulation).
 
@@ -142,31 +143,32 @@ def realise_loop(loop, *, method, order, wgc):
     wgc = _v.positive(wgc, "wgc")
     if not isinstance(method, str) or method not in APPROXIMATION_METHODS:
         raise ValueError(f"method must be one of {APPROXIMATION_METHODS}, got {method!r}")
-    if isinstance(loop, cases.OffsetShapedLoop):
+    if isinstance(loop, OffsetShapedLoop):
         base = loop.base
         z, p, k = _zpk(loop.q, method, order, wgc)
         # 1/(K (N/D + a)) = D / (K (N + a D)), N = k prod(s - z), D = prod(s - p)
         poly = k * np.poly(z) + loop.a * np.poly(p)
         poles = np.roots(poly)
         inner_z, inner_p, inner_k = _split(base, method, order, wgc)
-        return cases.ZpkShapedLoop(
+        return ZpkShapedLoop(
             exact_loop(base.rational, delay=base.delay),
             np.concatenate([p, inner_z]), np.concatenate([poles, inner_p]),
             inner_k / (loop.K * poly[0]))
     if not isinstance(loop, ExactLoop):
         raise TypeError(f"loop must be an ExactLoop or OffsetShapedLoop, got {type(loop).__name__}")
     z, p, k = _split(loop, method, order, wgc)
-    return cases.ZpkShapedLoop(exact_loop(loop.rational, delay=loop.delay), z, p, k)
+    return ZpkShapedLoop(exact_loop(loop.rational, delay=loop.delay), z, p, k)
 
 
-def loop_metrics(loop, *, gain, method="exact", order=0, n_points=600) -> RealisedMetrics:
+def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> RealisedMetrics:
     """Crossover, phase slope and overshoot spreads of a loop at a nominal gain.
 
     Parameters
     ----------
-    loop : ExactLoop, cases.OffsetShapedLoop or cases.ZpkShapedLoop
-        With ``method="exact"`` the exact loop (steps by
-        :func:`fotools.fractional_step`); otherwise a realisation from
+    loop : Loop
+        With ``method="exact"`` the exact loop (an ExactLoop, OffsetShapedLoop,
+        ZpkShapedLoop or FopidLoop; steps by :func:`fotools.fractional_step`);
+        otherwise a :class:`~fotools.loops.ZpkShapedLoop`, a realisation from
         :func:`realise_loop` (steps by :func:`fotools.closed_loop_steps` on
         its rational model, delay exact).
     gain : float
@@ -189,16 +191,17 @@ def loop_metrics(loop, *, gain, method="exact", order=0, n_points=600) -> Realis
     >>> round(m.wgc, 3), round(m.slope_deg_per_decade, 1), round(m.spread_paper_pct, 1)
     (0.662, -67.0, 14.4)
     """
-    if not isinstance(loop, ExactLoop | cases.OffsetShapedLoop | cases.ZpkShapedLoop):
-        raise TypeError("loop must be an ExactLoop, cases.OffsetShapedLoop or "
-                        f"cases.ZpkShapedLoop, got {type(loop).__name__}")
+    loop = as_loop(loop, "loop")
     gain = _v.positive(gain, "gain")
     if not isinstance(method, str) or method not in ("exact", *APPROXIMATION_METHODS):
         raise ValueError(f"method must be 'exact' or one of {APPROXIMATION_METHODS}, "
                          f"got {method!r}")
     order = _v.integer(order, "order", minimum=0)
     n_points = _v.integer(n_points, "n_points", minimum=50, maximum=20000)
-    scaled = loop * gain if isinstance(loop, ExactLoop) else loop.scaled(gain)
+    if method != "exact" and not isinstance(loop, ZpkShapedLoop):
+        raise TypeError(f"loop must be a ZpkShapedLoop (from realise_loop) for method={method!r}, "
+                        f"got {type(loop).__name__}")
+    scaled = loop.scaled(gain)
     crossings = gain_crossover(scaled, w_range=(1e-6, 1e4))
     if crossings.size == 0:
         raise ValueError("gain: the loop has no gain crossover in [1e-6, 1e4] rad/s at "
@@ -342,7 +345,7 @@ def _horizon(wgc, delay):
     return float(math.ceil(t / unit) * unit)
 
 
-def _exact_spread(loop, gains, wgc, t_final, n_points):
+def _exact_spread(loop: Loop, gains, wgc, t_final, n_points):
     """Overshoot spread from exact step responses.
 
     The overshoot is read on [0, 20/wgc] (the first peak of these loops comes

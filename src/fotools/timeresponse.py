@@ -72,6 +72,7 @@ from scipy.ndimage import maximum_filter1d
 
 from . import _validate as _v
 from .fractional import ExactLoop, FractionalFactor, _num_den
+from .loops import FopidLoop, Loop, OffsetShapedLoop, ZpkShapedLoop
 
 __all__ = ["FractionalStep", "fractional_step", "rhp_zero_count", "loop_at"]
 
@@ -103,13 +104,17 @@ FractionalStep.methods.__doc__ = "Method used at each point (numpy.ndarray of st
 FractionalStep.error_max.__doc__ = "Largest estimated error (float)."
 
 
-def fractional_step(loop, *, K=1.0, t, method="auto", tol=1e-6, dt=None) -> FractionalStep:
+def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0, t,
+                    method="auto", tol=1e-6, dt=None) -> FractionalStep:
     r"""Unit-step response of :math:`KL/(1 + KL)` for an exact fractional loop.
 
     Parameters
     ----------
-    loop : ExactLoop, FractionalFactor or control.TransferFunction
-        Open loop; fractional factors and the delay are kept exact. It must be
+    loop : Loop, FractionalFactor or control.TransferFunction
+        Open loop: an :class:`~fotools.fractional.ExactLoop` or an
+        :class:`~fotools.loops.OffsetShapedLoop`,
+        :class:`~fotools.loops.ZpkShapedLoop` or :class:`~fotools.loops.FopidLoop`
+        on one; fractional factors and the delay are kept exact. It must be
         proper: relative degree :math:`\deg D - \deg N - \sum_k q_k \ge 0`.
     K : float, optional
         Loop gain, not 0.
@@ -200,12 +205,13 @@ def fractional_step(loop, *, K=1.0, t, method="auto", tol=1e-6, dt=None) -> Frac
     return FractionalStep(t, y, err, "+".join(kinds), used.astype(str), float(np.max(err)))
 
 
-def loop_at(loop, s) -> np.ndarray:
+def loop_at(loop: Loop | FractionalFactor | ct.TransferFunction, s) -> np.ndarray:
     r"""Evaluate an exact loop at complex points ``s`` (principal branch of each factor).
 
     Parameters
     ----------
-    loop : ExactLoop
+    loop : Loop, FractionalFactor or control.TransferFunction
+        As in :func:`fractional_step`.
     s : array_like of complex
 
     Returns
@@ -233,7 +239,7 @@ def loop_at(loop, s) -> np.ndarray:
     return _eval(loop, s, with_delay=True)
 
 
-def rhp_zero_count(loop, *, K=1.0) -> int:
+def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0) -> int:
     r"""Number of zeros of :math:`1 + KL(s)` with :math:`\operatorname{Re}s > 0`.
 
     The argument principle on the boundary of the right half-plane, evaluated
@@ -249,7 +255,8 @@ def rhp_zero_count(loop, *, K=1.0) -> int:
 
     Parameters
     ----------
-    loop : ExactLoop, FractionalFactor or control.TransferFunction
+    loop : Loop, FractionalFactor or control.TransferFunction
+        As in :func:`fractional_step`.
     K : float, optional
         Loop gain, not 0.
 
@@ -393,15 +400,15 @@ class _Parts:
 
 
 def _as_loop(loop) -> _Parts:
-    from .cases import OffsetShapedLoop, ZpkShapedLoop  # cases imports much; import late
-
+    """The loop's parts, evaluable at complex s: each loop class of :mod:`fotools.loops`
+    has its own parts (the :class:`~fotools.loops.Loop` interface evaluates on the
+    imaginary axis only)."""
     if isinstance(loop, _Parts):
         return loop
-    pid = getattr(loop, "fractional_pid", None)  # fotools.fopid.FopidLoop, which imports us
-    if pid is not None:
+    if isinstance(loop, FopidLoop):
         inner = _as_loop(loop.base)
         return _Parts(ct.tf(inner.num, inner.den), inner.factors, inner.offsets, inner.zpks,
-                      inner.delay, inner.pids + (tuple(pid),))
+                      inner.delay, inner.pids + (loop.fractional_pid,))
     if isinstance(loop, OffsetShapedLoop):
         inner = _as_loop(loop.base)
         return _Parts(ct.tf(inner.num, inner.den), inner.factors,
@@ -419,8 +426,8 @@ def _as_loop(loop) -> _Parts:
             loop = ExactLoop(rational=loop)
         except (TypeError, ValueError) as err:
             raise TypeError(
-                "loop must be an ExactLoop, OffsetShapedLoop, ZpkShapedLoop, FractionalFactor "
-                f"or TransferFunction, got {type(loop).__name__}"
+                "loop must be an ExactLoop, OffsetShapedLoop, ZpkShapedLoop, FopidLoop, "
+                f"FractionalFactor or TransferFunction, got {type(loop).__name__}"
             ) from err
     return _Parts(loop.rational, loop.factors, (), (), loop.delay)
 

@@ -12,7 +12,8 @@ from scipy.optimize import brentq
 
 from .. import _validate as _v
 from .. import shapers
-from ..fractional import ExactLoop, FractionalFactor, fractional_response
+from ..fractional import ExactLoop, FractionalFactor
+from ..loops import Loop, OffsetStagesLoop
 from ._base import Explorer, FiniteFloat, within
 from ._esm import bundle
 
@@ -181,30 +182,28 @@ class LoopExplorer(Explorer):
                 factors.append(FractionalFactor(st["q"] * st["power"], a=st["a"]))
         return ExactLoop(rational=rational, factors=tuple(factors), delay=self.delay), offsets
 
+    def loop(self) -> Loop:
+        """The current loop as a :class:`fotools.loops.Loop`: the :class:`ExactLoop` of
+        :meth:`exact_parts`, times its offset stages (:class:`fotools.loops.OffsetStagesLoop`)
+        when there are any."""
+        base, offsets = self.exact_parts()
+        if not offsets:
+            return base
+        return OffsetStagesLoop(base, tuple(Stage(o["q"], o["a"], "offset", o["power"])
+                                            for o in offsets),
+                                tuple(o["power"] for o in offsets))
+
     def response(self, omega) -> np.ndarray:
-        """Complex open-loop response at ``omega`` (rad/s), with fotools."""
-        loop, offsets = self.exact_parts()
-        H = loop.response(omega)
-        for o in offsets:
-            H = H * (fractional_response(o["q"], omega) + o["a"]) ** o["power"]
-        return H
+        """Complex open-loop response at ``omega`` (rad/s), from :meth:`loop`."""
+        return self.loop().response(omega)
 
     def phase_rad(self, omega) -> np.ndarray:
-        """Continuous open-loop phase in radians at ``omega`` (rad/s)."""
-        loop, offsets = self.exact_parts()
-        ph = loop.phase_rad(omega)
-        for o in offsets:
-            ph = ph + o["power"] * np.angle(fractional_response(o["q"], omega) + o["a"])
-        return ph
+        """Continuous open-loop phase in radians at ``omega`` (rad/s), from :meth:`loop`."""
+        return self.loop().phase_rad(omega)
 
     def log_derivative(self, omega) -> np.ndarray:
         """Analytic d ln L/d ln omega (imaginary part: phase slope in rad per neper)."""
-        loop, offsets = self.exact_parts()
-        d = loop.log_derivative(omega)
-        for o in offsets:
-            sq = fractional_response(o["q"], omega)
-            d = d + o["power"] * o["q"] * sq / (sq + o["a"])
-        return d
+        return self.loop().log_derivative(omega)
 
     def numbers(self) -> LoopNumbers:
         """Crossover, phase margin, phase slope and flat band, computed with fotools."""
