@@ -201,3 +201,23 @@ def test_old_homes_still_give_the_same_classes():
     assert fo.cases.ZpkShapedLoop is loops.ZpkShapedLoop
     assert fo.design.OffsetStagesLoop is fo.OffsetStagesLoop is loops.OffsetStagesLoop
     assert fo.fopid.FopidLoop is fo.FopidLoop is loops.FopidLoop
+
+
+def test_the_loop_explorer_builds_its_loop_from_the_library():
+    widgets = pytest.importorskip("fotools.widgets")
+    w = widgets.LoopExplorer(fo.foptd(), fo.pid(0.364, 0.22, 0.149),
+                             stages=[widgets.Stage(0.66, 1.0, "offset", -1)])
+    loop = w.loop()
+    assert isinstance(loop, fo.OffsetStagesLoop) and loop.powers == (-1,)
+    # eq. 24's loop, built by the case study as an OffsetShapedLoop: the same response
+    ref = fo.cases.foptd_loop("exact")
+    np.testing.assert_allclose(w.response(W), ref.response(W), rtol=1e-12)
+    np.testing.assert_allclose(w.log_derivative(W), ref.log_derivative(W), rtol=1e-11)
+    np.testing.assert_allclose(w.phase_rad(W), ref.phase_rad(W), rtol=1e-12)
+
+
+def test_offset_stage_powers_are_checked():
+    with pytest.raises(ValueError, match="powers must hold 1 or -1 for each of the 1 stages"):
+        loops.OffsetStagesLoop(BASE, (fo.ShaperStage(0.5, 1.0),), powers=(2,))
+    with pytest.raises(TypeError, match="base must be an ExactLoop, got TransferFunction"):
+        loops.OffsetStagesLoop(S, (fo.ShaperStage(0.5, 1.0),))

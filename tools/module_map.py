@@ -166,7 +166,7 @@ BOX_W, BOX_H, GAP_X, GAP_Y, PAD = 112, 30, 14, 58, 12
 
 def svg(mm: ModuleMap) -> str:
     """The map as an inline SVG: a row per layer (layer 0 at the bottom), an arrow per import."""
-    shown = [m for m in mm.modules if not m.startswith("_")]  # shared checks: not drawn
+    shown = [m for m in mm.modules if not m.startswith("_")]  # private modules: not drawn
     arrows = sorted((a, b) for a, b in mm.arrows if a in shown and b in shown)
     rows: dict[int, list[str]] = {}
     for m in shown:
@@ -187,8 +187,8 @@ def svg(mm: ModuleMap) -> str:
            f'aria-labelledby="module-map-title">',
            '<title id="module-map-title">Module map of fotools: each arrow points from a module '
            'to a module it imports; layer 0 is at the bottom. The table below lists the same '
-           'arrows. Every module also imports the shared input checks of _validate, which are not '
-           'drawn.</title>',
+           'arrows. Private modules (the shared input checks of _validate, the state-space '
+           'builders of _statespace), which many modules import, are not drawn.</title>',
            '<defs><marker id="mm-arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" '
            'markerHeight="7" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" '
            'class="mm-head"/></marker></defs>']
