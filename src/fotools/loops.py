@@ -149,6 +149,8 @@ def as_loop(L, name="L") -> Loop:
     TypeError: loop must be a fotools.loops.Loop (ExactLoop, OffsetShapedLoop, ZpkShapedLoop, \
 OffsetStagesLoop, FopidLoop) or a control.TransferFunction or StateSpace, got str
     """
+    if type(L) in _LOOP_CLASSES:  # the package's own loops: no attribute-by-attribute check
+        return L
     if isinstance(L, ct.TransferFunction | ct.StateSpace):
         return ExactLoop(rational=_v.siso_tf(L, name))
     if isinstance(L, Loop):
@@ -461,3 +463,7 @@ class FopidLoop(_OnExactLoop):
         """``(Kp, Ki, lam, Kd, mu)``: the factor :func:`fotools.fractional_step` multiplies
         :attr:`base` by."""
         return (self.Kp, self.Ki, self.lam, self.Kd, self.mu)
+
+
+_LOOP_CLASSES = frozenset({ExactLoop, OffsetShapedLoop, ZpkShapedLoop, OffsetStagesLoop,
+                           FopidLoop})
