@@ -263,6 +263,16 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networki
                  "--disable-component-update", "--no-first-run", "--disable-sync"]
 
 
+#: Fixtures that need the built book: a test using one (directly or through another
+#: fixture) is marked ``book``, so ``make check`` (``-m "not book ..."``) never builds it.
+BOOK_FIXTURES = {"built_site", "site_html", "site_url", "student_edition", "fresh_runs"}
+
+
+def pytest_itemcollected(item):
+    if BOOK_FIXTURES & set(getattr(item, "fixturenames", ())):
+        item.add_marker(pytest.mark.book)
+
+
 def pytest_configure(config):
     config.addinivalue_line(
         "markers", "jupyterlab: starts JupyterLab and drives a notebook headless (slow; "

@@ -487,6 +487,8 @@ NOTHING_TO_CHECK = {
        for n in ("cases", "design", "exercises", "ledger", "widgets")},
     **{n: "a constant (its use is checked through the functions that enforce it)"
        for n in ("CARLSON_MAX_ORDER", "OUSTALOUP_MAX_TF_ORDER", "APPROXIMATION_METHODS")},
+    "Loop": "the loop protocol, a class: every loop class is checked against it, and "
+            "scaled() against the response it scales, in tests/test_loops.py",
     **{n: "an exception or warning class" for n in (
         "UnstableLoopWarning", "UndecidableSignError", "DesignWarning")},
     **{n: "a result container (NamedTuple or dataclass) returned, and checked, by a function"
@@ -570,6 +572,22 @@ def _inv_carlson_eq3(draw, name):
 
 
 # ---- first-order forms and shapers ----
+
+@invariant("as_loop")
+def _inv_as_loop(draw, name):
+    # a transfer function becomes a loop with its own response and no delay; a loop is
+    # returned as it is; scaling the result by g multiplies its response by g
+    K, a, w = draw(_logu(1e-3, 1e3)), draw(_logu(1e-3, 1e3)), draw(_logu(1e-4, 1e4))
+    G = K / (ct.tf([1.0, 0.0], [1.0]) + a)
+    L = _run(fo.as_loop, G)
+    assert isinstance(L, fo.Loop) and L.delay == 0
+    expected = K / (1j * w + a)
+    assert complex(np.ravel(L.response(w))[0]) == pytest.approx(expected, rel=1e-12)
+    assert fo.as_loop(L) is L
+    g = draw(_logu(1e-3, 1e3))
+    assert complex(np.ravel(L.scaled(g).response(w))[0]) == pytest.approx(g * expected,
+                                                                  rel=1e-12)
+
 
 @invariant("alpha_from_q", "q_from_alpha")
 def _inv_alpha_q(draw, name):
