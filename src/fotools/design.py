@@ -251,7 +251,9 @@ def single_stage_shaper(base_slope, phase_change_rad, *, q_max=Q_MAX) -> ShaperS
     -------
     ShaperStage or None
         ``ShaperStage(q, u)`` with :math:`u = a/\omega_{gc}` (multiply by wgc to get
-        a), or None when no stage with :math:`|q| \le` ``q_max`` exists.
+        a), or None when no stage with :math:`0 < |q| \le` ``q_max`` exists. At
+        ``(0, 0)`` there is nothing to change and none is needed: None here, while
+        :func:`shaper_reachable` calls that target reachable (by no stage at all).
 
     Notes
     -----
