@@ -207,3 +207,22 @@ def test_delay_stability_cost_does_not_grow_with_delay_steps():
     r = _delay_radius(Phi, G0, G1, C.ravel(), D, 1.0, m)
     assert math.log(r) * m == pytest.approx(-0.605020917292707, rel=1e-4)
     assert not _delay_stable(Phi, G0, G1, C.ravel(), D, 3.0, m)  # K_m = 2.2618 (exact delay)
+
+
+def test_warn_false_records_instability_without_a_warning():
+    """warn=False (issue 16: a keyword, not warning filters): the same response, the same
+    stable flags, no UnstableLoopWarning; K/(s+1) with K = -3 has its pole at s = 2."""
+    s = ct.tf("s")
+    with pytest.warns(fo.UnstableLoopWarning):
+        loud = fo.closed_loop_steps(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # any warning fails
+        quiet = fo.closed_loop_steps(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01,
+                                     warn=False)
+        spread = fo.overshoot_spread(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01,
+                                     warn=False)
+    assert list(quiet.stable) == list(loud.stable) == [False, True]
+    np.testing.assert_array_equal(quiet.y, loud.y)
+    # closed loop -3/(s - 2): y(t) = -3/2 (e^{2t} - 1)
+    assert np.isclose(quiet.y[0, -1], -1.5 * (np.exp(2.0) - 1.0), rtol=1e-3)
+    assert np.isnan(spread.overshoot_pct[0]) and list(spread.stable) == [False, True]

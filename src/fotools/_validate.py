@@ -38,6 +38,13 @@ def show(x) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
+def flag(x, name: str) -> bool:
+    """True or False (a bool, or numpy's), else TypeError naming the parameter."""
+    if isinstance(x, bool | np.bool_):
+        return bool(x)
+    raise TypeError(f"{name} must be True or False, got {show(x)} ({type(x).__name__})")
+
+
 def real_scalar(x, name: str) -> float:
     """Return ``x`` as a finite float, or raise naming ``name``."""
     if isinstance(x, np.ndarray) and x.ndim == 0 and x.dtype.kind in "iuf":

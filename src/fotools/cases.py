@@ -58,7 +58,6 @@ from __future__ import annotations
 
 import functools
 import math
-import warnings
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -83,12 +82,12 @@ from .isodamping import (
 from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop  # the loop classes live in loops
 from .plants import dc_motor, foptd
 from .shapers import offset_shaper, shifted_shaper
-from .simulate import UnstableLoopWarning, closed_loop_steps
+from .simulate import closed_loop_steps
 
 __all__ = [
     "PAPER_GAINS",
     "WIDE_GAINS",
-    "FLAT_TOL_DEG",
+    "CASE_FLAT_TOL_DEG",
     "DC_MOTOR_VARIANTS",
     "FOPTD_VARIANTS",
     "LoopCase",
@@ -106,8 +105,9 @@ __all__ = [
 PAPER_GAINS = tuple(float(x) for x in np.round(np.linspace(0.8, 1.2, 21), 12))
 #: The wider range: 0.5x to 2x, 21 values spaced evenly on a log scale.
 WIDE_GAINS = tuple(float(x) for x in np.round(np.geomspace(0.5, 2.0, 21), 12))
-#: Tolerance of the flat band reported for every case, degrees.
-FLAT_TOL_DEG = 5.0
+#: Half-width of the flat band reported for every case, degrees (the designer's own:
+#: :data:`fotools.design.DESIGN_FLAT_TOL_DEG`).
+CASE_FLAT_TOL_DEG = 5.0
 DC_MOTOR_VARIANTS = ("pi", "gph1", "cascade_exact", "cascade_first_order")
 FOPTD_VARIANTS = ("pid", "first_order", "exact", "carlson1", "carlson2", "carlson3")
 
@@ -142,7 +142,7 @@ class LoopCase:
     slope_deg_per_decade : float
         Phase slope at ``wgc``.
     flat : FlatBand
-        Band around ``wgc`` where the phase stays within ``FLAT_TOL_DEG``.
+        Band around ``wgc`` where the phase stays within ``CASE_FLAT_TOL_DEG``.
     spread_paper : OvershootSpread
         Over ``PAPER_GAINS`` times ``gain``; simulated on first use (then kept),
         so that a caller who needs only the frequency-domain figures does not
@@ -196,10 +196,8 @@ class LoopCase:
         """
         sp = self.spread_paper
         gains = self.gain * np.asarray(multipliers, dtype=float)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UnstableLoopWarning)  # see .stable
-            return closed_loop_steps(self.model, gains, delay=sp.delay, t_final=sp.t_final,
-                                     dt=sp.dt)
+        return closed_loop_steps(self.model, gains, delay=sp.delay, t_final=sp.t_final,
+                                 dt=sp.dt, warn=False)  # see .stable
 
 
 def dc_motor_controller() -> ct.TransferFunction:
@@ -459,7 +457,7 @@ def _measure(name, loop: Loop, gain, *, n=None, model=None, reference=None) -> L
     band = (wgc / 10.0, wgc * 10.0)
     pm = phase_margin_deg(scaled, wgc)
     slope = float(phase_slope(scaled, wgc)[0] * 180.0 / math.pi * math.log(10.0))
-    flat = flat_band(scaled, wgc, FLAT_TOL_DEG)
+    flat = flat_band(scaled, wgc, CASE_FLAT_TOL_DEG)
     # the rational model that is simulated, and its error against the exact loop
     if model is not None:  # simulated through a rational model given in zero-pole form
         system, delay = model.system, model.delay
@@ -493,7 +491,6 @@ def _horizon(wgc, delay):
 
 
 def _spread(system, gains, delay, t_final):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UnstableLoopWarning)  # recorded in .stable instead
-        dt = None if delay == 0 else delay / max(1, round(delay / (t_final / 3000.0)))
-        return overshoot_spread(system, gains, delay=delay, t_final=t_final, dt=dt)
+    dt = None if delay == 0 else delay / max(1, round(delay / (t_final / 3000.0)))
+    return overshoot_spread(system, gains, delay=delay, t_final=t_final, dt=dt,
+                            warn=False)  # recorded in .stable instead

@@ -74,7 +74,7 @@ from .plants import DeadTimePlant
 
 __all__ = [
     "Q_MAX",
-    "FLAT_TOL_DEG",
+    "DESIGN_FLAT_TOL_DEG",
     "DesignWarning",
     "ShaperStage",
     "ShaperTargets",
@@ -88,8 +88,9 @@ __all__ = [
 
 #: Largest abs(q) a stage may use (the paper's own stages go up to 0.99).
 Q_MAX = 0.99
-#: Half-width of the flat band the designer widens, degrees.
-FLAT_TOL_DEG = 2.0
+#: Half-width of the flat band the designer widens, degrees (the cases report theirs at
+#: :data:`fotools.cases.CASE_FLAT_TOL_DEG`).
+DESIGN_FLAT_TOL_DEG = 2.0
 _FORMS = ("shifted", "offset")
 _DECADES = 4.0  # flat band searched this far either side of wgc
 _PPD = 100  # points per decade of the designer's internal band estimate
@@ -503,7 +504,7 @@ class _Problem:
         self.sigma = float(phase_slope(base, np.array([wgc]))[0])
         self.base_pm = float(180.0 + math.degrees(self.base_phase[m]))
         self.delta = math.radians(pm - self.base_pm) if pm is not None else None
-        self.tol = math.radians(FLAT_TOL_DEG)
+        self.tol = math.radians(DESIGN_FLAT_TOL_DEG)
 
     # stage phase on the grid, for a population: q, a of shape (S, n)
     def stage_phase(self, q, a):
@@ -695,7 +696,7 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
     slope = float(phase_slope(loop, w)[0]) * 180.0 / math.pi * math.log(10.0)
     pm = phase_margin_deg(loop, wgc)
     gain_db = float(20.0 * np.log10(loop.magnitude(w)[0]))
-    flat = flat_band(loop, wgc, FLAT_TOL_DEG, decades=_DECADES)
+    flat = flat_band(loop, wgc, DESIGN_FLAT_TOL_DEG, decades=_DECADES)
     crossings = gain_crossover(loop, w_range=(wgc / 1e3, wgc * 1e3))
     gain_band = tuple(_nearest_crossover(loop.scaled(g), wgc) for g in (0.5, 2.0))
     realised, order, err_db, err_deg = _realise(pb, stage_list, K, loop)

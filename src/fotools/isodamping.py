@@ -505,7 +505,7 @@ class OvershootSpread:
 
 def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.StateSpace, gains, *,
                      delay=0.0, t_final, dt=None, n=None, band=None,
-                     settle_tol=0.02) -> OvershootSpread:
+                     settle_tol=0.02, warn=True) -> OvershootSpread:
     r"""Overshoot, settling and peak time of :math:`KL e^{-s\tau}` for each gain, and their spread.
 
     Parameters
@@ -526,6 +526,9 @@ def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.State
         Band for the realisation error, rad/s.
     settle_tol : float, optional
         Settling band (0.02 = 2 %).
+    warn : bool, optional
+        As in :func:`fotools.closed_loop_step`: ``warn=False`` leaves unstable
+        gains to ``stable`` (their overshoot is NaN) without a warning.
 
     Returns
     -------
@@ -553,6 +556,7 @@ def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.State
     >>> round(res.spread_pct, 1)
     28.1
     """
+    warn = _v.flag(warn, "warn")
     real = None
     if isinstance(L, Realisation):
         real = L
@@ -570,7 +574,8 @@ def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.State
             if delay and L.delay:
                 raise ValueError(f"L already carries its delay ({L.delay} s); got delay={delay}")
             system, total_delay = L.rational, L.delay + total_delay
-    sweep = closed_loop_steps(system, gains, delay=total_delay, t_final=t_final, dt=dt)
+    sweep = closed_loop_steps(system, gains, delay=total_delay, t_final=t_final, dt=dt,
+                              warn=warn)
     l0 = _dc_gain(system)
     rows = []
     for K, y, yl, ok in zip(sweep.gains, sweep.y, sweep.y_left, sweep.stable, strict=True):

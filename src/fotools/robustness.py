@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import functools
 import math
-import warnings
 from fractions import Fraction
 from typing import NamedTuple
 
@@ -47,7 +46,6 @@ from .isodamping import (
     step_metrics,
 )
 from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop, as_loop
-from .simulate import UnstableLoopWarning
 from .timeresponse import fractional_step
 
 __all__ = [
@@ -217,9 +215,8 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
             spreads.append(_exact_spread(loop, gains, wgc, t_final, n_points))
         else:
             dt = None if delay == 0 else delay / max(1, round(delay / (t_final / 3000.0)))
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", UnstableLoopWarning)
-                res = overshoot_spread(loop.system, gains, delay=delay, t_final=t_final, dt=dt)
+            res = overshoot_spread(loop.system, gains, delay=delay, t_final=t_final, dt=dt,
+                                   warn=False)
             stable = stable and bool(np.all(res.stable))
             spreads.append(res.spread_pct if np.all(res.stable) else math.nan)
     degree = 0 if method == "exact" else int(loop.poles.size)

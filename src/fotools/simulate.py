@@ -102,7 +102,7 @@ StepSweep.stable.__doc__ = 'One bool per gain (numpy.ndarray).'
 StepSweep.y_left.__doc__ = 'Output left limits, like ``y`` (see ``StepResult.y_left``).'
 
 
-def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
+def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None, warn=True) -> StepResult:
     r"""Unit-step response of the loop :math:`K L e^{-s\,\mathrm{delay}}` under unity feedback.
 
     Parameters
@@ -124,6 +124,9 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
         ``dt <= delay``. Default: about ``t_final/3000``, adjusted so that the
         delay is a whole number of steps. ``t_final/dt`` may be at most
         200,000 steps (refused before any work).
+    warn : bool, optional
+        Warn when the loop is unstable (default). ``warn=False`` for sweeps that
+        read ``stable`` instead (no warning filter needed).
 
     Returns
     -------
@@ -143,8 +146,8 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
     Warns
     -----
     UnstableLoopWarning
-        If the simulated loop is unstable. The response is still returned
-        (with ``stable=False``), so that gain sweeps can record it.
+        If the simulated loop is unstable and ``warn`` is True. The response is
+        still returned (with ``stable=False``), so that gain sweeps can record it.
 
     Notes
     -----
@@ -176,18 +179,18 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None) -> StepResult:
     True
     """
     K = _v.nonzero(K, "K")
-    sweep = closed_loop_steps(L, [K], delay=delay, t_final=t_final, dt=dt)
+    sweep = closed_loop_steps(L, [K], delay=delay, t_final=t_final, dt=dt, warn=warn)
     y = sweep.y[0]
     return StepResult(sweep.t, y, 1.0 - y, sweep.dt, sweep.delay_steps, bool(sweep.stable[0]),
                       sweep.y_left[0])
 
 
-def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
+def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None, warn=True) -> StepSweep:
     """Step responses of the same loop at several gains, simulated together.
 
     Parameters
     ----------
-    L, delay, t_final, dt
+    L, delay, t_final, dt, warn
         As in :func:`closed_loop_step`.
     gains : array_like
         Loop gains K (1-D, nonzero, finite).
@@ -204,7 +207,7 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
     Warns
     -----
     UnstableLoopWarning
-        Once, naming the unstable gains.
+        Once, naming the unstable gains (unless ``warn=False``).
 
     Examples
     --------
@@ -213,6 +216,7 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
     >>> [round(float(v), 6) for v in sw.y[:, -1]]          # 1 - exp(-K t) at t = 2
     [0.632121, 0.864665]
     """
+    warn = _v.flag(warn, "warn")
     A, B, C, D, delay = _rational_ss(L, delay)
     gains = np.atleast_1d(np.asarray(gains, dtype=float))
     if gains.ndim != 1 or gains.size == 0:
@@ -233,7 +237,7 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None) -> StepSweep:
         y_left[:, 0] = 0.0  # y(0-) = 0; y(0+) = D K/(1 + D K)
     else:
         y, y_left, stable = _with_delay(A, B, C, D, gains, dt, m, n_steps)
-    if not np.all(stable):
+    if warn and not np.all(stable):
         warnings.warn(
             f"closed loop is unstable for gains {gains[~stable].tolist()}"
             f" (delay={delay} s); the response grows without bound",

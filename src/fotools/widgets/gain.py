@@ -19,7 +19,6 @@ so the page never draws a diverging curve as if it were a response.
 from __future__ import annotations
 
 import math
-import warnings
 from typing import NamedTuple
 
 import control as ct
@@ -29,7 +28,6 @@ import traitlets as t
 from .. import _validate as _v
 from ..isodamping import _dc_gain, overshoot_spread, step_metrics
 from ..simulate import (
-    UnstableLoopWarning,
     _DelayChar,
     _foh,
     _rational_ss,
@@ -358,16 +356,13 @@ def _stable_intervals(stable) -> list[list[float]]:
 
 def _spread(model, nominal, rel, delay, t_final, dt):
     gains = np.asarray(rel, dtype=float) * nominal
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UnstableLoopWarning)  # recorded in .stable
-        return overshoot_spread(model, gains, delay=delay, t_final=t_final, dt=dt)
+    return overshoot_spread(model, gains, delay=delay, t_final=t_final, dt=dt,
+                            warn=False)  # recorded in .stable
 
 
 def _sweep(w: GainExplorer, i: int, rel):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UnstableLoopWarning)
-        return closed_loop_steps(w.models[i], np.asarray(rel) * w.loops[i]["nominal"],
-                                 delay=w.delay, t_final=w.t_final, dt=w.dt)
+    return closed_loop_steps(w.models[i], np.asarray(rel) * w.loops[i]["nominal"],
+                             delay=w.delay, t_final=w.t_final, dt=w.dt, warn=False)
 
 
 def _flat(a) -> list[float]:
