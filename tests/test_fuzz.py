@@ -85,7 +85,7 @@ CALLS = {
     "closed_loop_modes": ((_L3,), {"K": 1.0}),
     "pid": ((1.0, 1.0, 0.1), {"N": 10.0}),
     "dc_motor": ((), {"J": 0.01, "b": 0.1, "K": 0.01, "R": 1.0, "L": 0.5}),
-    "foptd": ((), {"K": 5.0, "T": 1.5, "L": 1.0}),
+    "foptd": ((), {"K": 5.0, "T": 1.5, "delay": 1.0}),
     "closed_loop_step": ((_LAG,), {"K": 1.0, "delay": 0.5, "t_final": 2.0, "dt": 0.01}),
     "closed_loop_step_pade": ((_LAG,), {"K": 1.0, "delay": 0.5, "order": 3, "t_final": 2.0,
                                         "dt": 0.01}),
@@ -767,9 +767,9 @@ def _inv_plants(draw, name):
         assert _tf_at(G, 0.0)[0].real == pytest.approx(K / (b * R + K * K), rel=1e-9)
         assert np.all(_poles_zeros(G)[0].real < 0)  # a passive motor is stable
     else:
-        K, T, L = draw(_logu(1e-3, 1e3)), draw(_logu(1e-3, 1e3)), draw(_logu(1e-3, 1e3))
-        P = _run(fo.foptd, K=K, T=T, L=L)
-        assert P.delay == L and _tf_at(P.rational, 0.0)[0].real == pytest.approx(K)
+        K, T, delay = draw(_logu(1e-3, 1e3)), draw(_logu(1e-3, 1e3)), draw(_logu(1e-3, 1e3))
+        P = _run(fo.foptd, K=K, T=T, delay=delay)
+        assert P.delay == delay and _tf_at(P.rational, 0.0)[0].real == pytest.approx(K)
         assert _poles_zeros(P.rational)[0] == pytest.approx([-1 / T])
 
 

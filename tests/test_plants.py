@@ -50,7 +50,9 @@ def test_foptd_eq22_exact_delay():
 def test_foptd_rejects_bad_input():
     with pytest.raises(ValueError, match="T"):
         foptd(T=-1.0)
-    with pytest.raises(ValueError, match="L"):
-        foptd(L=-0.5)
+    with pytest.raises(ValueError, match="delay"):
+        foptd(delay=-0.5)
+    with pytest.raises(TypeError, match="L"):  # the old keyword is gone: dead time is delay
+        foptd(L=1.0)
     with pytest.raises(ValueError, match="K"):
         foptd(K=0.0)

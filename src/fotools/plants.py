@@ -88,8 +88,8 @@ DeadTimePlant.rational.__doc__ = 'The delay-free part (control.TransferFunction)
 DeadTimePlant.delay.__doc__ = 'Dead time in seconds (float).'
 
 
-def foptd(*, K=5.0, T=1.5, L=1.0) -> DeadTimePlant:
-    r"""First order plus dead time plant :math:`K e^{-Ls}/(Ts + 1)`.
+def foptd(*, K=5.0, T=1.5, delay=1.0) -> DeadTimePlant:
+    r"""First order plus dead time plant :math:`K e^{-s\,\mathrm{delay}}/(Ts + 1)`.
 
     Parameters
     ----------
@@ -97,24 +97,24 @@ def foptd(*, K=5.0, T=1.5, L=1.0) -> DeadTimePlant:
         Static gain, not 0.
     T : float, optional
         Time constant in s, > 0.
-    L : float, optional
-        Dead time in s, >= 0.
+    delay : float, optional
+        Dead time in s, >= 0 (called ``delay`` everywhere in fotools).
 
     Returns
     -------
     DeadTimePlant
-        ``.rational`` is :math:`K/(Ts+1)`, ``.delay`` is ``L`` in seconds and
+        ``.rational`` is :math:`K/(Ts+1)`, ``.delay`` is ``delay`` in seconds and
         ``.loop`` the exact plant as an :class:`~fotools.fractional.ExactLoop`.
 
     Raises
     ------
     ValueError
-        If K = 0, T <= 0, L < 0 or a value is not finite.
+        If K = 0, T <= 0, delay < 0 or a value is not finite.
 
     Notes
     -----
     The defaults give eq. 22 of the paper, :math:`5 e^{-s}/(1.5 s + 1)`, a
-    "balanced" plant (L close to T).
+    "balanced" plant (its dead time close to T).
 
     Examples
     --------
@@ -128,5 +128,5 @@ def foptd(*, K=5.0, T=1.5, L=1.0) -> DeadTimePlant:
     """
     K = _v.nonzero(K, "K")
     T = _v.positive(T, "T")
-    L = _v.nonnegative(L, "L")
-    return DeadTimePlant(ct.tf([K], [T, 1.0]), L)
+    delay = _v.nonnegative(delay, "delay")
+    return DeadTimePlant(ct.tf([K], [T, 1.0]), delay)
