@@ -38,6 +38,26 @@ def show(x) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
+def tf_coefficients(sys, name: str = "L") -> tuple[np.ndarray, np.ndarray]:
+    """Numerator and denominator of a SISO transfer function, highest power first, with
+    leading zeros trimmed; an identically zero numerator is refused, naming ``name``."""
+    num = np.trim_zeros(np.atleast_1d(np.asarray(sys.num[0][0], dtype=float)), "f")
+    den = np.trim_zeros(np.atleast_1d(np.asarray(sys.den[0][0], dtype=float)), "f")
+    if num.size == 0:
+        raise ValueError(f"{name} must not be identically zero")
+    return num, den
+
+
+def polyval_range(w, num, den, name: str = "omega") -> None:
+    """Refuse frequencies at which a rational part's powers of w leave floating point."""
+    deg = max(num.size, den.size) - 1
+    top = float(np.max(w))
+    if deg > 0 and deg * abs(math.log10(top)) > 300:
+        raise ValueError(f"{name} = {show(top)} rad/s is beyond the range where the rational "
+                         f"part of degree {deg} can be evaluated in floating point "
+                         f"(omega**{deg} overflows)")
+
+
 def flag(x, name: str) -> bool:
     """True or False (a bool, or numpy's), else TypeError naming the parameter."""
     if isinstance(x, bool | np.bool_):

@@ -15,7 +15,6 @@ by the iso-damping metrics needs no finite differences.
 
 from __future__ import annotations
 
-import math
 import numbers
 from dataclasses import dataclass, field
 
@@ -171,8 +170,8 @@ class ExactLoop:
     def response(self, omega) -> np.ndarray:
         r"""Complex response :math:`L(j\omega)`, one value per frequency."""
         w = _v.omega(omega)
-        num, den = _num_den(self.rational)
-        _polyval_range(w, num, den)
+        num, den = _v.tf_coefficients(self.rational, "rational part")
+        _v.polyval_range(w, num, den)
         H = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
         for f in self.factors:
             H = H * f.response(w)
@@ -190,7 +189,7 @@ class ExactLoop:
         zero lags: :math:`(1 - s/2)` has phase :math:`-\arctan(\omega/2)`.
         """
         w = _v.omega(omega)
-        num, den = _num_den(self.rational)
+        num, den = _v.tf_coefficients(self.rational, "rational part")
         # Bode form: R = k' s^l prod(1 - s/z) / prod(1 - s/p), each factor starting at
         # phase 0 at w = 0+, so the phase is anchored at its low-frequency value
         # (a right-half-plane zero gives -atan(w/z), never 2 pi - atan(w/z))
@@ -229,8 +228,8 @@ class ExactLoop:
         """
         w = _v.omega(omega)
         jw = 1j * w
-        num, den = _num_den(self.rational)
-        _polyval_range(w, num, den)
+        num, den = _v.tf_coefficients(self.rational, "rational part")
+        _v.polyval_range(w, num, den)
         # d ln R / d ln w = jw * (N'/N - D'/D)
         d = jw * (np.polyval(np.polyder(num), jw) / np.polyval(num, jw)
                   - np.polyval(np.polyder(den), jw) / np.polyval(den, jw))
@@ -334,22 +333,6 @@ def exact_frd(*parts, omega, delay=0.0) -> ct.FrequencyResponseData:
     return exact_loop(*parts, delay=delay).frd(omega)
 
 
-def _polyval_range(w, num, den, name="omega"):
-    """Refuse frequencies at which the rational part's powers of w leave floating point."""
-    deg = max(num.size, den.size) - 1
-    top = float(np.max(w))
-    if deg > 0 and deg * abs(math.log10(top)) > 300:
-        raise ValueError(f"{name} = {_v.show(top)} rad/s is beyond the range where the rational "
-                         f"part of degree {deg} can be evaluated in floating point "
-                         f"(omega**{deg} overflows)")
-
-
-def _num_den(sys: ct.TransferFunction):
-    num = np.trim_zeros(np.atleast_1d(np.asarray(sys.num[0][0], dtype=float)), "f")
-    den = np.trim_zeros(np.atleast_1d(np.asarray(sys.den[0][0], dtype=float)), "f")
-    if num.size == 0:
-        raise ValueError("rational part must not be identically zero")
-    return num, den
 
 
 def _wrap(x):

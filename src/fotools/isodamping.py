@@ -35,7 +35,7 @@ from scipy.optimize import brentq
 from . import _validate as _v
 from ._statespace import series, tf_ss, zpk_ss
 from .carlson import carlson_polynomials
-from .fractional import ExactLoop, FractionalFactor, _num_den, _polyval_range
+from .fractional import ExactLoop, FractionalFactor
 from .loops import Loop, as_loop
 from .simulate import closed_loop_steps
 
@@ -601,7 +601,7 @@ def _in_range(loop: Loop, w, name):
     if rational is None:  # e.g. the designer's shaped loops, which check their own input
         rational = getattr(getattr(loop, "base", None), "rational", None)
     if isinstance(rational, ct.TransferFunction):
-        _polyval_range(w, *_num_den(rational), name)
+        _v.polyval_range(w, *_v.tf_coefficients(rational, "rational part"), name)
 
 
 def _samples(x, name, *, size=None):

@@ -166,7 +166,7 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
     (1.0, 'neutral')
     """
     L = _v.proper_tf(L, "L")
-    num, den = _num_den(L)
+    num, den = _v.tf_coefficients(L, "L")
     if den.size < 2:
         raise ValueError("L must have at least one pole (denominator degree >= 1), "
                          f"got {L}")
@@ -315,14 +315,6 @@ def _check_delay_scale(num, den, T):
 
 
 # -- rational loops ---------------------------------------------------------------------
-
-
-def _num_den(L):
-    num = np.trim_zeros(np.atleast_1d(np.asarray(L.num[0][0], dtype=float)), "f")
-    den = np.trim_zeros(np.atleast_1d(np.asarray(L.den[0][0], dtype=float)), "f")
-    if num.size == 0:
-        raise ValueError("L must not be identically zero")
-    return num, den
 
 
 def _boundary_gains(num, den):

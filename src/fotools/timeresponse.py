@@ -71,7 +71,7 @@ import numpy as np
 from scipy.ndimage import maximum_filter1d
 
 from . import _validate as _v
-from .fractional import ExactLoop, FractionalFactor, _num_den
+from .fractional import ExactLoop, FractionalFactor
 from .loops import FopidLoop, Loop, OffsetShapedLoop, ZpkShapedLoop
 
 __all__ = ["FractionalStep", "fractional_step", "rhp_zero_count", "loop_at"]
@@ -336,7 +336,7 @@ class _Parts:
     """
 
     def __init__(self, rational, factors=(), offsets=(), zpks=(), delay=0.0, pids=()):
-        self.num, self.den = _num_den(rational)
+        self.num, self.den = _v.tf_coefficients(rational, "rational part")
         self.pids = tuple(pids)  # (Kp, Ki, lam, Kd, mu): Kp + Ki s^-lam + Kd s^mu
         self.factors = tuple(factors)
         self.offsets = tuple(offsets)
