@@ -70,6 +70,8 @@ from .carlson import carlson_polynomials
 from .controllers import pid
 from .fractional import ExactLoop, FractionalFactor, exact_loop
 from .isodamping import (
+    PAPER_GAINS,
+    WIDE_GAINS,
     FlatBand,
     OvershootSpread,
     flat_band,
@@ -78,6 +80,7 @@ from .isodamping import (
     phase_margin_deg,
     phase_slope,
     realise,
+    simulation_horizon,
 )
 from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop  # the loop classes live in loops
 from .plants import dc_motor, foptd
@@ -101,10 +104,8 @@ __all__ = [
     "foptd_case",
 ]
 
-#: Gain multipliers of the paper's "20 %" range (Fig. 4): 0.8x to 1.2x, 21 values.
-PAPER_GAINS = tuple(float(x) for x in np.round(np.linspace(0.8, 1.2, 21), 12))
-#: The wider range: 0.5x to 2x, 21 values spaced evenly on a log scale.
-WIDE_GAINS = tuple(float(x) for x in np.round(np.geomspace(0.5, 2.0, 21), 12))
+# PAPER_GAINS and WIDE_GAINS (the paper's 20 % gain range and the wider one) are
+# fotools.isodamping's, re-exported here with the case data that uses them
 #: Half-width of the flat band reported for every case, degrees (the designer's own:
 #: :data:`fotools.design.DESIGN_FLAT_TOL_DEG`).
 CASE_FLAT_TOL_DEG = 5.0
@@ -182,11 +183,13 @@ class LoopCase:
 
     @functools.cached_property
     def spread_paper(self) -> OvershootSpread:
-        return _spread(self.model, self.gain * np.array(PAPER_GAINS), self.delay, self.t_final)
+        return overshoot_spread(self.model, self.gain * np.array(PAPER_GAINS), delay=self.delay,
+                                t_final=self.t_final, warn=False)  # see .stable
 
     @functools.cached_property
     def spread_wide(self) -> OvershootSpread:
-        return _spread(self.model, self.gain * np.array(WIDE_GAINS), self.delay, self.t_final)
+        return overshoot_spread(self.model, self.gain * np.array(WIDE_GAINS), delay=self.delay,
+                                t_final=self.t_final, warn=False)
 
     def steps(self, multipliers=PAPER_GAINS):
         """Step responses of ``model`` (exact delay) at ``gain`` times ``multipliers``.
@@ -470,7 +473,7 @@ def _measure(name, loop: Loop, gain, *, n=None, model=None, reference=None) -> L
         system, delay = loop.rational, loop.delay
         err_db, err_deg = 0.0, 0.0
     order = system.nstates if isinstance(system, ct.StateSpace) else len(system.den[0][0]) - 1
-    t_final = _horizon(wgc, delay)
+    t_final = simulation_horizon(wgc, delay)
     # the step-response spreads are simulated when first read (LoopCase.spread_paper, ...)
     return LoopCase(name, loop, float(gain), int(order), float(err_db), float(err_deg), band,
                     wgc, pm, slope, flat, system, delay, t_final)
@@ -483,14 +486,3 @@ def _model_error(model_loop: Loop, exact: Loop, band):
             float(np.max(np.abs(np.degrees(np.angle(ratio))))))
 
 
-def _horizon(wgc, delay):
-    """Simulation horizon: 60/wgc, at least 20 delays, rounded up to one significant digit."""
-    t = max(60.0 / wgc, 20.0 * delay)
-    unit = 10.0 ** math.floor(math.log10(t))
-    return float(math.ceil(t / unit) * unit)
-
-
-def _spread(system, gains, delay, t_final):
-    dt = None if delay == 0 else delay / max(1, round(delay / (t_final / 3000.0)))
-    return overshoot_spread(system, gains, delay=delay, t_final=t_final, dt=dt,
-                            warn=False)  # recorded in .stable instead

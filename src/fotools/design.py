@@ -58,15 +58,17 @@ import numpy as np
 from scipy.optimize import differential_evolution, least_squares, minimize
 
 from . import _validate as _v
-from .cases import WIDE_GAINS, _horizon, _spread
 from .fractional import ExactLoop, FractionalFactor, exact_loop
 from .isodamping import (
+    WIDE_GAINS,
     FlatBand,
     OvershootSpread,
     flat_band,
     gain_crossover,
+    overshoot_spread,
     phase_margin_deg,
     phase_slope,
+    simulation_horizon,
 )
 from .loops import Loop, OffsetStagesLoop, ZpkShapedLoop  # OffsetStagesLoop lives in loops
 from .oustaloup import oustaloup_zpk
@@ -730,8 +732,9 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
         warnings.warn(msg, DesignWarning, stacklevel=3)
     sp = None
     if spread:
-        t_final = _horizon(wgc, pb.base.delay)
-        sp = _spread(realised.system, np.array(WIDE_GAINS), pb.base.delay, t_final)
+        t_final = simulation_horizon(wgc, pb.base.delay)
+        sp = overshoot_spread(realised.system, np.array(WIDE_GAINS), delay=pb.base.delay,
+                              t_final=t_final, warn=False)
     return FlatPhaseDesign(pb.form, tuple(stage_list), K, wgc,
                            math.nan if pb.pm is None else pb.pm, loop, realised, order,
                            err_deg, err_db, slope, pm, gain_db, flat, crossings, gain_band,

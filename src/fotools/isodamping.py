@@ -54,6 +54,9 @@ __all__ = [
     "OvershootSpread",
     "FLAT_SLOPE_DEG_PER_DECADE",
     "ISO_SPREAD_PCT",
+    "PAPER_GAINS",
+    "WIDE_GAINS",
+    "simulation_horizon",
 ]
 
 _DEG_PER_DECADE = 180.0 / math.pi * math.log(10.0)  # rad/neper -> deg/decade
@@ -63,6 +66,47 @@ FLAT_SLOPE_DEG_PER_DECADE = 10.0
 calls flat: the ledger's rule, and :mod:`fotools.robustness`'s."""
 ISO_SPREAD_PCT = 2.0
 """Largest overshoot spread (percentage points) that the book calls iso-damped."""
+#: Gain multipliers of the paper's "20 %" range (Fig. 4): 0.8x to 1.2x, 21 values.
+PAPER_GAINS = tuple(float(x) for x in np.round(np.linspace(0.8, 1.2, 21), 12))
+#: The wider range: 0.5x to 2x, 21 values spaced evenly on a log scale.
+WIDE_GAINS = tuple(float(x) for x in np.round(np.geomspace(0.5, 2.0, 21), 12))
+
+
+def simulation_horizon(wgc, delay=0.0) -> float:
+    """Step-response horizon in s for a loop crossing over at ``wgc`` rad/s.
+
+    ``60/wgc`` (some ten periods of the crossover), at least 20 dead times, rounded up
+    to one significant digit: the horizon of the case studies, the designer and the
+    robustness checks, so that their overshoot spreads compare.
+
+    Parameters
+    ----------
+    wgc : float
+        Gain crossover in rad/s, > 0.
+    delay : float, optional
+        Dead time in s, >= 0.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> simulation_horizon(0.265)               # 60/0.265 = 226 s
+    300.0
+    >>> simulation_horizon(1.033, delay=1.0)    # 60/1.033 = 58 s > 20 s
+    60.0
+    >>> simulation_horizon(10.0, delay=1.0)     # 20 dead times
+    20.0
+    """
+    wgc = _v.positive(wgc, "wgc")
+    delay = _v.nonnegative(delay, "delay")
+    t = max(60.0 / wgc, 20.0 * delay)
+    if not math.isfinite(t) or t <= 0:
+        raise ValueError(f"wgc = {_v.show(wgc)} rad/s and delay = {_v.show(delay)} s give no "
+                         "finite horizon")
+    unit = 10.0 ** math.floor(math.log10(t))
+    return float(math.ceil(t / unit) * unit)
 
 
 def phase_slope(L: Loop | ct.TransferFunction | ct.StateSpace, w):

@@ -40,9 +40,12 @@ from .fractional import ExactLoop, exact_loop
 from .isodamping import (
     FLAT_SLOPE_DEG_PER_DECADE,
     ISO_SPREAD_PCT,
+    PAPER_GAINS,
+    WIDE_GAINS,
     gain_crossover,
     overshoot_spread,
     phase_slope_deg_per_decade,
+    simulation_horizon,
     step_metrics,
 )
 from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop, as_loop
@@ -207,16 +210,14 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
     wgc = float(crossings[0])
     slope = float(phase_slope_deg_per_decade(scaled, wgc)[0])
     delay = loop.delay
-    t_final = _horizon(wgc, delay)
+    t_final = simulation_horizon(wgc, delay)
     spreads, stable = [], True
-    for mult in (cases.PAPER_GAINS, cases.WIDE_GAINS):
+    for mult in (PAPER_GAINS, WIDE_GAINS):
         gains = gain * np.array(mult)
         if method == "exact":
             spreads.append(_exact_spread(loop, gains, wgc, t_final, n_points))
         else:
-            dt = None if delay == 0 else delay / max(1, round(delay / (t_final / 3000.0)))
-            res = overshoot_spread(loop.system, gains, delay=delay, t_final=t_final, dt=dt,
-                                   warn=False)
+            res = overshoot_spread(loop.system, gains, delay=delay, t_final=t_final, warn=False)
             stable = stable and bool(np.all(res.stable))
             spreads.append(res.spread_pct if np.all(res.stable) else math.nan)
     degree = 0 if method == "exact" else int(loop.poles.size)
@@ -333,13 +334,6 @@ def robustness_note(claim) -> str:
 
 
 # -- private helpers ---------------------------------------------------------
-
-
-def _horizon(wgc, delay):
-    """As the case studies: 60/wgc, at least 20 delays, one significant digit up."""
-    t = max(60.0 / wgc, 20.0 * delay)
-    unit = 10.0 ** math.floor(math.log10(t))
-    return float(math.ceil(t / unit) * unit)
 
 
 def _exact_spread(loop: Loop, gains, wgc, t_final, n_points):
