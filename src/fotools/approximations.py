@@ -218,6 +218,12 @@ def approximate(q, *, method, band, order):
         second-order sections (expanded polynomials of higher degree lose
         accuracy in floating point).
 
+    See Also
+    --------
+    approximation_zpk : its zeros, poles and gain.
+    approximation_error : its largest error against s^q on a band.
+    fotools.robustness.verdict_robustness : the book's verdicts re-run on each method.
+
     Examples
     --------
     >>> import numpy as np
@@ -251,6 +257,10 @@ def approximation_error(q, approximation, *, band, points=801) -> ApproximationE
     Returns
     -------
     ApproximationError
+
+    See Also
+    --------
+    approximate : the approximant it measures.
 
     Examples
     --------

@@ -117,6 +117,11 @@ def ideal_step(gamma, t, *, wc=1.0, method="series") -> np.ndarray:
         For gamma outside (0, 2), negative t, t beyond 60/wc for the series,
         or an unknown method.
 
+    See Also
+    --------
+    ideal_overshoot_pct : its overshoot, in closed form.
+    fotools.timeresponse.fractional_step : the exact step of any fractional loop.
+
     Examples
     --------
     >>> import numpy as np
@@ -170,6 +175,10 @@ def ideal_overshoot_pct(gamma) -> float:
     float
         0 for :math:`\gamma \le 1`, rising to 100 % as :math:`\gamma \to 2`
         (about 30 % at :math:`\gamma = 1.5`, phase margin 45 deg).
+
+    See Also
+    --------
+    ideal_step : the step response itself.
 
     Examples
     --------

@@ -157,6 +157,10 @@ def carlson_order(q, n, *, max_denominator=10) -> int:
     -------
     int
 
+    See Also
+    --------
+    carlson_polynomials : the polynomials of that order.
+
     Examples
     --------
     >>> [carlson_order(0.5, n) for n in (1, 2, 3, 4)]
@@ -190,6 +194,11 @@ def carlson_polynomials(q, n, *, max_denominator=10) -> CarlsonPolynomials:
     ------
     ValueError
         On bad q or n, or if the order exceeds 5000.
+
+    See Also
+    --------
+    carlson : the approximant as a transfer function.
+    carlson_order : its order, without building it.
 
     Notes
     -----
@@ -250,6 +259,13 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
         floating point (``order * abs(log10(about)) > 250``); if the order exceeds
         :data:`CARLSON_MAX_ORDER` (use :func:`carlson_response` instead). Both
         are checked before any polynomial is built.
+
+    See Also
+    --------
+    carlson_response : the same approximant evaluated pointwise, at any order.
+    carlson_polynomials : its exact integer coefficients.
+    fotools.oustaloup.oustaloup : a recursive-distribution approximant of the same s^q.
+    fotools.approximations.approximate : five approximation methods behind one call.
 
     Notes
     -----
@@ -313,6 +329,10 @@ def carlson_response(q, n, omega, *, about=1.0, max_denominator=10) -> np.ndarra
     numpy.ndarray
         Complex response :math:`H_n(j\omega)`, 1-D.
 
+    See Also
+    --------
+    carlson : the approximant as a transfer function.
+
     Examples
     --------
     >>> import numpy as np
@@ -349,6 +369,10 @@ def carlson_eq3(m, p, n) -> ct.TransferFunction:
     ------
     ValueError
         If m, p or n is out of range.
+
+    See Also
+    --------
+    carlson : Carlson's corrected iteration (eq. 1-2).
 
     Notes
     -----

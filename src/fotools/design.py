@@ -221,6 +221,10 @@ def shaper_targets(plant, controller, *, wgc, pm_deg=None, delay=None) -> Shaper
     -------
     ShaperTargets
 
+    See Also
+    --------
+    flat_phase : the designer that meets them.
+
     Examples
     --------
     >>> import fotools as fo
@@ -257,6 +261,10 @@ def single_stage_shaper(base_slope, phase_change_rad, *, q_max=Q_MAX) -> ShaperS
         a), or None when no stage with :math:`0 < |q| \le` ``q_max`` exists. At
         ``(0, 0)`` there is nothing to change and none is needed: None here, while
         :func:`shaper_reachable` calls that target reachable (by no stage at all).
+
+    See Also
+    --------
+    shaper_reachable : the same question for up to three stages.
 
     Notes
     -----
@@ -317,6 +325,10 @@ def shaper_reachable(base_slope, phase_change_rad, *, stages, q_max=Q_MAX) -> np
     Returns
     -------
     numpy.ndarray of bool
+
+    See Also
+    --------
+    single_stage_shaper : the stage itself, for one stage.
 
     Notes
     -----
@@ -412,6 +424,12 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     DesignWarning
         When the targets cannot all be met; ``met`` is then False and
         ``message`` gives the misses.
+
+    See Also
+    --------
+    shaper_targets : the slope and phase the stages must supply.
+    single_stage_shaper : the closed-form one-stage answer.
+    shaper_reachable : whether n shifted stages can reach a target.
 
     Notes
     -----

@@ -59,6 +59,10 @@ def alpha_from_q(q) -> float:
     ValueError
         If q is not finite, outside (-1, 1) or 0.
 
+    See Also
+    --------
+    q_from_alpha : the inverse map.
+
     Notes
     -----
     Inverse of eq. 8 (differentiator); for q < 0 it is the inverse of eq. 6
@@ -94,6 +98,10 @@ def q_from_alpha(alpha) -> float:
     ValueError
         If alpha is not finite, <= 0, equal to 1, or so far from 1 (beyond
         about 1e16 or below 1e-16) that q rounds to -1 or 1.
+
+    See Also
+    --------
+    alpha_from_q : the inverse map.
 
     Notes
     -----

@@ -283,6 +283,11 @@ def exact_loop(*parts, delay=0.0) -> ExactLoop:
     TypeError
         If a part is of another type.
 
+    See Also
+    --------
+    fotools.loops.Loop : the protocol the result satisfies.
+    fotools.isodamping.realise : a rational realisation of it.
+
     Examples
     --------
     >>> import control as ct

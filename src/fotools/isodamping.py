@@ -126,6 +126,11 @@ def phase_slope(L: Loop | ct.TransferFunction | ct.StateSpace, w):
         The slope at each frequency, from the analytic logarithmic derivative
         (:math:`\mathrm{Im}\, d\ln L/d\ln\omega`), no finite differences.
 
+    See Also
+    --------
+    phase_slope_deg_per_decade : the same slope in degrees per decade.
+    flat_band : the band around crossover where the phase stays flat.
+
     Notes
     -----
     Flat phase at the gain crossover is the iso-damping condition of the
@@ -176,6 +181,11 @@ def gain_crossover(L: Loop | ct.TransferFunction | ct.StateSpace, *, w_range=(1e
     numpy.ndarray
         Crossover frequencies in rad/s, ascending (empty if none); the
         first is ``gain_crossover(L)[0]``.
+
+    See Also
+    --------
+    phase_margin_deg : the phase margin at a crossover.
+    flat_band : the flat band around it.
 
     Examples
     --------
@@ -282,6 +292,11 @@ def flat_band(L: Loop | ct.TransferFunction | ct.StateSpace, wgc, tol_deg, *, de
     Returns
     -------
     FlatBand
+
+    See Also
+    --------
+    phase_slope : the phase slope at crossover.
+    gain_crossover : where the loop crosses over.
 
     Notes
     -----
@@ -397,6 +412,10 @@ def realise(L: ExactLoop | ct.TransferFunction | ct.StateSpace, n, *, band,
     ValueError
         If n is out of range or the band is not an increasing positive pair.
 
+    See Also
+    --------
+    fotools.carlson.carlson : the approximant used for each fractional factor.
+
     Notes
     -----
     :math:`q` is rounded to the nearest fraction ``m/p`` with ``p <= 10``
@@ -476,6 +495,10 @@ def step_metrics(t, y, final_value, *, settle_tol=0.02, y_left=None) -> StepMetr
         :math:`-y`); the settling time is the first sample after which ``y``
         stays within the band (NaN if it leaves it at the last sample); the peak
         time is the time of the maximum, NaN when there is no overshoot.
+
+    See Also
+    --------
+    overshoot_spread : the same metrics over a gain sweep.
 
     Examples
     --------
@@ -583,6 +606,11 @@ def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.State
     ValueError
         If a delay is given twice, or fractional factors come without ``n``
         and ``band``.
+
+    See Also
+    --------
+    step_metrics : the metrics of one response.
+    fotools.simulate.closed_loop_steps : the responses it reads.
 
     Notes
     -----

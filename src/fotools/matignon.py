@@ -108,6 +108,10 @@ def matignon_stable(coeffs, q) -> MatignonResult:
         If q is outside (0, 2), the coefficients are not finite and real, fewer
         than two, or all the non-constant ones are zero.
 
+    See Also
+    --------
+    loop_stable : the closed loop of a fractional open loop.
+
     Notes
     -----
     A root :math:`\lambda = 0` (:math:`a_0 = 0`) is a pole at :math:`s = 0`:
@@ -172,6 +176,10 @@ def loop_stable(loop: Loop | ct.TransferFunction, *, K=1.0) -> LoopStability:
     ------
     ValueError
         As :func:`fotools.timeresponse.rhp_zero_count`.
+
+    See Also
+    --------
+    matignon_stable : Matignon's test of a commensurate characteristic polynomial.
 
     Examples
     --------

@@ -90,6 +90,10 @@ def oustaloup_zpk(q, *, w_low, w_high, order) -> OustaloupZpk:
         If q is outside (-1, 1) or 0, a band edge is not > 0, ``w_low >=
         w_high``, or ``order`` is outside 1..30.
 
+    See Also
+    --------
+    oustaloup : the approximant as a transfer function.
+
     Notes
     -----
     The formula of the module docstring. The gain
@@ -152,6 +156,12 @@ def oustaloup(q, *, w_low, w_high, order) -> ct.TransferFunction:
         > 0, ``order`` is outside 1..4, or the edges are so far from 1 rad/s
         that the expanded coefficients leave floating point
         (:math:`(2N+1)\max|\log_{10}\omega| > 250`).
+
+    See Also
+    --------
+    oustaloup_zpk : its zeros, poles and gain.
+    fotools.carlson.carlson : Carlson's Newton-iteration approximant.
+    fotools.approximations.approximation_error : its largest gain and phase error on a band.
 
     Notes
     -----

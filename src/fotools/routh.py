@@ -301,6 +301,11 @@ def routh_array(coeffs, *, s=None) -> RouthArray:
         If the degree is < 1, the leading coefficient is 0, or a coefficient is
         complex, infinite or NaN.
 
+    See Also
+    --------
+    routh_conditions : the closed-form stability interval of a cubic.
+    fotools.stability.stability_ratio : Routh's stability ratio (eq. 14-19).
+
     Notes
     -----
     Entries of row :math:`k-2` come from rows :math:`k` and :math:`k-1` as
@@ -411,6 +416,10 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
         If ``K`` is not a sympy Symbol.
     ValueError
         If ``poly`` is not a polynomial of degree >= 1 in ``s``.
+
+    See Also
+    --------
+    routh_array : the full array, for any degree.
 
     Notes
     -----

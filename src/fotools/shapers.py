@@ -77,6 +77,12 @@ def offset_shaper(q, a, *, K=1.0) -> ct.TransferFunction:
     ValueError
         If q is outside (-1, 1) or 0, a < 0, K <= 0, or any is not finite.
 
+    See Also
+    --------
+    offset_peak_frequency : where its phase peaks.
+    offset_a_for_peak : the offset that puts the peak at a given frequency.
+    shifted_shaper : the shifted form (s + a)^q.
+
     Notes
     -----
     Eq. 9: :math:`s^q` replaced by :math:`(s+\alpha)/(\alpha s+1)`, then
@@ -113,6 +119,12 @@ def shifted_shaper(q, a, *, K=1.0) -> ct.TransferFunction:
     ------
     ValueError
         If q is outside (-1, 1) or 0, a < 0, K <= 0, or any is not finite.
+
+    See Also
+    --------
+    shifted_peak_frequency : where its phase peaks.
+    shifted_a_for_peak : the shift that puts the peak at a given frequency.
+    offset_shaper : the offset form 1/(s^q + a).
 
     Notes
     -----

@@ -149,6 +149,13 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None, warn=True) -> Ste
         If the simulated loop is unstable and ``warn`` is True. The response is
         still returned (with ``stable=False``), so that gain sweeps can record it.
 
+    See Also
+    --------
+    closed_loop_steps : several gains at once.
+    closed_loop_step_pade : the same loop with a Pade delay, for comparison.
+    fotools.isodamping.step_metrics : overshoot, settling and peak time of the result.
+    fotools.timeresponse.fractional_step : the exact step of a loop with fractional factors.
+
     Notes
     -----
     Stability is decided exactly for the simulated system: with delay, the
@@ -208,6 +215,11 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None, warn=True) -> St
     -----
     UnstableLoopWarning
         Once, naming the unstable gains (unless ``warn=False``).
+
+    See Also
+    --------
+    closed_loop_step : one gain.
+    fotools.isodamping.overshoot_spread : the overshoot spread over the gains.
 
     Examples
     --------
@@ -269,6 +281,10 @@ def closed_loop_step_pade(L, *, K=1.0, delay, order, t_final, dt=None) -> StepRe
     -------
     StepResult
         ``delay_steps`` is 0 (the delay is inside the rational model).
+
+    See Also
+    --------
+    closed_loop_step : the same loop with the delay held exactly.
 
     Examples
     --------

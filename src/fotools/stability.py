@@ -115,6 +115,11 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
         above, ``pade_order`` is given without ``delay`` or is outside 1..20,
         or the direction in which a root crosses cannot be decided.
 
+    See Also
+    --------
+    stability_ratio : the paper's stability ratio at that gain.
+    fotools.routh.routh_array : the Routh array of the characteristic polynomial.
+
     Notes
     -----
     The closed loop may be unstable for small K (an unstable or
@@ -209,6 +214,10 @@ def stability_ratio(L, K, *, delay=None, pade_order=None) -> float:
     ------
     ValueError
         If K <= 0, or as :func:`marginal_gain`.
+
+    See Also
+    --------
+    marginal_gain : the gain at which the loop loses stability.
 
     Notes
     -----

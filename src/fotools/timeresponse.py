@@ -146,6 +146,12 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
         or an ill-posed one (:math:`1 + KL(\infty) = 0`); with
         ``method="talbot"``, when the contour would miss closed-loop poles.
 
+    See Also
+    --------
+    fotools.bodeideal.ideal_step : the closed form for Bode's ideal loop.
+    fotools.simulate.closed_loop_step : the step of a rational loop with exact delay.
+    rhp_zero_count : the stability count it checks first.
+
     Notes
     -----
     The two methods are described in the module docstring. On the book's
