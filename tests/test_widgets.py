@@ -478,3 +478,10 @@ def test_package_json_pins_the_front_end():
                                    "requirejs": "2.3.8"}
     lock = json.loads((ROOT / "package-lock.json").read_text())
     assert lock["packages"]["node_modules/requirejs"]["version"] == "2.3.8"
+
+
+def test_loop_explorer_refuses_an_identically_zero_plant_by_name():
+    """The coefficients come from fotools' one tf_coefficients, which names the parameter
+    (before, a zero plant reached the front end as an empty numerator)."""
+    with pytest.raises(ValueError, match="^plant must not be identically zero$"):
+        LoopExplorer(0 * ct.tf([1], [1, 1]), fo.pid(1.0, 1.0, 0.0), stages=[(0.5, 1.0)])

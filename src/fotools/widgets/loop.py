@@ -136,8 +136,8 @@ class LoopExplorer(Explorer):
         if realisation not in ("exact", "first-order"):
             raise ValueError(f"realisation must be 'exact' or 'first-order', got {realisation!r}")
         omega = _default_omega(delay) if omega is None else omega
-        pn, pd = _coeffs(plant)
-        cn, cd = _coeffs(controller)
+        pn, pd = _coeffs(plant, "plant")
+        cn, cd = _coeffs(controller, "controller")
         super().__init__(
             omega=omega, n_freq=n_freq, limits=dict(LOOP_LIMITS), plant_num=pn, plant_den=pd,
             ctrl_num=cn, ctrl_den=cd, delay=delay, stages=specs, n_stages=n_stages, K=Kv,
@@ -287,9 +287,9 @@ def _stage(spec, i: int) -> dict:
     return {"q": q, "a": a, "form": st.form, "power": int(st.power)}
 
 
-def _coeffs(sys: ct.TransferFunction) -> tuple[list[float], list[float]]:
-    num = np.trim_zeros(np.atleast_1d(np.asarray(sys.num[0][0], dtype=float)), "f")
-    den = np.trim_zeros(np.atleast_1d(np.asarray(sys.den[0][0], dtype=float)), "f")
+def _coeffs(sys: ct.TransferFunction, name: str) -> tuple[list[float], list[float]]:
+    """The coefficient lists the front end needs (fotools' one tf_coefficients)."""
+    num, den = _v.tf_coefficients(sys, name)
     return [float(x) for x in num], [float(x) for x in den]
 
 
