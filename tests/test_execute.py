@@ -277,21 +277,23 @@ def test_a_plain_jupyter_book_build_with_agg_shows_the_figures(probe_book, tmp_p
 
 def test_the_execution_count_knows_a_chapter_by_its_code_cells():
     """conftest counts chapter executions (at most 2 a session): a chapter's notebook, or
-    one with answer cells in place of a few solutions, is that chapter; a notebook of a
-    few of its cells (JupyterLab's two explorers) is none."""
+    the converter's version of it with answer cells in place of 40 % of its cells, is
+    that chapter; a notebook of a few of its cells (JupyterLab's two explorers) is none."""
     import jupytext
 
     chapters = {ex.docname(md, ROOT): {c.source.strip() for c in jupytext.read(md).cells
                                        if c.cell_type == "code"}
                 for md in ex.chapters(ROOT)}
+    nbconv = load_script(ROOT / "tools" / "notebooks.py")
     for md in ex.chapters(ROOT):
         nb = jupytext.read(md)
         assert chapter_of(nb, chapters) == ex.docname(md, ROOT)
         code = [c for c in nb.cells if c.cell_type == "code"]
-        if len(code) >= 4:  # a student edition: a quarter of the cells are answers now
-            for c in code[: len(code) // 4]:
-                c.source = "# your answer here"
-            assert chapter_of(nb, chapters) == ex.docname(md, ROOT)
+        for c in code:  # as the converter writes them: the glue shim in the imports
+            c.source = nbconv._code_source(c.source)
+        for c in code[len(code) - len(code) * 2 // 5:]:  # a student edition: 40 % answers
+            c.source = "# your answer here"
+        assert chapter_of(nb, chapters) == ex.docname(md, ROOT)
     nb = jupytext.read(ROOT / "book" / "explorers.md")
     nb.cells = [c for c in nb.cells if c.cell_type == "code"
                 and ("CarlsonExplorer(" in c.source or "LoopExplorer(fo.dc_motor()" in c.source)]
