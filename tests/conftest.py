@@ -240,18 +240,9 @@ def fresh_runs(student_edition, student_venv):
             nb = nbformat.reads(nbformat.writes(jupytext.read(md)), as_version=4)
             items[name] = (nb, md.parent)
     items = {name: items[name] for name in ex.slowest_first(items, root)}
-    saved = {k: os.environ.get(k) for k in ("JUPYTER_PATH",)}
-    os.environ["JUPYTER_PATH"] = os.pathsep.join(
-        p for p in (str(jupyter), saved["JUPYTER_PATH"]) if p)
-    try:
-        return {name: (nb, seconds, error)
-                for name, nb, seconds, error in ex.run_parallel(items, timeout=120)}
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+    path = os.pathsep.join(p for p in (str(jupyter), os.environ.get("JUPYTER_PATH")) if p)
+    return {name: (nb, seconds, error) for name, nb, seconds, error
+            in ex.run_parallel(items, timeout=120, env={"JUPYTER_PATH": path})}
 
 
 # ---- browser tests: a local server for the built site and headless Chromium ----------
@@ -318,24 +309,37 @@ def _glue_shim() -> str:
     return mod._GLUE_SHIM
 
 
+_CHAPTER_CELLS: dict | None = None
+
+
+def chapter_code_cells() -> dict:
+    """{docname: set of its code cells' stripped sources} for every chapter (read once,
+    when first needed: a session that executes no notebook never reads them)."""
+    global _CHAPTER_CELLS
+    if _CHAPTER_CELLS is None:
+        from pathlib import Path
+
+        import jupytext
+
+        root = Path(__file__).resolve().parents[1]
+        ex = load_script(root / "tools" / "execute.py")
+        _CHAPTER_CELLS = {ex.docname(md, root): {c.source.strip() for c in jupytext.read(md).cells
+                                                 if c.cell_type == "code"}
+                          for md in ex.chapters(root)}
+    return _CHAPTER_CELLS
+
+
 def _count_chapter_executions():
     import threading
-    from pathlib import Path
 
-    import jupytext
     import nbclient
     from nbclient.util import run_sync
 
-    root = Path(__file__).resolve().parents[1]
-    ex = load_script(root / "tools" / "execute.py")
-    chapters = {ex.docname(md, root): {c.source.strip() for c in jupytext.read(md).cells
-                                       if c.cell_type == "code"}
-                for md in ex.chapters(root)}
     lock = threading.Lock()
     original = nbclient.NotebookClient.async_execute
 
     async def counted(self, *args, **kwargs):
-        name = chapter_of(self.nb, chapters)
+        name = chapter_of(self.nb, chapter_code_cells())
         if name is not None:
             with lock:
                 _EXECUTIONS[name] = _EXECUTIONS.get(name, 0) + 1

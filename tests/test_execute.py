@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import chapter_of, load_script
+from conftest import chapter_code_cells, chapter_of, load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 ex = load_script(ROOT / "tools" / "execute.py")
@@ -281,9 +281,7 @@ def test_the_execution_count_knows_a_chapter_by_its_code_cells():
     that chapter; a notebook of a few of its cells (JupyterLab's two explorers) is none."""
     import jupytext
 
-    chapters = {ex.docname(md, ROOT): {c.source.strip() for c in jupytext.read(md).cells
-                                       if c.cell_type == "code"}
-                for md in ex.chapters(ROOT)}
+    chapters = chapter_code_cells()
     nbconv = load_script(ROOT / "tools" / "notebooks.py")
     for md in ex.chapters(ROOT):
         nb = jupytext.read(md)

@@ -267,7 +267,7 @@ def _run_one(nb_json: str, cwd: str, timeout: int, allow_errors: bool,
 
 
 def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
-                 jobs: int | None = None):
+                 jobs: int | None = None, env: dict | None = None):
     """Execute notebooks in fresh kernels, ``jobs`` (default ``os.cpu_count()``) at a time.
 
     ``items`` maps a name to ``(notebook, working directory)``, or to ``(notebook,
@@ -280,16 +280,18 @@ def run_parallel(items: dict, *, timeout: int = 120, allow_errors: bool = False,
     nbclient, so the work runs in parallel on the cores while this process only
     relays messages. ``MPLBACKEND`` is set to the inline backend and ``IPYTHONDIR`` to
     the book's profile (:func:`kernel_profile`) while they start (a kernel inherits this
-    process's environment), then restored.
+    process's environment), with any further variables of ``env`` (e.g. ``JUPYTER_PATH``
+    for another kernelspec), then restored.
     """
     import nbformat
 
     if not items:
         return
     workers = max(1, min(jobs or os.cpu_count() or 1, len(items)))
-    before = {k: os.environ.get(k) for k in ("MPLBACKEND", "IPYTHONDIR")}
-    os.environ["MPLBACKEND"] = INLINE_BACKEND
-    os.environ["IPYTHONDIR"] = str(kernel_profile())
+    settings = {"MPLBACKEND": INLINE_BACKEND, "IPYTHONDIR": str(kernel_profile()),
+                **(env or {})}
+    before = {k: os.environ.get(k) for k in settings}
+    os.environ.update(settings)
     try:
         with cf.ThreadPoolExecutor(max_workers=workers) as pool:
             futures = {pool.submit(_run_one, nbformat.writes(item[0]), str(item[1]), timeout,
