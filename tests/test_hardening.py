@@ -128,24 +128,22 @@ def _loop_explorer():
     return LoopExplorer(fo.dc_motor(), fo.pid(1.64, 2.64, 0.0), [(0.33, 0.0)], K=300.0)
 
 
-@pytest.mark.parametrize("name", ["K", "a", "q"])
-@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
-def test_shaper_explorer_refuses_non_finite(name, value):
-    # regression: clamp compared with < and >, which NaN never satisfies: K = nan was kept
+def _shaper_explorer():
     from fotools.widgets import ShaperExplorer
 
-    w = ShaperExplorer()
-    before = getattr(w, name)
-    with pytest.raises(ValueError, match=name):
-        setattr(w, name, value)
-    assert getattr(w, name) == before
+    return ShaperExplorer()
 
 
-@pytest.mark.parametrize(("name", "value"), [("K", math.nan), ("K", math.inf),
-                                             ("delay", -math.inf), ("delay", math.nan),
-                                             ("delay", math.inf), ("delay", -1.0)])
-def test_loop_explorer_refuses_bad_values(name, value):
-    w = _loop_explorer()
+# regression: clamp compared with < and >, which NaN never satisfies: K = nan was kept
+@pytest.mark.parametrize(("make", "name", "value"), [
+    *[(_shaper_explorer, name, value) for name in ("K", "a", "q")
+      for value in (math.nan, math.inf, -math.inf)],
+    *[(_loop_explorer, name, value) for name, value in (
+        ("K", math.nan), ("K", math.inf), ("delay", -math.inf), ("delay", math.nan),
+        ("delay", math.inf), ("delay", -1.0))],
+], ids=lambda x: getattr(x, "__name__", repr(x)).lstrip("_"))
+def test_explorers_refuse_bad_values_and_keep_theirs(make, name, value):
+    w = make()
     before = getattr(w, name)
     with pytest.raises(ValueError, match=name):
         setattr(w, name, value)
