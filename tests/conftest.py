@@ -28,6 +28,78 @@ def load_script(path):
     return mod
 
 
+# ---- make test: two processes (pytest-xdist), the book built once for both ------------
+# `make test` runs `pytest -n 2 --dist loadgroup --no-loadscope-reorder` (Makefile). A
+# session fixture is set up in each process that uses it, so the expensive ones (the
+# book, the student edition and its venv, the fresh runs) go through once_per_run: the
+# first process to ask computes, the other waits for it and reads its result. The fresh
+# runs' tests are one group that starts first, since it is the longest chain (book, zip,
+# venv, 14 chapters); the other process takes the unit tests meanwhile (_schedule).
+
+#: the fixtures of the longest chain: their tests are one group, scheduled first
+FRESH_FIXTURES = {"fresh_runs", "student_venv", "student_edition"}
+#: markers of the tests that are grouped by module (they need the book, a browser, a venv)
+GROUPED_MARKERS = {"book", "browser", "venv", "jupyterlab"}
+
+
+def once_per_run(tmp_path_factory, name: str, compute):
+    """``compute()`` once per pytest run, in whichever process asks first.
+
+    Without xdist it is simply ``compute()``. Under xdist the processes share the run's
+    base temporary folder: the first takes a lock there, computes and pickles the result;
+    the others wait on the lock and unpickle it. A failure is not recorded, so another
+    process asking again fails the same way on its own.
+    """
+    import fcntl
+    import os
+    import pickle
+
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return compute()
+    shared = tmp_path_factory.getbasetemp().parent
+    result = shared / f"{name}.pickle"
+    with open(shared / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if result.exists():
+            return pickle.loads(result.read_bytes())
+        value = compute()
+        result.write_bytes(pickle.dumps(value))
+        return value
+
+
+def _schedule(item) -> tuple[int, str | None]:
+    """(rank, xdist group) of a test, in the order the two processes take them:
+
+    0. the fresh runs' chain (``"fresh"``: the tests of the fresh runs and the student
+       edition, one group);
+    1. the unit tests, one by one (the other process runs them while the book builds);
+    2. tests that need the book, a browser or a venv and share a module fixture (a PDF,
+       a project site): their module is one group, so the fixture is made once;
+    3. the other book and browser tests, one by one (small pieces balance the end).
+    """
+    if FRESH_FIXTURES & set(getattr(item, "fixturenames", ())):
+        return 0, "fresh"
+    if not GROUPED_MARKERS & {m.name for m in item.iter_markers()}:
+        return 1, None
+    info = getattr(item, "_fixtureinfo", None)
+    defs = info.name2fixturedefs.values() if info is not None else ()
+    if any(d.scope == "module" for ds in defs for d in ds):
+        return 2, item.path.name
+    return 3, None
+
+
+def pytest_collection_modifyitems(config, items):
+    """Order the tests for two processes (:func:`_schedule`; xdist hands them out in this
+    order): the fresh chain, the unit tests, the grouped book tests (largest group first),
+    the other book and browser tests."""
+    ranked = [(_schedule(item), n, item) for n, item in enumerate(items)]
+    size: dict = {}
+    for (_, group), _, _ in ranked:
+        size[group] = size.get(group, 0) + 1
+    ranked.sort(key=lambda r: (r[0][0], -size[r[0][1]] if r[0][1] else 0, r[0][1] or "", r[1]))
+    items[:] = [item for _, _, item in ranked]
+
+
 def assert_close_tree(a, b, *, rel_tol, abs_tol, path="$"):
     """Compare two JSON trees: same keys and lengths, floats within tolerance, the rest equal.
 
@@ -60,10 +132,11 @@ def toc_pages():
 
 
 @pytest.fixture(scope="session")
-def built_site():
+def built_site(tmp_path_factory):
     """Build the book once per test session, as ``make book`` does; return (process, html).
 
-    Every test that needs the book (pages, browser, PDF, notebooks) shares this build.
+    Every test that needs the book (pages, browser, PDF, notebooks) shares this build,
+    in both processes of ``make test`` (:func:`once_per_run`).
     The chapters come from the content-addressed cache of tools/execute.py, which a
     change in src/fotools, in the pins or in a chapter's code invalidates, so no stale
     output can pass (tests/test_execute.py). ``MPLBACKEND=Agg`` is set meanwhile, as on
@@ -75,16 +148,20 @@ def built_site():
 
     root = Path(__file__).resolve().parents[1]
     mod = load_script(root / "tools" / "build_book.py")
-    before = os.environ.get("MPLBACKEND")
-    os.environ["MPLBACKEND"] = "Agg"
-    try:
-        proc = mod.build(progress=lambda line: print(line, flush=True))
-    finally:
-        if before is None:
-            os.environ.pop("MPLBACKEND", None)
-        else:
-            os.environ["MPLBACKEND"] = before
-    return proc, root / "_build" / "html"
+
+    def build():
+        before = os.environ.get("MPLBACKEND")
+        os.environ["MPLBACKEND"] = "Agg"
+        try:
+            return mod.build(progress=lambda line: print(line, flush=True))
+        finally:
+            if before is None:
+                os.environ.pop("MPLBACKEND", None)
+            else:
+                os.environ["MPLBACKEND"] = before
+
+    load_script(root / "tools" / "execute.py")  # its Report is in the shared result
+    return once_per_run(tmp_path_factory, "built_site", build), root / "_build" / "html"
 
 
 def executed_notebooks(html):
@@ -140,13 +217,16 @@ def student_edition(tmp_path_factory, site_html):
     import zipfile
     from pathlib import Path
 
-    student = load_script(Path(__file__).resolve().parents[1] / "tools" / "student.py")
-    out = tmp_path_factory.mktemp("student")
-    notebooks, zpath = student.build(out, build_dir=site_html.parent)
-    unpacked = tmp_path_factory.mktemp("unzipped")
-    with zipfile.ZipFile(zpath) as z:
-        z.extractall(unpacked)
-    return out, notebooks, unpacked / "fotools-student"
+    def write():
+        student = load_script(Path(__file__).resolve().parents[1] / "tools" / "student.py")
+        out = tmp_path_factory.mktemp("student")
+        notebooks, zpath = student.build(out, build_dir=site_html.parent)
+        unpacked = tmp_path_factory.mktemp("unzipped")
+        with zipfile.ZipFile(zpath) as z:
+            z.extractall(unpacked)
+        return out, notebooks, unpacked / "fotools-student"
+
+    return once_per_run(tmp_path_factory, "student_edition", write)
 
 
 def make_venv(path):
@@ -198,15 +278,19 @@ def student_venv(tmp_path_factory, student_edition):
     _, _, unpacked = student_edition
     readme = (unpacked / "README.md").read_text()
     assert "    pip install -r requirements.txt\n" in readme
-    base = tmp_path_factory.mktemp("student-venv")
-    python = make_venv(base / "venv")
-    pip_install(python, "-r", "requirements.txt", cwd=unpacked)  # the README's install step
-    jupyter = base / "jupyter"
-    return python, jupyter, write_kernelspec(jupyter, python, STUDENT_KERNEL)
+
+    def install():
+        base = tmp_path_factory.mktemp("student-venv")
+        python = make_venv(base / "venv")
+        pip_install(python, "-r", "requirements.txt", cwd=unpacked)  # the README's step
+        jupyter = base / "jupyter"
+        return python, jupyter, write_kernelspec(jupyter, python, STUDENT_KERNEL)
+
+    return once_per_run(tmp_path_factory, "student_venv", install)
 
 
 @pytest.fixture(scope="session")
-def fresh_runs(student_edition, student_venv):
+def fresh_runs(tmp_path_factory, student_edition, student_venv):
     """One fresh-kernel run of every chapter, outside the book build, all in parallel.
 
     A chapter of the student edition runs as a student runs it: its notebook from the
@@ -241,8 +325,9 @@ def fresh_runs(student_edition, student_venv):
             items[name] = (nb, md.parent)
     items = {name: items[name] for name in ex.slowest_first(items, root)}
     path = os.pathsep.join(p for p in (str(jupyter), os.environ.get("JUPYTER_PATH")) if p)
-    return {name: (nb, seconds, error) for name, nb, seconds, error
-            in ex.run_parallel(items, timeout=120, env={"JUPYTER_PATH": path})}
+    return once_per_run(tmp_path_factory, "fresh_runs", lambda: {
+        name: (nb, seconds, error) for name, nb, seconds, error
+        in ex.run_parallel(items, timeout=120, env={"JUPYTER_PATH": path})})
 
 
 # ---- browser tests: a local server for the built site and headless Chromium ----------
@@ -262,6 +347,9 @@ BOOK_FIXTURES = {"built_site", "site_html", "site_url", "student_edition", "fres
 def pytest_itemcollected(item):
     if BOOK_FIXTURES & set(getattr(item, "fixturenames", ())):
         item.add_marker(pytest.mark.book)
+    _, group = _schedule(item)
+    if group is not None:
+        item.add_marker(pytest.mark.xdist_group(group))
 
 
 def pytest_configure(config):
@@ -350,6 +438,13 @@ def _count_chapter_executions():
     nbclient.NotebookClient.execute = run_sync(counted)
 
 
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    """Under xdist: add a worker's chapter executions to the run's count."""
+    for name, n in getattr(node, "workeroutput", {}).get("chapter_executions", {}).items():
+        _EXECUTIONS[name] = _EXECUTIONS.get(name, 0) + n
+
+
 def pytest_terminal_summary(terminalreporter):
     if _EXECUTIONS:
         counts = ", ".join(f"{k.split('/')[-1]} {v}" for k, v in sorted(_EXECUTIONS.items()))
@@ -357,6 +452,9 @@ def pytest_terminal_summary(terminalreporter):
 
 
 def pytest_sessionfinish(session, exitstatus):
+    if hasattr(session.config, "workeroutput"):  # an xdist worker: the controller counts
+        session.config.workeroutput["chapter_executions"] = dict(_EXECUTIONS)
+        return
     over = {k: v for k, v in _EXECUTIONS.items() if v > MAX_CHAPTER_EXECUTIONS}
     if over:
         print(f"\nFAILED: chapters executed more than {MAX_CHAPTER_EXECUTIONS} times in one "

@@ -296,3 +296,46 @@ def test_the_execution_count_knows_a_chapter_by_its_code_cells():
     nb.cells = [c for c in nb.cells if c.cell_type == "code"
                 and ("CarlsonExplorer(" in c.source or "LoopExplorer(fo.dc_motor()" in c.source)]
     assert len(nb.cells) == 2 and chapter_of(nb, chapters) is None
+
+
+def _ask_once(shared, log, out, ready):
+    """One 'xdist worker' of the test below: ask for the shared value after ``ready``."""
+    import os
+    import time
+
+    from conftest import once_per_run
+
+    class Factory:  # the worker's tmp_path_factory: its base is under the run's folder
+        def getbasetemp(self):
+            return shared / f"popen-gw{os.getpid()}"
+
+    def compute():
+        with open(log, "a") as f:
+            f.write(f"{os.getpid()}\n")
+        time.sleep(0.5)  # long enough for the other process to be waiting on the lock
+        return {"pid": os.getpid(), "value": [1.5, 2.5]}
+
+    ready.wait()
+    os.environ["PYTEST_XDIST_WORKER"] = "gw"
+    out.put(once_per_run(Factory(), "probe", compute))
+
+
+def test_a_session_value_is_computed_once_for_both_test_processes(tmp_path):
+    """``make test`` runs two pytest processes (conftest ``once_per_run``): two processes
+    that ask for the book at the same moment get one build, the first's, and the second
+    waits for it instead of building again."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    log, out, ready = tmp_path / "computed", ctx.Queue(), ctx.Event()
+    procs = [ctx.Process(target=_ask_once, args=(tmp_path, log, out, ready)) for _ in range(2)]
+    for p in procs:
+        p.start()
+    ready.set()
+    results = [out.get(timeout=60) for _ in procs]
+    for p in procs:
+        p.join(timeout=60)
+        assert p.exitcode == 0
+    computed = log.read_text().split()
+    assert len(computed) == 1  # one process computed
+    assert results[0] == results[1] == {"pid": int(computed[0]), "value": [1.5, 2.5]}

@@ -64,14 +64,19 @@ def test_equations_are_typeset(book_pdf):
 
 
 @pytest.fixture(scope="module")
-def book_after_pdf(book_pdf):
-    """``make book`` again on the session's build after ``make pdf`` (book_pdf): the
-    chapters come from the cache, and Sphinx writes every page again because the PDF
-    appeared (``book/_ext/fotools_downloads.py``), though no source changed."""
-    proc = load_script(ROOT / "tools" / "build_book.py").build()
+def book_after_pdf(book_pdf, tmp_path_factory):
+    """``make book`` again after ``make pdf`` (book_pdf), on a copy of the session's build
+    (its ``_build`` with the PDF; the other tests keep reading pages that are never
+    rewritten under them): the chapters come from the cache, and Sphinx writes every page
+    again because the PDF appeared (``book/_ext/fotools_downloads.py``), though no source
+    changed."""
+    out = tmp_path_factory.mktemp("after-pdf")
+    shutil.copytree(ROOT / "_build", out / "_build", symlinks=True,
+                    ignore=shutil.ignore_patterns(".jupyter_cache"))
+    proc = load_script(ROOT / "tools" / "build_book.py").build(path_output=out)
     assert proc.returncode == 0, proc.stdout[-3000:]
     assert not proc.execution.executed, "nothing changed, yet chapters were executed"
-    return ROOT / "_build" / "html"
+    return out / "_build" / "html"
 
 
 class _PdfButton(HTMLParser):
