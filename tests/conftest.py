@@ -144,24 +144,36 @@ def built_site(tmp_path_factory):
     The process carries ``execution``, the pre-step's report.
     """
     import os
+    import subprocess
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1]
     mod = load_script(root / "tools" / "build_book.py")
 
-    def build():
+    def build():  # plain values, for once_per_run's pickle (no class of a script module)
         before = os.environ.get("MPLBACKEND")
         os.environ["MPLBACKEND"] = "Agg"
         try:
-            return mod.build(progress=lambda line: print(line, flush=True))
+            proc = mod.build(progress=lambda line: print(line, flush=True))
         finally:
             if before is None:
                 os.environ.pop("MPLBACKEND", None)
             else:
                 os.environ["MPLBACKEND"] = before
+        report = proc.execution
+        return (proc.args, proc.returncode, proc.stdout, proc.stderr,
+                None if report is None else ([vars(o) for o in report.outcomes],
+                                             report.wall_s, report.cache))
 
-    load_script(root / "tools" / "execute.py")  # its Report is in the shared result
-    return once_per_run(tmp_path_factory, "built_site", build), root / "_build" / "html"
+    args, returncode, stdout, stderr, report = once_per_run(tmp_path_factory, "built_site",
+                                                            build)
+    proc = subprocess.CompletedProcess(args, returncode, stdout, stderr)
+    proc.execution = None
+    if report is not None:
+        ex = load_script(root / "tools" / "execute.py")
+        outcomes, wall_s, cache = report
+        proc.execution = ex.Report([ex.Outcome(**o) for o in outcomes], wall_s, cache)
+    return proc, root / "_build" / "html"
 
 
 def executed_notebooks(html):
