@@ -46,7 +46,7 @@ def test_carlson_offset_inverse_against_expanded_polynomials(n):
     H = carlson(Fraction(2, 3), n)
     w = np.logspace(-2, 2, 25)
     Hw = H(1j * w)
-    S = cases.carlson_offset_inverse(Fraction(2, 3), 1.0, n)
+    S = fo.carlson_offset_inverse(Fraction(2, 3), 1.0, n)
     np.testing.assert_allclose(S(1j * w), 1 / (Hw + 1), rtol=1e-9)
     assert S.nstates == {1: 2, 2: 10, 3: 42}[n]
     assert np.all(np.linalg.eigvals(S.A).real < 0)

@@ -103,6 +103,9 @@ CALLS = {
     "phase_slope": ((_L3, [0.5, 1.0]), {}),
     "phase_slope_deg_per_decade": ((_L3, [0.5, 1.0]), {}),
     "realise": ((fo.exact_loop(fo.FractionalFactor(0.5)), 2), {"band": (0.1, 10.0)}),
+    "carlson_zpk": ((0.5, 2), {"about": 1.0}),
+    "carlson_offset_zpk": ((Fraction(2, 3), 1.0, 2), {"about": 1.0}),
+    "carlson_offset_inverse": ((Fraction(2, 3), 1.0, 2), {"about": 1.0}),
     "step_metrics": ((_T, _Y, 1.0), {"settle_tol": 0.02, "y_left": _Y}),
     "routh_array": (([1.0, 2.0, 3.0, 4.0],), {}),
     "routh_conditions": ((sp.Poly(_X**3 + 2 * _X**2 + 3 * _X + _K, _X), _K), {"s": _X}),
@@ -531,6 +534,47 @@ def _inv_carlson(draw, name):
     # at the centre: on the side of q, within 90|q| of q 90 deg (n = 1 for q = 1/2 gives
     # 53.1 deg; the error falls fast with n)
     assert np.sign(_deg(r[1])) == np.sign(q) and abs(_deg(r[1]) - 90 * q) < 90 * abs(q)
+
+
+def _zpk_at(z, p, k, w):
+    jw = 1j * np.asarray(w, dtype=float)[:, None]
+    return k * np.prod(jw - z, axis=1) / np.prod(jw - p, axis=1)
+
+
+@invariant("carlson_zpk")
+def _inv_carlson_zpk(draw, name):
+    # the factored approximant (50-digit roots) equals about^q times fo.carlson's expanded
+    # transfer function (integer polynomials, no root finding); stable and minimum phase,
+    # of the order carlson_order gives
+    q, n = _carlson_case(draw)
+    about = draw(_logu(1e-3, 1e3))
+    w = about * np.array([0.1, 1.0, 10.0])
+    z, p, k = _run(fo.carlson_zpk, q, n, about=about)
+    assert len(z) == len(p) == fo.carlson_order(q, n)
+    assert np.all(p.real < 0) and np.all(z.real < 0), (p, z)
+    ref = _tf_at(fo.carlson(q, n, about=about), w) * about ** float(q)
+    np.testing.assert_allclose(_zpk_at(z, p, k, w), ref, rtol=1e-7)
+
+
+@invariant("carlson_offset_zpk", "carlson_offset_inverse")
+def _inv_carlson_offset(draw, name):
+    # 1/(H + a), H Carlson's approximant of s^q at `about`: against the iteration run at
+    # each frequency (carlson_response, no polynomials, no roots); stable for every a >= 0
+    # (H is positive real), with one state per order of H
+    q, n = _carlson_case(draw)
+    about = draw(_logu(1e-2, 1e2))
+    a = draw(st.one_of(st.just(0.0), _logu(1e-3, 1e3)))
+    w = about * np.array([0.1, 1.0, 10.0])
+    ref = 1.0 / (fo.carlson_response(q, n, w, about=about) * about ** float(q) + a)
+    if name == "carlson_offset_zpk":
+        z, p, k = _run(fo.carlson_offset_zpk, q, a, n, about=about)
+        got, poles = _zpk_at(z, p, k, w), p
+    else:
+        S = _run(fo.carlson_offset_inverse, q, a, n, about=about)
+        got, poles = _ss_at(S, w), np.linalg.eigvals(np.asarray(S.A, dtype=float))
+    assert len(poles) == fo.carlson_order(q, n)
+    assert np.all(poles.real < 0), poles
+    np.testing.assert_allclose(got, ref, rtol=1e-7)
 
 
 @invariant("carlson_order", "carlson_polynomials", "order_fraction")

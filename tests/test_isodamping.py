@@ -12,15 +12,17 @@ from hypothesis import strategies as st
 import fotools as fo
 from fotools.carlson import carlson  # fo.carlson is replaced by the submodule under doctests
 from fotools.isodamping import (
-    _factor_zpk,  # zeros/poles of one realised factor
     flat_band,
     gain_crossover,
     overshoot_spread,
     phase_margin_deg,
     phase_slope,
     phase_slope_deg_per_decade,
-    realise,
     step_metrics,
+)
+from fotools.realisation import (
+    _factor_zpk,  # zeros/poles of one realised factor
+    realise,
 )
 
 roots = st.floats(0.05, 20.0)

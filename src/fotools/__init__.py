@@ -72,7 +72,6 @@ from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, frac
 from .isodamping import (
     FlatBand,
     OvershootSpread,
-    Realisation,
     StepMetrics,
     flat_band,
     gain_crossover,
@@ -80,13 +79,19 @@ from .isodamping import (
     phase_margin_deg,
     phase_slope,
     phase_slope_deg_per_decade,
-    realise,
     step_metrics,
 )
 from .loops import FopidLoop, Loop, OffsetStagesLoop, as_loop
 from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
 from .oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .plants import DeadTimePlant, dc_motor, foptd
+from .realisation import (
+    Realisation,
+    carlson_offset_inverse,
+    carlson_offset_zpk,
+    carlson_zpk,
+    realise,
+)
 from .robustness import (
     RealisedMetrics,
     Robustness,
@@ -204,7 +209,6 @@ __all__ = [
     "ideal_step",
     "FlatBand",
     "OvershootSpread",
-    "Realisation",
     "StepMetrics",
     "flat_band",
     "gain_crossover",
@@ -212,8 +216,12 @@ __all__ = [
     "phase_margin_deg",
     "phase_slope",
     "phase_slope_deg_per_decade",
-    "realise",
     "step_metrics",
+    "Realisation",
+    "carlson_offset_inverse",
+    "carlson_offset_zpk",
+    "carlson_zpk",
+    "realise",
     "RouthArray",
     "RouthConditions",
     "UndecidableSignError",

@@ -166,6 +166,25 @@ def omega(w, name: str = "omega") -> np.ndarray:
     return arr
 
 
+#: Widest frequency range accepted (decades), so that every grid stays bounded.
+MAX_DECADES = 30
+
+
+def w_range(pair, name: str = "w_range") -> tuple[float, float]:
+    """A frequency range ``(w_low, w_high)`` in rad/s: ``0 < w_low < w_high``, at most
+    :data:`MAX_DECADES` decades wide."""
+    if isinstance(pair, str | bytes) or not hasattr(pair, "__len__") or len(pair) != 2:
+        raise TypeError(f"{name} must be a pair (w_low, w_high) in rad/s, got {show(pair)}")
+    lo = positive(pair[0], f"{name}[0]")
+    hi = positive(pair[1], f"{name}[1]")
+    if not lo < hi:
+        raise ValueError(f"{name} must satisfy 0 < w_low < w_high < inf, got {pair!r}")
+    if math.log10(hi / lo) > MAX_DECADES:
+        raise ValueError(f"{name} must span at most {MAX_DECADES} decades, got "
+                         f"{math.log10(hi / lo):.3g} ({show(lo)} to {show(hi)} rad/s)")
+    return lo, hi
+
+
 def real_array(x, name: str, *, what: str = "real numbers") -> np.ndarray:
     """``x`` as a float array; strings, None, bools, complex and objects are refused."""
     if isinstance(x, str | bytes) or x is None:

@@ -90,8 +90,8 @@ import numpy as np
 
 from . import _validate as _v
 from ._statespace import zpk_ss
-from .isodamping import _carlson_zpk
 from .oustaloup import oustaloup_zpk
+from .realisation import carlson_zpk
 
 __all__ = [
     "APPROXIMATION_METHODS",
@@ -186,7 +186,7 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
         frac = Fraction(q_in).limit_denominator(10)
         if abs(float(frac) - q) > 1e-9 * abs(q):
             raise ValueError(f"carlson needs q = m/p with p <= 10, got q={q_in!r}")
-        z, p, k = _carlson_zpk(float(frac), order, wc)
+        z, p, k = carlson_zpk(float(frac), order, about=wc)
     elif method == "oustaloup":
         h = oustaloup_zpk(q, w_low=lo, w_high=hi, order=order)
         z, p, k = h.zeros, h.poles, h.gain

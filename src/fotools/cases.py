@@ -65,8 +65,6 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
-from ._statespace import zpk_ss
-from .carlson import carlson_polynomials
 from .controllers import pid
 from .fractional import ExactLoop, FractionalFactor, exact_loop
 from .isodamping import (
@@ -79,11 +77,11 @@ from .isodamping import (
     overshoot_spread,
     phase_margin_deg,
     phase_slope,
-    realise,
     simulation_horizon,
 )
 from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop  # the loop classes live in loops
 from .plants import dc_motor, foptd
+from .realisation import carlson_offset_zpk, realise
 from .shapers import offset_shaper, shifted_shaper
 from .simulate import closed_loop_steps
 
@@ -99,7 +97,6 @@ __all__ = [
     "g_ph1",
     "dc_motor_loop",
     "foptd_loop",
-    "carlson_offset_inverse",
     "dc_motor_case",
     "foptd_case",
 ]
@@ -271,39 +268,6 @@ def dc_motor_loop(variant):
     raise ValueError(f"variant must be one of {DC_MOTOR_VARIANTS}, got {variant!r}")
 
 
-def carlson_offset_inverse(q, a, n, *, about=1.0) -> ct.StateSpace:
-    r"""Rational model of :math:`1/(s^q + a)` with :math:`s^q` replaced by Carlson's approximant.
-
-    Parameters
-    ----------
-    q : float or fractions.Fraction
-        Order, a small fraction m/p (see :func:`fotools.carlson_polynomials`);
-        pass ``Fraction(2, 3)`` for the paper's 0.66.
-    a : float
-        Offset, >= 0.
-    n : int
-        Carlson iterations, >= 1.
-    about : float, optional
-        Centre frequency of the approximant :math:`H(s) = \text{about}^q
-        H_1(s/\text{about})`, rad/s.
-
-    Returns
-    -------
-    control.StateSpace
-        :math:`D/(N + aD)` for :math:`H = N/D`, as a cascade of first- and
-        second-order sections with poles from 50-digit root finding, so
-        orders of several tens stay accurate.
-
-    Examples
-    --------
-    >>> from fractions import Fraction
-    >>> H = carlson_offset_inverse(Fraction(2, 3), 1.0, 2)
-    >>> H.nstates, round(abs(complex(H(1j))), 4)    # exact |1/(j^(2/3) + 1)| = 0.5774
-    (10, 0.577)
-    """
-    return zpk_ss(*_carlson_offset_zpk(q, a, n, about))
-
-
 def foptd_loop(variant):
     """One loop of the dead-time case at gain 1 (see the module docstring).
 
@@ -336,7 +300,7 @@ def foptd_loop(variant):
     if variant == "exact":
         return OffsetShapedLoop(exact_loop(base, delay=P.delay), 0.66, 1.0)
     if variant in ("carlson1", "carlson2", "carlson3"):
-        z, p, k = _carlson_offset_zpk(Fraction(2, 3), 1.0, int(variant[-1]), 1.0)
+        z, p, k = carlson_offset_zpk(Fraction(2, 3), 1.0, int(variant[-1]), about=1.0)
         return ZpkShapedLoop(exact_loop(base, delay=P.delay), z, p, k)
     raise ValueError(f"variant must be one of {FOPTD_VARIANTS}, got {variant!r}")
 
@@ -417,34 +381,6 @@ def foptd_case(variant) -> LoopCase:
 
 
 # -- private helpers ---------------------------------------------------------
-
-
-def _carlson_offset_zpk(q, a, n, about):
-    """Zeros, poles, gain of D/(N + a D), H = N/D Carlson's approximant of s^q at ``about``.
-
-    The integer coefficients are exact; the roots come from the float companion matrix.
-    Checked against 50-digit roots (mpmath) for n = 3 (order 42): the response agrees to
-    5e-12 relative, because the product form is insensitive to the splitting of the double
-    roots of D (D is a square for q = 2/3).
-    """
-    a = _v.nonnegative(a, "a")
-    about = _v.positive(about, "about")
-    poly = carlson_polynomials(q, n)
-    deg = len(poly.den) - 1
-    scale = about ** -np.arange(deg, -1, -1.0)  # s -> s/about, highest power first
-    num = np.array([float(c) for c in poly.num]) * scale * about ** float(poly.q)
-    den = np.array([float(c) for c in poly.den]) * scale
-    char = num + a * den
-    return _clean(np.roots(den)), _clean(np.roots(char)), float(den[0] / char[0])
-
-
-def _clean(roots):
-    r = np.asarray(roots, dtype=complex)
-    real = np.abs(r.imag) <= 1e-12 * np.maximum(1.0, np.abs(r))
-    r = np.where(real, r.real + 0j, r)
-    # keep exact conjugate pairs (np.roots returns them up to rounding)
-    upper = r[r.imag > 0]
-    return np.concatenate([r[r.imag == 0], upper, upper.conj()])
 
 
 def _first_crossover(loop: Loop):

@@ -286,7 +286,7 @@ def exact_loop(*parts, delay=0.0) -> ExactLoop:
     See Also
     --------
     fotools.loops.Loop : the protocol the result satisfies.
-    fotools.isodamping.realise : a rational realisation of it.
+    fotools.realisation.realise : a rational realisation of it.
 
     Examples
     --------

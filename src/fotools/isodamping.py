@@ -10,10 +10,11 @@ This module measures both sides of that claim:
   :func:`phase_margin_deg`, :func:`flat_band`;
 * time domain: :func:`overshoot_spread` runs step responses over a range of
   gains with the dead time held exactly (:func:`fotools.closed_loop_step`).
-  A fractional factor cannot be simulated as it is: :func:`realise` replaces
-  each factor :math:`K(s + a)^q` by a Carlson approximant of stated order and
-  reports the error of the realised loop against the exact one over a stated
-  band, so the time response always says which rational model produced it.
+  A fractional factor cannot be simulated as it is:
+  :func:`fotools.realisation.realise` replaces each factor :math:`K(s + a)^q`
+  by a Carlson approximant of stated order and reports the error of the
+  realised loop against the exact one over a stated band, so the time
+  response always says which rational model produced it.
 
 Units: ``phase_slope`` is in rad per neper (per unit of :math:`\ln\omega`);
 :func:`phase_slope_deg_per_decade` gives degrees per decade.
@@ -21,22 +22,18 @@ Units: ``phase_slope`` is in rad per neper (per unit of :math:`\ln\omega`);
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import NamedTuple
 
 import control as ct
-import mpmath
 import numpy as np
 from scipy.optimize import brentq
 
 from . import _validate as _v
-from ._statespace import series, tf_ss, zpk_ss
-from .carlson import carlson_polynomials
-from .fractional import ExactLoop, FractionalFactor
+from .fractional import ExactLoop
 from .loops import Loop, as_loop
+from .realisation import Realisation, realise
 from .simulate import closed_loop_steps
 
 __all__ = [
@@ -46,8 +43,6 @@ __all__ = [
     "phase_margin_deg",
     "flat_band",
     "FlatBand",
-    "realise",
-    "Realisation",
     "step_metrics",
     "StepMetrics",
     "overshoot_spread",
@@ -194,7 +189,7 @@ def gain_crossover(L: Loop | ct.TransferFunction | ct.StateSpace, *, w_range=(1e
     [2.0]
     """
     loop = as_loop(L)
-    lo, hi = _w_range(w_range)
+    lo, hi = _v.w_range(w_range)
     ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
     _in_range(loop, np.array([lo, hi]), "w_range")
     x = np.linspace(math.log(lo), math.log(hi), _scan_size(ppd, lo, hi))
@@ -317,7 +312,7 @@ def flat_band(L: Loop | ct.TransferFunction | ct.StateSpace, wgc, tol_deg, *, de
     tol = _v.positive(tol_deg, "tol_deg")
     decades = _v.positive(decades, "decades")
     ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
-    _v.at_most(decades, "decades", _MAX_DECADES / 2, " on each side")
+    _v.at_most(decades, "decades", _v.MAX_DECADES / 2, " on each side")
     if not 1e-300 < wgc * 10.0 ** -decades and wgc * 10.0**decades < 1e300:
         raise ValueError(f"wgc = {_v.show(wgc)} rad/s with decades = {_v.show(decades)} leaves "
                          "floating point; narrow decades")
@@ -343,119 +338,6 @@ def flat_band(L: Loop | ct.TransferFunction | ct.StateSpace, wgc, tol_deg, *, de
             edges.append(math.exp(brentq(excess, a, b, xtol=1e-13)))
     w_low, w_high = edges
     return FlatBand(w_low, w_high, math.log10(w_high / w_low), phi0, tol, clipped)
-
-
-@dataclass(frozen=True)
-class Realisation:
-    """A rational realisation of an exact loop, with its error.
-
-    Attributes
-    ----------
-    system : control.StateSpace
-        The realised rational part (factored cascade, well conditioned).
-    delay : float
-        Dead time in s, kept exact (not realised).
-    n : int
-        Carlson iterations used for every fractional factor.
-    factor_orders : tuple of int
-        Order of each realised factor.
-    order : int
-        Number of states of ``system``.
-    band : tuple of float
-        (w_low, w_high) in rad/s over which the error is measured.
-    max_gain_error_db : float
-        Largest :math:`|20\\log_{10}|L_r/L||` over the band.
-    max_phase_error_deg : float
-        Largest phase difference over the band in degrees.
-    """
-
-    system: ct.StateSpace
-    delay: float
-    n: int
-    factor_orders: tuple
-    order: int
-    band: tuple
-    max_gain_error_db: float
-    max_phase_error_deg: float
-
-
-def realise(L: ExactLoop | ct.TransferFunction | ct.StateSpace, n, *, band,
-            about=None) -> Realisation:
-    r"""Replace each fractional factor :math:`K(s+a)^q` of an exact loop by a Carlson approximant.
-
-    Parameters
-    ----------
-    L : ExactLoop, control.TransferFunction or control.StateSpace
-        Exact loop. Rational inputs are passed through (order of the
-        rational part, zero error).
-    n : int
-        Carlson iterations per factor, 1 to 4, such that the approximant of
-        :math:`s^{1/p}` (q rounded to m/p, p <= 10) has order
-        :math:`((p+1)^n - 1)/p \le 40` (p = 2 up to n = 4, p <= 4 up to n = 3,
-        any p at n = 2): its roots are found in 50-digit arithmetic, which
-        bounds the cost to seconds. Larger orders are refused up front.
-    band : (float, float)
-        Frequency band in rad/s over which the realisation error is measured
-        (normally a few decades around the gain crossover).
-    about : float, optional
-        Centre frequency in rad/s. Default: the geometric centre of
-        ``band``. The factor :math:`(s+a)^q` is realised as :math:`H(s+a)`,
-        with :math:`H` the approximant of :math:`s^q` centred at
-        :math:`|j\,\mathrm{about} + a|`.
-
-    Returns
-    -------
-    Realisation
-
-    Raises
-    ------
-    ValueError
-        If n is out of range or the band is not an increasing positive pair.
-
-    See Also
-    --------
-    fotools.carlson.carlson : the approximant used for each fractional factor.
-
-    Notes
-    -----
-    :math:`q` is rounded to the nearest fraction ``m/p`` with ``p <= 10``
-    (e.g. 0.33 -> 1/3, 0.66 -> 2/3, -0.8 -> -4/5, -0.99 -> -1, realised
-    exactly); the rounding error is part of the reported error. Carlson's
-    iteration for :math:`H^p = G = s` (Newton step :math:`H \leftarrow
-    H\frac{(p-1)H^p + (p+1)G}{(p+1)H^p + (p-1)G}`, :math:`H_0 = 1`, eq. 3
-    with its exponent corrected) is run in exact rational arithmetic and the
-    result raised to the m-th power; zeros and poles are found with
-    50-digit precision and the realisation is a cascade of first- and
-    second-order sections, so orders of several tens stay accurate. The
-    order after ``n`` steps is :math:`m((p+1)^n - 1)/p` per factor
-    (1, 4, 13 for q = 1/2).
-
-    Examples
-    --------
-    >>> import fotools as fo
-    >>> L = fo.exact_loop(fo.FractionalFactor(0.5))
-    >>> r = realise(L, 2, band=(0.1, 10.0))
-    >>> r.factor_orders, round(r.max_phase_error_deg, 2)
-    ((4,), 2.0)
-    """
-    n = _v.integer(n, "n", minimum=1, maximum=4)
-    lo, hi = _w_range(band, "band")
-    centre = math.sqrt(lo * hi) if about is None else _v.positive(about, "about")
-    if isinstance(L, ct.TransferFunction | ct.StateSpace):
-        L = ExactLoop(rational=_v.siso_tf(L, "L"))
-    if not isinstance(L, ExactLoop):
-        raise TypeError(f"L must be an ExactLoop or a rational system, got {type(L).__name__}")
-    sections = [tf_ss(L.rational)]
-    orders = []
-    for f in L.factors:
-        z, p, k = _factor_zpk(f, n, centre)
-        orders.append(len(p))
-        sections.append(zpk_ss(z, p, k))
-    system = series(sections)
-    w = np.logspace(math.log10(lo), math.log10(hi), 400)
-    gain_db, phase_deg = _errors(system, L, w)
-    return Realisation(system, L.delay, n, tuple(orders), system.nstates, (lo, hi),
-                       gain_db, phase_deg)
 
 
 class StepMetrics(NamedTuple):
@@ -579,7 +461,7 @@ def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.State
     ----------
     L : control.TransferFunction, control.StateSpace, ExactLoop or Realisation
         Open loop. An :class:`~fotools.fractional.ExactLoop` with fractional
-        factors is realised with :func:`realise` (``n`` and ``band`` then
+        factors is realised with :func:`~fotools.realisation.realise` (``n`` and ``band`` then
         required); its own delay is used.
     gains : array_like
         Loop gains (e.g. ``np.linspace(0.8, 1.2, 21)`` for the paper's 20 %).
@@ -690,23 +572,8 @@ def _samples(x, name, *, size=None):
     return arr
 
 
-#: Widest frequency range accepted (decades), so that every grid stays bounded.
-_MAX_DECADES = 30
 #: Largest scan size of :func:`gain_crossover` and :func:`flat_band`.
 _MAX_SCAN_POINTS = 10**6
-
-
-def _w_range(w_range, name="w_range"):
-    if isinstance(w_range, str | bytes) or not hasattr(w_range, "__len__") or len(w_range) != 2:
-        raise TypeError(f"{name} must be a pair (w_low, w_high) in rad/s, got {_v.show(w_range)}")
-    lo = _v.positive(w_range[0], f"{name}[0]")
-    hi = _v.positive(w_range[1], f"{name}[1]")
-    if not lo < hi:
-        raise ValueError(f"{name} must satisfy 0 < w_low < w_high < inf, got {w_range!r}")
-    if math.log10(hi / lo) > _MAX_DECADES:
-        raise ValueError(f"{name} must span at most {_MAX_DECADES} decades, got "
-                         f"{math.log10(hi / lo):.3g} ({_v.show(lo)} to {_v.show(hi)} rad/s)")
-    return lo, hi
 
 
 def _scan_size(ppd, lo, hi) -> int:
@@ -731,92 +598,3 @@ def _dc_gain(system):
     if abs(den[-1]) < 1e-14 * np.max(np.abs(den)):
         return math.inf
     return float(num[-1] / den[-1])
-
-
-def _carlson_zpk(q: float, n: int, about: float):
-    """Zeros, poles, gain of Carlson's approximant of s^q centred at ``about`` rad/s.
-
-    q is rounded to m/p (p <= 10); the approximant of s^(1/p) is raised to the m-th power.
-    """
-    frac = Fraction(q).limit_denominator(10)
-    if frac == 0:
-        return np.zeros(0), np.zeros(0), 1.0
-    m, p = abs(frac.numerator), frac.denominator
-    if p == 1:  # integer order: exact
-        z, po = np.zeros(0), np.zeros(0)
-        gain = 1.0
-    else:
-        z, po, gain = _carlson_roots(p, n)
-    z, po = np.tile(z, m), np.tile(po, m)
-    if p == 1:
-        z = np.zeros(m)
-    gain = gain ** m
-    if frac < 0:
-        z, po, gain = po, z, 1.0 / gain
-    # H(s/about) * about^q: roots scale by about, gain by about^(q - deg num + deg den)
-    gain = gain * about ** (float(frac) - len(z) + len(po))
-    return z * about, po * about, gain
-
-
-#: Largest order of the 1/p approximant that :func:`realise` factors (its roots are found
-#: in 50-digit arithmetic, some seconds at order 40: p = 2 with n = 4, p = 3 with n = 3).
-_REALISE_MAX_ORDER = 40
-
-
-@functools.lru_cache(maxsize=64)
-def _carlson_roots(p: int, n: int):
-    """Zeros, poles and gain of the n-step approximant of s^(1/p) at 1 rad/s (cached)."""
-    order = ((p + 1) ** n - 1) // p
-    if order > _REALISE_MAX_ORDER:
-        raise ValueError(
-            f"n = {n} gives a Carlson approximant of s^(1/{p}) of order {order}, above the "
-            f"{_REALISE_MAX_ORDER} that realise factors in bounded time (its roots are found in "
-            "50-digit arithmetic); lower n (or use a q with a smaller denominator)")
-    # Carlson's iteration for H^p = s, exact (fotools.carlson): ascending coefficients
-    num, den = (tuple(reversed(c)) for c in carlson_polynomials(Fraction(1, p), n)[:2])
-    po, pk = _roots(den)
-    ratio = Fraction(num[-1], den[0])
-    if all(a == ratio * b for a, b in zip(num, reversed(den), strict=True)):
-        # centred at 1 rad/s the numerator is the denominator reversed: zeros = 1/poles
-        return 1.0 / po, po, float(num[-1]) / pk
-    z, zk = _roots(num)
-    return z, po, zk / pk
-
-
-def _factor_zpk(f: FractionalFactor, n: int, centre: float):
-    """K (s + a)^q ~ K H(s + a) with H centred at |j centre + a|."""
-    about = abs(1j * centre + f.a)
-    z, p, k = _carlson_zpk(f.q, n, about)
-    return z - f.a, p - f.a, f.K * k
-
-
-def _roots(coeffs_ascending):
-    """Roots (50-digit precision) and leading coefficient of an exact polynomial."""
-    c = list(coeffs_ascending)
-    while len(c) > 1 and c[-1] == 0:
-        c.pop()
-    lead = float(c[-1])
-    if len(c) == 1:
-        return np.zeros(0, dtype=complex), lead
-    with mpmath.workdps(50):
-        desc = [mpmath.mpf(x.numerator) / x.denominator for x in reversed(c)]
-        r = mpmath.polyroots(desc, maxsteps=400, extraprec=400)
-    r = np.array([complex(v) for v in r])
-    return np.where(np.abs(r.imag) < 1e-12 * np.maximum(1.0, np.abs(r)), r.real, r), lead
-
-
-def _ss_response(sys: ct.StateSpace, w):
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    out = np.empty(w.size, dtype=complex)
-    for i, wi in enumerate(w):
-        out[i] = D[0, 0] + (C @ np.linalg.solve(1j * wi * np.eye(n) - A, B))[0, 0] if n else D[0, 0]
-    return out
-
-
-def _errors(system, loop: ExactLoop, w):
-    exact = loop.response(w) * np.exp(1j * w * loop.delay)  # compare the rational parts
-    ratio = _ss_response(system, w) / exact
-    gain_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
-    phase_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
-    return gain_db, phase_deg

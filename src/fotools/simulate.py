@@ -111,7 +111,7 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None, warn=True) -> Ste
         Proper rational open loop (controller, plant, realised shaper). An
         :class:`~fotools.fractional.ExactLoop` is accepted if it has no
         fractional factors (realise them first, e.g. with
-        :func:`fotools.isodamping.realise`); its own delay is added to
+        :func:`fotools.realisation.realise`); its own delay is added to
         ``delay``.
     K : float, optional
         Loop gain, not 0.
@@ -315,7 +315,7 @@ def _as_rational(L):
         if L.factors:
             raise TypeError(
                 "L has fractional factors; realise them as rational functions first "
-                "(fotools.isodamping.realise), got an ExactLoop with "
+                "(fotools.realisation.realise), got an ExactLoop with "
                 f"{len(L.factors)} factor(s)"
             )
         return L.rational

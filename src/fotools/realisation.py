@@ -1,0 +1,419 @@
+r"""Rational realisations of fractional loops: Carlson's approximant in factored form.
+
+A fractional factor :math:`K(s + a)^q` has no finite state-space model. This
+module builds the rational models that stand in for it, always in zero-pole
+form with roots from 50-digit (or exactly conditioned) root finding, so that
+orders of several tens stay accurate, and always with the error they make:
+
+* :func:`carlson_zpk` -- zeros, poles and gain of Carlson's n-step approximant
+  of :math:`s^q` (the iteration itself, eq. 1-3, is :func:`fotools.carlson_polynomials`,
+  in exact integer arithmetic);
+* :func:`realise` -- every fractional factor of an
+  :class:`~fotools.fractional.ExactLoop` replaced by that approximant, as a
+  cascade of first- and second-order sections, with the largest gain and phase
+  error against the exact loop over a stated band (:class:`Realisation`);
+* :func:`carlson_offset_zpk`, :func:`carlson_offset_inverse` -- the inverse
+  offset shaper :math:`1/(s^q + a)` (eq. 9 inverted, the paper's eq. 24) with
+  :math:`s^q` replaced by Carlson's approximant.
+
+The iso-damping metrics that simulate these models are in
+:mod:`fotools.isodamping`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+import control as ct
+import mpmath
+import numpy as np
+
+from . import _validate as _v
+from ._statespace import series, tf_ss, zpk_ss
+from .carlson import CARLSON_MAX_ORDER, carlson_order, carlson_polynomials
+from .fractional import ExactLoop, FractionalFactor
+
+__all__ = [
+    "Realisation",
+    "realise",
+    "carlson_zpk",
+    "carlson_offset_zpk",
+    "carlson_offset_inverse",
+]
+
+
+@dataclass(frozen=True)
+class Realisation:
+    """A rational realisation of an exact loop, with its error.
+
+    Attributes
+    ----------
+    system : control.StateSpace
+        The realised rational part (factored cascade, well conditioned).
+    delay : float
+        Dead time in s, kept exact (not realised).
+    n : int
+        Carlson iterations used for every fractional factor.
+    factor_orders : tuple of int
+        Order of each realised factor.
+    order : int
+        Number of states of ``system``.
+    band : tuple of float
+        (w_low, w_high) in rad/s over which the error is measured.
+    max_gain_error_db : float
+        Largest :math:`|20\\log_{10}|L_r/L||` over the band.
+    max_phase_error_deg : float
+        Largest phase difference over the band in degrees.
+    """
+
+    system: ct.StateSpace
+    delay: float
+    n: int
+    factor_orders: tuple
+    order: int
+    band: tuple
+    max_gain_error_db: float
+    max_phase_error_deg: float
+
+
+def realise(L: ExactLoop | ct.TransferFunction | ct.StateSpace, n, *, band,
+            about=None) -> Realisation:
+    r"""Replace each fractional factor :math:`K(s+a)^q` of an exact loop by a Carlson approximant.
+
+    Parameters
+    ----------
+    L : ExactLoop, control.TransferFunction or control.StateSpace
+        Exact loop. Rational inputs are passed through (order of the
+        rational part, zero error).
+    n : int
+        Carlson iterations per factor, 1 to 4, such that the approximant of
+        :math:`s^{1/p}` (q rounded to m/p, p <= 10) has order
+        :math:`((p+1)^n - 1)/p \le 40` (p = 2 up to n = 4, p <= 4 up to n = 3,
+        any p at n = 2): its roots are found in 50-digit arithmetic, which
+        bounds the cost to seconds. Larger orders are refused up front.
+    band : (float, float)
+        Frequency band in rad/s over which the realisation error is measured
+        (normally a few decades around the gain crossover).
+    about : float, optional
+        Centre frequency in rad/s. Default: the geometric centre of
+        ``band``. The factor :math:`(s+a)^q` is realised as :math:`H(s+a)`,
+        with :math:`H` the approximant of :math:`s^q` centred at
+        :math:`|j\,\mathrm{about} + a|`.
+
+    Returns
+    -------
+    Realisation
+
+    Raises
+    ------
+    ValueError
+        If n is out of range or the band is not an increasing positive pair.
+
+    See Also
+    --------
+    carlson_zpk : the approximant used for each fractional factor.
+    fotools.overshoot_spread : step responses of the realised loop.
+
+    Notes
+    -----
+    :math:`q` is rounded to the nearest fraction ``m/p`` with ``p <= 10``
+    (e.g. 0.33 -> 1/3, 0.66 -> 2/3, -0.8 -> -4/5, -0.99 -> -1, realised
+    exactly); the rounding error is part of the reported error. Carlson's
+    iteration for :math:`H^p = G = s` (Newton step :math:`H \leftarrow
+    H\frac{(p-1)H^p + (p+1)G}{(p+1)H^p + (p-1)G}`, :math:`H_0 = 1`, eq. 3
+    with its exponent corrected) is run in exact rational arithmetic and the
+    result raised to the m-th power; zeros and poles are found with
+    50-digit precision and the realisation is a cascade of first- and
+    second-order sections, so orders of several tens stay accurate. The
+    order after ``n`` steps is :math:`m((p+1)^n - 1)/p` per factor
+    (1, 4, 13 for q = 1/2).
+
+    Examples
+    --------
+    >>> import fotools as fo
+    >>> L = fo.exact_loop(fo.FractionalFactor(0.5))
+    >>> r = realise(L, 2, band=(0.1, 10.0))
+    >>> r.factor_orders, round(r.max_phase_error_deg, 2)
+    ((4,), 2.0)
+    """
+    n = _v.integer(n, "n", minimum=1, maximum=4)
+    lo, hi = _v.w_range(band, "band")
+    centre = math.sqrt(lo * hi) if about is None else _v.positive(about, "about")
+    if isinstance(L, ct.TransferFunction | ct.StateSpace):
+        L = ExactLoop(rational=_v.siso_tf(L, "L"))
+    if not isinstance(L, ExactLoop):
+        raise TypeError(f"L must be an ExactLoop or a rational system, got {type(L).__name__}")
+    sections = [tf_ss(L.rational)]
+    orders = []
+    for f in L.factors:
+        z, p, k = _factor_zpk(f, n, centre)
+        orders.append(len(p))
+        sections.append(zpk_ss(z, p, k))
+    system = series(sections)
+    w = np.logspace(math.log10(lo), math.log10(hi), 400)
+    gain_db, phase_deg = _errors(system, L, w)
+    return Realisation(system, L.delay, n, tuple(orders), system.nstates, (lo, hi),
+                       gain_db, phase_deg)
+
+
+def carlson_zpk(q, n, *, about=1.0) -> tuple[np.ndarray, np.ndarray, float]:
+    r"""Zeros, poles and gain of Carlson's n-step approximant of :math:`s^q`, centred at ``about``.
+
+    The factored form that :func:`realise` cascades and
+    :func:`fotools.approximation_zpk` returns for ``method="carlson"``.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order in [-10, 10]; rounded to the nearest fraction ``m/p`` with
+        ``p <= 10`` (0.33 -> 1/3, 0.66 -> 2/3); an integer order is exact.
+    n : int
+        Carlson iterations, 1 to 4, such that the approximant of :math:`s^{1/p}`
+        has order :math:`((p+1)^n - 1)/p \le 40` (its roots are found in
+        50-digit arithmetic).
+    about : float, optional
+        Centre frequency in rad/s, in [1e-100, 1e100]: the approximant is
+        :math:`\text{about}^q H_1(s/\text{about})`, so its gain at ``about``
+        is :math:`\text{about}^q`.
+
+    Returns
+    -------
+    zeros, poles : numpy.ndarray
+        Complex, in rad/s; ``m`` times the roots of the 1/p approximant (swapped for q < 0).
+    gain : float
+        The leading coefficient ratio.
+
+    Raises
+    ------
+    ValueError
+        If ``q``, ``n`` or ``about`` is out of range, or ``n`` gives an order above 40.
+
+    See Also
+    --------
+    fotools.carlson : the same approximant as an expanded transfer function.
+    carlson_offset_zpk : Carlson's approximant inside :math:`1/(s^q + a)`.
+
+    Examples
+    --------
+    >>> z, p, k = carlson_zpk(0.5, 1)          # (3 s + 1)/(s + 3): real roots
+    >>> z.real.tolist(), p.real.tolist(), k
+    ([-0.3333333333333333], [-3.0], 3.0)
+    >>> z, p, k = carlson_zpk(-0.5, 2, about=4.0)
+    >>> len(z), len(p), round(float(abs(k * np.prod(4j - z) / np.prod(4j - p))), 12)  # 4^-0.5
+    (4, 4, 0.5)
+    """
+    q = _v.in_range(q, "q", -_MAX_ABS_Q, _MAX_ABS_Q, why=" (the order is |m| times that of 1/p)")
+    n = _v.integer(n, "n", minimum=1, maximum=4)
+    about = _v.in_range(_v.positive(about, "about"), "about", _MIN_ABOUT, 1.0 / _MIN_ABOUT,
+                        why=" rad/s, so that the scaled roots stay within floating point")
+    return _carlson_zpk(q, n, about)
+
+
+def carlson_offset_zpk(q, a, n, *, about=1.0) -> tuple[np.ndarray, np.ndarray, float]:
+    r"""Zeros, poles and gain of :math:`1/(H(s) + a)`, H Carlson's approximant of :math:`s^q`.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order, a small fraction m/p (see :func:`fotools.carlson_polynomials`);
+        pass ``Fraction(2, 3)`` for the paper's 0.66.
+    a : float
+        Offset, >= 0.
+    n : int
+        Carlson iterations, >= 1, with an approximant of order at most
+        :data:`fotools.CARLSON_MAX_ORDER` (50).
+    about : float, optional
+        Centre frequency of the approximant :math:`H(s) = \text{about}^q
+        H_1(s/\text{about})`, rad/s, > 0, with ``order * |log10(about)| <= 250``.
+
+    Returns
+    -------
+    zeros, poles : numpy.ndarray
+        The roots of :math:`D` and of :math:`N + aD` for :math:`H = N/D`, in rad/s
+        (real roots exactly real, complex ones in exact conjugate pairs).
+    gain : float
+        The ratio of their leading coefficients.
+
+    Raises
+    ------
+    ValueError
+        If ``a`` is negative or so large that :math:`N + aD` overflows, the order
+        exceeds 50, or ``about`` is out of range.
+
+    See Also
+    --------
+    carlson_offset_inverse : the same model as a state-space cascade.
+    carlson_zpk : Carlson's approximant of :math:`s^q` alone.
+
+    Notes
+    -----
+    The integer coefficients are exact; the roots come from the float companion
+    matrix. Checked against 50-digit roots (mpmath) for n = 3 (order 42): the
+    response agrees to 5e-12 relative, because the product form is insensitive to
+    the splitting of the double roots of D (D is a square for q = 2/3).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> z, p, k = carlson_offset_zpk(Fraction(1, 2), 1.0, 1)   # (s + 3)/(4 s + 4): H = (3s+1)/(s+3)
+    >>> z.tolist(), p.tolist(), k
+    ([(-3+0j)], [(-1+0j)], 0.25)
+    """
+    a = _v.nonnegative(a, "a")
+    about = _v.positive(about, "about")
+    order = carlson_order(q, n)
+    _v.at_most(order, "q and n", CARLSON_MAX_ORDER, " (the order of the approximant; its "
+               "expanded coefficients leave floating point above it)")
+    if order * abs(math.log10(about)) > 250:
+        raise ValueError(f"about must keep about**order within floating point: order {order} "
+                         f"with about = {_v.show(about)}; use about in "
+                         f"[1e{-250 / order:.3g}, 1e{250 / order:.3g}] rad/s")
+    poly = carlson_polynomials(q, n)
+    deg = len(poly.den) - 1
+    scale = about ** -np.arange(deg, -1, -1.0)  # s -> s/about, highest power first
+    num = np.array([float(c) for c in poly.num]) * scale * about ** float(poly.q)
+    den = np.array([float(c) for c in poly.den]) * scale
+    char = num + a * den
+    if not np.all(np.isfinite(char)):
+        raise ValueError(f"a = {_v.show(a)} makes the coefficients of N + aD overflow; "
+                         "use a smaller offset")
+    return _clean(np.roots(den)), _clean(np.roots(char)), float(den[0] / char[0])
+
+
+def carlson_offset_inverse(q, a, n, *, about=1.0) -> ct.StateSpace:
+    r"""Rational model of :math:`1/(s^q + a)` with :math:`s^q` replaced by Carlson's approximant.
+
+    Parameters
+    ----------
+    q, a, n, about
+        As in :func:`carlson_offset_zpk` (order, offset >= 0, Carlson iterations, centre
+        frequency in rad/s); pass ``q = Fraction(2, 3)`` for the paper's 0.66.
+
+    Returns
+    -------
+    control.StateSpace
+        :math:`D/(N + aD)` for :math:`H = N/D`, as a cascade of first- and
+        second-order sections (:func:`carlson_offset_zpk`), so orders of several
+        tens stay accurate.
+
+    See Also
+    --------
+    carlson_offset_zpk : the same model in zero-pole form.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> H = carlson_offset_inverse(Fraction(2, 3), 1.0, 2)
+    >>> H.nstates, round(abs(complex(H(1j))), 4)    # exact |1/(j^(2/3) + 1)| = 0.5774
+    (10, 0.577)
+    """
+    return zpk_ss(*carlson_offset_zpk(q, a, n, about=about))
+
+
+# -- private helpers ---------------------------------------------------------
+
+
+def _carlson_zpk(q: float, n: int, about: float):
+    """Zeros, poles, gain of Carlson's approximant of s^q centred at ``about`` rad/s.
+
+    q is rounded to m/p (p <= 10); the approximant of s^(1/p) is raised to the m-th power.
+    """
+    frac = Fraction(q).limit_denominator(10)
+    if frac == 0:
+        return np.zeros(0), np.zeros(0), 1.0
+    m, p = abs(frac.numerator), frac.denominator
+    if p == 1:  # integer order: exact
+        z, po = np.zeros(0), np.zeros(0)
+        gain = 1.0
+    else:
+        z, po, gain = _carlson_roots(p, n)
+    z, po = np.tile(z, m), np.tile(po, m)
+    if p == 1:
+        z = np.zeros(m)
+    gain = gain ** m
+    if frac < 0:
+        z, po, gain = po, z, 1.0 / gain
+    # H(s/about) * about^q: roots scale by about, gain by about^(q - deg num + deg den)
+    gain = gain * about ** (float(frac) - len(z) + len(po))
+    return z * about, po * about, gain
+
+
+#: Largest |q| that :func:`carlson_zpk` takes (the approximant of q = m/p has |m| times the
+#: order of that of 1/p), and the smallest centre (the largest is its inverse).
+_MAX_ABS_Q = 10.0
+_MIN_ABOUT = 1e-100
+
+#: Largest order of the 1/p approximant that :func:`realise` factors (its roots are found
+#: in 50-digit arithmetic, some seconds at order 40: p = 2 with n = 4, p = 3 with n = 3).
+_REALISE_MAX_ORDER = 40
+
+
+@functools.lru_cache(maxsize=64)
+def _carlson_roots(p: int, n: int):
+    """Zeros, poles and gain of the n-step approximant of s^(1/p) at 1 rad/s (cached)."""
+    order = ((p + 1) ** n - 1) // p
+    if order > _REALISE_MAX_ORDER:
+        raise ValueError(
+            f"n = {n} gives a Carlson approximant of s^(1/{p}) of order {order}, above the "
+            f"{_REALISE_MAX_ORDER} that realise factors in bounded time (its roots are found in "
+            "50-digit arithmetic); lower n (or use a q with a smaller denominator)")
+    # Carlson's iteration for H^p = s, exact (fotools.carlson): ascending coefficients
+    num, den = (tuple(reversed(c)) for c in carlson_polynomials(Fraction(1, p), n)[:2])
+    po, pk = _roots(den)
+    ratio = Fraction(num[-1], den[0])
+    if all(a == ratio * b for a, b in zip(num, reversed(den), strict=True)):
+        # centred at 1 rad/s the numerator is the denominator reversed: zeros = 1/poles
+        return 1.0 / po, po, float(num[-1]) / pk
+    z, zk = _roots(num)
+    return z, po, zk / pk
+
+
+def _factor_zpk(f: FractionalFactor, n: int, centre: float):
+    """K (s + a)^q ~ K H(s + a) with H centred at |j centre + a|."""
+    about = abs(1j * centre + f.a)
+    z, p, k = _carlson_zpk(f.q, n, about)
+    return z - f.a, p - f.a, f.K * k
+
+
+def _roots(coeffs_ascending):
+    """Roots (50-digit precision) and leading coefficient of an exact polynomial."""
+    c = list(coeffs_ascending)
+    while len(c) > 1 and c[-1] == 0:
+        c.pop()
+    lead = float(c[-1])
+    if len(c) == 1:
+        return np.zeros(0, dtype=complex), lead
+    with mpmath.workdps(50):
+        desc = [mpmath.mpf(x.numerator) / x.denominator for x in reversed(c)]
+        r = mpmath.polyroots(desc, maxsteps=400, extraprec=400)
+    r = np.array([complex(v) for v in r])
+    return np.where(np.abs(r.imag) < 1e-12 * np.maximum(1.0, np.abs(r)), r.real, r), lead
+
+
+def _ss_response(sys: ct.StateSpace, w):
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    out = np.empty(w.size, dtype=complex)
+    for i, wi in enumerate(w):
+        out[i] = D[0, 0] + (C @ np.linalg.solve(1j * wi * np.eye(n) - A, B))[0, 0] if n else D[0, 0]
+    return out
+
+
+def _errors(system, loop: ExactLoop, w):
+    exact = loop.response(w) * np.exp(1j * w * loop.delay)  # compare the rational parts
+    ratio = _ss_response(system, w) / exact
+    gain_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
+    phase_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
+    return gain_db, phase_deg
+
+
+def _clean(roots):
+    r = np.asarray(roots, dtype=complex)
+    real = np.abs(r.imag) <= 1e-12 * np.maximum(1.0, np.abs(r))
+    r = np.where(real, r.real + 0j, r)
+    # keep exact conjugate pairs (np.roots returns them up to rounding)
+    upper = r[r.imag > 0]
+    return np.concatenate([r[r.imag == 0], upper, upper.conj()])
