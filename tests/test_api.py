@@ -1,12 +1,13 @@
 """The public API: every name in ``fotools.__all__`` is what it says it is.
 
-Regression guard: a submodule that shares its name with a re-exported
-function (``fotools.carlson`` the module vs ``fo.carlson`` the function) must
-never shadow the function, whatever order the doctests import modules in.
-pytest therefore runs in its default import mode (see pyproject.toml).
+Modules whose names would clash with a function they define (``carlson``,
+``oustaloup``) are private (``fotools._carlson``) and re-exported from
+``__init__``, as harold does; the tests below check that no public function or
+class shares its name with a submodule, so none can shadow the other.
 """
 
 import inspect
+import pkgutil
 import types
 
 import pytest
@@ -14,6 +15,7 @@ import pytest
 import fotools as fo
 
 MODULES = {"exercises", "widgets", "cases", "design", "ledger"}
+SUBMODULES = {m.name for m in pkgutil.iter_modules(fo.__path__)}
 
 
 @pytest.mark.parametrize("name", sorted(fo.__all__))
@@ -25,11 +27,12 @@ def test_exported_name_resolves(name):
         assert not isinstance(obj, types.ModuleType), f"fo.{name} is a module, not the function"
 
 
-@pytest.mark.parametrize("name", ["carlson", "oustaloup", "pid", "alpha_search", "routh_array"])
-def test_functions_sharing_a_module_name_stay_functions(name):
-    if not hasattr(fo, name):
-        pytest.skip(f"fo.{name} is not exported")
-    assert inspect.isfunction(getattr(fo, name))
+def test_no_public_function_or_class_shares_a_submodule_name():
+    assert {"_carlson", "_oustaloup", "realisation", "isodamping"} <= SUBMODULES  # the probe works
+    objects = {n for n in fo.__all__ if inspect.isfunction(getattr(fo, n))
+               or inspect.isclass(getattr(fo, n))}
+    assert {"carlson", "oustaloup", "realise", "Realisation"} <= objects
+    assert not objects & SUBMODULES, sorted(objects & SUBMODULES)
 
 
 def test_public_functions_have_examples():

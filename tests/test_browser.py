@@ -22,7 +22,7 @@ import pytest
 from conftest import toc_pages
 
 import fotools as fo
-from fotools.carlson import carlson_response
+from fotools import carlson_response
 from fotools.widgets import LoopExplorer, ShaperExplorer, Stage
 
 pytestmark = pytest.mark.browser

@@ -1,4 +1,4 @@
-"""Carlson's iteration (fotools.carlson, eq. 1-3).
+"""Carlson's iteration (fotools._carlson, eq. 1-3).
 
 References: the exact phase q*90 deg of s^q (Section II-B); the order recurrence
 d_i = (p+1) d_{i-1} + 1 (counted here independently); an independent sympy computation

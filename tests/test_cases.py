@@ -13,7 +13,6 @@ import pytest
 
 import fotools as fo
 from fotools import cases
-from fotools.carlson import carlson  # fo.carlson is replaced by the submodule under doctests
 
 
 def test_shapers_are_the_paper_objects():
@@ -43,7 +42,7 @@ def test_offset_shaped_loop_slope_against_finite_difference():
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_carlson_offset_inverse_against_expanded_polynomials(n):
     # independent evaluation: D/(N + D) from fo.carlson's expanded transfer function
-    H = carlson(Fraction(2, 3), n)
+    H = fo.carlson(Fraction(2, 3), n)
     w = np.logspace(-2, 2, 25)
     Hw = H(1j * w)
     S = fo.carlson_offset_inverse(Fraction(2, 3), 1.0, n)

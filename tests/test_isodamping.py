@@ -1,4 +1,4 @@
-"""Tests for fotools.isodamping: phase slope, crossover, flat band, realisation, overshoot."""
+"""Tests for fotools.isodamping (phase slope, crossover, flat band, overshoot) and realise."""
 
 import math
 from fractions import Fraction
@@ -10,7 +10,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fotools as fo
-from fotools.carlson import carlson  # fo.carlson is replaced by the submodule under doctests
 from fotools.isodamping import (
     flat_band,
     gain_crossover,
@@ -192,12 +191,13 @@ def test_bad_input():
 
 @pytest.mark.parametrize("q,n,about", [(0.5, 3, 1.0), (-1 / 3, 2, 4.0), (0.6, 2, 0.2),
                                        (-0.75, 1, 10.0)])
-def test_private_carlson_matches_fotools_carlson(q, n, about):
-    # independent implementation (fotools.carlson, integer arithmetic, expanded polynomials);
+def test_realised_cascade_matches_the_expanded_carlson_tf(q, n, about):
+    # independent evaluation: fo.carlson's expanded transfer function (integer polynomials,
+    # no root finding) against realise's cascade of sections from 50-digit roots;
     # fo.carlson has unit gain at `about`, the exact factor has about^q: rescale
     r = realise(fo.exact_loop(fo.FractionalFactor(q)), n, band=(0.1, 10.0), about=about)
     w = np.logspace(-1, 1, 15) * about
-    ref = carlson(Fraction(q).limit_denominator(10), n, about=about)(1j * w) * about**q
+    ref = fo.carlson(Fraction(q).limit_denominator(10), n, about=about)(1j * w) * about**q
     np.testing.assert_allclose(r.system(1j * w), ref, rtol=1e-9)
 
 

@@ -84,28 +84,67 @@ def test_eager_imports_match_the_interpreter(mm, loaded_by_interpreter, module):
     assert loaded == _closure(mm.eager_arrows, module)
 
 
-def test_a_cycle_is_refused(tmp_path):
+def _package(tmp_path, files: dict[str, str]):
+    """A throwaway ``fotools`` package made of ``files`` (path -> source)."""
     pkg = tmp_path / "fotools"
-    pkg.mkdir()
-    (pkg / "__init__.py").write_text("")
-    (pkg / "a.py").write_text("from .b import x\n")
-    (pkg / "b.py").write_text("def f():\n    from .a import y\n")
+    for path, source in {"__init__.py": "", **files}.items():
+        (pkg / path).parent.mkdir(parents=True, exist_ok=True)
+        (pkg / path).write_text(source)
+    return pkg
+
+
+def test_a_cycle_is_refused(tmp_path):
+    pkg = _package(tmp_path, {"a.py": "from .b import x\n",
+                              "b.py": "def f():\n    from .a import y\n"})
     with pytest.raises(ValueError, match="cycle: a -> b -> a|cycle: b -> a -> b"):
         MAP.module_map(pkg)
 
 
 def test_private_crossings_are_found(tmp_path):
-    pkg = tmp_path / "fotools"
-    (pkg / "sub").mkdir(parents=True)
-    (pkg / "__init__.py").write_text("")
-    (pkg / "_shared.py").write_text("_ok = 1\n")
-    (pkg / "a.py").write_text("from ._shared import _ok\n_hidden = 2\n")
-    (pkg / "sub" / "__init__.py").write_text("")
-    (pkg / "sub" / "c.py").write_text("from ..a import _hidden\nfrom fotools import a\n"
-                                      "def f():\n    import fotools\n")
+    pkg = _package(tmp_path, {
+        "_shared.py": "_ok = 1\n",
+        "a.py": "from ._shared import _ok\n_hidden = 2\n",
+        "sub/__init__.py": "",
+        "sub/c.py": ("from ..a import _hidden\nfrom fotools import a\n"
+                     "def f():\n    import fotools\n")})
     mm = MAP.module_map(pkg)
     assert mm.private_crossings == (("sub", "a", "_hidden"),)
     assert mm.arrows == {("a", "_shared"), ("sub", "a")}
     assert mm.layers == {"_shared": 0, "a": 1, "sub": 2}
     assert mm.uses_public_api == {"sub"}
     assert mm.eager_arrows == mm.arrows  # the late import is of the package, not an arrow
+
+
+def test_public_faces_are_drawn_and_helpers_are_not(tmp_path):
+    # a private module that __init__ re-exports from (a public face, private only so that
+    # its name does not clash with its function) is a public module: drawn, and a private
+    # name taken from it is a crossing; a private helper module is neither
+    pkg = _package(tmp_path, {
+        "__init__.py": "from ._face import face\nfrom .a import g\n",
+        "_face.py": "from ._helper import _y\ndef face(): pass\n_x = 1\n",
+        "_helper.py": "_y = 2\n",
+        "a.py": "from ._face import _x, face\nfrom ._helper import _y\ndef g(): pass\n"})
+    mm = MAP.module_map(pkg)
+    assert mm.faces == {"_face"}
+    assert mm.drawn() == ["_face", "a"]
+    assert mm.private_crossings == (("a", "_face", "_x"),)
+    assert mm.layers == {"_helper": 0, "_face": 1, "a": 2}
+    svg = MAP.svg(mm)
+    assert ">_face</text>" in svg and ">a</text>" in svg and ">_helper</text>" not in svg
+    assert svg.count('class="mm-edge"') == 1  # a -> _face; the arrows to _helper are not drawn
+
+
+def test_the_real_map_draws_the_renamed_modules(mm):
+    # carlson.py and oustaloup.py became _carlson.py and _oustaloup.py (their functions are
+    # re-exported): still on the map; _validate and _statespace are helpers, left out
+    assert {"_carlson", "_oustaloup"} <= mm.faces
+    assert not {"_validate", "_statespace"} & mm.faces
+    svg = MAP.svg(mm)
+    for m in mm.drawn():
+        assert f">{m}</text>" in svg, m
+    assert ">_validate</text>" not in svg and ">_statespace</text>" not in svg
+    # the realisation engine has its own module, below the metrics that simulate it
+    assert "realisation" in mm.imports("isodamping") and "_carlson" in mm.imports("realisation")
+    assert "isodamping" not in mm.imports("approximations")  # no private _carlson_zpk crossing
+    assert not [c for c in mm.private_crossings if c[1] in ("realisation", "isodamping", "cases")
+                and c[0] in ("approximations", "cases", "isodamping")]

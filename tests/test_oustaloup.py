@@ -1,4 +1,4 @@
-"""Tests of fotools.oustaloup: Oustaloup's recursive approximation of s^q."""
+"""Tests of fotools._oustaloup (fo.oustaloup, fo.oustaloup_zpk): Oustaloup's filter for s^q."""
 
 import math
 

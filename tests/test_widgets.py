@@ -23,7 +23,7 @@ from conftest import assert_close_tree, load_script, run_node_tests
 from scipy.optimize import brentq
 
 import fotools as fo
-from fotools.carlson import carlson_response
+from fotools import carlson_response
 from fotools.fractional import ExactLoop, fractional_response
 from fotools.widgets import CarlsonExplorer, LoopExplorer, ShaperExplorer, Stage
 from fotools.widgets._esm import bundle

@@ -5,7 +5,7 @@ on the API page, and by ``tests/test_module_map.py``. Nothing here is drawn by
 hand: the modules, their layers and the arrows all come from parsing
 ``src/fotools`` with :mod:`ast`.
 
-* A *module* is a top-level module of the package (``fotools.carlson``) or a
+* A *module* is a top-level module of the package (``fotools.routh``) or a
   subpackage taken whole (``fotools.widgets``, ``fotools.exercises``).
   ``__init__.py`` only re-exports, so it is not a node.
 * An *arrow* ``a -> b`` means that ``a`` imports from ``b``, at the top of the
@@ -17,9 +17,14 @@ hand: the modules, their layers and the arrows all come from parsing
 * A module that imports the package itself (``import fotools``, as the
   exercise registries do inside their functions) may call anything public; the
   map lists it in :attr:`ModuleMap.uses_public_api` rather than guess arrows.
+* A private module (its own name starts with ``_``) is either a *public face*,
+  whose names ``__init__`` re-exports (``_carlson``, ``_oustaloup``: private
+  only so that the module name does not clash with the function ``carlson``), or
+  a *helper* that only the package imports (``_validate``, ``_statespace``). The
+  map draws the faces, under their file names, and leaves the helpers out.
 * A *private crossing* is a name starting with ``_`` imported from another
   module: what two modules share should be public, or sit in one private
-  module (a module whose own name starts with ``_``) that both import.
+  helper module that both import (a public face counts as a public module).
 """
 
 from __future__ import annotations
@@ -48,6 +53,13 @@ class ModuleMap:
     eager_arrows: frozenset[tuple[str, str]] = frozenset()
     #: modules that ``import fotools`` itself (the public face), so may call any of it
     uses_public_api: frozenset[str] = frozenset()
+    #: private modules whose names ``__init__`` re-exports (drawn; the other private
+    #: modules are helpers, not drawn)
+    faces: frozenset[str] = frozenset()
+
+    def drawn(self) -> list[str]:
+        """The modules the map draws: the public ones and the private public faces."""
+        return [m for m in self.modules if not m.startswith("_") or m in self.faces]
 
     def imports(self, module: str) -> list[str]:
         """The modules that ``module`` imports from, sorted."""
@@ -75,8 +87,20 @@ def _resolve(current: tuple[str, ...], is_pkg: bool, level: int, module: str | N
     return tuple(base + (module.split(".") if module else []))
 
 
+def _faces(package: Path) -> frozenset[str]:
+    """Private top-level modules that ``__init__.py`` re-exports names from."""
+    init = package / "__init__.py"
+    if not init.exists():
+        return frozenset()
+    tree = ast.parse(init.read_text(encoding="utf-8"), filename=str(init))
+    return frozenset(stmt.module.split(".")[0] for stmt in ast.walk(tree)
+                     if isinstance(stmt, ast.ImportFrom) and stmt.level == 1 and stmt.module
+                     and stmt.module.startswith("_") and "." not in stmt.module)
+
+
 def module_map(package: Path = PACKAGE) -> ModuleMap:
     """Parse every ``.py`` file of ``package`` and return its :class:`ModuleMap`."""
+    faces = _faces(package)
     arrows: set[tuple[str, str]] = set()
     modules: set[str] = set()
     eager: set[tuple[str, str]] = set()
@@ -117,10 +141,12 @@ def module_map(package: Path = PACKAGE) -> ModuleMap:
                 arrows.add((src_node, dst))
                 if not late:
                     eager.add((src_node, dst))
+                helper = base[-1].startswith("_") and not (len(base) == 1 and base[0] in faces)
                 private += [(src_node, ".".join(base), n) for n in names
-                            if n.startswith("_") and not base[-1].startswith("_")]
+                            if n.startswith("_") and not helper]
     return ModuleMap(tuple(sorted(modules)), frozenset(arrows), _layers(modules, arrows),
-                     tuple(sorted(set(private))), frozenset(eager), frozenset(public))
+                     tuple(sorted(set(private))), frozenset(eager), frozenset(public),
+                     faces & modules)
 
 
 def _imports(tree: ast.Module):
@@ -166,8 +192,9 @@ BOX_W, BOX_H, GAP_X, GAP_Y, PAD = 112, 30, 14, 58, 12
 
 def svg(mm: ModuleMap) -> str:
     """The map as an inline SVG: a row per layer (layer 0 at the bottom), an arrow per import."""
-    shown = [m for m in mm.modules if not m.startswith("_")]  # private modules: not drawn
+    shown = mm.drawn()  # private helper modules (_validate, _statespace): not drawn
     arrows = sorted((a, b) for a, b in mm.arrows if a in shown and b in shown)
+    helpers = [m for m in mm.modules if m not in shown]
     rows: dict[int, list[str]] = {}
     for m in shown:
         rows.setdefault(mm.layers[m], []).append(m)
@@ -187,8 +214,10 @@ def svg(mm: ModuleMap) -> str:
            f'aria-labelledby="module-map-title">',
            '<title id="module-map-title">Module map of fotools: each arrow points from a module '
            'to a module it imports; layer 0 is at the bottom. The table below lists the same '
-           'arrows. Private modules (the shared input checks of _validate, the state-space '
-           'builders of _statespace), which many modules import, are not drawn.</title>',
+           'arrows. Private modules whose functions the package re-exports are drawn under '
+           'their file names (' + html.escape(", ".join(sorted(mm.faces)) or "none") + '); '
+           'the private helper modules (' + html.escape(", ".join(helpers) or "none") + '), '
+           'which many modules import, are not drawn.</title>',
            '<defs><marker id="mm-arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" '
            'markerHeight="7" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" '
            'class="mm-head"/></marker></defs>']

@@ -15,6 +15,18 @@ matplotlib.
 import importlib as _importlib
 
 from . import cases, design, exercises, ledger  # modules used as namespaces
+from ._carlson import (
+    CARLSON_MAX_ORDER,
+    CarlsonPolynomials,
+    carlson,
+    carlson_eq3,
+    carlson_eq3_response,
+    carlson_order,
+    carlson_polynomials,
+    carlson_response,
+    order_fraction,
+)
+from ._oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .alphasearch import (
     AlphaSearch,
     alpha_search,
@@ -36,17 +48,6 @@ from .bodeideal import (
     ideal_peak,
     ideal_phase_margin_deg,
     ideal_step,
-)
-from .carlson import (
-    CARLSON_MAX_ORDER,
-    CarlsonPolynomials,
-    carlson,
-    carlson_eq3,
-    carlson_eq3_response,
-    carlson_order,
-    carlson_polynomials,
-    carlson_response,
-    order_fraction,
 )
 from .controllers import ClosedLoopModes, closed_loop_modes, pid
 from .design import (
@@ -83,7 +84,6 @@ from .isodamping import (
 )
 from .loops import FopidLoop, Loop, OffsetStagesLoop, as_loop
 from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
-from .oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .plants import DeadTimePlant, dc_motor, foptd
 from .realisation import (
     Realisation,

@@ -3,7 +3,7 @@
 A high-order rational part expanded into one polynomial pair is inaccurate in floating
 point (see the book's notes on Carlson's iteration); these builders keep it as a series of
 first- and second-order sections instead. Private: :mod:`fotools.loops`,
-:mod:`fotools.isodamping`, :mod:`fotools.oustaloup` and :mod:`fotools.approximations`
+:mod:`fotools.isodamping`, :mod:`fotools._oustaloup` and :mod:`fotools.approximations`
 import them from here.
 """
 

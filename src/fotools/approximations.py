@@ -17,10 +17,10 @@ method                   ``order``            degree (zeros = poles)
 ``"cfe"``                n (Pade [n/n])       :math:`n`
 =======================  ===================  ==========================================
 
-* **Carlson** -- Newton's iteration for the p-th root (:mod:`fotools.carlson`),
+* **Carlson** -- Newton's iteration for the p-th root (:func:`fotools.carlson`),
   centred at :math:`\omega_c`; only the centre of ``band`` is used.
 * **Oustaloup** -- recursive distribution of :math:`2N+1` real zero-pole pairs
-  over the band (:mod:`fotools.oustaloup`).
+  over the band (:func:`fotools.oustaloup`).
 * **Refined Oustaloup** (Xue, Zhao and Chen) -- :math:`N` pairs
   :math:`\omega'_k = \omega_b\omega_u^{(2k-1-q)/N}`,
   :math:`\omega_k = \omega_b\omega_u^{(2k-1+q)/N}`, :math:`\omega_u =
@@ -89,8 +89,8 @@ import mpmath
 import numpy as np
 
 from . import _validate as _v
+from ._oustaloup import oustaloup_zpk
 from ._statespace import zpk_ss
-from .oustaloup import oustaloup_zpk
 from .realisation import carlson_zpk
 
 __all__ = [

@@ -58,6 +58,7 @@ import numpy as np
 from scipy.optimize import differential_evolution, least_squares, minimize
 
 from . import _validate as _v
+from ._oustaloup import oustaloup_zpk
 from .fractional import ExactLoop, FractionalFactor, exact_loop
 from .isodamping import (
     WIDE_GAINS,
@@ -71,7 +72,6 @@ from .isodamping import (
     simulation_horizon,
 )
 from .loops import Loop, OffsetStagesLoop, ZpkShapedLoop  # OffsetStagesLoop lives in loops
-from .oustaloup import oustaloup_zpk
 from .plants import DeadTimePlant
 
 __all__ = [

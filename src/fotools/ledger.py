@@ -36,8 +36,8 @@ import sympy as sp
 from scipy.optimize import minimize_scalar
 
 from . import cases
+from ._carlson import carlson, carlson_eq3_response, carlson_order, carlson_response
 from .alphasearch import alpha_search, characteristic_polynomial, paper_routh_rows, shaped_loop
-from .carlson import carlson, carlson_eq3_response, carlson_order, carlson_response
 from .controllers import closed_loop_modes
 from .firstorder import carlson_first_order, q_from_alpha, valid_band
 from .fractional import fractional_response

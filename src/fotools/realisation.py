@@ -32,8 +32,8 @@ import mpmath
 import numpy as np
 
 from . import _validate as _v
+from ._carlson import CARLSON_MAX_ORDER, carlson_order, carlson_polynomials
 from ._statespace import series, tf_ss, zpk_ss
-from .carlson import CARLSON_MAX_ORDER, carlson_order, carlson_polynomials
 from .fractional import ExactLoop, FractionalFactor
 
 __all__ = [
@@ -360,7 +360,7 @@ def _carlson_roots(p: int, n: int):
             f"n = {n} gives a Carlson approximant of s^(1/{p}) of order {order}, above the "
             f"{_REALISE_MAX_ORDER} that realise factors in bounded time (its roots are found in "
             "50-digit arithmetic); lower n (or use a q with a smaller denominator)")
-    # Carlson's iteration for H^p = s, exact (fotools.carlson): ascending coefficients
+    # Carlson's iteration for H^p = s, exact (fotools.carlson_polynomials): ascending coefficients
     num, den = (tuple(reversed(c)) for c in carlson_polynomials(Fraction(1, p), n)[:2])
     po, pk = _roots(den)
     ratio = Fraction(num[-1], den[0])

@@ -149,7 +149,7 @@ class CarlsonExplorer(Explorer):
         >>> round(lo, 3), round(hi, 2)
         (0.149, 6.71)
         """
-        from ..carlson import carlson_response
+        from .._carlson import carlson_response
 
         m, p = self.m_p
         q = Fraction(m, p)
@@ -181,7 +181,7 @@ class CarlsonExplorer(Explorer):
         """
         import matplotlib.pyplot as plt
 
-        from ..carlson import carlson_response
+        from .._carlson import carlson_response
 
         ax = ax if ax is not None else plt.figure(figsize=(6.4, 3.2)).add_subplot()
         w = np.geomspace(*self.omega_range, self.n_freq)
@@ -207,8 +207,8 @@ class CarlsonExplorer(Explorer):
         return ax
 
     def kernel_numbers(self) -> dict:
-        """Order and phase at 1 rad/s of Carlson's approximant, from :mod:`fotools.carlson`."""
-        from ..carlson import carlson_order, carlson_response
+        """Order and phase at 1 rad/s of Carlson's approximant, from fotools.carlson_response."""
+        from .._carlson import carlson_order, carlson_response
 
         q = Fraction(*self.m_p)
         H = carlson_response(q, self.n, 1.0, max_denominator=self.p_max)

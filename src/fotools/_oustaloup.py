@@ -11,7 +11,7 @@ real zero-pole pairs in a geometric progression (Oustaloup et al., 2000),
    K = \omega_h^{\,q},
 
 with :math:`r = \omega_h/\omega_b`. Unlike Carlson's iteration
-(:mod:`fotools.carlson`) it works for any real order :math:`q \in (-1, 1)`
+(:func:`fotools.carlson`) it works for any real order :math:`q \in (-1, 1)`
 with a fixed number of states (``2N+1``), and its zeros and poles are known in
 closed form, so no root finding is needed.
 
@@ -160,7 +160,7 @@ def oustaloup(q, *, w_low, w_high, order) -> ct.TransferFunction:
     See Also
     --------
     oustaloup_zpk : its zeros, poles and gain.
-    fotools.carlson.carlson : Carlson's Newton-iteration approximant.
+    fotools.carlson : Carlson's Newton-iteration approximant.
     fotools.approximations.approximation_error : its largest gain and phase error on a band.
 
     Notes

@@ -264,7 +264,7 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
     --------
     carlson_response : the same approximant evaluated pointwise, at any order.
     carlson_polynomials : its exact integer coefficients.
-    fotools.oustaloup.oustaloup : a recursive-distribution approximant of the same s^q.
+    fotools.oustaloup : a recursive-distribution approximant of the same s^q.
     fotools.approximations.approximate : five approximation methods behind one call.
 
     Notes
