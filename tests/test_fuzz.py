@@ -106,6 +106,7 @@ CALLS = {
     "carlson_zpk": ((0.5, 2), {"about": 1.0}),
     "carlson_offset_zpk": ((Fraction(2, 3), 1.0, 2), {"about": 1.0}),
     "carlson_offset_inverse": ((Fraction(2, 3), 1.0, 2), {"about": 1.0}),
+    "model_error": ((_L3 * _LAG, _L3), {"band": (0.1, 10.0), "points": 50}),
     "step_metrics": ((_T, _Y, 1.0), {"settle_tol": 0.02, "y_left": _Y}),
     "routh_array": (([1.0, 2.0, 3.0, 4.0],), {}),
     "routh_conditions": ((sp.Poly(_X**3 + 2 * _X**2 + 3 * _X + _K, _X), _K), {"s": _X}),
@@ -575,6 +576,25 @@ def _inv_carlson_offset(draw, name):
     assert len(poles) == fo.carlson_order(q, n)
     assert np.all(poles.real < 0), poles
     np.testing.assert_allclose(got, ref, rtol=1e-7)
+
+
+@invariant("model_error")
+def _inv_model_error(draw, name):
+    # a model that is the exact loop times a lag 1/(1 + s/p) (or a lead 1 + s/p): the ratio
+    # is known, and both errors grow with w, so they are 10 log10(1 + (w_hi/p)^2) dB and
+    # atan(w_hi/p) degrees, reached at the top of the band (a grid point)
+    p = draw(_logu(1e-2, 1e2))
+    lo = draw(_logu(1e-3, 1e1))
+    hi = lo * draw(_logu(1.5, 1e4))
+    lead = draw(st.booleans())
+    extra = ct.tf([1 / p, 1], [1]) if lead else ct.tf([1], [1 / p, 1])
+    exact = fo.exact_loop(_LAG, fo.FractionalFactor(-0.5), delay=0.3)
+    model = fo.exact_loop(_LAG * extra, fo.FractionalFactor(-0.5), delay=0.3)
+    points = draw(st.integers(2, 300))
+    gain_db, phase_deg = _run(fo.model_error, model, exact, band=(lo, hi), points=points)
+    x = hi / p
+    assert gain_db == pytest.approx(10 * math.log10(1 + x * x), rel=1e-9, abs=1e-12)
+    assert phase_deg == pytest.approx(math.degrees(math.atan(x)), rel=1e-9, abs=1e-12)
 
 
 @invariant("carlson_order", "carlson_polynomials", "order_fraction")

@@ -90,6 +90,7 @@ from .realisation import (
     carlson_offset_inverse,
     carlson_offset_zpk,
     carlson_zpk,
+    model_error,
     realise,
 )
 from .robustness import (
@@ -221,6 +222,7 @@ __all__ = [
     "carlson_offset_inverse",
     "carlson_offset_zpk",
     "carlson_zpk",
+    "model_error",
     "realise",
     "RouthArray",
     "RouthConditions",

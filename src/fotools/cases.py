@@ -81,7 +81,7 @@ from .isodamping import (
 )
 from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop  # the loop classes live in loops
 from .plants import dc_motor, foptd
-from .realisation import carlson_offset_zpk, realise
+from .realisation import carlson_offset_zpk, model_error, realise
 from .shapers import offset_shaper, shifted_shaper
 from .simulate import closed_loop_steps
 
@@ -400,7 +400,8 @@ def _measure(name, loop: Loop, gain, *, n=None, model=None, reference=None) -> L
     # the rational model that is simulated, and its error against the exact loop
     if model is not None:  # simulated through a rational model given in zero-pole form
         system, delay = model.system, model.delay
-        err_db, err_deg = _model_error(model, reference if reference is not None else loop, band)
+        err_db, err_deg = model_error(model, reference if reference is not None else loop,
+                                      band=band)
     elif isinstance(loop, ExactLoop) and loop.factors:
         real = realise(loop, n, band=band)
         system, delay = real.system, real.delay
@@ -413,12 +414,3 @@ def _measure(name, loop: Loop, gain, *, n=None, model=None, reference=None) -> L
     # the step-response spreads are simulated when first read (LoopCase.spread_paper, ...)
     return LoopCase(name, loop, float(gain), int(order), float(err_db), float(err_deg), band,
                     wgc, pm, slope, flat, system, delay, t_final)
-
-
-def _model_error(model_loop: Loop, exact: Loop, band):
-    w = np.logspace(math.log10(band[0]), math.log10(band[1]), 400)
-    ratio = model_loop.response(w) / exact.response(w)
-    return (float(np.max(np.abs(20 * np.log10(np.abs(ratio))))),
-            float(np.max(np.abs(np.degrees(np.angle(ratio))))))
-
-

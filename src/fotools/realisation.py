@@ -35,6 +35,7 @@ from . import _validate as _v
 from ._carlson import CARLSON_MAX_ORDER, carlson_order, carlson_polynomials
 from ._statespace import series, tf_ss, zpk_ss
 from .fractional import ExactLoop, FractionalFactor
+from .loops import Loop, as_loop
 
 __all__ = [
     "Realisation",
@@ -42,6 +43,7 @@ __all__ = [
     "carlson_zpk",
     "carlson_offset_zpk",
     "carlson_offset_inverse",
+    "model_error",
 ]
 
 
@@ -313,6 +315,49 @@ def carlson_offset_inverse(q, a, n, *, about=1.0) -> ct.StateSpace:
     return zpk_ss(*carlson_offset_zpk(q, a, n, about=about))
 
 
+def model_error(model: Loop | ct.TransferFunction | ct.StateSpace,
+                exact: Loop | ct.TransferFunction | ct.StateSpace, *, band,
+                points=400) -> tuple[float, float]:
+    r"""Largest gain (dB) and phase (deg) error of a model loop against the exact one over a band.
+
+    Parameters
+    ----------
+    model, exact : Loop, control.TransferFunction or control.StateSpace
+        The rational (or any) model and the loop it stands for (any
+        :class:`fotools.loops.Loop`; a rational system is read as an
+        :class:`~fotools.fractional.ExactLoop`).
+    band : (float, float)
+        ``(w_low, w_high)`` in rad/s, ``0 < w_low < w_high``, at most 30 decades.
+    points : int, optional
+        Frequencies, log-spaced over the band including both ends, 2 to 10**5.
+
+    Returns
+    -------
+    gain_db, phase_deg : float
+        :math:`\max |20\log_{10}|M/L||` and :math:`\max |\angle(M/L)|` over the
+        grid, for :math:`M` the model and :math:`L` the exact loop (the phase of the
+        ratio in (-180, 180] degrees).
+
+    See Also
+    --------
+    realise : reports the same two errors for the realisation it builds.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> exact = ct.tf([1], [1, 0])                        # 1/s
+    >>> model = ct.tf([1], [1, 0]) * ct.tf([1], [0.1, 1])  # with a lag at 10 rad/s
+    >>> gain_db, phase_deg = model_error(model, exact, band=(0.01, 10.0))
+    >>> round(gain_db, 4), round(phase_deg, 4)            # 10 log10(2), atan(1): at 10 rad/s
+    (3.0103, 45.0)
+    """
+    model, exact = as_loop(model, "model"), as_loop(exact, "exact")
+    lo, hi = _v.w_range(band, "band")
+    points = _v.integer(points, "points", minimum=2, maximum=10**5)
+    w = np.logspace(math.log10(lo), math.log10(hi), points)
+    return _ratio_error(model.response(w) / exact.response(w))
+
+
 # -- private helpers ---------------------------------------------------------
 
 
@@ -404,7 +449,11 @@ def _ss_response(sys: ct.StateSpace, w):
 
 def _errors(system, loop: ExactLoop, w):
     exact = loop.response(w) * np.exp(1j * w * loop.delay)  # compare the rational parts
-    ratio = _ss_response(system, w) / exact
+    return _ratio_error(_ss_response(system, w) / exact)
+
+
+def _ratio_error(ratio):
+    """Largest |gain| (dB) and |phase| (deg) of a response ratio model/exact."""
     gain_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
     phase_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
     return gain_db, phase_deg
