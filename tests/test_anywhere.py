@@ -61,7 +61,9 @@ def _links(site_url=None):
                                       "equation")},
         citations={"carlson1964": Target("book/bibliography", "id4",
                                          "Carlson and Halijak, 1964", "", "citation")},
-        objects={"fotools.carlson.carlson": Target("book/api", "fotools.carlson.carlson")})
+        # the functions of the private module _carlson are documented there and called by
+        # their public names: {func}`fotools.carlson` finds fotools._carlson.carlson
+        objects={"fotools._carlson.carlson": Target("book/api", "fotools._carlson.carlson")})
 
 
 def _record(name, plain, **more):
@@ -99,7 +101,7 @@ def test_inline_roles_become_values_and_links():
         "[Fig. 4.2](routh.html#fig-a), [A section](routh.html#sec-x), "
         "[Exercise 2.1](carlson.html#ex-carlson-1), [(2.1)](carlson.html#equation-eq-first) "
         "and \\[[Carlson and Halijak, 1964](bibliography.html#id4)\\]; "
-        "[`fotools.carlson()`](api.html#fotools.carlson.carlson) and $s^q$.")
+        "[`fotools.carlson()`](api.html#fotools._carlson.carlson) and $s^q$.")
     # the glue records are gone from the outputs, myst_nb is optional in the code
     assert out.cells[0].outputs == []
     assert "except ImportError:" in out.cells[0].source

@@ -1,7 +1,7 @@
 // fomath.js: the closed-form frequency responses behind the fotools explorers.
 //
 // A JavaScript port of the formulas in fotools (fractional.py, firstorder.py,
-// shapers.py, carlson.py), so the widgets can redraw in the browser with no
+// shapers.py, _carlson.py), so the widgets can redraw in the browser with no
 // kernel. tests/js/fomath.test.mjs checks every function against fotools on the
 // shared vectors in tests/data/widget_vectors.json (1e-9 relative).
 //
