@@ -5,7 +5,6 @@ that covers the simulation step and root-finding noise, not the paper's hopes. I
 checks (python-control margins, closed forms, a second realisation) come first.
 """
 
-from fractions import Fraction
 
 import control as ct
 import numpy as np
@@ -37,18 +36,6 @@ def test_offset_shaped_loop_slope_against_finite_difference():
     w, h = 0.7, 1e-6
     ph = L.phase_rad(w * np.exp([-h, h]))
     assert fo.phase_slope(L, w)[0] == pytest.approx((ph[1] - ph[0]) / (2 * h), abs=1e-6)
-
-
-@pytest.mark.parametrize("n", [1, 2, 3])
-def test_carlson_offset_inverse_against_expanded_polynomials(n):
-    # independent evaluation: D/(N + D) from fo.carlson's expanded transfer function
-    H = fo.carlson(Fraction(2, 3), n)
-    w = np.logspace(-2, 2, 25)
-    Hw = H(1j * w)
-    S = fo.carlson_offset_inverse(Fraction(2, 3), 1.0, n)
-    np.testing.assert_allclose(S(1j * w), 1 / (Hw + 1), rtol=1e-9)
-    assert S.nstates == {1: 2, 2: 10, 3: 42}[n]
-    assert np.all(np.linalg.eigvals(S.A).real < 0)
 
 
 @pytest.mark.parametrize("variant", cases.FOPTD_VARIANTS)

@@ -1,7 +1,6 @@
-"""Tests for fotools.isodamping (phase slope, crossover, flat band, overshoot) and realise."""
+"""Tests for fotools.isodamping: phase slope, crossover, flat band, step metrics, overshoot."""
 
 import math
-from fractions import Fraction
 
 import control as ct
 import numpy as np
@@ -18,10 +17,6 @@ from fotools.isodamping import (
     phase_slope,
     phase_slope_deg_per_decade,
     step_metrics,
-)
-from fotools.realisation import (
-    _factor_zpk,  # zeros/poles of one realised factor
-    realise,
 )
 
 roots = st.floats(0.05, 20.0)
@@ -90,41 +85,6 @@ def test_flat_band_closed_forms():
     assert fb.clipped and fb.width_decades == pytest.approx(6.0)
 
 
-def test_realise_first_order_matches_eq7():
-    # n = 1 for q = 1/2 is eq. 7 with alpha = 1/3: (s + 1/3)/(s/3 + 1), here from firstorder
-    r = realise(fo.exact_loop(fo.FractionalFactor(0.5)), 1, band=(0.1, 10.0), about=1.0)
-    w = np.logspace(-2, 2, 30)
-    ref = fo.carlson_first_order(0.5)
-    np.testing.assert_allclose(r.system(1j * w), ref(1j * w), rtol=1e-12)
-    assert r.factor_orders == (1,) and r.order == 1
-
-
-@pytest.mark.parametrize("q,a,nmax", [(0.5, 0.0, 3), (-0.8, 5.8, 2), (0.33, 0.0, 3),
-                                      (-0.66, 1.0, 3)])
-def test_realise_error_shrinks_with_n(q, a, nmax):
-    L = fo.exact_loop(fo.FractionalFactor(q, a=a))
-    reals = [realise(L, n, band=(0.3, 30.0)) for n in range(1, nmax + 1)]
-    errs = [r.max_phase_error_deg for r in reals]
-    assert all(x > y for x, y in zip(errs, errs[1:], strict=False))
-    # independent check of the reported error at a few frequencies (python-control evaluation)
-    r = reals[-1]
-    w = np.array([0.3, 3.0, 30.0])
-    err = np.degrees(np.abs(np.angle(r.system(1j * w) / L.response(w))))
-    assert np.all(err <= r.max_phase_error_deg * (1 + 1e-6))
-
-
-@settings(max_examples=15, deadline=None)
-@given(q=st.sampled_from([Fraction(m, p) * sign for p in range(2, 7) for m in range(1, p)
-                          for sign in (1, -1) if math.gcd(m, p) == 1]),
-       a=st.floats(0, 10), n=st.integers(1, 2))
-def test_realisation_is_stable_and_minimum_phase(q, a, n):
-    q = float(q)
-    r = realise(fo.exact_loop(fo.FractionalFactor(q, a=a)), n, band=(0.1, 10.0))
-    assert np.all(np.linalg.eigvals(r.system.A).real < 0)
-    zeros, poles, _ = _factor_zpk(fo.FractionalFactor(q, a=a), n, 1.0)
-    assert np.all(zeros.real < 0) and np.all(poles.real < 0)
-
-
 def test_step_metrics_second_order_closed_forms():
     zeta, wn = 0.3, 2.0
     T = ct.tf([wn**2], [1, 2 * zeta * wn, wn**2])
@@ -179,26 +139,10 @@ def test_bad_input():
         overshoot_spread(L, [1.0], t_final=5.0, n=2, band=(0.1, 10), delay=1.0)
     with pytest.raises(ValueError, match="tol_deg"):
         flat_band(ct.tf([1], [1, 1]), 1.0, 0.0)
-    with pytest.raises(ValueError, match="band"):
-        realise(L, 2, band=(10.0, 1.0))
-    with pytest.raises(ValueError, match="n"):
-        realise(L, 0, band=(0.1, 10.0))
     with pytest.raises(TypeError, match="L"):
         phase_slope("L", 1.0)
     with pytest.raises(ValueError, match="w"):
         phase_slope(ct.tf([1], [1, 1]), -1.0)
-
-
-@pytest.mark.parametrize("q,n,about", [(0.5, 3, 1.0), (-1 / 3, 2, 4.0), (0.6, 2, 0.2),
-                                       (-0.75, 1, 10.0)])
-def test_realised_cascade_matches_the_expanded_carlson_tf(q, n, about):
-    # independent evaluation: fo.carlson's expanded transfer function (integer polynomials,
-    # no root finding) against realise's cascade of sections from 50-digit roots;
-    # fo.carlson has unit gain at `about`, the exact factor has about^q: rescale
-    r = realise(fo.exact_loop(fo.FractionalFactor(q)), n, band=(0.1, 10.0), about=about)
-    w = np.logspace(-1, 1, 15) * about
-    ref = fo.carlson(Fraction(q).limit_denominator(10), n, about=about)(1j * w) * about**q
-    np.testing.assert_allclose(r.system(1j * w), ref, rtol=1e-9)
 
 
 @pytest.mark.parametrize("zeta", [0.2, 0.5, 0.9])

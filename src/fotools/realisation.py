@@ -278,7 +278,8 @@ def carlson_offset_zpk(q, a, n, *, about=1.0) -> tuple[np.ndarray, np.ndarray, f
     scale = about ** -np.arange(deg, -1, -1.0)  # s -> s/about, highest power first
     num = np.array([float(c) for c in poly.num]) * scale * about ** float(poly.q)
     den = np.array([float(c) for c in poly.den]) * scale
-    char = num + a * den
+    with np.errstate(over="ignore"):  # refused just below, by name
+        char = num + a * den
     if not np.all(np.isfinite(char)):
         raise ValueError(f"a = {_v.show(a)} makes the coefficients of N + aD overflow; "
                          "use a smaller offset")
