@@ -2,8 +2,8 @@ r"""Rational realisations of fractional loops: Carlson's approximant in factored
 
 A fractional factor :math:`K(s + a)^q` has no finite state-space model. This
 module builds the rational models that stand in for it, always in zero-pole
-form with roots from 50-digit (or exactly conditioned) root finding, so that
-orders of several tens stay accurate, and always with the error they make:
+form (realised as cascades of first- and second-order sections, so that orders
+of several tens stay accurate), and measures the error they make:
 
 * :func:`carlson_zpk` -- zeros, poles and gain of Carlson's n-step approximant
   of :math:`s^q` (the iteration itself, eq. 1-3, is :func:`fotools.carlson_polynomials`,
@@ -14,7 +14,9 @@ orders of several tens stay accurate, and always with the error they make:
   error against the exact loop over a stated band (:class:`Realisation`);
 * :func:`carlson_offset_zpk`, :func:`carlson_offset_inverse` -- the inverse
   offset shaper :math:`1/(s^q + a)` (eq. 9 inverted, the paper's eq. 24) with
-  :math:`s^q` replaced by Carlson's approximant.
+  :math:`s^q` replaced by Carlson's approximant;
+* :func:`model_error` -- the largest gain and phase error of any model loop
+  against the loop it stands for, over a band.
 
 The iso-damping metrics that simulate these models are in
 :mod:`fotools.isodamping`.
