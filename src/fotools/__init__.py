@@ -15,6 +15,18 @@ matplotlib.
 import importlib as _importlib
 
 from . import cases, design, exercises, ledger  # modules used as namespaces
+from ._carlson import (
+    CARLSON_MAX_ORDER,
+    CarlsonPolynomials,
+    carlson,
+    carlson_eq3,
+    carlson_eq3_response,
+    carlson_order,
+    carlson_polynomials,
+    carlson_response,
+    order_fraction,
+)
+from ._oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .alphasearch import (
     AlphaSearch,
     alpha_search,
@@ -36,17 +48,6 @@ from .bodeideal import (
     ideal_peak,
     ideal_phase_margin_deg,
     ideal_step,
-)
-from .carlson import (
-    CARLSON_MAX_ORDER,
-    CarlsonPolynomials,
-    carlson,
-    carlson_eq3,
-    carlson_eq3_response,
-    carlson_order,
-    carlson_polynomials,
-    carlson_response,
-    order_fraction,
 )
 from .controllers import ClosedLoopModes, closed_loop_modes, pid
 from .design import (
@@ -72,7 +73,6 @@ from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, frac
 from .isodamping import (
     FlatBand,
     OvershootSpread,
-    Realisation,
     StepMetrics,
     flat_band,
     gain_crossover,
@@ -80,13 +80,19 @@ from .isodamping import (
     phase_margin_deg,
     phase_slope,
     phase_slope_deg_per_decade,
-    realise,
     step_metrics,
 )
 from .loops import FopidLoop, Loop, OffsetStagesLoop, as_loop
 from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
-from .oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
 from .plants import DeadTimePlant, dc_motor, foptd
+from .realisation import (
+    Realisation,
+    carlson_offset_inverse,
+    carlson_offset_zpk,
+    carlson_zpk,
+    model_error,
+    realise,
+)
 from .robustness import (
     RealisedMetrics,
     Robustness,
@@ -204,7 +210,6 @@ __all__ = [
     "ideal_step",
     "FlatBand",
     "OvershootSpread",
-    "Realisation",
     "StepMetrics",
     "flat_band",
     "gain_crossover",
@@ -212,8 +217,13 @@ __all__ = [
     "phase_margin_deg",
     "phase_slope",
     "phase_slope_deg_per_decade",
-    "realise",
     "step_metrics",
+    "Realisation",
+    "carlson_offset_inverse",
+    "carlson_offset_zpk",
+    "carlson_zpk",
+    "model_error",
+    "realise",
     "RouthArray",
     "RouthConditions",
     "UndecidableSignError",

@@ -17,10 +17,10 @@ method                   ``order``            degree (zeros = poles)
 ``"cfe"``                n (Pade [n/n])       :math:`n`
 =======================  ===================  ==========================================
 
-* **Carlson** -- Newton's iteration for the p-th root (:mod:`fotools.carlson`),
+* **Carlson** -- Newton's iteration for the p-th root (:func:`fotools.carlson`),
   centred at :math:`\omega_c`; only the centre of ``band`` is used.
 * **Oustaloup** -- recursive distribution of :math:`2N+1` real zero-pole pairs
-  over the band (:mod:`fotools.oustaloup`).
+  over the band (:func:`fotools.oustaloup`).
 * **Refined Oustaloup** (Xue, Zhao and Chen) -- :math:`N` pairs
   :math:`\omega'_k = \omega_b\omega_u^{(2k-1-q)/N}`,
   :math:`\omega_k = \omega_b\omega_u^{(2k-1+q)/N}`, :math:`\omega_u =
@@ -89,9 +89,9 @@ import mpmath
 import numpy as np
 
 from . import _validate as _v
+from ._oustaloup import oustaloup_zpk
 from ._statespace import zpk_ss
-from .isodamping import _carlson_zpk
-from .oustaloup import oustaloup_zpk
+from .realisation import carlson_zpk
 
 __all__ = [
     "APPROXIMATION_METHODS",
@@ -186,7 +186,7 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
         frac = Fraction(q_in).limit_denominator(10)
         if abs(float(frac) - q) > 1e-9 * abs(q):
             raise ValueError(f"carlson needs q = m/p with p <= 10, got q={q_in!r}")
-        z, p, k = _carlson_zpk(float(frac), order, wc)
+        z, p, k = carlson_zpk(float(frac), order, about=wc)
     elif method == "oustaloup":
         h = oustaloup_zpk(q, w_low=lo, w_high=hi, order=order)
         z, p, k = h.zeros, h.poles, h.gain
