@@ -4,11 +4,11 @@ With a dead time of m = delay/dt samples the sampled loop has n + m states (the
 plant and a delay line). The old test solved that dense (n+m) x (n+m)
 eigenproblem: cubic time, m**2 memory. The library now counts the roots of the
 characteristic polynomial z^m a(z) + K b(z) inside the circle 1 + 1e-9 by the
-argument principle (``fotools.simulate._delay_stable``), at a cost independent
+argument principle (``fotools._delayline.delay_stable``), at a cost independent
 of m. Figures, for delay/dt = 100, 1,000 and 10,000:
 
 * the verdict of the new test (target: under 0.5 s at 10,000 steps);
-* the spectral radius by bisection on the count (``_delay_radius``), for
+* the spectral radius by bisection on the count (``delay_radius``), for
   information;
 * the dense solve it replaces, where it finishes in reasonable time (at 10,000
   steps it needs 0.8 GB and minutes, so it is only extrapolated), and the
@@ -26,13 +26,7 @@ import timeit
 import control as ct
 
 import fotools as fo
-from fotools.simulate import (
-    _delay_radius,
-    _delay_radius_dense,
-    _delay_stable,
-    _foh,
-    _rational_ss,
-)
+from fotools._delayline import delay_radius, delay_radius_dense, delay_stable, foh, rational_ss
 
 TARGET_S = 0.5
 STEPS = (100, 1_000, 10_000)
@@ -56,14 +50,14 @@ def run() -> list[str]:
         "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name, L in loops.items():
-        A, B, C, D, _ = _rational_ss(L, 0.0)
+        A, B, C, D, _ = rational_ss(L, 0.0)
         c = C.ravel()
         for m in STEPS:
-            args = (*_foh(A, B, 1.0 / m), c, D, 1.0, m)
-            t_v, stable = _best(lambda args=args: _delay_stable(*args), 3)
-            t_r, r_new = _best(lambda args=args: _delay_radius(*args), 1)
+            args = (*foh(A, B, 1.0 / m), c, D, 1.0, m)
+            t_v, stable = _best(lambda args=args: delay_stable(*args), 3)
+            t_r, r_new = _best(lambda args=args: delay_radius(*args), 1)
             if m <= DENSE_MAX:
-                t_d, r_old = _best(lambda args=args: _delay_radius_dense(*args), 1)
+                t_d, r_old = _best(lambda args=args: delay_radius_dense(*args), 1)
                 dense = f"{t_d:.3f} s"
                 diff = f"{abs(r_new - r_old):.1e}"
             else:

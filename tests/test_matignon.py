@@ -80,9 +80,10 @@ def test_commensurate_agrees_with_argument_principle(seed):
     loop_terms = [fo.ExactLoop(factors=(fo.FractionalFactor(-k * q, K=v),))
                   for k, v in ((1, b), (2, c), (3, d))]
 
-    from fotools.timeresponse import _Parts, rhp_zero_count
+    from fotools._laplace import LaplaceParts
+    from fotools.timeresponse import rhp_zero_count
 
-    class _Sum(_Parts):  # the sum b s^-q + c s^-2q + d s^-3q on the principal branch
+    class _Sum(LaplaceParts):  # the sum b s^-q + c s^-2q + d s^-3q on the principal branch
         def __init__(self):
             super().__init__(ct.tf([1], [1]))
 

@@ -109,3 +109,14 @@ def test_private_crossings_are_found(tmp_path):
     assert mm.layers == {"_shared": 0, "a": 1, "sub": 2}
     assert mm.uses_public_api == {"sub"}
     assert mm.eager_arrows == mm.arrows  # the late import is of the package, not an arrow
+
+
+#: Private crossings still allowed: approximations takes Carlson's zpk from isodamping until
+#: the realisation engine moves into its own module (the "realise" branch removes it; then
+#: this set is empty and the assertion below is the whole rule).
+_PENDING = {("approximations", "isodamping", "_carlson_zpk")}
+
+
+def test_no_private_name_crosses_a_module_boundary(mm):
+    # what two modules share is public, or sits in a private module that both import
+    assert tuple(c for c in mm.private_crossings if c not in _PENDING) == ()

@@ -10,13 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fotools as fo
+from fotools._delayline import delay_radius, delay_radius_dense, delay_stable, foh, rational_ss
 from fotools.simulate import (
     UnstableLoopWarning,
-    _delay_radius,
-    _delay_radius_dense,
-    _delay_stable,
-    _foh,
-    _rational_ss,
     closed_loop_step,
     closed_loop_step_pade,
     closed_loop_steps,
@@ -183,13 +179,13 @@ _S = ct.tf("s")
 @pytest.mark.parametrize(("m", "dt"), [(1, 0.5), (5, 0.1), (40, 0.02)])
 def test_delay_radius_matches_dense_eigensolve(L, K, m, dt):
     # reference: numpy.linalg.eigvals of the (n + m)-state companion matrix of the sampled loop
-    A, B, C, D, _ = _rational_ss(L, 0.0)
-    Phi, G0, G1 = _foh(A, B, dt)
+    A, B, C, D, _ = rational_ss(L, 0.0)
+    Phi, G0, G1 = foh(A, B, dt)
     c = C.ravel()
-    dense = _delay_radius_dense(Phi, G0, G1, c, D, K, m)
-    assert _delay_radius(Phi, G0, G1, c, D, K, m) == pytest.approx(dense, rel=1e-9, abs=1e-12)
+    dense = delay_radius_dense(Phi, G0, G1, c, D, K, m)
+    assert delay_radius(Phi, G0, G1, c, D, K, m) == pytest.approx(dense, rel=1e-9, abs=1e-12)
     if abs(dense - 1.0) > 1e-6:  # the verdict is well posed away from the circle
-        assert _delay_stable(Phi, G0, G1, c, D, K, m) == (dense <= 1.0 + 1e-9)
+        assert delay_stable(Phi, G0, G1, c, D, K, m) == (dense <= 1.0 + 1e-9)
 
 
 def test_delay_stability_cost_does_not_grow_with_delay_steps():
@@ -201,12 +197,12 @@ def test_delay_stability_cost_does_not_grow_with_delay_steps():
     res = fo.closed_loop_step(1 / (_S + 1), delay=1.0, t_final=1.0)
     assert res.delay_steps == 3000 and res.stable
     m = 100_000
-    A, B, C, D, _ = _rational_ss(1 / (_S + 1), 0.0)
-    Phi, G0, G1 = _foh(A, B, 1.0 / m)
-    assert _delay_stable(Phi, G0, G1, C.ravel(), D, 1.0, m)
-    r = _delay_radius(Phi, G0, G1, C.ravel(), D, 1.0, m)
+    A, B, C, D, _ = rational_ss(1 / (_S + 1), 0.0)
+    Phi, G0, G1 = foh(A, B, 1.0 / m)
+    assert delay_stable(Phi, G0, G1, C.ravel(), D, 1.0, m)
+    r = delay_radius(Phi, G0, G1, C.ravel(), D, 1.0, m)
     assert math.log(r) * m == pytest.approx(-0.605020917292707, rel=1e-4)
-    assert not _delay_stable(Phi, G0, G1, C.ravel(), D, 3.0, m)  # K_m = 2.2618 (exact delay)
+    assert not delay_stable(Phi, G0, G1, C.ravel(), D, 3.0, m)  # K_m = 2.2618 (exact delay)
 
 
 def test_warn_false_records_instability_without_a_warning():

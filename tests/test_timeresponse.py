@@ -54,7 +54,7 @@ def test_q_one_reproduces_the_rational_loop(delay):
 
 
 def _mp_Y(loop, K):
-    parts = fractional_step.__globals__["_as_loop"](loop)
+    parts = fo.as_loop(loop).laplace_parts()
 
     def F(s):
         H = mpmath.polyval([mpmath.mpf(c) for c in parts.num], s) / mpmath.polyval(

@@ -4,10 +4,13 @@ A high-order rational part expanded into one polynomial pair is inaccurate in fl
 point (see the book's notes on Carlson's iteration); these builders keep it as a series of
 first- and second-order sections instead. Private: :mod:`fotools.loops`,
 :mod:`fotools.isodamping`, :mod:`fotools.oustaloup` and :mod:`fotools.approximations`
-import them from here.
+import them from here; :func:`dc_gain` is the DC gain that :func:`fotools.overshoot_spread`
+and :class:`fotools.widgets.GainExplorer` take as the final value.
 """
 
 from __future__ import annotations
+
+import math
 
 import control as ct
 import numpy as np
@@ -83,3 +86,19 @@ def series(parts):
         C = np.hstack([D2 @ C, C2.reshape(1, n2)])
         D = D2 @ D
     return ct.ss(A, B, C, D)
+
+
+def dc_gain(system) -> float:
+    """L(0) of a SISO TransferFunction or StateSpace; inf for a pole at the origin."""
+    if isinstance(system, ct.StateSpace):
+        A, B, C, D = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+        if A.size == 0:
+            return float(D[0, 0])
+        if np.min(np.abs(np.linalg.eigvals(A))) < 1e-12 * max(1.0, np.abs(A).max()):
+            return math.inf
+        return float(D[0, 0] - (C @ np.linalg.solve(A, B))[0, 0])
+    num = np.asarray(system.num[0][0], dtype=float)
+    den = np.asarray(system.den[0][0], dtype=float)
+    if abs(den[-1]) < 1e-14 * np.max(np.abs(den)):
+        return math.inf
+    return float(num[-1] / den[-1])

@@ -22,6 +22,8 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
+from ._angles import root_angle, wrap
+from ._laplace import LaplaceParts
 
 __all__ = ["FractionalFactor", "ExactLoop", "fractional_response", "exact_loop", "exact_frd"]
 
@@ -202,11 +204,11 @@ class ExactLoop:
                     guess += sign * np.pi / 2
                     continue
                 gain *= (-r) ** sign
-                guess += sign * (_root_angle(r, w) - _root_angle(r, np.zeros(1)))
+                guess += sign * (root_angle(r, w) - root_angle(r, np.zeros(1)))
         guess += np.pi if np.real(gain) < 0 else 0.0
         # snap to the exact value of the rational part (the roots may be inexact)
         H = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
-        phase = guess + _wrap(np.angle(H) - guess)
+        phase = guess + wrap(np.angle(H) - guess)
         for f in self.factors:
             phase = phase + f.phase_rad(w)
         return phase - w * self.delay
@@ -241,6 +243,12 @@ class ExactLoop:
         """The exact response on the grid ``omega`` as :class:`control.FrequencyResponseData`."""
         w = np.sort(_v.omega(omega))
         return ct.frd(self.response(w), w)
+
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: what :func:`fotools.fractional_step`,
+        :func:`fotools.loop_at`, :func:`fotools.rhp_zero_count` and
+        :func:`fotools.loop_stable` evaluate off the imaginary axis."""
+        return LaplaceParts(self.rational, self.factors, delay=self.delay)
 
     # -- algebra ----------------------------------------------------------
     def scaled(self, gain) -> ExactLoop:
@@ -336,19 +344,3 @@ def exact_frd(*parts, omega, delay=0.0) -> ct.FrequencyResponseData:
     (1.5708, 1.5708)
     """
     return exact_loop(*parts, delay=delay).frd(omega)
-
-
-
-
-def _wrap(x):
-    return (x + np.pi) % (2 * np.pi) - np.pi
-
-
-def _root_angle(r: complex, w: np.ndarray) -> np.ndarray:
-    """Angle of (j w - r), continuous in w (branch chosen by the root's half-plane)."""
-    re, im = -np.real(r), w - np.imag(r)
-    if re > 0:  # left-half-plane root: angle stays in (-pi/2, pi/2)
-        return np.arctan(im / re)
-    if re < 0:  # right-half-plane root: angle stays in (pi/2, 3pi/2)
-        return np.pi - np.arctan(im / -re)
-    return np.pi / 2 * np.sign(im)  # root on the imaginary axis

@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _validate as _v
-from ._statespace import series, tf_ss, zpk_ss
+from ._statespace import dc_gain, series, tf_ss, zpk_ss
 from .carlson import carlson_polynomials
 from .fractional import ExactLoop, FractionalFactor
 from .loops import Loop, as_loop
@@ -648,7 +648,7 @@ def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.State
             system, total_delay = L.rational, L.delay + total_delay
     sweep = closed_loop_steps(system, gains, delay=total_delay, t_final=t_final, dt=dt,
                               warn=warn)
-    l0 = _dc_gain(system)
+    l0 = dc_gain(system)
     rows = []
     for K, y, yl, ok in zip(sweep.gains, sweep.y, sweep.y_left, sweep.stable, strict=True):
         if not ok:
@@ -715,22 +715,6 @@ def _scan_size(ppd, lo, hi) -> int:
     _v.at_most(n, "points_per_decade x decades", _MAX_SCAN_POINTS,
                " grid points; lower points_per_decade or narrow the range")
     return n
-
-
-def _dc_gain(system):
-    """L(0), inf for a pole at the origin."""
-    if isinstance(system, ct.StateSpace):
-        A, B, C, D = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
-        if A.size == 0:
-            return float(D[0, 0])
-        if np.min(np.abs(np.linalg.eigvals(A))) < 1e-12 * max(1.0, np.abs(A).max()):
-            return math.inf
-        return float(D[0, 0] - (C @ np.linalg.solve(A, B))[0, 0])
-    num = np.asarray(system.num[0][0], dtype=float)
-    den = np.asarray(system.den[0][0], dtype=float)
-    if abs(den[-1]) < 1e-14 * np.max(np.abs(den)):
-        return math.inf
-    return float(num[-1] / den[-1])
 
 
 def _carlson_zpk(q: float, n: int, about: float):

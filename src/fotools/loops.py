@@ -37,8 +37,10 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
+from ._angles import root_angle
+from ._laplace import LaplaceParts
 from ._statespace import series, tf_ss, zpk_ss
-from .fractional import ExactLoop, _root_angle
+from .fractional import ExactLoop
 
 __all__ = ["Loop", "as_loop", "OffsetShapedLoop", "ZpkShapedLoop", "OffsetStagesLoop",
            "FopidLoop"]
@@ -234,6 +236,11 @@ class OffsetShapedLoop(_OnExactLoop):
         sq = _offset_power(self.q, w)
         return self.base.log_derivative(w) - self.q * sq / (sq + self.a)
 
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: the parts of the base
+        (:meth:`~fotools.fractional.ExactLoop.laplace_parts`) times the offset factor."""
+        return self.base.laplace_parts().times(offset=(self.q, self.a, self.K))
+
     def scaled(self, gain) -> OffsetShapedLoop:
         """The same loop times ``gain`` (a real number, not 0)."""
         return OffsetShapedLoop(self.base.scaled(gain), self.q, self.a, self.K)
@@ -298,9 +305,9 @@ class ZpkShapedLoop(_OnExactLoop):
         w = _v.omega(omega)
         ph = self.base.phase_rad(w) + (np.pi if self.gain < 0 else 0.0)
         for z in self.zeros:
-            ph = ph + _root_angle(z, w)
+            ph = ph + root_angle(z, w)
         for p in self.poles:
-            ph = ph - _root_angle(p, w)
+            ph = ph - root_angle(p, w)
         return ph
 
     def log_derivative(self, omega) -> np.ndarray:
@@ -309,6 +316,11 @@ class ZpkShapedLoop(_OnExactLoop):
         jw = 1j * w[:, None]
         d = np.sum(jw / (jw - self.zeros), axis=1) - np.sum(jw / (jw - self.poles), axis=1)
         return self.base.log_derivative(w) + d
+
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: the parts of the base
+        (:meth:`~fotools.fractional.ExactLoop.laplace_parts`) times the zpk shaper."""
+        return self.base.laplace_parts().times(zpk=(self.zeros, self.poles, self.gain))
 
     def scaled(self, gain) -> ZpkShapedLoop:
         """The same loop times ``gain`` (a real number, not 0)."""
@@ -453,6 +465,11 @@ class FopidLoop(_OnExactLoop):
         dC = (-self.lam * self.Ki * np.exp(-self.lam * np.log(s))
               + self.mu * self.Kd * np.exp(self.mu * np.log(s)))
         return self.base.log_derivative(w) + dC / self.controller(s)
+
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: the parts of the base
+        (:meth:`~fotools.fractional.ExactLoop.laplace_parts`) times the FO-PID factor."""
+        return self.base.laplace_parts().times(pid=self.fractional_pid)
 
     def scaled(self, gain) -> FopidLoop:
         """The same loop times ``gain`` (a real number, not 0)."""

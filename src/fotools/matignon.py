@@ -40,8 +40,9 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
-from .loops import Loop
-from .timeresponse import _as_loop, _high_frequency_gain, rhp_zero_count
+from ._laplace import high_frequency_gain, parts_of
+from .loops import Loop, as_loop
+from .timeresponse import rhp_zero_count
 
 __all__ = ["MatignonResult", "LoopStability", "matignon_stable", "loop_stable"]
 
@@ -191,8 +192,8 @@ def loop_stable(loop: Loop | ct.TransferFunction, *, K=1.0) -> LoopStability:
     >>> loop_stable(c.loop, K=c.gain)
     LoopStability(stable=True, rhp_poles=0, open_loop_rhp_poles=0)
     """
-    parts = _as_loop(loop)
-    _high_frequency_gain(parts)
+    parts = parts_of(as_loop(loop, "loop"))
+    high_frequency_gain(parts)  # refuses an improper loop before K is read
     K = _v.nonzero(K, "K")
     z = rhp_zero_count(loop, K=K)
     p = int(sum(1 for x in parts.poles() if np.real(x) > 1e-12))

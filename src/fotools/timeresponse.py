@@ -71,8 +71,10 @@ import numpy as np
 from scipy.ndimage import maximum_filter1d
 
 from . import _validate as _v
+from ._angles import wrap
+from ._laplace import LaplaceParts, high_frequency_gain, parts_of
 from .fractional import ExactLoop, FractionalFactor
-from .loops import FopidLoop, Loop, OffsetShapedLoop, ZpkShapedLoop
+from .loops import Loop, as_loop
 
 __all__ = ["FractionalStep", "fractional_step", "rhp_zero_count", "loop_at"]
 
@@ -182,7 +184,7 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     t = _times(t)
-    D = K * _high_frequency_gain(loop)
+    D = K * high_frequency_gain(loop)
     if np.isclose(1.0 + D, 0.0):
         raise ValueError(f"loop is ill-posed: 1 + K*L(inf) = 0 for K*L(inf) = {D}")
     n = t.size
@@ -287,7 +289,7 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
     """
     loop = _as_loop(loop)
     K = _v.nonzero(K, "K")
-    D = K * _high_frequency_gain(loop)
+    D = K * high_frequency_gain(loop)
     poles = np.asarray(loop.poles(), dtype=complex)
     on_axis = poles[(np.abs(poles.real) < 1e-12 * max(1, np.abs(poles).max(initial=0)))
                     & (np.abs(poles) > 1e-12)]
@@ -323,7 +325,7 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
     dphi = np.diff(np.unwrap(np.angle(vals)))
     if np.max(np.abs(dphi)) > 1.0:
         raise ValueError("the Nyquist contour passes too close to a zero of 1 + KL")
-    W = int(round((np.sum(dphi) + _wrap(np.angle(vals[0]) - np.angle(vals[-1]))) / (2 * np.pi)))
+    W = int(round((np.sum(dphi) + wrap(np.angle(vals[0]) - np.angle(vals[-1]))) / (2 * np.pi)))
     return P - W
 
 
@@ -334,108 +336,14 @@ class _Refused(Exception):
     """The inverse Laplace transform cannot be trusted here."""
 
 
-class _Parts:
-    """A loop reduced to the pieces :func:`fractional_step` evaluates at complex s.
-
-    R(s) prod K_k (s + a_k)^q_k / prod K_j (s^q_j + a_j) * zpk shapers * e^{-s delay}.
-    The offset factors s^q + a with |q| < 1 have no zeros on the principal sheet.
-    """
-
-    def __init__(self, rational, factors=(), offsets=(), zpks=(), delay=0.0, pids=()):
-        self.num, self.den = _v.tf_coefficients(rational, "rational part")
-        self.pids = tuple(pids)  # (Kp, Ki, lam, Kd, mu): Kp + Ki s^-lam + Kd s^mu
-        self.factors = tuple(factors)
-        self.offsets = tuple(offsets)
-        self.zpks = tuple(zpks)
-        self.delay = float(delay)
-
-    def poles(self):
-        out = list(np.roots(self.den))
-        for _, p, _ in self.zpks:
-            out += list(p)
-        return out
-
-    def relative_degree(self):
-        rho = (self.den.size - self.num.size) - sum(f.q for f in self.factors)
-        rho += sum(max(q, 0.0) for q, _, _ in self.offsets)
-        rho += sum(len(p) - len(z) for z, p, _ in self.zpks)
-        for Kp, _, lam, Kd, mu in self.pids:
-            rho += -mu if Kd else (0.0 if Kp else lam)
-        return rho
-
-    def leading_gain(self):
-        g = self.num[0] / self.den[0] * np.prod([f.K for f in self.factors])
-        for q, a, k in self.offsets:
-            g = g / (k * a) if q < 0 else g / k
-        for _, _, k in self.zpks:
-            g = g * k
-        for Kp, Ki, _, Kd, _ in self.pids:
-            g = g * (Kd if Kd else (Kp if Kp else Ki))
-        return float(np.real(g))
-
-    def log_derivative(self, s):
-        """d ln L / ds (without the delay's -delay term)."""
-        d = (np.polyval(np.polyder(self.num), s) / np.polyval(self.num, s)
-             - np.polyval(np.polyder(self.den), s) / np.polyval(self.den, s))
-        for f in self.factors:
-            d = d + f.q / (s + f.a)
-        for q, a, _ in self.offsets:
-            sq = np.exp(q * np.log(s))
-            d = d - q * sq / (s * (sq + a))
-        for z, p, _ in self.zpks:
-            d = d + sum(1.0 / (s - zi) for zi in z) - sum(1.0 / (s - pi) for pi in p)
-        for Kp, Ki, lam, Kd, mu in self.pids:
-            si, sd = Ki * np.exp(-lam * np.log(s)), Kd * np.exp(mu * np.log(s))
-            d = d + (-lam * si + mu * sd) / (s * (Kp + si + sd))
-        return d
-
-    def __call__(self, s, *, with_delay):
-        H = np.polyval(self.num, s) / np.polyval(self.den, s)
-        for f in self.factors:
-            H = H * (f.K * np.exp(f.q * np.log(s + f.a)))
-        for q, a, k in self.offsets:
-            H = H / (k * (np.exp(q * np.log(s)) + a))
-        for z, p, k in self.zpks:
-            zs = np.prod([s - zi for zi in z], axis=0)
-            H = H * k * zs / np.prod([s - pi for pi in p], axis=0)
-        for Kp, Ki, lam, Kd, mu in self.pids:
-            H = H * (Kp + Ki * np.exp(-lam * np.log(s)) + Kd * np.exp(mu * np.log(s)))
-        if with_delay and self.delay:
-            H = H * np.exp(-s * self.delay)
-        return H
-
-
-def _as_loop(loop) -> _Parts:
-    """The loop's parts, evaluable at complex s: each loop class of :mod:`fotools.loops`
-    has its own parts (the :class:`~fotools.loops.Loop` interface evaluates on the
-    imaginary axis only)."""
-    if isinstance(loop, _Parts):
+def _as_loop(loop) -> LaplaceParts:
+    """The loop as a function of complex s: any :class:`~fotools.loops.Loop` that provides
+    ``laplace_parts()`` (a rational system or a fractional factor becomes an exact loop)."""
+    if isinstance(loop, LaplaceParts):
         return loop
-    if isinstance(loop, FopidLoop):
-        inner = _as_loop(loop.base)
-        return _Parts(ct.tf(inner.num, inner.den), inner.factors, inner.offsets, inner.zpks,
-                      inner.delay, inner.pids + (loop.fractional_pid,))
-    if isinstance(loop, OffsetShapedLoop):
-        inner = _as_loop(loop.base)
-        return _Parts(ct.tf(inner.num, inner.den), inner.factors,
-                      inner.offsets + ((loop.q, loop.a, loop.K),), inner.zpks, inner.delay,
-                      inner.pids)
-    if isinstance(loop, ZpkShapedLoop):
-        inner = _as_loop(loop.base)
-        return _Parts(ct.tf(inner.num, inner.den), inner.factors, inner.offsets,
-                      inner.zpks + ((loop.zeros, loop.poles, loop.gain),), inner.delay,
-                      inner.pids)
     if isinstance(loop, FractionalFactor):
         loop = ExactLoop(factors=(loop,))
-    if not isinstance(loop, ExactLoop):
-        try:
-            loop = ExactLoop(rational=loop)
-        except (TypeError, ValueError) as err:
-            raise TypeError(
-                "loop must be an ExactLoop, OffsetShapedLoop, ZpkShapedLoop, FopidLoop, "
-                f"FractionalFactor or TransferFunction, got {type(loop).__name__}"
-            ) from err
-    return _Parts(loop.rational, loop.factors, (), (), loop.delay)
+    return parts_of(as_loop(loop, "loop"))
 
 
 _T_MAX_S = 1e6  # the longest horizon fractional_step accepts
@@ -455,21 +363,7 @@ def _times(t) -> np.ndarray:
     return t
 
 
-def _wrap(x):
-    return (x + np.pi) % (2 * np.pi) - np.pi
-
-
-def _high_frequency_gain(loop: _Parts) -> float:
-    """L(inf) without delay: 0 if strictly proper, the limit if of degree 0."""
-    rho = loop.relative_degree()
-    if rho < -1e-12:
-        raise ValueError(f"loop must be proper (relative degree >= 0), got relative degree {rho}")
-    if rho > 1e-12:
-        return 0.0
-    return loop.leading_gain()
-
-
-def _eval(loop: _Parts, s, *, with_delay) -> np.ndarray:
+def _eval(loop: LaplaceParts, s, *, with_delay) -> np.ndarray:
     return loop(s, with_delay=with_delay)
 
 
@@ -605,7 +499,7 @@ def _closed_loop_zeros_outside(loop, K, t_max):
         s = lam * _contour(np.pi * np.tanh(np.linspace(-6.0, 6.0, 20001)))
         g = 1.0 + K * _eval(loop, s, with_delay=False)
         ends = g[[0, -1]]
-        g_inf = 1.0 + K * _high_frequency_gain(loop)
+        g_inf = 1.0 + K * high_frequency_gain(loop)
         if np.any(np.abs(ends - g_inf) > 0.5 * abs(g_inf)):
             raise _Refused("1 + KL has not settled at the ends of the contour")
         dphi = np.diff(np.unwrap(np.angle(g)))

@@ -26,14 +26,10 @@ import numpy as np
 import traitlets as t
 
 from .. import _validate as _v
-from ..isodamping import _dc_gain, overshoot_spread, step_metrics
-from ..simulate import (
-    _DelayChar,
-    _foh,
-    _rational_ss,
-    _step_size,
-    closed_loop_steps,
-)
+from .._delayline import SampledLoop, rational_ss, step_size
+from .._statespace import dc_gain
+from ..isodamping import overshoot_spread, step_metrics
+from ..simulate import closed_loop_steps
 from ._base import Explorer, FiniteFloat
 from ._esm import bundle
 
@@ -154,13 +150,13 @@ class GainExplorer(Explorer):
         for L, name in ((unshaped, "unshaped"), (shaped, "shaped")):
             if isinstance(L, ct.TransferFunction):
                 L = _v.proper_tf(L, name)
-            A, B, C, D, total = _rational_ss(L, delay)  # an ExactLoop brings its own delay
+            A, B, C, D, total = rational_ss(L, delay)  # an ExactLoop brings its own delay
             parts.append((A, B, C, D))
             delays.append(total)
         if not math.isclose(delays[0], delays[1], rel_tol=1e-12, abs_tol=1e-15):
             raise ValueError(f"the two loops must have the same dead time, got {delays}")
         delay = delays[0]
-        dt, m = _step_size(dt, delay, t_final)
+        dt, m = step_size(dt, delay, t_final)
         n_steps = max(int(math.ceil(t_final / dt - 1e-9)), 1)
         self._models = []
         loops = []
@@ -307,23 +303,18 @@ def _loop_state(A, B, C, D, nominal, label, dt, m, n_steps, delay) -> dict:
     """What the front end needs for one loop: its matrices and its stable gains."""
     n = A.shape[0]
     state = {"label": label, "nominal": float(nominal), "order": int(n), "D": float(D)}
-    l0 = _dc_gain(ct.ss(A, B, C, D))
+    l0 = dc_gain(ct.ss(A, B, C, D))
     state["dc_gain"] = None if math.isinf(l0) else float(l0)  # null: integrator, y -> 1
+    loop = SampledLoop(A, B, C, D, dt, m)  # closed_loop_step's model and stability test
     if m:
-        Phi, G0, G1 = _foh(A, B, dt) if n else (np.zeros((0, 0)), np.zeros(0), np.zeros(0))
-        c = C.ravel()
-        state.update(kind="foh", Phi=_flat(Phi), G0=_flat(G0), G1=_flat(G1), c=_flat(c))
-
-        char = _DelayChar(Phi, G0, G1, c, D, m)  # one for every gain: log H is shared
-
-        def stable(rel):
-            return char.stable(rel * nominal)
+        state.update(kind="foh", Phi=_flat(loop.Phi), G0=_flat(loop.G0), G1=_flat(loop.G1),
+                     c=_flat(loop.c))
     else:
         state.update(kind="zoh", A=_flat(A), B=_flat(B), C=_flat(C))
 
-        def stable(rel):
-            g = rel * nominal / (1.0 + rel * nominal * D)
-            return n == 0 or bool(np.all(np.linalg.eigvals(A - g * B @ C).real < 0))
+    def stable(rel):
+        return loop.stable(rel * nominal)
+
     state["stable_intervals"] = _stable_intervals(stable)
     return state
 
