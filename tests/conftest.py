@@ -100,6 +100,18 @@ def pytest_collection_modifyitems(config, items):
     items[:] = [item for _, _, item in ranked]
 
 
+def line_paths(box) -> list[str]:
+    """The ``d`` attributes of an explorer's drawn curves (``path.fo-line``), to see a redraw."""
+    return box.locator("path.fo-line").evaluate_all("els => els.map(e => e.getAttribute('d'))")
+
+
+def numbers_in(text: str) -> list[float]:
+    """The numbers in a page's text, in order (the explorers' readouts)."""
+    import re
+
+    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]
+
+
 def assert_close_tree(a, b, *, rel_tol, abs_tol, path="$"):
     """Compare two JSON trees: same keys and lengths, floats within tolerance, the rest equal.
 

@@ -33,7 +33,14 @@ from urllib.parse import parse_qs, unquote, urldefrag, urlsplit
 import nbformat
 import pytest
 import yaml
-from conftest import load_script, make_venv, pip_install, write_kernelspec
+from conftest import (
+    line_paths,
+    load_script,
+    make_venv,
+    numbers_in,
+    pip_install,
+    write_kernelspec,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/notebooks.py, as tools/student.py imports it
@@ -615,10 +622,6 @@ def test_the_student_zip_runs_after_its_one_install_step(student_venv, fresh_run
 
 # ---- JupyterLab, from a generated notebook --------------------------------------------
 
-def _paths(box) -> list[str]:
-    return box.locator("path.fo-line").evaluate_all("els => els.map(e => e.getAttribute('d'))")
-
-
 def _lab_notebook(generated: Path, dest: Path) -> Path:
     """Two explorers of the generated explorers notebook, for JupyterLab: its install and
     import cells, Carlson's explorer and the DC-motor loop's (the chapter itself runs
@@ -656,34 +659,30 @@ def test_explorers_render_and_respond_in_jupyterlab_from_the_generated_notebook(
             run_in_lab(page, url, "explorers.ipynb", ".fo-explorer", 2)
             box = page.locator(".fo-explorer").nth(0)  # Carlson's approximant
             box.scroll_into_view_if_needed()
-            before = _paths(box)
+            before = line_paths(box)
             slider = box.locator("input[type=range]").first
             slider.evaluate("el => { el.value = String(Number(el.max)); "
                             "el.dispatchEvent(new Event('input')); }")
             page.wait_for_timeout(200)
-            assert _paths(box) != before
+            assert line_paths(box) != before
             # the cell the reader saw unrun said how to get the explorer
             assert page.locator(".jp-Notebook").inner_text().count("live explorer") == 0
 
             box = page.locator(".fo-explorer").nth(1)  # the DC-motor loop
             box.scroll_into_view_if_needed()
             box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)
-            before = _paths(box)
+            before = line_paths(box)
             slider = box.locator("input[type=range][data-name='K']")
             # log slider: position 3 is K = 1e3, where the loop has a gain crossover
             slider.evaluate("el => { el.value = '3'; el.dispatchEvent(new Event('input')); }")
             page.wait_for_timeout(100)
-            assert _paths(box) != before
+            assert line_paths(box) != before
             # the Python observer recomputes the numbers with fotools; they come back for
             # the new state and are shown beside the browser's own
             box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)
-            wgc_js = _numbers(box.locator(".fo-value[data-key='wgc']").inner_text())[0]
-            wgc_kernel = _numbers(box.locator(".fo-value[data-key='kernel']").inner_text())[0]
+            wgc_js = numbers_in(box.locator(".fo-value[data-key='wgc']").inner_text())[0]
+            wgc_kernel = numbers_in(box.locator(".fo-value[data-key='kernel']").inner_text())[0]
             assert wgc_kernel == pytest.approx(wgc_js, rel=1e-5)
             assert not errors, errors
         finally:
             ctx.close()
-
-
-def _numbers(text: str) -> list[float]:
-    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]

@@ -19,7 +19,7 @@ from urllib.parse import unquote, urldefrag
 
 import numpy as np
 import pytest
-from conftest import toc_pages
+from conftest import line_paths, numbers_in, toc_pages
 
 import fotools as fo
 from fotools.carlson import carlson_response
@@ -179,16 +179,8 @@ def _explorer(page, i):
     return page.locator(".fo-explorer").nth(i)
 
 
-def _paths(box) -> list[str]:
-    return box.locator("path.fo-line").evaluate_all("els => els.map(e => e.getAttribute('d'))")
-
-
 def _value(box, key) -> str:
     return box.locator(f".fo-value[data-key='{key}']").inner_text()
-
-
-def _numbers(text: str) -> list[float]:
-    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]
 
 
 def _type(box, name, value):
@@ -222,10 +214,10 @@ def test_every_slider_redraws(explorers, index):
         # ShaperExplorer shows the q or the alpha slider; one stage has no stage count
         if not s.is_visible() or s.get_attribute("min") == s.get_attribute("max"):
             continue
-        before = _paths(box)
+        before = line_paths(box)
         s.evaluate(_MOVE)
         page.wait_for_timeout(50)
-        assert _paths(box) != before, f"explorer {index}: slider {s.get_attribute('data-name')}"
+        assert line_paths(box) != before, f"explorer {index}: slider {s.get_attribute('data-name')}"
         moved += 1
         if s.get_attribute("data-name") == "n_stages":  # switch every stage back on
             s.evaluate("el => { el.value = el.max; el.dispatchEvent(new Event('input')); }")
@@ -251,7 +243,7 @@ def test_carlson_numbers_match_fotools(explorers, q, n):
     _type(box, "q", q)
     _type(box, "n", n)
     H = carlson_response(Fraction(q).limit_denominator(6), n, 1.0)
-    got = _numbers(_value(box, "phase1"))[0]
+    got = numbers_in(_value(box, "phase1"))[0]
     assert got == pytest.approx(math.degrees(np.angle(H[0])), rel=1e-5)
     assert int(_value(box, "order")) == fo.carlson_order(Fraction(q).limit_denominator(6), n)
     assert not log.problems()
@@ -265,8 +257,9 @@ def test_shaper_numbers_match_fotools(explorers, form, q, a):
     _type(box, "q", q)
     _type(box, "a", a)
     ref = ShaperExplorer(q=q, a=a, form=form).kernel_numbers()
-    assert _numbers(_value(box, "peak_omega"))[0] == pytest.approx(ref["peak_omega"], rel=1e-5)
-    assert _numbers(_value(box, "peak_phase"))[0] == pytest.approx(ref["peak_phase_deg"], rel=1e-5)
+    assert numbers_in(_value(box, "peak_omega"))[0] == pytest.approx(ref["peak_omega"], rel=1e-5)
+    assert numbers_in(_value(box, "peak_phase"))[0] == pytest.approx(ref["peak_phase_deg"],
+                                                                      rel=1e-5)
     assert not log.problems()
 
 
@@ -279,9 +272,9 @@ def test_loop_numbers_match_fotools(explorers, K, n_stages):
     ref = LoopExplorer(fo.dc_motor(), fo.pid(1.64, 2.64, 0.0),
                        stages=[(0.33, 0.0), (-0.8, 5.8), (-0.99, 58.0)], K=K,
                        n_stages=n_stages).numbers()
-    assert _numbers(_value(box, "wgc"))[0] == pytest.approx(ref.wgc, rel=1e-5)
-    assert _numbers(_value(box, "pm"))[0] == pytest.approx(ref.pm_deg, rel=1e-5)
-    assert _numbers(_value(box, "slope"))[0] == pytest.approx(ref.slope_deg_per_decade, rel=1e-4)
+    assert numbers_in(_value(box, "wgc"))[0] == pytest.approx(ref.wgc, rel=1e-5)
+    assert numbers_in(_value(box, "pm"))[0] == pytest.approx(ref.pm_deg, rel=1e-5)
+    assert numbers_in(_value(box, "slope"))[0] == pytest.approx(ref.slope_deg_per_decade, rel=1e-4)
     assert not log.problems()
 
 
@@ -292,9 +285,9 @@ def test_dead_time_loop_numbers_match_fotools(explorers):
     ref = LoopExplorer(fo.foptd(), fo.pid(0.364, 0.22, 0.149),
                        stages=[Stage(0.66, 1.0, form="offset", power=-1)],
                        realisation="first-order").numbers()
-    assert _numbers(_value(box, "wgc"))[0] == pytest.approx(ref.wgc, rel=1e-5)
-    assert _numbers(_value(box, "pm"))[0] == pytest.approx(ref.pm_deg, rel=1e-5)
-    band = _numbers(_value(box, "band"))
+    assert numbers_in(_value(box, "wgc"))[0] == pytest.approx(ref.wgc, rel=1e-5)
+    assert numbers_in(_value(box, "pm"))[0] == pytest.approx(ref.pm_deg, rel=1e-5)
+    band = numbers_in(_value(box, "band"))
     assert band[:2] == pytest.approx(list(ref.band), rel=1e-3)  # shown to 4 digits
     assert not log.problems()
 
