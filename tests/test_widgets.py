@@ -294,18 +294,29 @@ def test_shaper_rejects(kw, match):
 
 # ---- LoopExplorer -------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["dc_motor_eq21", "foptd_eq24_first_order"])
-def test_loop_numbers_match_isodamping(name):
-    # fotools.isodamping is an independent implementation (grid search + its own flat band)
-    iso = pytest.importorskip("fotools.isodamping")
-    w = LoopExplorer(**LOOPS[name])
-    loop, offsets = w.exact_parts()
-    assert not offsets
+@pytest.mark.parametrize("tol_deg", [2.0, 40.0])
+def test_loop_numbers_match_closed_forms(tol_deg):
+    # L = 2 s^0.5/(s (s + 1)) = 2/(s^0.5 (s + 1)): |L| = 1 where w^3 + w = 4, phase
+    # -45 deg - atan(w), slope -w/(1 + w^2) rad/neper; the band is where atan(w) stays
+    # within tol of atan(wgc), cut at the range's upper end 1e3 when atan(wgc) + tol > 90 deg
+    w = LoopExplorer(ct.tf([1], [1, 1]), ct.tf([1], [1, 0]), stages=[(0.5, 0.0)], K=2.0,
+                     tol_deg=tol_deg, omega=(1e-2, 1e3))
+    wgc = float(np.real([r for r in np.roots([1, 0, 1, -4]) if abs(r.imag) < 1e-12][0]))
     nums = w.numbers()
-    assert nums.wgc == pytest.approx(iso.gain_crossover(loop, w_range=(1e-2, 1e3)), rel=1e-6)
-    assert nums.pm_deg == pytest.approx(iso.phase_margin_deg(loop, nums.wgc), rel=1e-9)
+    assert nums.wgc == pytest.approx(wgc, rel=1e-12)
+    assert nums.pm_deg == pytest.approx(135.0 - math.degrees(math.atan(wgc)), rel=1e-12)
     assert nums.slope_deg_per_decade == pytest.approx(
-        iso.phase_slope_deg_per_decade(loop, nums.wgc), rel=1e-9)
+        -wgc / (1 + wgc**2) * math.degrees(1.0) * math.log(10.0), rel=1e-12)
+    lo, hi = (math.atan(wgc) + sign * math.radians(tol_deg) for sign in (-1, 1))
+    band = (math.tan(lo), math.tan(hi) if hi < math.pi / 2 else 1e3)
+    assert nums.band == pytest.approx(band, rel=1e-10)
+
+
+def test_loop_range_wider_than_the_crossover_search_is_refused_by_name():
+    kw = dict(LOOPS["dc_motor_eq21"])
+    with pytest.raises(ValueError, match=r"^omega must span at most 30 decades, got 40 "):
+        LoopExplorer(**kw, omega=(1e-20, 1e20))
+    assert math.isfinite(LoopExplorer(**kw, omega=(1e-15, 1e15)).numbers().wgc)
 
 
 def test_loop_phase_margin_from_ct_margin():

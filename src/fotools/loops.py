@@ -25,6 +25,12 @@ A loop is scaled one way, ``loop.scaled(gain)``: the same loop with its response
 multiplied by ``gain``. Data flows one way: plants and controllers make loops, loops
 make responses, the metrics read the responses, and the design builds on the metrics;
 this module imports none of the metrics, the cases or the design.
+
+The exact step response and the stability counts (:func:`fotools.fractional_step`,
+:func:`fotools.loop_at`, :func:`fotools.rhp_zero_count`, :func:`fotools.loop_stable`)
+evaluate a loop off the imaginary axis too; the loops that allow it say how with
+``laplace_parts()`` (:class:`~fotools.fractional.ExactLoop`, :class:`OffsetShapedLoop`,
+:class:`ZpkShapedLoop`, :class:`FopidLoop`).
 """
 
 from __future__ import annotations

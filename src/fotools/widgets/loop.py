@@ -8,11 +8,16 @@ from typing import NamedTuple
 import control as ct
 import numpy as np
 import traitlets as t
-from scipy.optimize import brentq
 
 from .. import _validate as _v
 from .. import shapers
 from ..fractional import ExactLoop, FractionalFactor
+from ..isodamping import (
+    flat_band,
+    gain_crossover,
+    phase_margin_deg,
+    phase_slope_deg_per_decade,
+)
 from ..loops import Loop, OffsetStagesLoop
 from ._base import Explorer, FiniteFloat, within
 from ._esm import bundle
@@ -26,6 +31,8 @@ LOOP_LIMITS = {"q_max_abs": 0.99, "q_min_abs": 0.01, "a_max": 100.0, "K_min": 1e
 _OMEGA = (1e-2, 1e3)  # default frequency range, rad/s
 _DELAY_LAG_DEG = 720.0  # a loop with dead time L is drawn up to where L alone lags this much
 _MIN_DECADES = 3.0
+_MAX_DECADES = 30.0  # the widest range fotools.gain_crossover scans
+_MAX_BAND_DECADES = 15.0  # the widest search of fotools.flat_band on each side
 
 
 class Stage(NamedTuple):
@@ -82,15 +89,16 @@ class LoopExplorer(Explorer):
         dead time L, 1e-2 to 4 pi / L (at least three decades), where the
         dead time alone lags 720 degrees: beyond it the phase only keeps
         falling, and a full range would squash the crossover region flat
-        (to 1e3 rad/s a 1 s delay lags some 57000 degrees).
+        (to 1e3 rad/s a 1 s delay lags some 57000 degrees). At most 30
+        decades wide (the range :func:`fotools.gain_crossover` scans).
     n_freq : int, optional
         Number of frequencies drawn (the update target is 400).
 
     Raises
     ------
     ValueError
-        If a stage or gain is outside the slider bounds :data:`LOOP_LIMITS`, or
-        there are not 1-3 stages.
+        If a stage or gain is outside the slider bounds :data:`LOOP_LIMITS`,
+        there are not 1-3 stages, or ``omega`` spans more than 30 decades.
 
     Notes
     -----
@@ -136,6 +144,10 @@ class LoopExplorer(Explorer):
         if realisation not in ("exact", "first-order"):
             raise ValueError(f"realisation must be 'exact' or 'first-order', got {realisation!r}")
         omega = _default_omega(delay) if omega is None else omega
+        lo, hi = (_v.positive(x, f"omega[{i}]") for i, x in enumerate(omega))
+        if hi > lo and math.log10(hi / lo) > _MAX_DECADES:  # what fotools.gain_crossover scans
+            raise ValueError(f"omega must span at most {_MAX_DECADES:g} decades, got "
+                             f"{math.log10(hi / lo):.3g} ({_v.show(lo)} to {_v.show(hi)} rad/s)")
         pn, pd = _coeffs(plant, "plant")
         cn, cd = _coeffs(controller, "controller")
         super().__init__(
@@ -206,35 +218,28 @@ class LoopExplorer(Explorer):
         return self.loop().log_derivative(omega)
 
     def numbers(self) -> LoopNumbers:
-        """Crossover, phase margin, phase slope and flat band, computed with fotools."""
-        response, phase, log_derivative = self.response, self.phase_rad, self.log_derivative
-        grid = np.geomspace(*self.omega_range, self.n_freq)
-        logmag = np.log(np.abs(response(grid)))
-        down = np.nonzero((logmag[:-1] >= 0) & (logmag[1:] < 0))[0]
-        if down.size == 0:
+        """Crossover, phase margin, phase slope and flat band, computed with fotools.
+
+        The crossover is the first downward one of :func:`fotools.gain_crossover` in the
+        widget's frequency range; the margin and slope are :func:`fotools.phase_margin_deg`
+        and :func:`fotools.phase_slope_deg_per_decade` there, and the band is
+        :func:`fotools.flat_band` at ``tol_deg``, cut to the frequency range (an edge the
+        search does not reach is the end of the range, as the page draws it). NaN when
+        the loop does not cross over in the range.
+        """
+        loop = self.loop()
+        lo, hi = self.omega_range
+        down = [w for w in gain_crossover(loop, w_range=(lo, hi))
+                if np.real(loop.log_derivative(w))[0] < 0]  # |L| falls through 1
+        if not down:
             nan = float("nan")
             return LoopNumbers(nan, nan, nan, (nan, nan))
-        i = down[0]
-        wgc = _log_root(lambda w: float(np.log(np.abs(response(w)))[0]), grid[i], grid[i + 1])
-        p0 = float(phase(wgc)[0])
-        tol = math.radians(self.tol_deg)
-        excess = np.abs(phase(grid) - p0) - tol
-
-        def edge(j_from, step):
-            j = j_from
-            while 0 <= j < grid.size:
-                if excess[j] > 0:
-                    inner = grid[j - step] if 0 <= j - step < grid.size and (
-                        (step > 0) == (grid[j - step] > wgc)) else wgc
-                    return _log_root(lambda w: float(abs(phase(w)[0] - p0) - tol),
-                                     min(inner, grid[j]), max(inner, grid[j]))
-                j += step
-            return float(grid[-1] if step > 0 else grid[0])
-
-        above = int(np.searchsorted(grid, wgc))
-        band = (edge(above - 1, -1), edge(above, +1))
-        slope = float(np.imag(log_derivative(wgc))[0]) * math.degrees(1.0) * math.log(10.0)
-        return LoopNumbers(wgc, 180.0 + math.degrees(p0), slope, band)
+        wgc = float(down[0])
+        decades = min(max(math.log10(hi / wgc), math.log10(wgc / lo)), _MAX_BAND_DECADES)
+        fb = flat_band(loop, wgc, self.tol_deg, decades=decades)
+        band = (max(fb.w_low, lo), min(fb.w_high, hi))
+        return LoopNumbers(wgc, phase_margin_deg(loop, wgc),
+                           float(phase_slope_deg_per_decade(loop, wgc)[0]), band)
 
     def plot(self, ax=None):
         """Static view of the current state: open-loop phase, flat band, crossover.
@@ -298,7 +303,3 @@ def _first_order(st: dict) -> ct.TransferFunction:
     build = shapers.offset_shaper if st["form"] == "offset" else shapers.shifted_shaper
     return build(st["q"], st["a"])
 
-
-def _log_root(f, lo: float, hi: float) -> float:
-    return float(math.exp(brentq(lambda x: f(math.exp(x)), math.log(lo), math.log(hi),
-                                 xtol=1e-14, rtol=1e-14)))
