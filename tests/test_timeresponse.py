@@ -95,6 +95,50 @@ def test_against_mpmath_invertlaplace(name, times):
     assert np.max(np.abs(res.y - ref)) < 1e-6
 
 
+def test_offset_stages_loop_against_mpmath_invertlaplace():
+    # the designer's offset form on the FOPTD + PID loop: (s^-0.4 + 0.5)/(s^0.66 + 1); the
+    # reference is written out here in mpmath from the loop's formula, not from its parts
+    base = cases.foptd_loop("pid")
+    loop = fo.OffsetStagesLoop(base, (fo.ShaperStage(0.66, 1.0), fo.ShaperStage(-0.4, 0.5)),
+                               powers=(-1, 1))
+    num, den = (np.atleast_1d(np.asarray(c[0][0], dtype=float))
+                for c in (base.rational.num, base.rational.den))
+
+    def F(s):
+        G = (mpmath.polyval([mpmath.mpf(c) for c in num], s)
+             / mpmath.polyval([mpmath.mpf(c) for c in den], s)
+             * (s**-0.4 + 0.5) / (s**0.66 + 1) * mpmath.exp(-s * base.delay))
+        return G / (s * (1 + G))
+
+    times = [0.5, 1.5, 2.5, 3.5, 7.3]
+    with mpmath.workdps(30):
+        ref = np.array([float(mpmath.invertlaplace(F, x, method="dehoog")) for x in times])
+    res = fractional_step(loop, t=times)
+    assert np.max(np.abs(res.y - ref)) < 1e-6
+    w = np.array([0.3, 2.0, 40.0])  # off-axis evaluation agrees with the loop's own response
+    np.testing.assert_allclose(loop_at(loop, 1j * w), loop.response(w), rtol=1e-13)
+
+
+def test_offset_stages_that_cancel_give_the_base_loop():
+    base = cases.foptd_loop("pid")
+    st = fo.ShaperStage(0.66, 1.0)
+    t = np.linspace(0.0, 30.0, 61)
+    a = fractional_step(fo.OffsetStagesLoop(base, (st, st), powers=(1, -1)), t=t)
+    b = fractional_step(base, t=t)
+    assert np.all(np.abs(a.y - b.y) <= a.error + b.error + 1e-12)
+    inverse = fo.OffsetStagesLoop(base, (st,), powers=(-1,))  # is eq. 24's OffsetShapedLoop
+    assert np.array_equal(fractional_step(inverse, t=t).y,
+                          fractional_step(fo.loops.OffsetShapedLoop(base, 0.66, 1.0), t=t).y)
+    assert fo.loop_stable(inverse).stable and not fo.loop_stable(inverse, K=5.0).stable
+
+
+@pytest.mark.parametrize("q, a", [(1.2, 1.0), (0.5, -1.0)])
+def test_offset_stage_that_can_vanish_on_the_principal_sheet_is_refused(q, a):
+    loop = fo.OffsetStagesLoop(cases.foptd_loop("pid"), (fo.ShaperStage(q, a),), powers=(-1,))
+    with pytest.raises(ValueError, match=r"^stages\[0\] must have q in \(-1, 1\)"):
+        fractional_step(loop, t=[1.0])
+
+
 @pytest.mark.parametrize("name", ["dc_cascade", "foptd_exact", "foptd_pid", "foptd_first_order"])
 def test_two_methods_agree(name):
     if name == "dc_cascade":

@@ -25,7 +25,8 @@ def parts_of(loop) -> LaplaceParts:
     get = getattr(loop, "laplace_parts", None)
     if not callable(get):
         raise TypeError("loop must be a loop that can be evaluated off the imaginary axis "
-                        "(ExactLoop, OffsetShapedLoop, ZpkShapedLoop or FopidLoop: a "
+                        "(ExactLoop, OffsetShapedLoop, ZpkShapedLoop, OffsetStagesLoop or "
+                        "FopidLoop: a "
                         f"laplace_parts() method), got {type(loop).__name__}")
     return get()
 
@@ -33,26 +34,29 @@ def parts_of(loop) -> LaplaceParts:
 class LaplaceParts:
     """A loop reduced to the pieces that are evaluated at complex s.
 
-    R(s) prod K_k (s + a_k)^q_k / prod K_j (s^q_j + a_j) * zpk shapers * FO-PID factors
-    * e^{-s delay}. The offset factors s^q + a with |q| < 1 have no zeros on the principal
-    sheet. A loop class builds its own (``laplace_parts()``): an exact loop gives its
-    rational part, factors and delay, and each loop on one adds its piece with
-    :meth:`times`.
+    R(s) prod K_k (s + a_k)^q_k / prod K_j (s^q_j + a_j) * prod (s^q_i + a_i) * zpk shapers
+    * FO-PID factors * e^{-s delay}. The offset factors s^q + a with |q| < 1 and a >= 0 have
+    no zeros on the principal sheet. A loop class builds its own (``laplace_parts()``):
+    an exact loop gives its rational part, factors and delay, and each loop on one adds
+    its pieces with :meth:`times`.
     """
 
-    def __init__(self, rational, factors=(), offsets=(), zpks=(), delay=0.0, pids=()):
+    def __init__(self, rational, factors=(), offsets=(), zpks=(), delay=0.0, pids=(),
+                 stages=()):
         self.num, self.den = _v.tf_coefficients(rational, "rational part")
         self.pids = tuple(pids)  # (Kp, Ki, lam, Kd, mu): Kp + Ki s^-lam + Kd s^mu
         self.factors = tuple(factors)
         self.offsets = tuple(offsets)
         self.zpks = tuple(zpks)
         self.delay = float(delay)
+        self.stages = tuple(stages)  # (q, a): times s^q + a
 
-    def times(self, *, offset=None, zpk=None, pid=None) -> LaplaceParts:
+    def times(self, *, offset=None, zpk=None, pid=None, stage=None) -> LaplaceParts:
         """These parts times one more piece: an offset factor ``(q, a, K)`` (divides by
-        K (s^q + a)), a zpk shaper ``(zeros, poles, gain)`` or an FO-PID factor
-        ``(Kp, Ki, lam, Kd, mu)``."""
+        K (s^q + a)), a zpk shaper ``(zeros, poles, gain)``, an FO-PID factor
+        ``(Kp, Ki, lam, Kd, mu)`` or an offset stage ``(q, a)`` (multiplies by s^q + a)."""
         out = copy.copy(self)
+        out.stages = self.stages + ((stage,) if stage is not None else ())
         out.offsets = self.offsets + ((offset,) if offset is not None else ())
         out.zpks = self.zpks + ((zpk,) if zpk is not None else ())
         out.pids = self.pids + ((pid,) if pid is not None else ())
@@ -70,6 +74,7 @@ class LaplaceParts:
         rho += sum(len(p) - len(z) for z, p, _ in self.zpks)
         for Kp, _, lam, Kd, mu in self.pids:
             rho += -mu if Kd else (0.0 if Kp else lam)
+        rho -= sum(q if (q > 0 or a == 0) else 0.0 for q, a in self.stages)
         return rho
 
     def leading_gain(self):
@@ -80,6 +85,8 @@ class LaplaceParts:
             g = g * k
         for Kp, Ki, _, Kd, _ in self.pids:
             g = g * (Kd if Kd else (Kp if Kp else Ki))
+        for q, a in self.stages:  # s^q + a tends to s^q (q > 0 or a = 0), else to a
+            g = g * (1.0 if (q > 0 or a == 0) else a)
         return float(np.real(g))
 
     def log_derivative(self, s):
@@ -96,6 +103,9 @@ class LaplaceParts:
         for Kp, Ki, lam, Kd, mu in self.pids:
             si, sd = Ki * np.exp(-lam * np.log(s)), Kd * np.exp(mu * np.log(s))
             d = d + (-lam * si + mu * sd) / (s * (Kp + si + sd))
+        for q, a in self.stages:
+            sq = np.exp(q * np.log(s))
+            d = d + q * sq / (s * (sq + a))
         return d
 
     def __call__(self, s, *, with_delay):
@@ -109,6 +119,8 @@ class LaplaceParts:
             H = H * k * zs / np.prod([s - pi for pi in p], axis=0)
         for Kp, Ki, lam, Kd, mu in self.pids:
             H = H * (Kp + Ki * np.exp(-lam * np.log(s)) + Kd * np.exp(mu * np.log(s)))
+        for q, a in self.stages:
+            H = H * (np.exp(q * np.log(s)) + a)
         if with_delay and self.delay:
             H = H * np.exp(-s * self.delay)
         return H

@@ -29,8 +29,7 @@ this module imports none of the metrics, the cases or the design.
 The exact step response and the stability counts (:func:`fotools.fractional_step`,
 :func:`fotools.loop_at`, :func:`fotools.rhp_zero_count`, :func:`fotools.loop_stable`)
 evaluate a loop off the imaginary axis too; the loops that allow it say how with
-``laplace_parts()`` (:class:`~fotools.fractional.ExactLoop`, :class:`OffsetShapedLoop`,
-:class:`ZpkShapedLoop`, :class:`FopidLoop`).
+``laplace_parts()``: every loop of this module and :class:`~fotools.fractional.ExactLoop`.
 """
 
 from __future__ import annotations
@@ -402,6 +401,27 @@ class OffsetStagesLoop(_OnExactLoop):
             z = _offset_power(st.q, w)
             d = d + p * (st.q * z / (z + st.a))
         return d
+
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: the parts of the base
+        (:meth:`~fotools.fractional.ExactLoop.laplace_parts`) times each stage.
+
+        Raises
+        ------
+        ValueError
+            If a stage has an order outside (-1, 1) or a negative offset: then
+            :math:`s^q + a` can vanish on the principal sheet, and the count of
+            closed-loop poles would miss it.
+        """
+        parts = self.base.laplace_parts()
+        for i, (st, p) in enumerate(zip(self.stages, self.powers, strict=True)):
+            if not (-1.0 < st.q < 1.0 and st.q != 0.0 and st.a >= 0.0):
+                raise ValueError(f"stages[{i}] must have q in (-1, 1), not 0, and a >= 0 to "
+                                 f"be evaluated off the imaginary axis, got q={_v.show(st.q)}, "
+                                 f"a={_v.show(st.a)}")
+            q, a = float(st.q), float(st.a)
+            parts = parts.times(stage=(q, a)) if p > 0 else parts.times(offset=(q, a, 1.0))
+        return parts
 
     def scaled(self, gain) -> OffsetStagesLoop:
         """The same loop times ``gain`` (a real number, not 0)."""

@@ -165,7 +165,7 @@ def loop_stable(loop: Loop | ct.TransferFunction, *, K=1.0) -> LoopStability:
     ----------
     loop : Loop or control.TransferFunction
         As in :func:`fotools.fractional_step` (an ExactLoop, or an OffsetShapedLoop,
-        ZpkShapedLoop or FopidLoop on one).
+        ZpkShapedLoop, OffsetStagesLoop or FopidLoop on one).
     K : float, optional
         Loop gain, not 0.
 

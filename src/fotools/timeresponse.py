@@ -114,9 +114,10 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     ----------
     loop : Loop, FractionalFactor or control.TransferFunction
         Open loop: an :class:`~fotools.fractional.ExactLoop` or an
-        :class:`~fotools.loops.OffsetShapedLoop`,
-        :class:`~fotools.loops.ZpkShapedLoop` or :class:`~fotools.loops.FopidLoop`
-        on one; fractional factors and the delay are kept exact. It must be
+        :class:`~fotools.loops.OffsetShapedLoop`, :class:`~fotools.loops.ZpkShapedLoop`,
+        :class:`~fotools.loops.OffsetStagesLoop` or :class:`~fotools.loops.FopidLoop`
+        on one (any loop with ``laplace_parts()``); fractional factors and the delay
+        are kept exact. It must be
         proper: relative degree :math:`\deg D - \deg N - \sum_k q_k \ge 0`.
     K : float, optional
         Loop gain, not 0.
