@@ -115,6 +115,11 @@ def test_private_crossings_are_found(tmp_path):
     assert mm.eager_arrows == mm.arrows  # the late import is of the package, not an arrow
 
 
+def test_no_private_name_crosses_a_module_boundary(mm):
+    # what two modules share is public, or sits in a private module that both import
+    assert mm.private_crossings == ()
+
+
 def test_public_faces_are_drawn_and_helpers_are_not(tmp_path):
     # a private module that __init__ re-exports from (a public face, private only so that
     # its name does not clash with its function) is a public module: drawn, and a private

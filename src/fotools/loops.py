@@ -25,6 +25,11 @@ A loop is scaled one way, ``loop.scaled(gain)``: the same loop with its response
 multiplied by ``gain``. Data flows one way: plants and controllers make loops, loops
 make responses, the metrics read the responses, and the design builds on the metrics;
 this module imports none of the metrics, the cases or the design.
+
+The exact step response and the stability counts (:func:`fotools.fractional_step`,
+:func:`fotools.loop_at`, :func:`fotools.rhp_zero_count`, :func:`fotools.loop_stable`)
+evaluate a loop off the imaginary axis too; the loops that allow it say how with
+``laplace_parts()``: every loop of this module and :class:`~fotools.fractional.ExactLoop`.
 """
 
 from __future__ import annotations
@@ -37,8 +42,10 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
+from ._angles import root_angle
+from ._laplace import LaplaceParts
 from ._statespace import series, tf_ss, zpk_ss
-from .fractional import ExactLoop, _root_angle
+from .fractional import ExactLoop
 
 __all__ = ["Loop", "as_loop", "OffsetShapedLoop", "ZpkShapedLoop", "OffsetStagesLoop",
            "FopidLoop"]
@@ -234,6 +241,11 @@ class OffsetShapedLoop(_OnExactLoop):
         sq = _offset_power(self.q, w)
         return self.base.log_derivative(w) - self.q * sq / (sq + self.a)
 
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: the parts of the base
+        (:meth:`~fotools.fractional.ExactLoop.laplace_parts`) times the offset factor."""
+        return self.base.laplace_parts().times(offset=(self.q, self.a, self.K))
+
     def scaled(self, gain) -> OffsetShapedLoop:
         """The same loop times ``gain`` (a real number, not 0)."""
         return OffsetShapedLoop(self.base.scaled(gain), self.q, self.a, self.K)
@@ -298,9 +310,9 @@ class ZpkShapedLoop(_OnExactLoop):
         w = _v.omega(omega)
         ph = self.base.phase_rad(w) + (np.pi if self.gain < 0 else 0.0)
         for z in self.zeros:
-            ph = ph + _root_angle(z, w)
+            ph = ph + root_angle(z, w)
         for p in self.poles:
-            ph = ph - _root_angle(p, w)
+            ph = ph - root_angle(p, w)
         return ph
 
     def log_derivative(self, omega) -> np.ndarray:
@@ -309,6 +321,11 @@ class ZpkShapedLoop(_OnExactLoop):
         jw = 1j * w[:, None]
         d = np.sum(jw / (jw - self.zeros), axis=1) - np.sum(jw / (jw - self.poles), axis=1)
         return self.base.log_derivative(w) + d
+
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: the parts of the base
+        (:meth:`~fotools.fractional.ExactLoop.laplace_parts`) times the zpk shaper."""
+        return self.base.laplace_parts().times(zpk=(self.zeros, self.poles, self.gain))
 
     def scaled(self, gain) -> ZpkShapedLoop:
         """The same loop times ``gain`` (a real number, not 0)."""
@@ -385,6 +402,27 @@ class OffsetStagesLoop(_OnExactLoop):
             d = d + p * (st.q * z / (z + st.a))
         return d
 
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: the parts of the base
+        (:meth:`~fotools.fractional.ExactLoop.laplace_parts`) times each stage.
+
+        Raises
+        ------
+        ValueError
+            If a stage has an order outside (-1, 1) or a negative offset: then
+            :math:`s^q + a` can vanish on the principal sheet, and the count of
+            closed-loop poles would miss it.
+        """
+        parts = self.base.laplace_parts()
+        for i, (st, p) in enumerate(zip(self.stages, self.powers, strict=True)):
+            if not (-1.0 < st.q < 1.0 and st.q != 0.0 and st.a >= 0.0):
+                raise ValueError(f"stages[{i}] must have q in (-1, 1), not 0, and a >= 0 to "
+                                 f"be evaluated off the imaginary axis, got q={_v.show(st.q)}, "
+                                 f"a={_v.show(st.a)}")
+            q, a = float(st.q), float(st.a)
+            parts = parts.times(stage=(q, a)) if p > 0 else parts.times(offset=(q, a, 1.0))
+        return parts
+
     def scaled(self, gain) -> OffsetStagesLoop:
         """The same loop times ``gain`` (a real number, not 0)."""
         return OffsetStagesLoop(self.base.scaled(gain), self.stages, self.powers)
@@ -453,6 +491,11 @@ class FopidLoop(_OnExactLoop):
         dC = (-self.lam * self.Ki * np.exp(-self.lam * np.log(s))
               + self.mu * self.Kd * np.exp(self.mu * np.log(s)))
         return self.base.log_derivative(w) + dC / self.controller(s)
+
+    def laplace_parts(self) -> LaplaceParts:
+        """The loop as a function of complex s: the parts of the base
+        (:meth:`~fotools.fractional.ExactLoop.laplace_parts`) times the FO-PID factor."""
+        return self.base.laplace_parts().times(pid=self.fractional_pid)
 
     def scaled(self, gain) -> FopidLoop:
         """The same loop times ``gain`` (a real number, not 0)."""
