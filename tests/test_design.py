@@ -116,6 +116,28 @@ def test_single_stage_closed_form(sigma, delta):
     assert s.q * s.a / (1 + s.a**2) == pytest.approx(-sigma, abs=1e-12)
 
 
+@pytest.mark.parametrize("sigma, delta", [(-0.2, 0.5), (0.1, -0.6), (-0.45, 0.9),
+                                          (-1e-3, 1.2), (-1.192092896e-7, 1.199412265268296),
+                                          (-1e-12, 1.0), (2e-9, -0.3)])
+def test_single_stage_matches_mpmath_to_the_last_digits(sigma, delta):
+    # independent reference: 2t/sin 2t = -delta/sigma bisected in 60-digit arithmetic, then
+    # q = delta/t and u = cot t. The small-slope cases put t within 1e-7..1e-12 of pi/2,
+    # where a corner taken as cot of a double t is off by ~1e-9 relative (the old bisection)
+    import mpmath as mp
+
+    with mp.workdps(60):
+        ratio = -mp.mpf(delta) / mp.mpf(sigma)
+        lo, hi = mp.mpf(0), mp.pi / 2
+        for _ in range(400):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if 2 * mid / mp.sin(2 * mid) < ratio else (lo, mid)
+        t = (lo + hi) / 2
+        q_ref, u_ref = float(mp.mpf(delta) / t), float(1 / mp.tan(t))
+    s = fo.single_stage_shaper(sigma, delta)
+    assert s.q == pytest.approx(q_ref, rel=1e-14, abs=0)
+    assert s.a == pytest.approx(u_ref, rel=1e-13, abs=0)
+
+
 @settings(max_examples=60, deadline=None)
 @given(sigma=st.floats(-0.6, 0.6), delta=st.floats(-1.6, 1.6))
 def test_reachable_one_stage_matches_closed_form(sigma, delta):

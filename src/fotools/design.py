@@ -55,7 +55,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import differential_evolution, least_squares, minimize
+from scipy.optimize import brentq, differential_evolution, least_squares, minimize
 
 from . import _validate as _v
 from .fractional import ExactLoop, FractionalFactor, exact_loop
@@ -93,7 +93,6 @@ Q_MAX = 0.99
 #: Half-width of the flat band the designer widens, degrees (the cases report theirs at
 #: :data:`fotools.cases.CASE_FLAT_TOL_DEG`).
 DESIGN_FLAT_TOL_DEG = 2.0
-_FORMS = ("shifted", "offset")
 _DECADES = 4.0  # flat band searched this far either side of wgc
 _PPD = 100  # points per decade of the designer's internal band estimate
 _MAG_STRIDE = 4  # the crossover check uses every 4th grid point (25 per decade)
@@ -272,7 +271,9 @@ def single_stage_shaper(base_slope, phase_change_rad, *, q_max=Q_MAX) -> ShaperS
     :math:`\tfrac12 q \sin 2t = -\sigma_0`. Their ratio
     :math:`2t/\sin 2t = -\Delta/\sigma_0` rises from 1 to infinity on
     :math:`(0, \pi/2)`, so it has one root when :math:`-\Delta/\sigma_0 > 1`;
-    then :math:`q = \Delta/t` (feasible if :math:`|q| \le q_{max}`). For
+    then :math:`q = \Delta/t` (feasible if :math:`|q| \le q_{max}`). The root is
+    found with :func:`scipy.optimize.brentq` in :math:`\ln u` (:math:`u = \cot t`),
+    to a few ulps of u even for the small corners of a nearly flat base loop. For
     :math:`\sigma_0 = 0` the stage is :math:`s^q` (u = 0).
 
     Examples
@@ -295,18 +296,11 @@ def single_stage_shaper(base_slope, phase_change_rad, *, q_max=Q_MAX) -> ShaperS
     ratio = -delta / sigma
     if not ratio > 1.0:
         return None
-    lo, hi = 1e-12, math.pi / 2
-    for _ in range(200):  # bisection on 2t/sin 2t = ratio (monotone)
-        mid = 0.5 * (lo + hi)
-        if 2 * mid / math.sin(2 * mid) < ratio:
-            lo = mid
-        else:
-            hi = mid
-    t = 0.5 * (lo + hi)
-    q = delta / t
+    u = _corner_of_ratio(ratio)
+    q = delta / math.atan2(1.0, u)
     if abs(q) > q_max:
         return None
-    return ShaperStage(q, 1.0 / math.tan(t))
+    return ShaperStage(q, u)
 
 
 def shaper_reachable(base_slope, phase_change_rad, *, stages, q_max=Q_MAX) -> np.ndarray:
@@ -460,19 +454,15 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     n = _v.integer(stages, "stages", minimum=1, maximum=3)
     pm = _pm(pm_deg)
     if form not in _FORMS:
-        raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
+        raise ValueError(f"form must be one of {tuple(_FORMS)}, got {form!r}")
     q_max = _qmax(q_max)
-    problem = _Problem(base, wgc, pm, n, form, q_max)
+    problem = _Problem(base, wgc, pm, n, _FORMS[form], q_max)
     if not (np.all(np.isfinite(problem.base_lnmag)) and np.all(np.isfinite(problem.base_phase))
             and math.isfinite(problem.sigma)):
         raise ValueError(f"wgc = {_v.show(wgc)} rad/s: the base loop's gain or phase is not "
                          f"finite in floating point within {_DECADES} decades of wgc; choose a "
                          "wgc where |L| is representable, or rescale time")
-    if form == "shifted":
-        stages_found = _solve_shifted(problem)
-    else:
-        stages_found = _solve_offset(problem)
-    return _finish(problem, stages_found, spread)
+    return _finish(problem, problem.form.solve(problem), spread)
 
 
 # -- private helpers ---------------------------------------------------------
@@ -506,10 +496,169 @@ def _qmax(q_max):
     return q
 
 
+def _corner_of_ratio(ratio):
+    r"""The corner :math:`u = a/\omega_{gc} > 0` of the one shifted stage whose phase and
+    slope are in the ratio ``ratio`` (> 1): the root of :math:`g(u) = 2t/\sin 2t`,
+    :math:`t = \arctan(1/u)`, that is :math:`g(u) = (1 + u^2)\arctan(1/u)/u`.
+
+    :math:`2t/\sin 2t` is strictly increasing on :math:`(0, \pi/2)` (with :math:`x = 2t`,
+    its derivative has the sign of :math:`\sin x - x\cos x > 0`: :math:`\tan x > x`
+    below :math:`\pi/2`, :math:`\cos x \le 0` above) and :math:`t` strictly decreasing
+    in :math:`u`, so :math:`g` falls strictly from :math:`\infty` to 1 on
+    :math:`(0, \infty)`: one root. brentq brackets it in :math:`\ln u`, from
+    :math:`u = 1/(2\,\text{ratio})`, where :math:`g \ge 2\,\text{ratio}\arctan(2\,
+    \text{ratio}) > \pi\,\text{ratio} - 1 >` ``ratio``, to :math:`u = 10^{12}`
+    (:math:`t = 10^{-12}`, the lower end of the bisection this replaces), where
+    :math:`g` is 1 in floating point. ``xtol`` = ``rtol`` = 4 eps in :math:`\ln u` is
+    u to a few ulps. Solving for u rather than t keeps a small corner accurate: near
+    :math:`t = \pi/2` the corner :math:`\cot t` of a t rounded to the last bit is off
+    by about 2e-16 absolute (1e-9 relative at u = 1.6e-7).
+    """
+    if ratio == math.inf:  # only when |base_slope| underflows: the s^q limit
+        return 0.0
+
+    def excess(v):
+        u = math.exp(v)
+        return math.atan2(1.0, u) * (1.0 + u * u) / u - ratio
+
+    lo, hi = math.log(0.5 / ratio), math.log(1e12)
+    if excess(hi) >= 0.0:  # ratio within an ulp of 1
+        return 1e12
+    eps4 = 4 * np.finfo(float).eps
+    return math.exp(brentq(excess, lo, hi, xtol=eps4, rtol=eps4, maxiter=200))
+
+
+class _Form:
+    """What one stage form changes in the designer; :data:`_FORMS` picks one from ``form``.
+
+    Populations are ``q, a`` of shape (S, n) (S candidate designs of n stages) and
+    frequencies ``w`` of shape (W,); the sums run over the stages.
+    """
+
+    name: str
+
+    def grid_phase(self, q, a, w):
+        """Phase the stages add, rad, (S, W)."""
+        raise NotImplementedError
+
+    def grid_lnmag(self, q, a, w):
+        """Log-magnitude the stages add, nepers, (S, W)."""
+        raise NotImplementedError
+
+    def high_order(self, q):
+        """Each stage's order at high frequency (what counts against the relative degree)."""
+        raise NotImplementedError
+
+    def at_wgc(self, q, a, wgc):
+        """(phase slope, phase) the stages of one design add at ``wgc``: rad per neper, rad."""
+        raise NotImplementedError
+
+    def corner_unit(self, q, wgc):
+        """Scale of ``a``: the searches use ``a = 10**v * corner_unit`` with v in +-3."""
+        raise NotImplementedError
+
+    def shaped(self, base, stages):
+        """The exact loop: ``base`` times the stages (gain 1)."""
+        raise NotImplementedError
+
+    def realise_stage(self, stage, wgc):
+        """Oustaloup realisation of one stage: (zeros, poles, gain factor)."""
+        raise NotImplementedError
+
+    def solve(self, pb):
+        """The stages that meet the targets with the widest flat band (or the compromise)."""
+        raise NotImplementedError
+
+    def unreachable_note(self, pb):
+        """Why the targets cannot be met, when that is known exactly (else "")."""
+        return ""
+
+
+class _Shifted(_Form):
+    """:math:`(s + a)^q`, eq. 11: phase and slope linear in q, closed forms."""
+
+    name = "shifted"
+
+    def grid_phase(self, q, a, w):
+        return np.sum(q[:, :, None] * np.arctan2(w[None, None, :], a[:, :, None]), axis=1)
+
+    def grid_lnmag(self, q, a, w):
+        return 0.5 * np.sum(q[:, :, None] * np.log(w[None, None, :] ** 2
+                                                   + a[:, :, None] ** 2), axis=1)
+
+    def high_order(self, q):
+        return q
+
+    def at_wgc(self, q, a, wgc):
+        return (float(np.sum(q * wgc * a / (wgc**2 + a**2))),
+                float(np.sum(q * np.arctan2(wgc, a))))
+
+    def corner_unit(self, q, wgc):
+        return wgc
+
+    def shaped(self, base, stages):
+        return base * ExactLoop(factors=tuple(FractionalFactor(s.q, a=s.a) for s in stages))
+
+    def realise_stage(self, stage, wgc):
+        c = abs(1j * wgc + stage.a)
+        H = oustaloup_zpk(stage.q, w_low=c / 10**_OUSTALOUP_DECADES,
+                          w_high=c * 10**_OUSTALOUP_DECADES, order=_OUSTALOUP_ORDER)
+        return H.zeros - stage.a, H.poles - stage.a, H.gain
+
+    def solve(self, pb):
+        return _solve_shifted(pb)
+
+    def unreachable_note(self, pb):
+        if pb.delta is not None and not shaper_reachable(
+                pb.sigma, pb.delta, stages=pb.n, q_max=pb.q_max)[()]:
+            return f" ({pb.n} shifted stage(s) with |q| <= {pb.q_max} cannot reach this target)"
+        return ""
+
+
+class _Offset(_Form):
+    """:math:`s^q + a`, eq. 9: a rises as wgc**q, the high-frequency order is max(q, 0)."""
+
+    name = "offset"
+
+    def grid_phase(self, q, a, w):
+        z = np.exp(q[:, :, None] * np.log(1j * w[None, None, :]))
+        return np.sum(np.angle(z + a[:, :, None]), axis=1)
+
+    def grid_lnmag(self, q, a, w):
+        z = np.exp(q[:, :, None] * np.log(1j * w[None, None, :]))
+        return np.sum(np.log(np.abs(z + a[:, :, None])), axis=1)
+
+    def high_order(self, q):
+        return np.maximum(q, 0.0)
+
+    def at_wgc(self, q, a, wgc):
+        z = np.exp(q * np.log(1j * wgc))
+        return float(np.sum(np.imag(q * z / (z + a)))), float(np.sum(np.angle(z + a)))
+
+    def corner_unit(self, q, wgc):
+        return wgc ** q
+
+    def shaped(self, base, stages):
+        return OffsetStagesLoop(base, tuple(stages))
+
+    def realise_stage(self, stage, wgc):
+        H = oustaloup_zpk(stage.q, w_low=wgc / 10**_OUSTALOUP_DECADES,
+                          w_high=wgc * 10**_OUSTALOUP_DECADES, order=_OUSTALOUP_ORDER)
+        num = H.gain * np.poly(H.zeros) + stage.a * np.poly(H.poles)  # H + a = (N + aD)/D
+        return np.roots(num), H.poles, num[0]
+
+    def solve(self, pb):
+        return _solve_offset(pb)
+
+
+#: The stage forms by name, in the order the error message lists them.
+_FORMS = {form.name: form for form in (_Shifted(), _Offset())}
+
+
 class _Problem:
     """Precomputed base loop data on the designer's grid."""
 
-    def __init__(self, base, wgc, pm, n, form, q_max):
+    def __init__(self, base, wgc, pm, n, form: _Form, q_max):
         self.base, self.wgc, self.pm, self.n, self.form, self.q_max = base, wgc, pm, n, form, q_max
         m = int(_DECADES * _PPD)
         self.lnw = math.log(wgc) + np.linspace(-_DECADES, _DECADES, 2 * m + 1) * math.log(10.0)
@@ -526,12 +675,10 @@ class _Problem:
         self.delta = math.radians(pm - self.base_pm) if pm is not None else None
         self.tol = math.radians(DESIGN_FLAT_TOL_DEG)
 
-    # stage phase on the grid, for a population: q, a of shape (S, n)
-    def stage_phase(self, q, a):
-        if self.form == "shifted":
-            return np.sum(q[:, :, None] * np.arctan2(self.w[None, None, :], a[:, :, None]), axis=1)
-        z = np.exp(q[:, :, None] * np.log(1j * self.w[None, None, :]))
-        return np.sum(np.angle(z + a[:, :, None]), axis=1)
+    def split(self, x):
+        """Orders and corners of one design from ``x = (q_1..q_n, v_1..v_n)``."""
+        q = np.asarray(x[:self.n])
+        return q, 10.0 ** np.asarray(x[self.n:]) * self.form.corner_unit(q, self.wgc)
 
     def crossover_violation(self, q, a):
         """How far |L| rises back to 1 above wgc or falls to 1 below it, on the grid (S,), nepers.
@@ -542,19 +689,11 @@ class _Problem:
         to it exactly, so that |L| cannot come back to 1 at higher frequencies.
         """
         k = _MAG_STRIDE  # every k-th grid point; the centre is one of them
-        w = self.w[::k]
-        if self.form == "shifted":
-            mag = 0.5 * np.sum(q[:, :, None] * np.log(w[None, None, :] ** 2
-                                                       + a[:, :, None] ** 2), axis=1)
-        else:
-            z = np.exp(q[:, :, None] * np.log(1j * w[None, None, :]))
-            mag = np.sum(np.log(np.abs(z + a[:, :, None])), axis=1)
+        mag = self.form.grid_lnmag(q, a, self.w[::k])
         c = self.centre // k
         rel = self.base_lnmag[None, ::k] + mag
         rel = rel - rel[:, [c]]
-        # order of the shaper at high frequency: q per shifted stage, max(q, 0) per offset stage
-        high = q if self.form == "shifted" else np.maximum(q, 0.0)
-        order = np.sum(high, axis=1)
+        order = np.sum(self.form.high_order(q), axis=1)
         # exactly the relative degree (offset stages with q < 0): |L| tends to a constant,
         # which the grid check above covers; otherwise the orders must stay below it
         roll_off = np.where(order == self.rel_degree, 0.0,
@@ -565,7 +704,7 @@ class _Problem:
 
     def width(self, q, a):
         """Internal flat-band width in decades for each member (S,)."""
-        phase = self.base_phase[None, :] + self.stage_phase(q, a)
+        phase = self.base_phase[None, :] + self.form.grid_phase(q, a, self.w)
         dev = np.abs(phase - phase[:, [self.centre]]) - self.tol
         c = self.centre
         total = np.zeros(q.shape[0])
@@ -582,15 +721,8 @@ class _Problem:
 
     def residuals(self, q, a):
         """(slope rad/neper, PM error rad) at wgc for one design."""
-        w = np.array([self.wgc])
-        if self.form == "shifted":
-            slope = self.sigma + float(np.sum(q * self.wgc * a / (self.wgc**2 + a**2)))
-            phase = float(np.sum(q * np.arctan2(self.wgc, a)))
-        else:
-            z = np.exp(q * np.log(1j * w[0]))
-            slope = self.sigma + float(np.sum(np.imag(q * z / (z + a))))
-            phase = float(np.sum(np.angle(z + a)))
-        res = [slope]
+        slope, phase = self.form.at_wgc(q, a, self.wgc)
+        res = [self.sigma + slope]
         if self.delta is not None:
             res.append(phase - self.delta)
         return np.array(res)
@@ -643,12 +775,7 @@ def _solve_shifted(pb: _Problem):
 
 
 def _solve_offset(pb: _Problem):
-    n = pb.n
-
-    def split(x):
-        q = np.asarray(x[:n])
-        a = 10.0 ** np.asarray(x[n:]) * pb.wgc ** q
-        return q, a
+    n, split = pb.n, pb.split
 
     def neg_width(x):
         q, a = split(x)
@@ -678,13 +805,7 @@ def _solve_offset(pb: _Problem):
 
 def _least_squares(pb: _Problem):
     """Least-squares compromise on the equality targets (used when they cannot all be met)."""
-    n = pb.n
-
-    def split(x):
-        q = np.asarray(x[:n])
-        a = 10.0 ** np.asarray(x[n:]) * (pb.wgc if pb.form == "shifted" else pb.wgc ** q)
-        return q, a
-
+    n, split = pb.n, pb.split
     best = None
     lo = np.concatenate([np.full(n, -pb.q_max), np.full(n, -_V_BOUND)])
     hi = np.concatenate([np.full(n, pb.q_max), np.full(n, _V_BOUND)])
@@ -707,10 +828,7 @@ def _penalised(pb: _Problem, q, a):
 def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
     wgc = pb.wgc
     w = np.array([wgc])
-    if pb.form == "shifted":
-        unit = pb.base * ExactLoop(factors=tuple(FractionalFactor(s.q, a=s.a) for s in stage_list))
-    else:
-        unit = OffsetStagesLoop(pb.base, tuple(stage_list))
+    unit = pb.form.shaped(pb.base, stage_list)
     K = float(1.0 / unit.magnitude(w)[0])
     loop = unit.scaled(K)
     slope = float(phase_slope(loop, w)[0]) * 180.0 / math.pi * math.log(10.0)
@@ -719,7 +837,7 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
     flat = flat_band(loop, wgc, DESIGN_FLAT_TOL_DEG, decades=_DECADES)
     crossings = gain_crossover(loop, w_range=(wgc / 1e3, wgc * 1e3))
     gain_band = tuple(_nearest_crossover(loop.scaled(g), wgc) for g in (0.5, 2.0))
-    realised, order, err_db, err_deg = _realise(pb, stage_list, K, loop)
+    realised = _realise(pb, stage_list, K, loop)
     misses = []
     if abs(slope) > _TOL_SLOPE * 180.0 / math.pi * math.log(10.0):
         misses.append(f"phase slope {slope:+.3g} deg/decade instead of 0")
@@ -727,8 +845,7 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
         misses.append(f"phase margin {pm:.3f} deg instead of {pb.pm:.3f} (miss {pm - pb.pm:+.3g})")
     if abs(gain_db) > _TOL_GAIN_DB:
         misses.append(f"|L(j wgc)| = {gain_db:+.3g} dB instead of 0")
-    roll = sum(st.q if pb.form == "shifted" else max(st.q, 0.0) for st in stage_list)
-    roll -= pb.rel_degree
+    roll = sum(float(pb.form.high_order(st.q)) for st in stage_list) - pb.rel_degree
     if roll != 0.0 and roll > -_ROLL_OFF_MARGIN + 1e-4:  # 1e-4: slack of the penalty
         misses.append(f"the loop does not roll off: sum of the orders minus the relative "
                       f"degree is {roll:+.3g} (must be < -{_ROLL_OFF_MARGIN}), so |L| "
@@ -742,21 +859,20 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
         msg = (f"met: slope 0, |L| = 1 at wgc = {wgc:.4g} rad/s, PM {pm:.3f} deg; "
                f"2-deg flat band {flat.width_decades:.3f} decades")
     else:
-        why = ""
-        if pb.delta is not None and pb.form == "shifted" and not shaper_reachable(
-                pb.sigma, pb.delta, stages=pb.n, q_max=pb.q_max)[()]:
-            why = f" ({pb.n} shifted stage(s) with |q| <= {pb.q_max} cannot reach this target)"
-        msg = "targets not met" + why + ": " + "; ".join(misses)
+        msg = "targets not met" + pb.form.unreachable_note(pb) + ": " + "; ".join(misses)
         warnings.warn(msg, DesignWarning, stacklevel=3)
     sp = None
     if spread:
         t_final = simulation_horizon(wgc, pb.base.delay)
-        sp = overshoot_spread(realised.system, np.array(WIDE_GAINS), delay=pb.base.delay,
+        sp = overshoot_spread(realised.loop.system, np.array(WIDE_GAINS), delay=pb.base.delay,
                               t_final=t_final, warn=False)
-    return FlatPhaseDesign(pb.form, tuple(stage_list), K, wgc,
-                           math.nan if pb.pm is None else pb.pm, loop, realised, order,
-                           err_deg, err_db, slope, pm, gain_db, flat, crossings, gain_band,
-                           sp, met, msg)
+    return FlatPhaseDesign(
+        form=pb.form.name, stages=tuple(stage_list), K=K, wgc=wgc,
+        pm_target_deg=math.nan if pb.pm is None else pb.pm, loop=loop,
+        realised=realised.loop, shaper_order=realised.order,
+        realisation_error_deg=realised.error_deg, realisation_error_db=realised.error_db,
+        slope_deg_per_decade=slope, pm_deg=pm, gain_error_db=gain_db, flat=flat,
+        crossovers=crossings, gain_band=gain_band, spread=sp, met=met, message=msg)
 
 
 def _nearest_crossover(loop: Loop, wgc):
@@ -764,29 +880,28 @@ def _nearest_crossover(loop: Loop, wgc):
     return float(w[np.argmin(np.abs(np.log(w / wgc)))]) if w.size else math.nan
 
 
-def _realise(pb: _Problem, stage_list, K, loop: Loop):
+class _Realised(NamedTuple):
+    """The realised loop of a design and how far it is from the exact one."""
+
+    loop: ZpkShapedLoop
+    order: int
+    error_db: float
+    error_deg: float
+
+
+def _realise(pb: _Problem, stage_list, K, loop: Loop) -> _Realised:
     """Oustaloup realisation of every stage, in zero-pole form around the base loop."""
     zeros, poles, gain = [], [], K
     for s in stage_list:
-        if pb.form == "shifted":
-            c = abs(1j * pb.wgc + s.a)
-            H = oustaloup_zpk(s.q, w_low=c / 10**_OUSTALOUP_DECADES,
-                              w_high=c * 10**_OUSTALOUP_DECADES, order=_OUSTALOUP_ORDER)
-            zeros.append(H.zeros - s.a)
-            poles.append(H.poles - s.a)
-            gain *= H.gain
-        else:
-            H = oustaloup_zpk(s.q, w_low=pb.wgc / 10**_OUSTALOUP_DECADES,
-                              w_high=pb.wgc * 10**_OUSTALOUP_DECADES, order=_OUSTALOUP_ORDER)
-            num = H.gain * np.poly(H.zeros) + s.a * np.poly(H.poles)  # H + a = (N + aD)/D
-            zeros.append(np.roots(num))
-            poles.append(H.poles)
-            gain *= num[0]
+        z, p, g = pb.form.realise_stage(s, pb.wgc)
+        zeros.append(z)
+        poles.append(p)
+        gain *= g
     base = ExactLoop(rational=pb.base.rational, delay=pb.base.delay)
     realised = ZpkShapedLoop(base, np.concatenate(zeros), np.concatenate(poles), gain)
     band = np.geomspace(pb.wgc / 10, pb.wgc * 10, 400)
     ratio = realised.response(band) / loop.response(band)
     err_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
     err_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
-    return realised, int(sum(len(p) for p in poles)), err_db, err_deg
+    return _Realised(realised, int(sum(len(p) for p in poles)), err_db, err_deg)
 
