@@ -94,6 +94,11 @@ def shaped_loop(plant, controller, alpha, *, include_inverse_alpha=True) -> ct.T
     TypeError
         If plant or controller is not a transfer function.
 
+    See Also
+    --------
+    alpha_search : :math:`K_m` of this loop over a grid of alphas.
+    fotools.firstorder.carlson_first_order : the factor :math:`(s + \alpha)/(\alpha s + 1)`.
+
     Examples
     --------
     >>> import control as ct
@@ -129,6 +134,12 @@ def alpha_search(plant, controller, alphas, *, include_inverse_alpha=True) -> Al
     ------
     ValueError
         If an alpha is <= 0 or not finite, or the loop is improper.
+
+    See Also
+    --------
+    shaped_loop : the loop at one alpha.
+    characteristic_polynomial : its closed-loop polynomial in K and alpha.
+    fotools.stability.marginal_gain : :math:`K_m` of one loop.
 
     Notes
     -----
@@ -181,6 +192,12 @@ def characteristic_polynomial(plant, controller, *, include_inverse_alpha=True,
     sympy.Poly
         In ``s``, coefficients polynomial in ``K`` and ``alpha``.
 
+    See Also
+    --------
+    fotools.routh.routh_array : its Routh array.
+    fotools.routh.routh_conditions : its stability conditions in K.
+    paper_routh_rows : the rows the paper prints, to compare.
+
     Examples
     --------
     >>> import control as ct
@@ -226,6 +243,11 @@ def paper_routh_rows(K=None, alpha=None) -> dict:
     -------
     dict
         ``{4: (3 entries), 3: (3 entries)}`` as sympy expressions.
+
+    See Also
+    --------
+    characteristic_polynomial : the polynomial the rows belong to.
+    fotools.routh.routh_array : the same rows, computed.
 
     Examples
     --------

@@ -58,6 +58,12 @@ def bode_ideal(gamma, wc) -> ExactLoop:
     ValueError
         If gamma is outside (0, 2) or wc <= 0.
 
+    See Also
+    --------
+    ideal_phase_margin_deg : its phase margin, the same at any gain.
+    ideal_step : its closed-loop step response.
+    ideal_overshoot_pct : the overshoot of that step.
+
     Examples
     --------
     >>> import numpy as np
@@ -76,6 +82,11 @@ def bode_ideal(gamma, wc) -> ExactLoop:
 
 def ideal_phase_margin_deg(gamma) -> float:
     """Phase margin of Bode's ideal loop, :math:`180 - 90\\gamma` degrees, at any gain.
+
+    See Also
+    --------
+    bode_ideal : the loop itself.
+    ideal_overshoot_pct : the overshoot, also independent of the gain.
 
     Examples
     --------
@@ -149,6 +160,11 @@ def ideal_peak(gamma, *, wc=1.0):
     Returns ``(t_peak, y_peak)``: the first zero of
     :math:`E_{\gamma,\gamma}(-(\omega_c t)^\gamma)`, and :math:`y` there.
     For :math:`\gamma \le 1` the response is monotone: ``(inf, 1.0)``.
+
+    See Also
+    --------
+    ideal_step : the step response itself.
+    ideal_overshoot_pct : the peak's overshoot in closed form.
 
     Examples
     --------

@@ -56,6 +56,11 @@ def pid(Kp, Ki, Kd, *, N=None) -> ct.TransferFunction:
         If a gain is not finite, all gains are 0, ``N <= 0``, or ``N`` is given
         with ``Kp = 0``.
 
+    See Also
+    --------
+    closed_loop_modes : the closed-loop modes of a loop.
+    fotools.fopid.pid_tuning : PID gains for a crossover and a phase margin.
+
     Notes
     -----
     ``pid(1.64, 2.64, 0)`` is the PI controller of eq. 18 and
@@ -130,6 +135,11 @@ def closed_loop_modes(L, *, K=1.0) -> ClosedLoopModes:
     ------
     TypeError
         If L is not a SISO python-control system.
+
+    See Also
+    --------
+    pid : the controllers of the paper's loops.
+    fotools.stability.marginal_gain : the gain at which a mode reaches the imaginary axis.
 
     Notes
     -----

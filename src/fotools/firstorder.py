@@ -144,6 +144,12 @@ def carlson_first_order(q) -> ct.TransferFunction:
     ValueError
         If q is not finite, outside (-1, 1) or 0.
 
+    See Also
+    --------
+    alpha_from_q : its :math:`\alpha`.
+    valid_band : where it follows :math:`s^q`.
+    fotools.shapers.shifted_shaper : the same form for :math:`(s + a)^q`.
+
     Notes
     -----
     Eq. 5 and 7 of the paper; it is eq. 3 after one step from
@@ -182,6 +188,11 @@ def valid_band(q) -> Band:
     ------
     ValueError
         If q is not finite, outside (-1, 1) or 0.
+
+    See Also
+    --------
+    carlson_first_order : the approximation it bounds.
+    alpha_from_q : the :math:`\alpha` of the band's corners.
 
     Notes
     -----

@@ -74,6 +74,11 @@ class FopidDesign(NamedTuple):
 def fopid_loop(plant, Kp, Ki, lam, Kd, mu) -> FopidLoop:
     """The loop :math:`C G` for a plant (TransferFunction, DeadTimePlant or ExactLoop).
 
+    See Also
+    --------
+    monje_tuning : the gains and orders from Monje's five conditions.
+    fopid_controller : a rational realisation of the same controller.
+
     Examples
     --------
     >>> from fotools import foptd
@@ -124,6 +129,13 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
     ------
     ValueError
         For a bad wgc, pm_deg, wt, ws or grid.
+
+    See Also
+    --------
+    pid_tuning : the integer-order PID under the same conditions.
+    fopid_loop : the exact loop of a tuned controller.
+    fopid_controller : its rational realisation.
+    fotools.design.flat_phase : the book's answer: a shaper in front of a fixed PID.
 
     Examples
     --------
@@ -216,6 +228,11 @@ def pid_tuning(plant, *, wgc, pm_deg, flat=True) -> FopidDesign:
     ValueError
         If the gains that meet the conditions are not all non-negative.
 
+    See Also
+    --------
+    monje_tuning : the same conditions with the orders free.
+    fotools.controllers.pid : the PID as a transfer function.
+
     Examples
     --------
     >>> from fotools import foptd
@@ -266,6 +283,11 @@ def fopid_controller(design, *, method="oustaloup", order=3, band) -> ct.Transfe
     Returns
     -------
     control.TransferFunction
+
+    See Also
+    --------
+    fopid_loop : the exact, unrealised loop.
+    monje_tuning : the design it realises.
 
     Examples
     --------

@@ -51,6 +51,12 @@ def fractional_response(q, omega, *, a=0.0, K=1.0) -> np.ndarray:
     ValueError
         If q, a or K is not finite, a < 0, K = 0 or any omega <= 0.
 
+    See Also
+    --------
+    FractionalFactor : the same factor as an object.
+    exact_loop : a loop of such factors, rational parts and dead time.
+    exact_frd : the response of such a loop as a control.FrequencyResponseData.
+
     Notes
     -----
     The phase of :math:`(j\omega)^q` is :math:`q\pi/2` at every frequency
@@ -323,6 +329,11 @@ def exact_frd(*parts, omega, delay=0.0) -> ct.FrequencyResponseData:
         Frequencies in rad/s, all > 0.
     delay : float, optional
         Dead time in seconds, >= 0.
+
+    See Also
+    --------
+    exact_loop : the same product as an :class:`ExactLoop`.
+    fractional_response : one fractional factor's response.
 
     Examples
     --------

@@ -134,6 +134,11 @@ def ledger(*, approximations: bool = True) -> tuple[LedgerRow, ...]:
     -------
     tuple of LedgerRow
 
+    See Also
+    --------
+    ledger_markdown : the rows as a Markdown table.
+    fotools.robustness.verdict_robustness : the approximation check behind ``approximations``.
+
     Examples
     --------
     >>> rows = ledger(approximations=False)
@@ -168,6 +173,10 @@ def ledger_markdown(rows) -> str:
     Returns
     -------
     str
+
+    See Also
+    --------
+    ledger : the rows it renders.
 
     Examples
     --------

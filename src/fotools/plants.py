@@ -50,6 +50,11 @@ def dc_motor(*, J=0.01, b=0.1, K=0.01, R=1.0, L=0.5) -> ct.TransferFunction:
     ValueError
         If a parameter is not finite or outside its range.
 
+    See Also
+    --------
+    foptd : the paper's other plant.
+    fotools.controllers.pid : the controller of its loop (eq. 18).
+
     Notes
     -----
     With the default parameters of Section III-A this is eq. 17 of the paper,
@@ -110,6 +115,12 @@ def foptd(*, K=5.0, T=1.5, delay=1.0) -> DeadTimePlant:
     ------
     ValueError
         If K = 0, T <= 0, delay < 0 or a value is not finite.
+
+    See Also
+    --------
+    dc_motor : the paper's other plant.
+    DeadTimePlant : what it returns.
+    fotools.fractional.exact_loop : the plant in an exact loop, dead time kept.
 
     Notes
     -----

@@ -134,6 +134,11 @@ def realise_loop(loop: ExactLoop | OffsetShapedLoop, *, method, order, wgc) -> Z
         The exact rational part and delay, times the realised shaper in
         zero-pole form (``.system`` for simulation).
 
+    See Also
+    --------
+    loop_metrics : the crossover, slope and spreads of the realised loop.
+    verdict_robustness : every claim's verdicts over the realisations.
+
     Examples
     --------
     >>> from fotools import cases
@@ -183,6 +188,11 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
     -------
     RealisedMetrics
         ``phase_error_deg`` and ``gain_error_db`` are 0 here (see :func:`verdict_robustness`).
+
+    See Also
+    --------
+    realise_loop : the realisation that ``method`` and ``order`` name.
+    verdict_robustness : these metrics for each claim's loop.
 
     Examples
     --------
@@ -241,6 +251,12 @@ def verdict_robustness(claim) -> Robustness:
         order of :data:`ORDERS`, each with its largest phase and gain error
         against the exact loop over one decade either side of the exact
         crossover.
+
+    See Also
+    --------
+    robustness_note : the one-line summary the ledger shows.
+    loop_metrics : the metrics each verdict reads.
+    fotools.ledger.ledger : the claims and their verdicts.
 
     Notes
     -----
@@ -304,6 +320,11 @@ def robustness_note(claim) -> str:
         One clause per verdict (flatness, iso-damping): "robust" with the range
         of the ten realisations, or "depends on the approximation" naming the
         realisations that reverse it.
+
+    See Also
+    --------
+    verdict_robustness : the verdicts it summarises.
+    fotools.ledger.ledger : the table that carries the note.
 
     Examples
     --------

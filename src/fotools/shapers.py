@@ -162,6 +162,13 @@ def bilinear_phase_peak(sys) -> PhasePeak:
     ValueError
         If sys is not first order over first order with positive coefficients.
 
+    See Also
+    --------
+    offset_shaper : a bilinear shaper it applies to (eq. 9).
+    shifted_shaper : another one (eq. 11).
+    offset_peak_frequency : the offset shaper's peak in closed form (eq. 10).
+    shifted_peak_frequency : the shifted shaper's peak in closed form (eq. 13).
+
     Notes
     -----
     Setting the derivative of :math:`\arctan(x\omega) - \arctan(y\omega)` to
@@ -202,6 +209,12 @@ def offset_band(q, a) -> Band:
         The two corners, low first: the band over which eq. 9 acts
         (Section II-C, written there as :math:`[1/\alpha, (\alpha+a)/(1+\alpha a)]`).
 
+    See Also
+    --------
+    offset_shaper : the shaper.
+    offset_peak_frequency : its phase peak, inside the band.
+    fotools.firstorder.valid_band : the band of :math:`s^q`'s first-order form.
+
     Examples
     --------
     >>> offset_band(0.5, 1.0)
@@ -227,6 +240,12 @@ def offset_peak_frequency(q, a) -> float:
     float
         Frequency in rad/s; it lies between 1 (a = 0) and :math:`1/\alpha`
         (a to infinity).
+
+    See Also
+    --------
+    offset_peak_phase_deg : the phase at the peak.
+    offset_a_for_peak : the inverse, a for a given peak frequency.
+    shifted_peak_frequency : the same for the shifted shaper (eq. 13).
 
     Notes
     -----
@@ -257,6 +276,11 @@ def offset_peak_phase_deg(q, a) -> float:
         :math:`\arctan((x - \alpha)/(2\sqrt{x\alpha}))`,
         :math:`x = (1+a\alpha)/(a+\alpha)`; :math:`2\arctan q` at a = 0.
 
+    See Also
+    --------
+    offset_peak_frequency : where the peak is.
+    shifted_peak_phase_deg : the same for the shifted shaper (eq. 12).
+
     Examples
     --------
     >>> round(offset_peak_phase_deg(0.5, 0.0), 4), round(float(2 * math.degrees(math.atan(0.5))), 4)
@@ -280,6 +304,12 @@ def shifted_peak_frequency(q, a) -> float:
     -------
     float
         Frequency in rad/s, >= 1 (grows like a for large a).
+
+    See Also
+    --------
+    shifted_peak_phase_deg : the phase at the peak (eq. 12).
+    shifted_a_for_peak : the inverse, a for a given peak frequency.
+    offset_peak_frequency : the same for the offset shaper (eq. 10).
 
     Notes
     -----
@@ -311,6 +341,11 @@ def shifted_peak_phase_deg(q, a) -> float:
         Degrees, with :math:`\omega_r` from eq. 13; :math:`2\arctan q` at a = 0,
         and it falls off like :math:`1/a` for large a, whereas the exact
         :math:`(j\omega+a)^q` reaches :math:`q\cdot 90^\circ`.
+
+    See Also
+    --------
+    shifted_peak_frequency : where the peak is (eq. 13).
+    offset_peak_phase_deg : the same for the offset shaper.
 
     Notes
     -----
@@ -350,6 +385,11 @@ def offset_a_for_peak(q, omega_r) -> float:
     ValueError
         If omega_r is outside that range.
 
+    See Also
+    --------
+    offset_peak_frequency : the map it inverts (eq. 10).
+    shifted_a_for_peak : the same for the shifted shaper.
+
     Examples
     --------
     >>> round(offset_a_for_peak(0.5, 3 ** 0.5), 6)
@@ -385,6 +425,11 @@ def shifted_a_for_peak(q, omega_r) -> float:
     ------
     ValueError
         If omega_r < 1 (the shifted shaper's peak never lies below 1 rad/s).
+
+    See Also
+    --------
+    shifted_peak_frequency : the map it inverts (eq. 13).
+    offset_a_for_peak : the same for the offset shaper.
 
     Examples
     --------

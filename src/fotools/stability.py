@@ -263,6 +263,11 @@ def gain_crossover_estimate(L, K, *, delay=None) -> CrossoverEstimate:
         If K <= 0, the loop has no oscillatory marginal gain (w_pc is nan), or
         :math:`|K L|` never crosses 1.
 
+    See Also
+    --------
+    marginal_gain : the :math:`K_m` and :math:`\omega_{pc}` of the estimate.
+    stability_ratio : :math:`K_m/K` at the same gain (eq. 14).
+
     Notes
     -----
     By definition :math:`|K L(j\omega_{gc})| = 1` and
