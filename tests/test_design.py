@@ -190,6 +190,7 @@ def test_realisation_and_spread():
         (dict(wgc=1.0, pm_deg=0.0), "pm_deg"),
         (dict(wgc=1.0, pm_deg=180.0), "pm_deg"),
         (dict(wgc=1.0, form="cubic"), "form"),
+        (dict(wgc=1.0, form=["shifted"]), "form must be one of"),  # unhashable: no TypeError
     ],
 )
 def test_bad_input(kwargs, name):

@@ -453,7 +453,7 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     wgc = _v.in_range(wgc, "wgc", 1e-100, 1e100, why=" rad/s")
     n = _v.integer(stages, "stages", minimum=1, maximum=3)
     pm = _pm(pm_deg)
-    if form not in _FORMS:
+    if form not in tuple(_FORMS):  # a tuple: an unhashable form gets the ValueError too
         raise ValueError(f"form must be one of {tuple(_FORMS)}, got {form!r}")
     q_max = _qmax(q_max)
     problem = _Problem(base, wgc, pm, n, _FORMS[form], q_max)
