@@ -90,6 +90,7 @@ import numpy as np
 
 from . import _validate as _v
 from ._oustaloup import oustaloup_zpk
+from ._ratio import ratio_error
 from ._statespace import zpk_ss
 from .realisation import carlson_zpk
 
@@ -283,8 +284,8 @@ def approximation_error(q, approximation, *, band, points=801) -> ApproximationE
             f"{type(approximation).__name__}"
         )
     ratio = H / np.exp(q * np.log(1j * w))
-    return ApproximationError(float(np.max(np.abs(np.degrees(np.angle(ratio))))),
-                              float(np.max(np.abs(20 * np.log10(np.abs(ratio))))))
+    gain_db, phase_deg = ratio_error(ratio)
+    return ApproximationError(phase_deg, gain_db)
 
 
 # -- private helpers ---------------------------------------------------------

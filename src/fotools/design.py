@@ -59,6 +59,7 @@ from scipy.optimize import brentq, differential_evolution, least_squares, minimi
 
 from . import _validate as _v
 from ._oustaloup import oustaloup_zpk
+from ._ratio import ratio_error
 from .fractional import ExactLoop, FractionalFactor, exact_loop
 from .isodamping import (
     WIDE_GAINS,
@@ -901,7 +902,6 @@ def _realise(pb: _Problem, stage_list, K, loop: Loop) -> _Realised:
     realised = ZpkShapedLoop(base, np.concatenate(zeros), np.concatenate(poles), gain)
     band = np.geomspace(pb.wgc / 10, pb.wgc * 10, 400)
     ratio = realised.response(band) / loop.response(band)
-    err_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
-    err_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
+    err_db, err_deg = ratio_error(ratio)
     return _Realised(realised, int(sum(len(p) for p in poles)), err_db, err_deg)
 

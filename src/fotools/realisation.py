@@ -35,6 +35,7 @@ import numpy as np
 
 from . import _validate as _v
 from ._carlson import CARLSON_MAX_ORDER, carlson_order, carlson_polynomials
+from ._ratio import ratio_error
 from ._statespace import series, tf_ss, zpk_ss
 from .fractional import ExactLoop, FractionalFactor
 from .loops import Loop, as_loop
@@ -358,7 +359,7 @@ def model_error(model: Loop | ct.TransferFunction | ct.StateSpace,
     lo, hi = _v.w_range(band, "band")
     points = _v.integer(points, "points", minimum=2, maximum=10**5)
     w = np.logspace(math.log10(lo), math.log10(hi), points)
-    return _ratio_error(model.response(w) / exact.response(w))
+    return ratio_error(model.response(w) / exact.response(w))
 
 
 # -- private helpers ---------------------------------------------------------
@@ -452,14 +453,7 @@ def _ss_response(sys: ct.StateSpace, w):
 
 def _errors(system, loop: ExactLoop, w):
     exact = loop.response(w) * np.exp(1j * w * loop.delay)  # compare the rational parts
-    return _ratio_error(_ss_response(system, w) / exact)
-
-
-def _ratio_error(ratio):
-    """Largest |gain| (dB) and |phase| (deg) of a response ratio model/exact."""
-    gain_db = float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))
-    phase_deg = float(np.max(np.abs(np.degrees(np.angle(ratio)))))
-    return gain_db, phase_deg
+    return ratio_error(_ss_response(system, w) / exact)
 
 
 def _clean(roots):

@@ -35,6 +35,7 @@ import numpy as np
 
 from . import _validate as _v
 from . import cases
+from ._ratio import ratio_error
 from .approximations import APPROXIMATION_METHODS, approximation_zpk
 from .fractional import ExactLoop, exact_loop
 from .isodamping import (
@@ -294,10 +295,8 @@ def _verdict_robustness(claim) -> Robustness:
         for order in ORDERS[method]:
             real = realise_loop(loop, method=method, order=order, wgc=exact.wgc)
             m = loop_metrics(real, gain=gain, method=method, order=order)
-            ratio = real.response(w) / ref
-            rows.append(m._replace(
-                phase_error_deg=float(np.max(np.abs(np.degrees(np.angle(ratio))))),
-                gain_error_db=float(np.max(np.abs(20 * np.log10(np.abs(ratio)))))))
+            gain_db, phase_deg = ratio_error(real.response(w) / ref)
+            rows.append(m._replace(phase_error_deg=phase_deg, gain_error_db=gain_db))
     flat = abs(exact.slope_deg_per_decade) < FLAT_SLOPE_DEG_PER_DECADE
     iso = exact.spread_paper_pct < ISO_SPREAD_PCT
     flat_all = all((abs(r.slope_deg_per_decade) < FLAT_SLOPE_DEG_PER_DECADE) == flat for r in rows)
