@@ -284,29 +284,15 @@ _EXECUTIONS: dict = {}
 def chapter_of(nb, chapters: dict) -> str | None:
     """The chapter (docname) of which ``nb`` holds at least half the code cells, or None.
 
-    ``chapters`` maps a docname to the set of its code cells' stripped sources. A cell
-    that the notebook converter gave the glue shim (tools/notebooks.py) counts as the
-    chapter's cell it came from.
+    ``chapters`` maps a docname to the set of its code cells' stripped sources (the
+    notebook converter copies code cells as they are).
     """
-    shim = _glue_shim()
-    cells = {c.source.replace(shim, "from myst_nb import glue").strip()
-             for c in nb.cells if c.cell_type == "code"}
+    cells = {c.source.strip() for c in nb.cells if c.cell_type == "code"}
     best, share = None, 0.5
     for name, code in chapters.items():
         if code and len(cells & code) / len(code) >= share:
             best, share = name, len(cells & code) / len(code)
     return best
-
-
-def _glue_shim() -> str:
-    """The converter's replacement for ``from myst_nb import glue``."""
-    import sys
-    from pathlib import Path
-
-    mod = sys.modules.get("notebooks")
-    if mod is None or not hasattr(mod, "_GLUE_SHIM"):
-        mod = load_script(Path(__file__).resolve().parents[1] / "tools" / "notebooks.py")
-    return mod._GLUE_SHIM
 
 
 _CHAPTER_CELLS: dict | None = None

@@ -81,7 +81,7 @@ def _chapter(*cells):
 
 
 def _glue_cell():
-    cell = nbformat.v4.new_code_cell("from myst_nb import glue\nglue('q', 1/3, display=False)")
+    cell = nbformat.v4.new_code_cell("from fotools.book import glue\nglue('q', 1/3)")
     cell.outputs = [_record("q", repr(1 / 3)),
                     _record("roots", "<Markdown>", **{"text/markdown": "{math}`\\pm 2 j`"})]
     return cell
@@ -100,10 +100,21 @@ def test_inline_roles_become_values_and_links():
         "[Exercise 2.1](carlson.html#ex-carlson-1), [(2.1)](carlson.html#equation-eq-first) "
         "and \\[[Carlson and Halijak, 1964](bibliography.html#id4)\\]; "
         "[`fotools.carlson()`](api.html#fotools.carlson.carlson) and $s^q$.")
-    # the glue records are gone from the outputs, myst_nb is optional in the code
+    # the glue records are gone from the outputs; the code is copied as it is
     assert out.cells[0].outputs == []
-    assert "except ImportError:" in out.cells[0].source
+    assert out.cells[0].source == nb.cells[0].source
     assert "jupytext" not in out.metadata and out.metadata["kernelspec"]["name"] == "python3"
+
+
+@pytest.mark.parametrize("line", ["from myst_nb import glue", "import myst_nb",
+                                  "  from myst_nb.ext.glue import glue"])
+def test_a_cell_importing_myst_nb_is_refused(line):
+    """A downloaded notebook has no myst-nb: a chapter must glue with fotools.book.glue."""
+    nb = _chapter(nbformat.v4.new_code_cell(f"x = 1\n{line}"))
+    with pytest.raises(nbconv.ConversionError, match="myst_nb.*fotools.book.glue"):
+        nbconv.convert(nb, links=_links())
+    nb = _chapter(nbformat.v4.new_code_cell("import myst_nbx  # not myst_nb"))
+    assert nbconv.convert(nb, links=_links()).cells[0].source == nb.cells[0].source
 
 
 def test_links_are_absolute_when_the_site_is_known():

@@ -145,9 +145,9 @@ The probe constant is {glue:text}`probe:.3f`.
 
 ```{code-cell} ipython3
 import fotools as fo
-from myst_nb import glue
+from fotools.book import glue
 
-glue("probe", fo._PROBE, display=False)
+glue("probe", fo._PROBE)
 ```
 """
 
@@ -277,18 +277,16 @@ def test_a_plain_jupyter_book_build_with_agg_shows_the_figures(probe_book, tmp_p
 
 def test_the_execution_count_knows_a_chapter_by_its_code_cells():
     """conftest counts chapter executions (at most 2 a session): a chapter's notebook, or
-    the converter's version of it with answer cells in place of 40 % of its cells, is
+    the converter's version of it (code cells copied as they are) with answer cells in
+    place of 40 % of its cells, is
     that chapter; a notebook of a few of its cells (JupyterLab's two explorers) is none."""
     import jupytext
 
     chapters = chapter_code_cells()
-    nbconv = load_script(ROOT / "tools" / "notebooks.py")
     for md in ex.chapters(ROOT):
         nb = jupytext.read(md)
         assert chapter_of(nb, chapters) == ex.docname(md, ROOT)
         code = [c for c in nb.cells if c.cell_type == "code"]
-        for c in code:  # as the converter writes them: the glue shim in the imports
-            c.source = nbconv._code_source(c.source)
         for c in code[len(code) - len(code) * 2 // 5:]:  # a student edition: 40 % answers
             c.source = "# your answer here"
         assert chapter_of(nb, chapters) == ex.docname(md, ROOT)

@@ -24,8 +24,10 @@ notebook with
   output becomes a one-line note, and its static figure (the cell below it in
   every chapter) stays;
 * a first code cell that installs fotools only when it is missing or of another
-  version (see :func:`install_cell`), and ``from myst_nb import glue`` made
-  optional, so the notebook runs where myst-nb is not installed.
+  version (see :func:`install_cell`). The code cells are copied as they are: the
+  chapters glue with :func:`fotools.book.glue`, which writes myst-nb's record
+  without myst-nb, so the notebook runs where myst-nb is not installed (a code
+  cell that imports myst_nb raises :class:`ConversionError`).
 
 No raw MyST survives: an unknown role or directive raises
 :class:`ConversionError`, and :data:`MYST_PATTERNS` is what the tests look for in
@@ -155,22 +157,10 @@ else:
     return nbformat.v4.new_code_cell(code, metadata={"tags": ["fotools-install"]})
 
 
-_GLUE_SHIM = '''\
-try:
-    from myst_nb import glue
-except ImportError:  # outside the book's build: the record myst-nb's glue() writes
-    def glue(name, variable, display=True):
-        from IPython.core.formatters import format_display_data
-        from IPython.display import display as _show
-        data, meta = format_display_data(variable)
-        prefix = "" if display else "application/papermill.record/"
-        _show({prefix + k: v for k, v in data.items()}, raw=True,
-              metadata={**meta, "scrapbook": {"name": name, "mime_prefix": prefix}})'''
-
-
 # ---- glue -------------------------------------------------------------------------------
 
 _RECORD_PREFIX = "application/papermill.record/"
+_MYST_NB_IMPORT = re.compile(r"^\s*(from\s+myst_nb[\s.]|import\s+myst_nb\b)", re.M)
 
 
 def glue_values(nb) -> dict[str, dict]:
@@ -333,7 +323,11 @@ class _Converter:
         return cells
 
     def code_cell(self, cell, *, keep_outputs: bool) -> list:
-        new = nbformat.v4.new_code_cell(_code_source(cell.source))
+        if _MYST_NB_IMPORT.search(cell.source):
+            raise ConversionError(f"{self.links.docname}: a code cell imports myst_nb, which a "
+                                  "downloaded notebook does not have; glue with "
+                                  "fotools.book.glue")
+        new = nbformat.v4.new_code_cell(cell.source)
         tags = list(cell.metadata.get("tags", []))
         new.metadata = {k: copy.deepcopy(v) for k, v in cell.metadata.items()
                         if k not in ("execution",)}
@@ -603,10 +597,6 @@ class _Converter:
         if t is None:
             raise ConversionError(f"{self.links.docname}: unknown equation label {label!r}")
         return t.number
-
-
-def _code_source(source: str) -> str:
-    return re.sub(r"^from myst_nb import glue$", _GLUE_SHIM, source, flags=re.M)
 
 
 def _details(summary: str, body: str) -> str:
