@@ -24,10 +24,6 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTERS = sorted((ROOT / "book").glob("*.md"))
 MAX_ROLES_PER_PARAGRAPH = 8
-#: Chapters whose densest paragraph still holds more roles (issue 16, not yet thinned):
-#: the ceiling each may not exceed; lower it as the paragraphs are rewritten.
-DENSE_PARAGRAPH_DEBT = {"alternatives.md": 11, "carlson.md": 10, "comparison.md": 15,
-                        "dc_motor.md": 19, "ledger.md": 11, "single_stage.md": 14}
 
 _ROLE = re.compile(r"\{[\w:.+-]+\}`[^`]*`")
 _GLUE_ROLE = re.compile(r"\{glue(?::\w*)?\}`[^`]*`")
@@ -176,14 +172,11 @@ def test_caption_measures_are_glued(chapter):
 
 def test_paragraphs_are_not_walls_of_numbers(chapter):
     name, text = chapter
-    ceiling = DENSE_PARAGRAPH_DEBT.get(name, MAX_ROLES_PER_PARAGRAPH)
+    ceiling = MAX_ROLES_PER_PARAGRAPH
     densest = max((len(_GLUE_ROLE.findall(p)), line) for line, p in markdown_paragraphs(text))
     assert densest[0] <= ceiling, \
         f"{name}:{densest[1]}: {densest[0]} glued numbers in one paragraph (at most " \
         f"{ceiling}); keep those that carry a claim, or make a table"
-    if name in DENSE_PARAGRAPH_DEBT:  # the debt only goes down
-        assert densest[0] == ceiling, f"{name}: densest paragraph now {densest[0]} roles; " \
-            "lower DENSE_PARAGRAPH_DEBT to it"
 
 
 def test_the_parsers_see_what_they_check():
