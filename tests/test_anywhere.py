@@ -230,6 +230,13 @@ def test_pyproject_declares_what_fotools_imports():
             elif isinstance(node, ast.ImportFrom) and node.level == 0:
                 imported.add(node.module.split(".")[0])
     third_party = imported - set(sys.stdlib_module_names) - {"fotools", "__future__"}
+    # fotools.book.glue imports IPython inside the function, which runs in a kernel (and so
+    # with IPython); no module imports it at import time
+    for path in (ROOT / "src" / "fotools").rglob("*.py"):
+        top = [n for n in ast.parse(path.read_text()).body
+               if isinstance(n, (ast.Import, ast.ImportFrom))]
+        assert not any("IPython" in ast.unparse(n) for n in top), path
+    third_party -= {"IPython"}
     widget_only = {"anywidget", "traitlets", "comm", "ipywidgets"}
     assert third_party - widget_only <= declared, third_party - widget_only - declared
     assert third_party & widget_only <= extra

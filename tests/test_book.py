@@ -50,3 +50,22 @@ def test_sphinx_executed_no_chapter_itself(built_site):
     log = (html.parent / "sphinx.log").read_text()  # the full log is kept
     assert "Running Sphinx" in log
     assert "Executing notebook" not in log, "myst-nb missed the cache and executed a chapter"
+
+
+def test_every_glued_value_is_stated_on_its_page(site_html):
+    """Glue only what the text uses (issue 16): every key a chapter's cells glue (the
+    build's ``<page>.glue.json``) is read by a glue role of that chapter."""
+    import json
+
+    root = site_html.parents[1]
+    folder = site_html.parent / "jupyter_execute"
+    pages = sorted(folder.rglob("*.glue.json"))
+    assert len(pages) >= 10, "the build wrote no glue data"
+    unused = {}
+    for path in pages:
+        docname = path.relative_to(folder).as_posix().removesuffix(".glue.json")
+        text = (root / f"{docname}.md").read_text()
+        roles = set(re.findall(r"\{glue(?::\w*)?\}`([^`:]+)", text))
+        if extra := sorted(set(json.loads(path.read_text())) - roles):
+            unused[docname] = extra
+    assert not unused, f"glued but never stated: {unused}"
