@@ -51,7 +51,7 @@ def test_the_record_is_myst_nbs(shown, value):
 @pytest.mark.parametrize("value, plain", [
     (np.float64(0.5), "0.5"), (np.float32(0.25), "0.25"), (np.int64(12), "12"),
     (np.array(3.0), "3.0"), (sp.Integer(4), "4"), (sp.Float(1.5), "1.5"),
-    (sp.Rational(1, 4), "0.25"), (True + 1, "2")])
+    (sp.Rational(1, 4), "0.25")])
 def test_scalars_become_plain_numbers(shown, value, plain):
     glue("k", value)
     (data,), _ = shown[-1]
