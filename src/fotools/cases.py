@@ -180,13 +180,17 @@ class LoopCase:
 
     @functools.cached_property
     def spread_paper(self) -> OvershootSpread:
-        return overshoot_spread(self.model, self.gain * np.array(PAPER_GAINS), delay=self.delay,
-                                t_final=self.t_final, warn=False)  # see .stable
+        return self.spread(PAPER_GAINS)
 
     @functools.cached_property
     def spread_wide(self) -> OvershootSpread:
-        return overshoot_spread(self.model, self.gain * np.array(WIDE_GAINS), delay=self.delay,
-                                t_final=self.t_final, warn=False)
+        return self.spread(WIDE_GAINS)
+
+    def spread(self, multipliers) -> OvershootSpread:
+        """Overshoot spread of ``model`` (exact delay) over ``gain`` times ``multipliers``,
+        on the case's horizon (``spread_paper`` and ``spread_wide`` keep theirs)."""
+        return overshoot_spread(self.model, self.gain * np.asarray(multipliers, dtype=float),
+                                delay=self.delay, t_final=self.t_final, warn=False)  # .stable
 
     def steps(self, multipliers=PAPER_GAINS):
         """Step responses of ``model`` (exact delay) at ``gain`` times ``multipliers``.
