@@ -145,12 +145,10 @@ test("explorer compute() functions follow the state", () => {
   }
 });
 
-test("clamp: values outside the bounds are clamped with a message", () => {
-  assert.deepEqual(fm.clamp(0.5, 0, 1, "q"), { value: 0.5, message: "" });
-  const hi = fm.clamp(2, 0, 1, "q");
-  assert.equal(hi.value, 1);
-  assert.match(hi.message, /clamped/);
-  assert.equal(fm.clamp(NaN, 0, 1, "a").value, 0);
+test("deg: radians to degrees", () => {
+  assert.equal(fm.deg(Math.PI), 180);
+  assert.equal(fm.deg(-Math.PI / 2), -90);
+  assert.equal(fm.deg(Math.atan(1)), 45);
 });
 
 test("Carlson band: none where even 1 rad/s misses the tolerance (first order, q = 1/2)", () => {

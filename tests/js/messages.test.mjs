@@ -3,7 +3,6 @@
 // Run: node --test tests/js/messages.test.mjs
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import * as fm from "../../src/fotools/widgets/fomath.js";
 import * as ui from "../../src/fotools/widgets/ui.js";
 
 class FakeNode {
@@ -24,8 +23,8 @@ globalThis.document = {
 
 function makeSlider(onChange = () => {}) {
   const root = new FakeNode("div");
-  const line = ui.messageLine(root);
-  const say = (t) => { line.textContent = t; };
+  const say = ui.messages(root, { get: () => "", on: () => {} });
+  const line = root.children[0];
   const s = ui.slider(root, { name: "q", label: "q", min: 0.01, max: 0.99, step: 0.01, value: 0.5 },
     onChange, say);
   return { s, line };
@@ -62,8 +61,27 @@ test("a message set by onChange itself survives (it is set after the clearing)",
   assert.equal(line.textContent, "q = 0.01 is too close to 0");
 });
 
-test("fomath.clamp rounds the values it reports", () => {
-  assert.equal(fm.clamp(0.00007438158792232628, 0.01, 1, "q").message,
+test("clamp (the slider's number box uses it) rounds the values it reports", () => {
+  assert.equal(ui.clamp(0.00007438158792232628, 0.01, 1, "q").message,
     "q = 0.00007438 is below 0.01; clamped to 0.01");
-  assert.equal(fm.clamp(2 / 3 + 1, 0, 1, "a").message, "a = 1.667 is above 1; clamped to 1");
+  assert.deepEqual(ui.clamp(2 / 3 + 1, 0, 1, "a"), { value: 1, message: "a = 1.667 is above 1; clamped to 1" });
+  assert.deepEqual(ui.clamp(NaN, 0.5, 1, "a"), { value: 0.5, message: "a must be a number; set to 0.5" });
+  assert.deepEqual(ui.clamp(0.5, 0, 1, "q"), { value: 0.5, message: "" });
+  assert.deepEqual(ui.clamp(0, 0, 1, "q"), { value: 0, message: "" });  // the bounds are inside
+});
+
+test("messages: the line shows the model's message from the start and follows it", () => {
+  const handlers = {};
+  const traits = { message: "K = 9 is above 2; clamped to 2" };
+  const model = { get: (k) => traits[k], on: (ev, f) => { handlers[ev] = f; } };
+  const root = new FakeNode("div");
+  const say = ui.messages(root, model);
+  const line = root.children[0];
+  assert.equal(line.attrs.role, "status");
+  assert.equal(line.textContent, "K = 9 is above 2; clamped to 2");
+  traits.message = "";
+  handlers["change:message"]();
+  assert.equal(line.textContent, "");
+  say("q = 0.01 is too close to 0");
+  assert.equal(line.textContent, "q = 0.01 is too close to 0");
 });

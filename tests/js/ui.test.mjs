@@ -1,23 +1,37 @@
 // Accessibility helpers of the explorers (src/fotools/widgets/ui.js, gain.js), against
-// WCAG 2.1's own definitions. Run: node --test tests/js/ui.test.mjs
+// WCAG 2.1's own definitions (its contrast formula is here: the page never needs it),
+// and the one plot builder, ui.makePlot. Run: node --test tests/js/ui.test.mjs
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import * as ui from "../../src/fotools/widgets/ui.js";
 import * as gain from "../../src/fotools/widgets/gain.js";
 
+/** WCAG 2.1 relative luminance of a #rrggbb colour. */
+function luminance(hex) {
+  const c = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16) / 255)
+    .map((v) => (v <= 0.04045 ? v / 12.92 : Math.pow((v + 0.055) / 1.055, 2.4)));
+  return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+}
+
+/** WCAG 2.1 contrast ratio of two #rrggbb colours (1 to 21). */
+function contrast(a, b) {
+  const [hi, lo] = [luminance(a), luminance(b)].sort((x, y) => y - x);
+  return (hi + 0.05) / (lo + 0.05);
+}
+
 test("contrast: WCAG 2.1 reference values", () => {
   // black on white is 21:1 by definition; #777777 on white is the textbook 4.48:1
-  assert.equal(ui.contrast("#000000", "#ffffff"), 21);
-  assert.ok(Math.abs(ui.contrast("#777777", "#ffffff") - 4.48) < 0.005);
+  assert.equal(contrast("#000000", "#ffffff"), 21);
+  assert.ok(Math.abs(contrast("#777777", "#ffffff") - 4.48) < 0.005);
   // the audit's failing legend colours (issue 17): 2.62:1 and 3.4:1 on white
-  assert.ok(Math.abs(ui.contrast("#77aa99", "#ffffff") - 2.62) < 0.01);
-  assert.ok(Math.abs(ui.contrast("#2ca02c", "#ffffff") - 3.4) < 0.05);
+  assert.ok(Math.abs(contrast("#77aa99", "#ffffff") - 2.62) < 0.01);
+  assert.ok(Math.abs(contrast("#2ca02c", "#ffffff") - 3.4) < 0.05);
 });
 
 test("every line colour reads as text (4.5:1) on every background; band edges as graphics (3:1)", () => {
   for (const bg of ui.BACKGROUNDS) {
-    for (const c of ui.COLORS) assert.ok(ui.contrast(c, bg) >= 4.5, `${c} on ${bg}: ${ui.contrast(c, bg)}`);
-    assert.ok(ui.contrast(ui.BAND_EDGE, bg) >= 3, `band edge on ${bg}`);
+    for (const c of ui.COLORS) assert.ok(contrast(c, bg) >= 4.5, `${c} on ${bg}: ${contrast(c, bg)}`);
+    assert.ok(contrast(ui.BAND_EDGE, bg) >= 3, `band edge on ${bg}`);
   }
 });
 
@@ -59,4 +73,119 @@ test("plotHorizon: 1.5 times the settling time (2 %), rounded up, at most the si
   const never = Array.from({ length: n + 1 }, (_, k) => Math.sin(k * dt));
   assert.equal(gain.plotHorizon([y, never], dt, n * dt), n * dt);
   assert.equal(gain.plotHorizon([null], dt, 7), 7);
+});
+
+// ---- the one plot builder, against a minimal stand-in for the DOM ---------------------
+
+class FakeNode {
+  constructor(tag) {
+    Object.assign(this, { tag, children: [], attrs: {}, style: {}, textContent: "" });
+  }
+  setAttribute(k, v) { this.attrs[k] = String(v); }
+  getAttribute(k) { return k in this.attrs ? this.attrs[k] : null; }
+  appendChild(c) { this.children.push(c); return c; }
+  append(...cs) { this.children.push(...cs); }
+  replaceChildren() { this.children = []; }
+}
+globalThis.document = { createElementNS: (_ns, tag) => new FakeNode(tag), createElement: (tag) => new FakeNode(tag) };
+const all = (node) => [node, ...node.children.flatMap(all)];
+const layer = (svg, name) => svg.children.find((c) => c.attrs.class === `fo-${name}`);
+const texts = (node) => node.children.filter((c) => c.tag === "text");
+
+test("niceAbove: the smallest nice number at or above v", () => {
+  assert.equal(ui.niceAbove(0.3), 0.5);
+  assert.equal(ui.niceAbove(5), 5);
+  assert.equal(ui.niceAbove(5.87, [1, 2, 2.5, 5, 10]), 10);
+  assert.equal(ui.niceAbove(2.2, [1, 2, 2.5, 5, 10]), 2.5);
+  assert.equal(ui.niceAbove(0.0031), 0.005);
+});
+
+test("makePlot on a linear time axis: the shown range fills the axes, fixed y-limits", () => {
+  const parent = new FakeNode("div");
+  parent.clientWidth = 900;  // wider than the plot: drawn at its natural 560
+  const dt = 0.01;
+  const t = Array.from({ length: 3001 }, (_, k) => k * dt);  // 30 s simulated, 10 s shown
+  const plot = ui.makePlot(parent, { x: t, xscale: "linear", xlim: [0, 10], ylim: [0, 1.5], height: 260,
+    cls: "fo-steps", xlabel: "t (s)", ylabel: "output y(t), unit step", label: "closed-loop step responses",
+    note: { cls: "fo-unstable-note", color: ui.COLORS[1] } });
+  const svg = plot.svg;
+  assert.equal(parent.children[0], svg);
+  assert.equal(svg.attrs.role, "img");
+  assert.equal(svg.attrs["aria-label"], "closed-loop step responses");
+  assert.equal(svg.attrs.viewBox, "0 0 560 260");
+  assert.match(svg.attrs.class, /\bfo-plot\b.*\bfo-steps\b/);
+  // axes: left edge at AXIS.left, right edge 12 in; plot height 260 - 10 - 36
+  const [L, R, T, B] = [ui.AXIS.left, 548, 10, 224];
+  const X = (v) => L + (v / 10) * (R - L);
+  const Y = (v) => T + ((1.5 - v) / 1.5) * (B - T);
+  const axes = layer(svg, "axes");
+  const xt = texts(axes).filter((e) => e.attrs.y === String(B + 14));
+  assert.deepEqual(xt.map((e) => e.textContent), ["0", "2", "4", "6", "8", "10"]);
+  xt.forEach((e, i) => assert.ok(Math.abs(+e.attrs.x - X(2 * i)) < 1e-9, e.textContent));
+  assert.deepEqual(texts(axes).filter((e) => !xt.includes(e)).map((e) => [e.textContent, e.attrs.class]),
+    [["t (s)", undefined], ["output y(t), unit step", "fo-ytitle"]]);
+  plot.draw({
+    series: [{ y: t.map((v) => 1 - Math.exp(-v)), color: ui.COLORS[0], key: "main-0", width: 2, opacity: 1 },
+      { y: null, color: ui.COLORS[2], key: "main-1" }, { y: t.map(() => 0.5), width: 1, opacity: 0.3 }],
+    hlines: [[1, "#666", "2 3"], [7, "#666"]], note: "unshaped: unstable at this gain, not drawn",
+  });
+  const grid = layer(svg, "grid");
+  const yt = texts(grid);
+  assert.deepEqual(yt.map((e) => e.textContent), ["0", "0.5", "1", "1.5"]);
+  assert.ok(yt.every((e) => e.attrs.class === "fo-ytick"));
+  yt.forEach((e) => assert.ok(Math.abs(+e.attrs.y - 4 - Y(+e.textContent)) < 1e-9));
+  // the reference line at y = 1 (the one at 7 lies outside the y-limits: not drawn)
+  const ref = grid.children.filter((e) => e.attrs["stroke-dasharray"]);
+  assert.equal(ref.length, 1);
+  assert.ok(Math.abs(+ref[0].attrs.y1 - Y(1)) < 1e-9 && ref[0].attrs.y1 === ref[0].attrs.y2);
+  assert.deepEqual([ref[0].attrs.x1, ref[0].attrs.x2], [String(L), String(R)]);
+  const [p0, p1, p2] = layer(svg, "lines").children;
+  assert.equal(p0.attrs.class, "fo-line fo-line-main-0");
+  assert.deepEqual([p0.attrs.stroke, p0.attrs["stroke-width"], p0.attrs.opacity], [ui.COLORS[0], "2", "1"]);
+  assert.ok(p0.attrs.d.startsWith(`M${L.toFixed(2)},${B.toFixed(2)}L`));
+  const at10 = `L${X(10).toFixed(2)},${Y(1 - Math.exp(-10)).toFixed(2)}`;  // t = 10 s, the right edge
+  assert.ok(p0.attrs.d.includes(at10), at10);
+  assert.equal(p0.attrs.d.split(/[ML]/).length - 1, 3001);  // every sample, the clip hides t > 10
+  assert.equal(p1.attrs.d, "");
+  assert.equal(p1.attrs.class, "fo-line fo-line-main-1");
+  assert.deepEqual([p2.attrs.class, p2.attrs["stroke-width"], p2.attrs.opacity], ["fo-line fo-line-2", "1", "0.3"]);
+  // lines and marks are clipped to the axes; the note sits in the top right corner
+  const clip = svg.children.find((c) => c.tag === "clipPath");
+  for (const name of ["lines", "marks"]) assert.equal(layer(svg, name).attrs["clip-path"], `url(#${clip.attrs.id})`);
+  const note = all(svg).find((e) => e.attrs.class === "fo-unstable-note");
+  assert.equal(note.textContent, "unshaped: unstable at this gain, not drawn");
+  assert.deepEqual([note.attrs.fill, note.attrs.x, note.attrs["text-anchor"]], [ui.COLORS[1], String(R - 6), "end"]);
+  plot.draw({ series: [] });
+  assert.equal(note.textContent, "");
+  assert.ok(layer(svg, "lines").children.every((p) => p.attrs.d === ""));
+});
+
+test("makePlot on a log axis: decade ticks, autoscaled y, the y label is the plot's name", () => {
+  const parent = new FakeNode("div");
+  parent.clientWidth = 900;
+  const w = [0.1, 0.3, 1, 3, 10];
+  const plot = ui.makePlot(parent, { x: w, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" });
+  assert.equal(plot.svg.attrs["aria-label"], "phase (deg)");
+  const xt = texts(layer(plot.svg, "axes")).filter((e) => e.attrs.y === String(220 - 36 + 14));
+  assert.deepEqual(xt.map((e) => e.textContent), ["1e-1", "1e0", "1e1"]);
+  assert.deepEqual(xt.map((e) => +e.attrs.x), [ui.AXIS.left, (ui.AXIS.left + 548) / 2, 548]);
+  assert.ok(!all(plot.svg).some((e) => e.attrs.class === "fo-unstable-note"));
+  plot.draw({ series: [{ y: [-10, -20, -45, -70, -80] }], vlines: [[1, "#555"], [100, "#555"]] });
+  const yt = texts(layer(plot.svg, "grid")).map((e) => +e.textContent);
+  assert.ok(yt[0] >= -80 - 0.06 * 70 && yt[yt.length - 1] <= -10 + 0.06 * 70);  // padded 6 %
+  const marks = layer(plot.svg, "marks").children;
+  assert.equal(marks.length, 1);  // the line at 100 rad/s is off the axis
+  assert.equal(+marks[0].attrs.x1, (ui.AXIS.left + 548) / 2);
+});
+
+test("kernelFor: the kernel's numbers only for the state they were computed for", () => {
+  const traits = { kernel: { state: { q: 0.5, n: 2 }, phase_at_1_deg: 45.2 } };
+  const model = { get: (k) => traits[k] };
+  assert.equal(ui.kernelFor(model, { q: 0.5, n: 2 }).phase_at_1_deg, 45.2);
+  assert.equal(ui.kernelFor(model, { q: 0.5, n: 3 }), null);
+  assert.equal(ui.kernelFor(model, { q: 0.5 }), null);
+  traits.kernel = {};
+  assert.equal(ui.kernelFor(model, { q: 0.5, n: 2 }), null);
+  traits.kernel = null;
+  assert.equal(ui.kernelFor(model, { q: 0.5, n: 2 }), null);
 });

@@ -19,12 +19,12 @@ export function compute(state) {
   const [sign, m, p] = state.grid[nearestFraction(state.grid, state.q)];
   const q = (sign * m) / p;
   const n = state.n;
-  const omega = fm.logspace(state.omega_range[0], state.omega_range[1], state.n_freq);
+  const omega = fm.logspace(...state.omega_range, state.n_freq);
   const phaseDeg = new Float64Array(omega.length);
   const magDb = new Float64Array(omega.length);
   omega.forEach((w, i) => {
     const r = fm.carlsonAt(m, p, n, w, sign);
-    phaseDeg[i] = (r.phaseRad * 180) / Math.PI;
+    phaseDeg[i] = fm.deg(r.phaseRad);
     magDb[i] = 20 * Math.log10(r.mag);
   });
   const exactPhase = q * 90;
@@ -35,7 +35,7 @@ export function compute(state) {
     q, m, p, sign, n, omega, phaseDeg, magDb, exactPhase, exactMag, band,
     alpha: fm.alphaFromQ(q),
     order: fm.carlsonOrder(m, p, n),
-    phaseAt1Deg: (at1.phaseRad * 180) / Math.PI,
+    phaseAt1Deg: fm.deg(at1.phaseRad),
     bandDecades: Math.log10(band[1] / band[0]),
   };
 }
@@ -47,8 +47,7 @@ function render({ model, el }) {
     grid, q: model.get("q"), n: model.get("n"), omega_range: model.get("omega_range"),
     n_freq: model.get("n_freq"), tol_deg: model.get("tol_deg"),
   });
-  const msg = ui.messageLine(root);
-  const say = (t) => { msg.textContent = t; };
+  const say = ui.messages(root, model);
   const qs = grid.map((g) => (g[0] * g[1]) / g[2]);
   const qSlider = ui.slider(root, {
     name: "q", label: "q = m/p", min: qs[0], max: qs[qs.length - 1], step: 1, value: model.get("q"),
@@ -75,14 +74,7 @@ function render({ model, el }) {
     model.save_changes();
   }, say);
   const out = ui.readout(root);
-  const phasePlot = ui.makePlot(root, {
-    x: fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq")),
-    xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase",
-  });
-  const magPlot = ui.makePlot(root, {
-    x: fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq")),
-    xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180,
-  });
+  const [phasePlot, magPlot] = ui.bodePlots(root, fm.logspace(...model.get("omega_range"), model.get("n_freq")));
   ui.legend(root, [["Carlson, n steps", ui.COLORS[0]], ["exact s^q", ui.COLORS[1], true],
     [`band: phase error < tol`, ui.BAND_EDGE]]);
 
@@ -92,9 +84,10 @@ function render({ model, el }) {
     qSlider.set(r.q, `m = ${r.sign * r.m}, p = ${r.p}`);
     nSlider.set(r.n);
     const bands = [[r.band[0], r.band[1], "#bdd"]];
+    const [lo, hi] = fm.validBand(r.q);
     phasePlot.draw({
       series: [{ y: r.phaseDeg }, { y: Array.from(r.omega, () => r.exactPhase), dash: "6 4" }],
-      bands, vlines: [[Math.min(r.alpha, 1 / r.alpha), "#666"], [Math.max(r.alpha, 1 / r.alpha), "#666"]],
+      bands, vlines: [[lo, "#666"], [hi, "#666"]],
     });
     magPlot.draw({ series: [{ y: r.magDb }, { y: r.exactMag, dash: "6 4" }], bands });
     const rows = {
@@ -104,20 +97,16 @@ function render({ model, el }) {
       band: [`band |phase error| < ${model.get("tol_deg")} deg (rad/s)`, Number.isFinite(r.band[0])
         ? `[${ui.fmt(r.band[0])}, ${ui.fmt(r.band[1])}], ${ui.fmt(r.bandDecades, 3)} decades`
         : "none: the error exceeds the tolerance even at 1 rad/s"],
-      firstorder: ["first-order band [alpha, 1/alpha] (dashed)", `[${ui.fmt(Math.min(r.alpha, 1 / r.alpha))}, ${ui.fmt(Math.max(r.alpha, 1 / r.alpha))}]`],
+      firstorder: ["first-order band [alpha, 1/alpha] (dashed)", `[${ui.fmt(lo)}, ${ui.fmt(hi)}]`],
     };
-    const k = model.get("kernel") || {};
-    if (ui.same(k.state, { q: r.q, n: r.n }) && Number.isFinite(k.phase_at_1_deg)) {
+    const k = ui.kernelFor(model, { q: r.q, n: r.n });
+    if (k && Number.isFinite(k.phase_at_1_deg)) {
       rows.kernel = ["fotools (kernel) phase at 1 rad/s", ui.fmt(k.phase_at_1_deg, 6)];
     }
     out.set(rows);
     root.dataset.updateMs = String(performance.now() - t0);
   }
-  model.on("change:q", redraw);
-  model.on("change:n", redraw);
-  model.on("change:kernel", redraw);
-  model.on("change:message", () => say(model.get("message")));
-  say(model.get("message"));
+  for (const name of ["q", "n", "kernel"]) model.on(`change:${name}`, redraw);
   redraw();
 }
 

@@ -29,6 +29,11 @@ export function validBand(q) {
   return [Math.min(a, 1 / a), Math.max(a, 1 / a)];
 }
 
+/** Radians to degrees. */
+export function deg(rad) {
+  return (rad * 180) / Math.PI;
+}
+
 // ---- complex arithmetic ---------------------------------------------------
 
 export function cmul(a, b) {
@@ -226,7 +231,7 @@ export function loopBode(loop, omega) {
   const phaseDeg = new Float64Array(n);
   for (let i = 0; i < n; i++) {
     magDb[i] = 20 * Math.log10(cabs(loopAt(loop, omega[i])));
-    phaseDeg[i] = (loopPhase(loop, omega[i]) * 180) / Math.PI;
+    phaseDeg[i] = deg(loopPhase(loop, omega[i]));
   }
   return { magDb, phaseDeg };
 }
@@ -263,12 +268,12 @@ export function gainCrossover(loop, omega) {
 
 /** Phase margin in degrees at the crossover wgc: 180 + phase. */
 export function phaseMarginDeg(loop, wgc) {
-  return 180 + (loopPhase(loop, wgc) * 180) / Math.PI;
+  return 180 + deg(loopPhase(loop, wgc));
 }
 
 /** Phase slope at w in degrees per decade (Im d ln L/d ln w, scaled). */
 export function phaseSlopeDegPerDecade(loop, w) {
-  return ((loopLogDerivative(loop, w)[1] * 180) / Math.PI) * Math.LN10;
+  return deg(loopLogDerivative(loop, w)[1]) * Math.LN10;
 }
 
 /**
@@ -403,13 +408,4 @@ export function logspace(lo, hi, n) {
   const b = Math.log10(hi);
   for (let i = 0; i < n; i++) out[i] = Math.pow(10, a + ((b - a) * i) / (n - 1));
   return out;
-}
-
-/** Clamp x into [lo, hi]; returns {value, message} (message empty if x was inside). */
-export function clamp(x, lo, hi, name) {
-  const r = (v) => String(+v.toPrecision(4)); // 4 significant digits in the message
-  if (!Number.isFinite(x)) return { value: lo, message: `${name} must be a number; set to ${r(lo)}` };
-  if (x < lo) return { value: lo, message: `${name} = ${r(x)} is below ${r(lo)}; clamped to ${r(lo)}` };
-  if (x > hi) return { value: hi, message: `${name} = ${r(x)} is above ${r(hi)}; clamped to ${r(hi)}` };
-  return { value: x, message: "" };
 }

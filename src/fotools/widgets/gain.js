@@ -4,9 +4,10 @@
 // traces at the ends of the range, and the overshoot of each loop.
 //
 // This module is the widget and its drawing. The responses come from simulate.js
-// (fotools.closed_loop_step, line for line), which builds on linalg.js; the SVG
-// element, tick and path helpers are ui.js's. Stability comes from Python (the
-// same test as closed_loop_step), as the intervals of stable K/K_n.
+// (fotools.closed_loop_step, line for line), which builds on linalg.js; the step
+// plot is ui.js's makePlot on a linear time axis, as every explorer's plot is.
+// Stability comes from Python (the same test as closed_loop_step), as the
+// intervals of stable K/K_n.
 import * as ui from "./ui.js";
 import { compute, prepare } from "./simulate.js";
 
@@ -45,80 +46,7 @@ export function plotHorizon(ys, dt, tEnd, tol = 0.02) {
     last = Math.max(last, k * dt);
   }
   if (!(last > 0)) return tEnd;
-  const want = 1.5 * last;
-  const mag = Math.pow(10, Math.floor(Math.log10(want)));
-  const nice = [1, 2, 2.5, 5, 10].map((f) => f * mag).find((v) => v >= want);
-  return Math.min(nice, tEnd);
-}
-
-/** A linear time plot with fixed limits; draw(series) with {y, color, width, opacity, key}. */
-function timePlot(parent, { tEnd, tShow = tEnd, ylim, width = 560, height = 260 }) {
-  width = ui.fitWidth(parent, width);
-  const m = { l: 52, r: 12, t: 10, b: 34 };
-  const svg = ui.svgEl("svg", { viewBox: `0 0 ${width} ${height}`, width: "100%", class: "fo-plot fo-steps",
-    role: "img", "aria-label": "closed-loop step responses", preserveAspectRatio: "xMidYMid meet" });
-  svg.style.maxWidth = `${width}px`;
-  svg.style.display = "block";
-  parent.appendChild(svg);
-  const sx = (t) => m.l + (t / tShow) * (width - m.l - m.r);
-  const sy = (v) => m.t + ((ylim[1] - Math.min(Math.max(v, ylim[0] - 1), ylim[1] + 1)) / (ylim[1] - ylim[0]))
-    * (height - m.t - m.b);
-  const clipId = `fo-clip-${Math.random().toString(36).slice(2)}`;
-  const clip = ui.svgEl("clipPath", { id: clipId });
-  clip.appendChild(ui.svgEl("rect", { x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b }));
-  svg.appendChild(clip);
-  for (const v of ui.linTicks(0, tShow)) {
-    svg.appendChild(ui.svgEl("line", { x1: sx(v), x2: sx(v), y1: m.t, y2: height - m.b, stroke: "#eee" }));
-    const tx = ui.svgEl("text", { x: sx(v), y: height - m.b + 14, "text-anchor": "middle", "font-size": 11 });
-    tx.textContent = String(v);
-    svg.appendChild(tx);
-  }
-  for (const v of ui.linTicks(ylim[0], ylim[1])) {
-    svg.appendChild(ui.svgEl("line", { x1: m.l, x2: width - m.r, y1: sy(v), y2: sy(v), stroke: "#eee" }));
-    const tx = ui.svgEl("text", { x: m.l - 4, y: sy(v) + 4, "text-anchor": "end", "font-size": 11 });
-    tx.textContent = String(v);
-    svg.appendChild(tx);
-  }
-  svg.appendChild(ui.svgEl("line", { x1: m.l, x2: width - m.r, y1: sy(1), y2: sy(1), stroke: "#666", "stroke-dasharray": "2 3" }));
-  const xl = ui.svgEl("text", { x: (m.l + width - m.r) / 2, y: height - 4, "text-anchor": "middle", "font-size": 12 });
-  xl.textContent = "t (s)";
-  svg.appendChild(xl);
-  const yMid = (m.t + height - m.b) / 2;
-  const yl = ui.svgEl("text", { x: 12, y: yMid, "text-anchor": "middle", "font-size": 12, "dominant-baseline": "central",
-    transform: `rotate(-90 12 ${yMid})`, class: "fo-ytitle" });
-  yl.textContent = "output y(t), unit step";
-  svg.appendChild(yl);
-  svg.appendChild(ui.svgEl("rect", { x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b,
-    fill: "none", stroke: "#666" }));
-  const lines = ui.svgEl("g", { "clip-path": `url(#${clipId})` });
-  svg.appendChild(lines);
-  const note = ui.svgEl("text", { x: width - m.r - 6, y: m.t + 16, "text-anchor": "end", "font-size": 12, fill: UNSTABLE,
-    class: "fo-unstable-note" });
-  svg.appendChild(note);
-  const paths = {};
-  const grids = {};
-  const times = (n) => {  // t_k = k tEnd/(n - 1), the simulation's sample times
-    if (!grids[n]) grids[n] = Array.from({ length: n }, (_, k) => k * (tEnd / (n - 1)));
-    return grids[n];
-  };
-  function path(key) {
-    if (!paths[key]) {
-      paths[key] = ui.svgEl("path", { fill: "none", class: `fo-line fo-line-${key}` });
-      lines.appendChild(paths[key]);
-    }
-    return paths[key];
-  }
-  function draw(series, noteText = "") {
-    for (const s of series) {
-      const p = path(s.key);
-      p.setAttribute("d", s.y ? ui.pathData(times(s.y.length), s.y, sx, sy) : "");
-      p.setAttribute("stroke", s.color);
-      p.setAttribute("stroke-width", s.width || 2);
-      p.setAttribute("opacity", s.opacity || 1);
-    }
-    note.textContent = noteText;
-  }
-  return { svg, draw };
+  return Math.min(ui.niceAbove(1.5 * last, [1, 2, 2.5, 5, 10]), tEnd);
 }
 
 /** A strip under the slider, on a log axis of K/K_n: each loop's stable gains in its
@@ -127,10 +55,8 @@ function stabilityStrip(parent, loops, lo, hi) {
   const width = ui.fitWidth(parent, 560);
   const rows = 10 * loops.length;
   // room under the tick labels for the descender of "K_n"
-  const svg = ui.svgEl("svg", { viewBox: `0 0 ${width} ${rows + 20}`, width: "100%", role: "img",
-    class: "fo-stability", "aria-label": "gains at which each loop is stable" });
-  svg.style.maxWidth = `${width}px`;
-  svg.style.display = "block";
+  const svg = ui.svgBox(parent, width, rows + 20, { role: "img", class: "fo-stability",
+    "aria-label": "gains at which each loop is stable" });
   const sx = (r) => 12 + ((Math.log(r) - Math.log(lo)) / (Math.log(hi) - Math.log(lo))) * (width - 24);
   loops.forEach((loop, i) => {
     const y = 2 + 10 * i;
@@ -140,27 +66,23 @@ function stabilityStrip(parent, loops, lo, hi) {
     }
   });
   for (const [r, anchor] of [[lo, "start"], [1, "middle"], [hi, "end"]]) {
-    const t = ui.svgEl("text", { x: sx(r), y: rows + 14, "text-anchor": anchor, "font-size": 11 });
-    t.textContent = `${r} K_n`;
-    svg.appendChild(t);
+    svg.appendChild(ui.svgEl("text", { x: sx(r), y: rows + 14, "text-anchor": anchor, "font-size": ui.AXIS.tickFont }, `${r} K_n`));
   }
   const mark = ui.svgEl("line", { y1: 0, y2: rows + 2, stroke: "#000", "stroke-width": 2, class: "fo-gain-mark" });
   svg.appendChild(mark);
-  parent.appendChild(svg);
   return { svg, mark: (rel) => { mark.setAttribute("x1", sx(rel)); mark.setAttribute("x2", sx(rel)); } };
 }
 
 function render({ model, el }) {
   const root = ui.frame(el, "Loop gain: step responses of the unshaped and the shaped loop");
   const lim = model.get("limits");
-  const msg = ui.messageLine(root);
-  const say = (text) => { msg.textContent = text; };
+  const say = ui.messages(root, model);
   const sim = { dt: model.get("dt"), n_steps: model.get("n_steps"), delay_steps: model.get("delay_steps") };
   const loops = model.get("loops").map(prepare);
   const tEnd = sim.n_steps * sim.dt;
   const KS = ui.slider(root, {
     name: "K", label: "gain K/K_n", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
-    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x), text: (v) => `${ui.fmt(v)} times K_n`,
+    ...ui.LOG, text: (v) => `${ui.fmt(v)} times K_n`,
   }, (v) => { model.set("K", v); model.save_changes(); }, say);
   const strip = stabilityStrip(root, loops, lim.K_min, lim.K_max);
   ui.legend(root, [...loops.map((l, i) => [`stable gains, ${l.label}`, LOOP_COLORS[i]]),
@@ -177,7 +99,12 @@ function render({ model, el }) {
   // the time axis fits the responses (the simulation runs longer, for the overshoot)
   const tShow = plotHorizon([...ends, compute(sim, loops, 1)].flatMap((e) => e.map((r) => (r.stable ? r.y : null))),
     sim.dt, tEnd);
-  const plot = timePlot(root, { tEnd, tShow, ylim: [0, top] });
+  const plot = ui.makePlot(root, {
+    x: Array.from({ length: sim.n_steps + 1 }, (_, k) => k * (tEnd / sim.n_steps)),  // the sample times
+    xscale: "linear", xlim: [0, tShow], ylim: [0, top], height: 260, cls: "fo-steps",
+    xlabel: "t (s)", ylabel: "output y(t), unit step", label: "closed-loop step responses",
+    note: { cls: "fo-unstable-note", color: UNSTABLE },
+  });
   root.dataset.tShow = String(tShow);
   const endNote = (i) => {  // e.g. "faint: 0.5 K_n; unstable at 2 K_n, not drawn"
     const rs = [lim.K_min, lim.K_max];
@@ -201,9 +128,10 @@ function render({ model, el }) {
     loops.forEach((l, i) => {
       ends.forEach((e, j) => series.push({ key: `end${j}-${i}`, y: e[i].y, color: LOOP_COLORS[i], width: 1, opacity: 0.3 }));
     });
-    loops.forEach((l, i) => series.push({ key: `main-${i}`, y: res[i].y, color: LOOP_COLORS[i], width: 2 }));
+    loops.forEach((l, i) => series.push({ key: `main-${i}`, y: res[i].y, color: LOOP_COLORS[i], width: 2, opacity: 1 }));
     const unstable = loops.filter((l, i) => !res[i].stable).map((l) => l.label);
-    plot.draw(series, unstable.length ? `${unstable.join(", ")}: unstable at this gain, not drawn` : "");
+    plot.draw({ series, hlines: [[1, "#666", "2 3"]],
+      note: unstable.length ? `${unstable.join(", ")}: unstable at this gain, not drawn` : "" });
     const rows = {};
     loops.forEach((l, i) => {
       rows[`os${i}`] = [`overshoot, ${l.label}, at K = ${ui.fmt(rel, 4)} K_n`,
@@ -218,8 +146,8 @@ function render({ model, el }) {
     });
     rows.model = ["model", `${model.get("shaper")}; step ${ui.fmt(sim.dt, 4)} s, ${sim.n_steps} steps`
       + (sim.delay_steps ? `; dead time ${sim.delay_steps} steps, exact` : "; no dead time")];
-    const k = model.get("kernel") || {};
-    if (k.state && k.state.K === rel && Array.isArray(k.overshoot_pct)) {
+    const k = ui.kernelFor(model, { K: rel });
+    if (k && Array.isArray(k.overshoot_pct)) {
       rows.kernel = ["fotools (kernel) overshoot", k.overshoot_pct.map((v) => (v === null ? "unstable" : `${v.toFixed(2)} %`)).join(", ")];
     }
     out.set(rows);
@@ -228,8 +156,6 @@ function render({ model, el }) {
   }
   model.on("change:K", redraw);
   model.on("change:kernel", redraw);
-  model.on("change:message", () => say(model.get("message")));
-  say(model.get("message"));
   redraw();
 }
 

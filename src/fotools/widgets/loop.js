@@ -49,9 +49,8 @@ function stageLabel(st) {
 function render({ model, el }) {
   const root = ui.frame(el, "Open loop: plant x controller x phase shaper");
   const lim = model.get("limits");
-  const msg = ui.messageLine(root);
-  const say = (t) => { msg.textContent = t; };
-  const omega = fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq"));
+  const say = ui.messages(root, model);
+  const omega = fm.logspace(...model.get("omega_range"), model.get("n_freq"));
   const state = () => ({
     plant_num: model.get("plant_num"), plant_den: model.get("plant_den"),
     ctrl_num: model.get("ctrl_num"), ctrl_den: model.get("ctrl_den"),
@@ -68,7 +67,7 @@ function render({ model, el }) {
   }, (v) => { model.set("n_stages", Math.round(v)); model.save_changes(); }, say);
   const KS = ui.slider(root, {
     name: "K", label: "loop gain K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
-    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x), text: (v) => `K = ${ui.fmt(v)}`,
+    ...ui.LOG, text: (v) => `K = ${ui.fmt(v)}`,
   }, (v) => { model.set("K", v); model.save_changes(); }, say);
   const setStage = (i, key, v) => {
     const stages = model.get("stages").map((s) => ({ ...s }));
@@ -95,8 +94,7 @@ function render({ model, el }) {
     return { box, q, a };
   });
   const out = ui.readout(root);
-  const phasePlot = ui.makePlot(root, { x: omega, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" });
-  const magPlot = ui.makePlot(root, { x: omega, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 });
+  const [phasePlot, magPlot] = ui.bodePlots(root, omega);
   ui.legend(root, [["open loop K L(jw)", ui.COLORS[0]], ["gain crossover", "#555", true],
     [`flat band (phase within ±${model.get("tol_deg")} deg of its value at crossover)`, ui.BAND_EDGE]]);
 
@@ -125,16 +123,14 @@ function render({ model, el }) {
       band: [`flat band, phase within ±${st.tol_deg} deg (rad/s)`,
         `[${ui.fmt(r.band[0])}, ${ui.fmt(r.band[1])}], ${ui.fmt(r.bandDecades, 3)} decades`],
     };
-    const k = model.get("kernel") || {};
-    if (ui.same(k.state, { K: st.K, n_stages: st.n_stages, realisation: st.realisation, stages: st.stages }) && Number.isFinite(k.pm_deg)) {
+    const k = ui.kernelFor(model, { K: st.K, n_stages: st.n_stages, realisation: st.realisation, stages: st.stages });
+    if (k && Number.isFinite(k.pm_deg)) {
       rows.kernel = ["fotools (kernel) omega_gc, PM", `${ui.fmt(k.wgc, 6)}, ${ui.fmt(k.pm_deg, 6)}`];
     }
     out.set(rows);
     root.dataset.updateMs = String(performance.now() - t0);
   }
   for (const name of ["stages", "n_stages", "K", "realisation", "kernel"]) model.on(`change:${name}`, redraw);
-  model.on("change:message", () => say(model.get("message")));
-  say(model.get("message"));
   redraw();
 }
 

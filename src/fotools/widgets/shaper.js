@@ -26,18 +26,18 @@ function curvePeak(tf, omega, sign) {
 export function compute(state) {
   const { q, a, K, form } = state;
   const alpha = fm.alphaFromQ(q);
-  const omega = fm.logspace(state.omega_range[0], state.omega_range[1], state.n_freq);
+  const omega = fm.logspace(...state.omega_range, state.n_freq);
   const tf = form === "offset" ? fm.offsetShaperTf(alpha, a, K) : fm.shiftedShaperTf(alpha, a, K);
   const peak = form === "offset" ? fm.offsetPeak(alpha, a) : fm.shiftedPeak(alpha, a);
   const loop = fm.makeLoop(tf);
   const bode = fm.loopBode(loop, omega);
   const exact = (w) => (form === "offset" ? fm.offsetExactAt(q, a, K, w) : fm.fractionalAt(q, a, K, w));
-  const exactPhase = Array.from(omega, (w) => (fm.carg(exact(w)) * 180) / Math.PI);
+  const exactPhase = Array.from(omega, (w) => fm.deg(fm.carg(exact(w))));
   const exactMag = Array.from(omega, (w) => 20 * Math.log10(fm.cabs(exact(w))));
   return {
     q, a, K, form, alpha, omega, tf, ...bode, exactPhase, exactMag,
     peakOmega: peak.omega,
-    peakPhaseDeg: (peak.phaseRad * 180) / Math.PI,
+    peakPhaseDeg: fm.deg(peak.phaseRad),
     curve: curvePeak(tf, omega, Math.sign(q)),
   };
 }
@@ -45,8 +45,7 @@ export function compute(state) {
 function render({ model, el }) {
   const root = ui.frame(el, "Shifting the phase peak: K(s^q + a) and K(s + a)^q");
   const lim = model.get("limits");
-  const msg = ui.messageLine(root);
-  const say = (t) => { msg.textContent = t; };
+  const say = ui.messages(root, model);
   const form = ui.choice(root, {
     name: "form", label: "shaper", value: model.get("form"),
     options: [["offset", "K(s^q + a), paper's eq. 9"], ["shifted", "K(s + a)^q, paper's eq. 11"]],
@@ -72,19 +71,17 @@ function render({ model, el }) {
   const aMax = fm.alphaFromQ(-lim.q_max_abs);
   const alS = ui.slider(root, {
     name: "alpha", label: "alpha", min: aMin, max: aMax, step: 0.001, value: fm.alphaFromQ(model.get("q")),
-    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x), text: (v) => `alpha = ${ui.fmt(v)}`,
+    ...ui.LOG, text: (v) => `alpha = ${ui.fmt(v)}`,
   }, (v) => setQ(fm.qFromAlpha(v)), say);
   const aS = ui.slider(root, {
     name: "a", label: "a", min: 0, max: lim.a_max, step: 0.01, value: model.get("a"),
   }, (v) => { model.set("a", v); model.save_changes(); }, say);
   const KS = ui.slider(root, {
     name: "K", label: "K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
-    toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x), text: (v) => `K = ${ui.fmt(v)}`,
+    ...ui.LOG, text: (v) => `K = ${ui.fmt(v)}`,
   }, (v) => { model.set("K", v); model.save_changes(); }, say);
   const out = ui.readout(root);
-  const x = fm.logspace(model.get("omega_range")[0], model.get("omega_range")[1], model.get("n_freq"));
-  const phasePlot = ui.makePlot(root, { x, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" });
-  const magPlot = ui.makePlot(root, { x, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 });
+  const [phasePlot, magPlot] = ui.bodePlots(root, fm.logspace(...model.get("omega_range"), model.get("n_freq")));
   ui.legend(root, [["first-order realisation", ui.COLORS[0]], ["exact fractional form", ui.COLORS[1], true],
     ["closed-form peak", "#000"]]);
 
@@ -117,18 +114,16 @@ function render({ model, el }) {
       tf: ["realisation", `(${ui.fmt(r.tf.num[0])} s + ${ui.fmt(r.tf.num[1])}) / (${ui.fmt(r.tf.den[0])} s + ${ui.fmt(r.tf.den[1])})`],
       peak_omega: [`peak frequency omega_r (${eqs}, rad/s)`, ui.fmt(r.peakOmega, 6)],
       peak_phase: [`peak phase phi_m (${r.form === "offset" ? "paper's eq. 12, corrected" : "paper's eq. 12"}, deg)`, ui.fmt(r.peakPhaseDeg, 6)],
-      curve: ["peak of the drawn curve (rad/s, deg)", `${ui.fmt(r.curve.omega, 6)}, ${ui.fmt((r.curve.phaseRad * 180) / Math.PI, 6)}`],
+      curve: ["peak of the drawn curve (rad/s, deg)", `${ui.fmt(r.curve.omega, 6)}, ${ui.fmt(fm.deg(r.curve.phaseRad), 6)}`],
     };
-    const k = model.get("kernel") || {};
-    if (ui.same(k.state, { q: r.q, a: r.a, form: r.form }) && Number.isFinite(k.peak_omega)) {
+    const k = ui.kernelFor(model, { q: r.q, a: r.a, form: r.form });
+    if (k && Number.isFinite(k.peak_omega)) {
       rows.kernel = ["fotools (kernel) omega_r, phi_m", `${ui.fmt(k.peak_omega, 6)}, ${ui.fmt(k.peak_phase_deg, 6)}`];
     }
     out.set(rows);
     root.dataset.updateMs = String(performance.now() - t0);
   }
   for (const name of ["q", "a", "K", "form", "param", "kernel"]) model.on(`change:${name}`, redraw);
-  model.on("change:message", () => say(model.get("message")));
-  say(model.get("message"));
   redraw();
 }
 

@@ -19,31 +19,45 @@ export const BAND_EDGE = "#1d6b5a";
  * output has in the theme's dark mode. */
 export const BACKGROUNDS = ["#ffffff", "#ced6dd"];
 
-/** WCAG 2.1 relative luminance of a #rrggbb colour. */
-export function luminance(hex) {
-  const c = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16) / 255)
-    .map((v) => (v <= 0.04045 ? v / 12.92 : Math.pow((v + 0.055) / 1.055, 2.4)));
-  return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
-}
-
-/** WCAG 2.1 contrast ratio of two #rrggbb colours (1 to 21). */
-export function contrast(a, b) {
-  const [hi, lo] = [luminance(a), luminance(b)].sort((x, y) => y - x);
-  return (hi + 0.05) / (lo + 0.05);
-}
-
-/** An SVG element with the given attributes (the one SVG helper of every explorer). */
-export function svgEl(tag, attrs = {}) {
+/** An SVG element with the given attributes and text (the one SVG helper of every explorer). */
+export function svgEl(tag, attrs = {}, text = "") {
   const e = document.createElementNS(SVG, tag);
-  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
-  return e;
-}
-
-function el(tag, attrs = {}, text = "") {
-  const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
   if (text) e.textContent = text;
   return e;
+}
+
+/** An <svg> of width x height user units, appended to parent: as wide as its container
+ * and no wider than width (px), scaling with it. */
+export function svgBox(parent, width, height, attrs) {
+  const svg = svgEl("svg", { viewBox: `0 0 ${width} ${height}`, width: "100%", preserveAspectRatio: "xMidYMid meet",
+    ...attrs });
+  Object.assign(svg.style, { maxWidth: `${width}px`, display: "block" });
+  parent.appendChild(svg);
+  return svg;
+}
+
+/** An id unique on the page (clip paths, radio groups), beginning with prefix. */
+function uid(prefix) {
+  return `${prefix}-${Math.random().toString(36).slice(2)}`;
+}
+
+/** An HTML element with the given attributes, text and inline style. */
+function el(tag, attrs = {}, text = "", style = {}) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
+  if (text) e.textContent = text;
+  Object.assign(e.style, style);
+  return e;
+}
+
+/** Clamp x into [lo, hi]: {value, message}, the message naming the parameter, the bound
+ * and the value received (empty if x was inside). */
+export function clamp(x, lo, hi, name) {
+  if (!Number.isFinite(x)) return { value: lo, message: `${name} must be a number; set to ${short(lo)}` };
+  if (x < lo) return { value: lo, message: `${name} = ${short(x)} is below ${short(lo)}; clamped to ${short(lo)}` };
+  if (x > hi) return { value: hi, message: `${name} = ${short(x)} is above ${short(hi)}; clamped to ${short(hi)}` };
+  return { value: x, message: "" };
 }
 
 /** Format a number for the live readouts. */
@@ -75,12 +89,17 @@ export function tickLabel(t) {
   return String(+t.toPrecision(4));
 }
 
+/** The smallest "nice" number f 10^k >= v (v > 0), f one of factors. */
+export function niceAbove(v, factors = [1, 2, 5, 10]) {
+  const mag = Math.pow(10, Math.floor(Math.log10(v)));
+  return factors.map((f) => f * mag).find((s) => s >= v);
+}
+
 /** "Nice" ticks for a linear axis. */
 export function linTicks(lo, hi, count = 5) {
   const span = hi - lo || 1;
   const raw = span / count;
-  const mag = Math.pow(10, Math.floor(Math.log10(raw)));
-  const step = [1, 2, 5, 10].map((f) => f * mag).find((s) => s >= raw) || raw;
+  const step = niceAbove(raw) || raw;
   const out = [];
   for (let t = Math.ceil(lo / step) * step; t <= hi + 1e-9 * span; t += step) out.push(+t.toPrecision(12));
   return out;
@@ -102,63 +121,60 @@ export function pathData(x, y, sx, sy) {
 }
 
 /**
- * A log-x plot. plot.draw({series: [{y, color, dash, name}], bands: [[lo, hi, color]],
- * vlines: [[x, color]], points: [[x, y, color]], ylim}) redraws it.
+ * A plot of series over the abscissae x: a log axis of frequency (the default), or a
+ * linear one (xscale "linear", e.g. time), showing xlim (default: the ends of x).
+ * ylim fixes the y-limits (default: fitted to each draw's data); label is the plot's
+ * accessible name (default: ylabel); note: {cls, color} adds a status text in the top
+ * right corner of the axes. plot.draw({series: [{y, color, dash, width, opacity, key}],
+ * bands: [[lo, hi, color]], vlines: [[x, color]], hlines: [[y, color, dash]],
+ * points: [[x, y, color]], ylim, note}) redraws it; a series with y null is not drawn.
  */
-export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220, cls }) {
+export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220, cls, xscale = "log", xlim,
+  ylim: fixedYlim, label = ylabel, note }) {
   width = fitWidth(parent, width);
-  const m = { l: AXIS.left, r: 12, t: 10, b: 36 };
-  const svg = svgEl("svg", {
-    viewBox: `0 0 ${width} ${height}`,
-    width: "100%",
-    preserveAspectRatio: "xMidYMid meet",
-    class: `fo-plot ${cls || ""}`,
-    role: "img",
-    "aria-label": ylabel,
-  });
-  svg.style.maxWidth = `${width}px`;
-  svg.style.display = "block";
-  parent.appendChild(svg);
-  const lx0 = Math.log10(x[0]);
-  const lx1 = Math.log10(x[x.length - 1]);
-  const sx = (v) => m.l + ((Math.log10(v) - lx0) / (lx1 - lx0)) * (width - m.l - m.r);
-  const clipId = `fo-clip-${Math.random().toString(36).slice(2)}`;
-  const clip = svgEl("clipPath", { id: clipId });
-  clip.appendChild(svgEl("rect", { x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b }));
-  svg.appendChild(clip);
+  // the axes' edges: left, right, top, bottom
+  const [L, R, T, B] = [AXIS.left, width - 12, 10, height - 36];
+  const svg = svgBox(parent, width, height, { class: `fo-plot ${cls || ""}`, role: "img", "aria-label": label });
+  const log = xscale === "log";
+  const [x0, x1] = xlim || [x[0], x[x.length - 1]];
+  const fx = log ? Math.log10 : (v) => v;
+  const fx0 = fx(x0);
+  const fx1 = fx(x1);
+  const sx = (v) => L + ((fx(v) - fx0) / (fx1 - fx0)) * (R - L);
+  const area = { x: L, y: T, width: R - L, height: B - T };
+  const clipId = uid("fo-clip");
+  svg.appendChild(svgEl("clipPath", { id: clipId })).appendChild(svgEl("rect", area));
   const layers = {};
   for (const name of ["bands", "grid", "axes", "lines", "marks"]) {
-    layers[name] = svgEl("g", { class: `fo-${name}` });
+    layers[name] = svg.appendChild(svgEl("g", { class: `fo-${name}` }));
     if (name === "lines" || name === "marks") layers[name].setAttribute("clip-path", `url(#${clipId})`);
-    svg.appendChild(layers[name]);
   }
-  // static x grid: decades
-  for (let e = Math.ceil(lx0); e <= Math.floor(lx1); e++) {
-    const X = sx(Math.pow(10, e));
-    layers.axes.appendChild(svgEl("line", { x1: X, x2: X, y1: m.t, y2: height - m.b, stroke: "#ddd" }));
-    const t = svgEl("text", { x: X, y: height - m.b + 14, "text-anchor": "middle", "font-size": 11 });
-    t.textContent = `1e${e}`;
-    layers.axes.appendChild(t);
+  const add = (layer, tag, attrs, text) => layers[layer].appendChild(svgEl(tag, attrs, text));
+  // static x grid: decades (log), or nice ticks (linear)
+  const xticks = [];
+  if (log) for (let e = Math.ceil(fx0); e <= Math.floor(fx1); e++) xticks.push([Math.pow(10, e), `1e${e}`]);
+  else for (const v of linTicks(x0, x1)) xticks.push([v, tickLabel(v)]);
+  for (const [v, text] of xticks) {
+    add("axes", "line", { x1: sx(v), x2: sx(v), y1: T, y2: B, stroke: log ? "#ddd" : "#eee" });
+    add("axes", "text", { x: sx(v), y: B + 14, "text-anchor": "middle", "font-size": AXIS.tickFont }, text);
   }
-  const xl = svgEl("text", { x: (m.l + width - m.r) / 2, y: height - 4, "text-anchor": "middle", "font-size": 12 });
-  xl.textContent = xlabel;
-  const yl = svgEl("text", {
-    x: AXIS.titleX, y: (m.t + height - m.b) / 2, "text-anchor": "middle", "font-size": AXIS.titleFont,
-    "dominant-baseline": "central", class: "fo-ytitle",
-    transform: `rotate(-90 ${AXIS.titleX} ${(m.t + height - m.b) / 2})`,
-  });
-  yl.textContent = ylabel;
-  layers.axes.append(xl, yl, svgEl("rect", {
-    x: m.l, y: m.t, width: width - m.l - m.r, height: height - m.t - m.b, fill: "none", stroke: "#666",
-  }));
+  add("axes", "text", { x: (L + R) / 2, y: height - 4, "text-anchor": "middle", "font-size": AXIS.titleFont }, xlabel);
+  add("axes", "text", {
+    x: AXIS.titleX, y: (T + B) / 2, "text-anchor": "middle", "font-size": AXIS.titleFont,
+    "dominant-baseline": "central", class: "fo-ytitle", transform: `rotate(-90 ${AXIS.titleX} ${(T + B) / 2})`,
+  }, ylabel);
+  add("axes", "rect", { ...area, fill: "none", stroke: "#666" });
+  const noteText = note && svg.appendChild(svgEl("text", { x: R - 6, y: T + 16, "text-anchor": "end",
+    "font-size": AXIS.titleFont, fill: note.color, class: note.cls }));
   const paths = [];
+  const inX = (X) => Number.isFinite(X) && X >= x0 && X <= x1;
 
-  function draw({ series = [], bands = [], vlines = [], points = [], ylim }) {
+  function draw({ series = [], bands = [], vlines = [], hlines = [], points = [], ylim = fixedYlim, note: text = "" }) {
     let lo = Infinity;
     let hi = -Infinity;
     if (ylim) [lo, hi] = ylim;
     else {
-      for (const s of series) for (const v of s.y) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+      for (const s of series) if (s.y) for (const v of s.y) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
       if (!Number.isFinite(lo)) [lo, hi] = [-1, 1];
       const pad = 0.06 * (hi - lo || 1);
       lo -= pad;
@@ -166,55 +182,53 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
     }
     const span = hi - lo;
     // values far outside the axes are pinned just beyond them (the clip path hides them)
-    const sy = (v) => m.t + ((hi - Math.min(Math.max(v, lo - span), hi + span)) / span) * (height - m.t - m.b);
-    layers.grid.replaceChildren();
+    const sy = (v) => T + ((hi - Math.min(Math.max(v, lo - span), hi + span)) / span) * (B - T);
+    for (const name of ["grid", "bands", "marks"]) layers[name].replaceChildren();
     for (const t of linTicks(lo, hi)) {
-      const Y = sy(t);
-      layers.grid.appendChild(svgEl("line", { x1: m.l, x2: width - m.r, y1: Y, y2: Y, stroke: "#eee" }));
-      const lab = svgEl("text", { x: m.l - 4, y: Y + 4, "text-anchor": "end", "font-size": AXIS.tickFont, class: "fo-ytick" });
-      lab.textContent = tickLabel(t);
-      layers.grid.appendChild(lab);
+      add("grid", "line", { x1: L, x2: R, y1: sy(t), y2: sy(t), stroke: "#eee" });
+      add("grid", "text", { x: L - 4, y: sy(t) + 4, "text-anchor": "end", "font-size": AXIS.tickFont, class: "fo-ytick" },
+        tickLabel(t));
     }
-    layers.bands.replaceChildren();
-    for (const [a, b, color] of bands) {
-      if (!(Number.isFinite(a) && Number.isFinite(b))) continue;
-      const A = Math.max(sx(a), m.l);
-      const B = Math.min(sx(b), width - m.r);
-      if (B > A) {
-        layers.bands.appendChild(svgEl("rect", {
-          x: A, y: m.t, width: B - A, height: height - m.t - m.b, fill: color || "#cde", opacity: 0.5, class: "fo-band",
-        }));
-        for (const E of [A, B]) layers.bands.appendChild(svgEl("line", {
-          x1: E, x2: E, y1: m.t, y2: height - m.b, stroke: BAND_EDGE, "stroke-width": 1.5, class: "fo-band-edge",
-        }));
+    for (const [Y, color, dash] of hlines) {
+      if (Y >= lo && Y <= hi) {
+        add("grid", "line", { x1: L, x2: R, y1: sy(Y), y2: sy(Y), stroke: color || "#666", "stroke-dasharray": dash || "2 3" });
       }
     }
-    while (paths.length < series.length) {
-      const p = svgEl("path", { fill: "none", "stroke-width": 2 });
-      layers.lines.appendChild(p);
-      paths.push(p);
+    for (const [a, b, color] of bands) {
+      const A = Math.max(sx(a), L);
+      const E = Math.min(sx(b), R);
+      if (!(Number.isFinite(a) && Number.isFinite(b) && E > A)) continue;
+      add("bands", "rect", { x: A, y: T, width: E - A, height: B - T, fill: color || "#cde", opacity: 0.5, class: "fo-band" });
+      for (const X of [A, E]) {
+        add("bands", "line", { x1: X, x2: X, y1: T, y2: B, stroke: BAND_EDGE, "stroke-width": 1.5, class: "fo-band-edge" });
+      }
     }
+    while (paths.length < series.length) paths.push(add("lines", "path", { fill: "none", "stroke-width": 2 }));
     paths.forEach((p, i) => {
       const s = series[i];
       if (!s) return p.setAttribute("d", "");
-      p.setAttribute("d", pathData(x, s.y, sx, sy));
+      p.setAttribute("d", s.y ? pathData(x, s.y, sx, sy) : "");
       p.setAttribute("stroke", s.color || COLORS[i % COLORS.length]);
+      p.setAttribute("stroke-width", s.width || 2);
+      if (s.opacity !== undefined) p.setAttribute("opacity", s.opacity);
       p.setAttribute("stroke-dasharray", s.dash || "");
-      p.setAttribute("class", `fo-line fo-line-${i}`);
+      p.setAttribute("class", `fo-line fo-line-${s.key ?? i}`);
     });
-    layers.marks.replaceChildren();
     for (const [X, color] of vlines) {
-      if (!Number.isFinite(X) || X < x[0] || X > x[x.length - 1]) continue;
-      layers.marks.appendChild(svgEl("line", {
-        x1: sx(X), x2: sx(X), y1: m.t, y2: height - m.b, stroke: color || "#555", "stroke-dasharray": "3 3",
-      }));
+      if (inX(X)) add("marks", "line", { x1: sx(X), x2: sx(X), y1: T, y2: B, stroke: color || "#555", "stroke-dasharray": "3 3" });
     }
     for (const [X, Y, color] of points) {
-      if (!Number.isFinite(X) || !Number.isFinite(Y) || X < x[0] || X > x[x.length - 1]) continue;
-      layers.marks.appendChild(svgEl("circle", { cx: sx(X), cy: sy(Y), r: 4, fill: color || "#000" }));
+      if (inX(X) && Number.isFinite(Y)) add("marks", "circle", { cx: sx(X), cy: sy(Y), r: 4, fill: color || "#000" });
     }
+    if (noteText) noteText.textContent = text;
   }
   return { svg, draw };
+}
+
+/** The phase and magnitude plots of a Bode diagram over the frequencies x (rad/s). */
+export function bodePlots(parent, x) {
+  return [makePlot(parent, { x, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" }),
+    makePlot(parent, { x, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 })];
 }
 
 /** Fixed y-limits around the first data drawn, padded by pad (dB): a gain slider then
@@ -230,18 +244,12 @@ export function paddedLimits(ys, pad) {
 /** A legend line under a plot: for each item a short line in its colour (dashed when
  * dash is set) and its name in the text colour of the page. */
 export function legend(parent, items) {
-  const d = el("div", { class: "fo-legend" });
-  d.style.fontSize = "0.85em";
+  const d = el("div", { class: "fo-legend" }, "", { fontSize: "0.85em" });
   for (const [name, color, dash] of items) {
-    const s = el("span", { class: "fo-legend-item" });
-    s.style.marginRight = "1em";
-    s.style.whiteSpace = "normal";
-    const sw = el("span", { class: "fo-swatch", "aria-hidden": "true", "data-color": color });
-    sw.style.display = "inline-block";
-    sw.style.width = "1.6em";
-    sw.style.marginRight = "0.3em";
-    sw.style.verticalAlign = "middle";
-    sw.style.borderTop = `3px ${dash ? "dashed" : "solid"} ${color}`;
+    const s = el("span", { class: "fo-legend-item" }, "", { marginRight: "1em", whiteSpace: "normal" });
+    const sw = el("span", { class: "fo-swatch", "aria-hidden": "true", "data-color": color }, "", {
+      display: "inline-block", width: "1.6em", marginRight: "0.3em", verticalAlign: "middle",
+      borderTop: `3px ${dash ? "dashed" : "solid"} ${color}` });
     s.append(sw, document.createTextNode(name));
     d.appendChild(s);
   }
@@ -256,6 +264,9 @@ export function fitWidth(parent, width, minWidth = 300) {
   const avail = (parent && parent.clientWidth) || (typeof window !== "undefined" ? window.innerWidth - 32 : width);
   return Math.round(Math.min(width, Math.max(minWidth, avail)));
 }
+
+/** A log slider's position mapping (spread it into slider's options). */
+export const LOG = { toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x) };
 
 /** Text for a slider's aria-valuetext: the value (not the slider position) and its unit. */
 export function valueText(v, unit = "", digits = 4) {
@@ -283,23 +294,15 @@ export function positionValue(pos, { min, max, step, toSlider, fromSlider }) {
 export function slider(parent, { name, label, min, max, step, value, toSlider = (v) => v, fromSlider = (v) => v, digits = 4,
   unit = "", text = (v) => valueText(v, unit, digits) },
   onChange, onMessage) {
-  const row = el("div", { class: "fo-control", "data-name": name });
-  row.style.display = "flex";
-  row.style.flexWrap = "wrap";
-  row.style.alignItems = "center";
-  row.style.gap = "0.5em";
-  row.style.margin = "0.2em 0";
-  const lab = el("label", {}, label);
-  lab.style.minWidth = "5.5em";
+  const row = el("div", { class: "fo-control", "data-name": name }, "", {
+    display: "flex", flexWrap: "wrap", alignItems: "center", gap: "0.5em", margin: "0.2em 0" });
+  const lab = el("label", {}, label, { minWidth: "5.5em" });
   const range = el("input", {
     type: "range", min: toSlider(min), max: toSlider(max), step: step, "aria-label": label, "data-name": name,
-  });
-  range.style.flex = "1 1 10em";
-  const box = el("input", { type: "number", step: "any", "aria-label": `${label} value`, "data-name": name });
-  box.style.width = "6.5em";
-  const note = el("span", { class: "fo-note" });
-  note.style.fontSize = "0.85em";
-  note.style.color = "#555";
+  }, "", { flex: "1 1 10em" });
+  const box = el("input", { type: "number", step: "any", "aria-label": `${label} value`, "data-name": name }, "",
+    { width: "6.5em" });
+  const note = el("span", { class: "fo-note" }, "", { fontSize: "0.85em", color: "#555" });
   row.append(lab, range, box, note);
   parent.appendChild(row);
   // a slider whose range is a single value cannot move: show the value, say why
@@ -308,8 +311,8 @@ export function slider(parent, { name, label, min, max, step, value, toSlider = 
     range.hidden = true;
     range.style.display = "none";
     box.readOnly = true;
-    const why = el("span", { class: "fo-fixed" }, `fixed: only ${fmt(min, digits)} is possible here`);
-    why.style.fontSize = "0.85em";
+    const why = el("span", { class: "fo-fixed" }, `fixed: only ${fmt(min, digits)} is possible here`,
+      { fontSize: "0.85em" });
     row.insertBefore(why, note);
   }
   const ends = { min, max, step, toSlider, fromSlider };
@@ -331,36 +334,24 @@ export function slider(parent, { name, label, min, max, step, value, toSlider = 
   });
   box.addEventListener("change", () => {
     const raw = parseFloat(box.value);
-    let v = raw;
-    let msg = "";
-    if (!Number.isFinite(raw)) {
-      v = min;
-      msg = `${name} must be a number; set to ${short(min)}`;
-    } else if (raw < min) {
-      v = min;
-      msg = `${name} = ${short(raw)} is below ${short(min)}; clamped to ${short(min)}`;
-    } else if (raw > max) {
-      v = max;
-      msg = `${name} = ${short(raw)} is above ${short(max)}; clamped to ${short(max)}`;
-    }
-    onMessage(msg);
-    set(v);
-    onChange(v, raw);
+    const c = clamp(raw, min, max, name);
+    onMessage(c.message);
+    set(c.value);
+    onChange(c.value, raw);
   });
   return { row, range, box, note, set };
 }
 
 /** A row of radio buttons. */
 export function choice(parent, { name, label, options, value }, onChange) {
-  const uid = `${name}-${Math.random().toString(36).slice(2)}`;
-  const row = el("div", { class: "fo-control", "data-name": name, role: "radiogroup", "aria-labelledby": `${uid}-label` });
-  row.style.margin = "0.2em 0";
-  row.appendChild(el("span", { id: `${uid}-label` }, `${label} `));
+  const group = uid(name);
+  const row = el("div", { class: "fo-control", "data-name": name, role: "radiogroup", "aria-labelledby": `${group}-label` },
+    "", { margin: "0.2em 0" });
+  row.appendChild(el("span", { id: `${group}-label` }, `${label} `));
   const inputs = {};
   for (const [key, text] of options) {
-    const lab = el("label", {});
-    lab.style.marginRight = "1em";
-    const r = el("input", { type: "radio", name: uid, value: key, "data-name": name });
+    const lab = el("label", {}, "", { marginRight: "1em" });
+    const r = el("input", { type: "radio", name: group, value: key, "data-name": name });
     if (key === value) r.checked = true;
     r.addEventListener("change", () => r.checked && onChange(key));
     lab.append(r, document.createTextNode(` ${text}`));
@@ -374,10 +365,8 @@ export function choice(parent, { name, label, options, value }, onChange) {
 /** The live-number table: readout.set({key: [label, text]}). A polite live region: a
  * screen reader announces the numbers that changed, after the reader stops moving. */
 export function readout(parent) {
-  const box = el("div", { class: "fo-readout", "aria-live": "polite" });
-  box.style.fontFamily = "monospace";
-  box.style.fontSize = "0.9em";
-  box.style.margin = "0.4em 0";
+  const box = el("div", { class: "fo-readout", "aria-live": "polite" }, "",
+    { fontFamily: "monospace", fontSize: "0.9em", margin: "0.4em 0" });
   parent.appendChild(box);
   return {
     box,
@@ -405,24 +394,29 @@ export function readout(parent) {
   };
 }
 
-/** A line for clamping and validity messages. */
-export function messageLine(parent) {
-  const m = el("div", { class: "fo-message", role: "status" });
-  m.style.color = "#a00";
-  m.style.minHeight = "1.2em";
-  m.style.fontSize = "0.9em";
-  parent.appendChild(m);
-  return m;
+/** An explorer's line for clamping and validity messages (a status region), showing the
+ * model's "message" trait from the start: returns say(text), which shows text (the
+ * front end's own messages). */
+export function messages(parent, model) {
+  const line = el("div", { class: "fo-message", role: "status" }, "", { color: "#a00", minHeight: "1.2em", fontSize: "0.9em" });
+  parent.appendChild(line);
+  const say = (text) => { line.textContent = text; };
+  model.on("change:message", () => say(model.get("message")));
+  say(model.get("message"));
+  return say;
+}
+
+/** The kernel's numbers (the model's "kernel" trait) when fotools computed them for
+ * state, else null: the readout shows them only next to the numbers they check. */
+export function kernelFor(model, state) {
+  const k = model.get("kernel");
+  return k && same(k.state, state) ? k : null;
 }
 
 /** Outer container with a title. */
 export function frame(elRoot, title) {
-  const root = el("div", { class: "fo-explorer" });
-  root.style.maxWidth = "600px";
-  root.style.fontFamily = "system-ui, sans-serif";
-  const h = el("div", { class: "fo-title" }, title);
-  h.style.fontWeight = "bold";
-  root.appendChild(h);
+  const root = el("div", { class: "fo-explorer" }, "", { maxWidth: "600px", fontFamily: "system-ui, sans-serif" });
+  root.appendChild(el("div", { class: "fo-title" }, title, { fontWeight: "bold" }));
   elRoot.appendChild(root);
   return root;
 }
