@@ -189,3 +189,10 @@ test("kernelFor: the kernel's numbers only for the state they were computed for"
   traits.kernel = null;
   assert.equal(ui.kernelFor(model, { q: 0.5, n: 2 }), null);
 });
+
+test("save: sets the trait, then sends it to the kernel", () => {
+  const calls = [];
+  const model = { set: (k, v) => calls.push(["set", k, v]), save_changes: () => calls.push(["save"]) };
+  ui.save(model, "K", 1.25);
+  assert.deepEqual(calls, [["set", "K", 1.25], ["save"]]);
+});

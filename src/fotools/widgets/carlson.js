@@ -61,18 +61,14 @@ function render({ model, el }) {
     if (typed !== undefined && Math.abs(qs[i] - v) > 1e-12 && v === typed) {
       say(`q = ${ui.short(typed)} is not on the grid of fractions m/p (p <= ${model.get("p_max")}); using ${qs[i].toFixed(4)}`);
     }
-    model.set("q", qs[i]);
-    model.save_changes();
+    ui.save(model, "q", qs[i]);
   }, say);
   qSlider.range.min = "0";
   qSlider.range.max = String(grid.length - 1);
   const nSlider = ui.slider(root, {
     name: "n", label: "n steps", min: 1, max: model.get("n_max"), step: 1, value: model.get("n"), digits: 1,
     unit: "steps",
-  }, (v) => {
-    model.set("n", Math.round(v));
-    model.save_changes();
-  }, say);
+  }, (v) => ui.save(model, "n", Math.round(v)), say);
   const out = ui.readout(root);
   const [phasePlot, magPlot] = ui.bodePlots(root, fm.logspace(...model.get("omega_range"), model.get("n_freq")));
   ui.legend(root, [["Carlson, n steps", ui.COLORS[0]], ["exact s^q", ui.COLORS[1], true],

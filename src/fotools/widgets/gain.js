@@ -83,7 +83,7 @@ function render({ model, el }) {
   const KS = ui.slider(root, {
     name: "K", label: "gain K/K_n", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
     ...ui.LOG, text: (v) => `${ui.fmt(v)} times K_n`,
-  }, (v) => { model.set("K", v); model.save_changes(); }, say);
+  }, (v) => ui.save(model, "K", v), say);
   const strip = stabilityStrip(root, loops, lim.K_min, lim.K_max);
   ui.legend(root, [...loops.map((l, i) => [`stable gains, ${l.label}`, LOOP_COLORS[i]]),
     ["unstable (from fotools)", UNSTABLE]]);

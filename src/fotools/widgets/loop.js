@@ -60,15 +60,15 @@ function render({ model, el }) {
   const real = ui.choice(root, {
     name: "realisation", label: "shaper", value: model.get("realisation"),
     options: [["exact", "exact fractional"], ["first-order", "first-order realisation"]],
-  }, (v) => { model.set("realisation", v); model.save_changes(); });
+  }, (v) => ui.save(model, "realisation", v));
   const nS = ui.slider(root, {
     name: "n_stages", label: "stages", min: 1, max: model.get("stages").length, step: 1,
     value: model.get("n_stages"), digits: 1, unit: "stages",
-  }, (v) => { model.set("n_stages", Math.round(v)); model.save_changes(); }, say);
+  }, (v) => ui.save(model, "n_stages", Math.round(v)), say);
   const KS = ui.slider(root, {
     name: "K", label: "loop gain K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
     ...ui.LOG, text: (v) => `K = ${ui.fmt(v)}`,
-  }, (v) => { model.set("K", v); model.save_changes(); }, say);
+  }, (v) => ui.save(model, "K", v), say);
   const setStage = (i, key, v) => {
     const stages = model.get("stages").map((s) => ({ ...s }));
     let val = v;
@@ -77,8 +77,7 @@ function render({ model, el }) {
       say(`q${i + 1} = ${ui.short(v)} is too close to 0; set to ${ui.short(val)}`);
     }
     stages[i][key] = val;
-    model.set("stages", stages);
-    model.save_changes();
+    ui.save(model, "stages", stages);
   };
   const stageRows = model.get("stages").map((st, i) => {
     const box = ui.div(root, "fo-stage");

@@ -49,11 +49,11 @@ function render({ model, el }) {
   const form = ui.choice(root, {
     name: "form", label: "shaper", value: model.get("form"),
     options: [["offset", "K(s^q + a), paper's eq. 9"], ["shifted", "K(s + a)^q, paper's eq. 11"]],
-  }, (v) => { model.set("form", v); model.save_changes(); });
+  }, (v) => ui.save(model, "form", v));
   const param = ui.choice(root, {
     name: "param", label: "slider for", value: model.get("param"),
     options: [["q", "q"], ["alpha", "alpha"]],
-  }, (v) => { model.set("param", v); model.save_changes(); });
+  }, (v) => ui.save(model, "param", v));
   // q slider, and an alpha slider (log scale); one of them is shown
   const setQ = (v) => {
     let q = v;
@@ -61,8 +61,7 @@ function render({ model, el }) {
       q = q < 0 ? -lim.q_min_abs : lim.q_min_abs;
       say(`q = ${ui.short(v)} is too close to 0 (identity shaper); set to ${ui.short(q)}`);
     }
-    model.set("q", q);
-    model.save_changes();
+    ui.save(model, "q", q);
   };
   const qS = ui.slider(root, {
     name: "q", label: "q", min: -lim.q_max_abs, max: lim.q_max_abs, step: 0.01, value: model.get("q"),
@@ -75,11 +74,11 @@ function render({ model, el }) {
   }, (v) => setQ(fm.qFromAlpha(v)), say);
   const aS = ui.slider(root, {
     name: "a", label: "a", min: 0, max: lim.a_max, step: 0.01, value: model.get("a"),
-  }, (v) => { model.set("a", v); model.save_changes(); }, say);
+  }, (v) => ui.save(model, "a", v), say);
   const KS = ui.slider(root, {
     name: "K", label: "K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
     ...ui.LOG, text: (v) => `K = ${ui.fmt(v)}`,
-  }, (v) => { model.set("K", v); model.save_changes(); }, say);
+  }, (v) => ui.save(model, "K", v), say);
   const out = ui.readout(root);
   const [phasePlot, magPlot] = ui.bodePlots(root, fm.logspace(...model.get("omega_range"), model.get("n_freq")));
   ui.legend(root, [["first-order realisation", ui.COLORS[0]], ["exact fractional form", ui.COLORS[1], true],

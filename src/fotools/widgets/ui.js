@@ -406,6 +406,12 @@ export function messages(parent, model) {
   return say;
 }
 
+/** Set the model's trait name to value and send it to the kernel (a control's onChange). */
+export function save(model, name, value) {
+  model.set(name, value);
+  model.save_changes();
+}
+
 /** The kernel's numbers (the model's "kernel" trait) when fotools computed them for
  * state, else null: the readout shows them only next to the numbers they check. */
 export function kernelFor(model, state) {
