@@ -29,17 +29,22 @@ def load_script(path):
 
 
 # ---- make test: two processes (pytest-xdist), the book built once for both ------------
-# `make test` runs `pytest -n 2 --dist loadgroup --no-loadscope-reorder` (Makefile). A
-# session fixture is set up in each process that uses it, so the expensive ones (the
-# book, the student edition and its venv, the fresh runs) go through once_per_run: the
-# first process to ask computes, the other waits for it and reads its result. The fresh
-# runs' tests are one group that starts first, since it is the longest chain (book, zip,
-# venv, 14 chapters); the other process takes the unit tests meanwhile (_schedule).
+# `make test` runs `pytest -n 2 --dist loadfile --no-loadscope-reorder` (Makefile): each
+# test module runs whole in one process, so a module fixture (a PDF, a project site) is
+# made once. A session fixture is set up in each process that uses it, so the expensive
+# ones (the book, the student edition and its venv, the fresh runs) go through
+# once_per_run: the first process to ask computes, the other waits for it and reads its
+# result. The modules are ordered (_rank) so that one process starts the longest chain
+# at once (book, zip, venv, 14 chapters: test_anywhere) while the other takes the unit
+# tests. (`--dist loadgroup` would group across modules, but on pytest 9.2 it silently
+# groups nothing: pytest-xdist issue #1386.)
 
-#: the fixtures of the longest chain: their tests are one group, scheduled first
+#: the module whose tests start the longest chain (the fresh runs in the student venv)
+FIRST_MODULE = "test_anywhere.py"
+#: the fixtures of that chain: its tests run first within their module
 FRESH_FIXTURES = {"fresh_runs", "student_venv", "student_edition"}
-#: markers of the tests that are grouped by module (they need the book, a browser, a venv)
-GROUPED_MARKERS = {"book", "browser", "venv", "jupyterlab"}
+#: markers of the tests that need the book, a browser or a venv
+SLOW_MARKERS = {"book", "browser", "venv", "jupyterlab"}
 
 
 def once_per_run(tmp_path_factory, name: str, compute):
@@ -67,37 +72,38 @@ def once_per_run(tmp_path_factory, name: str, compute):
         return value
 
 
-def _schedule(item) -> tuple[int, str | None]:
-    """(rank, xdist group) of a test, in the order the two processes take them:
-
-    0. the fresh runs' chain (``"fresh"``: the tests of the fresh runs and the student
-       edition, one group);
-    1. the unit tests, one by one (the other process runs them while the book builds);
-    2. tests that need the book, a browser or a venv and share a module fixture (a PDF,
-       a project site): their module is one group, so the fixture is made once;
-    3. the other book and browser tests, one by one (small pieces balance the end).
-    """
-    if FRESH_FIXTURES & set(getattr(item, "fixturenames", ())):
-        return 0, "fresh"
-    if not GROUPED_MARKERS & {m.name for m in item.iter_markers()}:
-        return 1, None
-    info = getattr(item, "_fixtureinfo", None)
-    defs = info.name2fixturedefs.values() if info is not None else ()
-    if any(d.scope == "module" for ds in defs for d in ds):
-        return 2, item.path.name
-    return 3, None
+def _is_slow(item) -> bool:
+    return bool(SLOW_MARKERS & {m.name for m in item.iter_markers()})
 
 
 def pytest_collection_modifyitems(config, items):
-    """Order the tests for two processes (:func:`_schedule`; xdist hands them out in this
-    order): the fresh chain, the unit tests, the grouped book tests (largest group first),
-    the other book and browser tests."""
-    ranked = [(_schedule(item), n, item) for n, item in enumerate(items)]
-    size: dict = {}
-    for (_, group), _, _ in ranked:
-        size[group] = size.get(group, 0) + 1
-    ranked.sort(key=lambda r: (r[0][0], -size[r[0][1]] if r[0][1] else 0, r[0][1] or "", r[1]))
-    items[:] = [item for _, _, item in ranked]
+    """Order the modules for two processes (xdist's ``loadfile`` hands out whole modules,
+    each at the place of its first test): :data:`FIRST_MODULE` with its fresh-run tests
+    first, then the modules of unit tests, then the other modules that need the book,
+    the largest first."""
+    by_module: dict = {}
+    for n, item in enumerate(items):
+        by_module.setdefault(item.path, []).append((n, item))
+
+    def rank(path):
+        tests = [i for _, i in by_module[path]]
+        if path.name == FIRST_MODULE:
+            return (0, 0)
+        if not any(_is_slow(i) for i in tests):
+            return (1, 0)
+        return (2, -len(tests))
+
+    def first_fresh(entry):
+        n, item = entry
+        return (not FRESH_FIXTURES & set(getattr(item, "fixturenames", ())), n)
+
+    ordered = []
+    for path in sorted(by_module, key=lambda p: (rank(p), min(n for n, _ in by_module[p]))):
+        entries = by_module[path]
+        if path.name == FIRST_MODULE:
+            entries = sorted(entries, key=first_fresh)
+        ordered += [item for _, item in entries]
+    items[:] = ordered
 
 
 def line_paths(box) -> list[str]:
@@ -371,9 +377,6 @@ BOOK_FIXTURES = {"built_site", "site_html", "site_url", "student_edition", "fres
 def pytest_itemcollected(item):
     if BOOK_FIXTURES & set(getattr(item, "fixturenames", ())):
         item.add_marker(pytest.mark.book)
-    _, group = _schedule(item)
-    if group is not None:
-        item.add_marker(pytest.mark.xdist_group(group))
 
 
 def pytest_configure(config):

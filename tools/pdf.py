@@ -15,6 +15,7 @@ import http.server
 import shutil
 import subprocess
 import sys
+import tempfile
 import threading
 from pathlib import Path
 
@@ -71,6 +72,9 @@ def main() -> int:
     base = f"http://127.0.0.1:{server.server_address[1]}"
     query = "?lecturer=1" if args.lecturer else ""
     parts = []
+    # the pages and Chromium's profile in a folder of this run: two prints at once (or a
+    # profile lock a killed Chromium left behind) never meet
+    work = Path(tempfile.mkdtemp(prefix="pages-", dir=OUT))
     try:
         pages = toc_pages()
         if args.only:
@@ -79,8 +83,8 @@ def main() -> int:
                 raise SystemExit(f"--only: not pages of the book: {unknown}")
             pages = [p for p in pages if p in args.only]
         for i, page in enumerate(pages):
-            pdf = OUT / f"{i:02d}-{Path(page).name}.pdf"
-            cmd = [chromium, *CHROMIUM_ARGS, f"--user-data-dir={OUT / '.chromium'}",
+            pdf = work / f"{i:02d}-{Path(page).name}.pdf"
+            cmd = [chromium, *CHROMIUM_ARGS, f"--user-data-dir={work / 'chromium'}",
                    f"--print-to-pdf={pdf}", f"{base}/{page}.html{query}"]
             proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
             if proc.returncode != 0 or not pdf.exists():
@@ -88,11 +92,18 @@ def main() -> int:
                 raise SystemExit(f"printing {page} failed")
             parts.append(pdf)
             print(f"printed {page}", flush=True)
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
     finally:
         server.shutdown()
     name = args.out or ("fotools-book-lecturer.pdf" if args.lecturer else "fotools-book.pdf")
     book = OUT / name
-    subprocess.run(["pdfunite", *map(str, parts), str(book)], check=True)
+    try:
+        subprocess.run(["pdfunite", *map(str, parts), str(work / name)], check=True)
+        (work / name).replace(book)  # whole, never half written
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
     print(f"book PDF: {book}")
     return 0
 
