@@ -37,14 +37,13 @@ NODE_STAMP := node_modules/.package-lock.json
 $(NODE_STAMP): package.json package-lock.json
 	npm ci --ignore-scripts --no-audit --no-fund || echo "npm ci failed (or npm is missing): the JS lint and the vendored loaders are not tested"
 
-# two processes (pytest-xdist; tests/conftest.py's scheduler keeps a module with a module
-# fixture whole): the fresh runs' chain (book, student zip, venv, chapters) starts at
-# once in one, the unit tests run in the other meanwhile; the book is built once for
-# both (conftest once_per_run). TEST_JOBS=1: one process.
+# two processes (pytest-xdist, whole modules): the fresh runs' chain (book, student zip,
+# venv, chapters) starts at once in one, the unit tests run in the other meanwhile; the
+# book is built once for both (tests/conftest.py, once_per_run). TEST_JOBS=1: one process.
 TEST_JOBS ?= 2
 
 test: $(STAMP) $(NODE_STAMP)
-	$(BIN)/python -m pytest $(if $(filter 1,$(TEST_JOBS)),,-n $(TEST_JOBS) --dist loadscope --no-loadscope-reorder)
+	$(BIN)/python -m pytest $(if $(filter 1,$(TEST_JOBS)),,-n $(TEST_JOBS) --dist loadfile --no-loadscope-reorder)
 
 # the quick tier: everything but the book build, the notebook runs and the browser,
 # spread over the cores (pytest-xdist)

@@ -29,17 +29,15 @@ def load_script(path):
 
 
 # ---- make test: two processes (pytest-xdist), the book built once for both ------------
-# `make test` runs `pytest -n 2 --dist loadscope --no-loadscope-reorder` (Makefile) with
-# the scheduler below: a module with a module fixture (a PDF, a project site, the
-# fresh-run chain) runs whole in one process, so its fixture is made once; every other
-# test is handed out on its own, so the two processes stay busy to the end. A session
-# fixture is set up in each process that uses it, so the expensive ones (the book, the
-# student edition and its venv, the fresh runs) go through once_per_run: the first
-# process to ask computes, the other waits for it and reads its result. The tests are
-# ordered so that one process starts the longest chain at once (book, zip, venv, 14
-# chapters: test_anywhere) while the other takes the unit tests. (`--dist loadgroup`
-# would say the same with marks, but on pytest 9.2 it silently groups nothing:
-# pytest-xdist issue #1386.)
+# `make test` runs `pytest -n 2 --dist loadfile --no-loadscope-reorder` (Makefile): each
+# test module runs whole in one process, so a module fixture (a PDF, a project site) is
+# made once. A session fixture is set up in each process that uses it, so the expensive
+# ones (the book, the student edition and its venv, the fresh runs) go through
+# once_per_run: the first process to ask computes, the other waits for it and reads its
+# result. The modules are ordered (_rank) so that one process starts the longest chain
+# at once (book, zip, venv, 14 chapters: test_anywhere) while the other takes the unit
+# tests. (`--dist loadgroup` would group across modules, but on pytest 9.2 it silently
+# groups nothing: pytest-xdist issue #1386.)
 
 #: the module whose tests start the longest chain (the fresh runs in the student venv)
 FIRST_MODULE = "test_anywhere.py"
@@ -47,32 +45,6 @@ FIRST_MODULE = "test_anywhere.py"
 FRESH_FIXTURES = {"fresh_runs", "student_venv", "student_edition"}
 #: markers of the tests that need the book, a browser or a venv
 SLOW_MARKERS = {"book", "browser", "venv", "jupyterlab"}
-
-
-def whole_modules() -> set[str]:
-    """The test modules that run whole in one process: those defining a module fixture."""
-    from pathlib import Path
-
-    here = Path(__file__).resolve().parent
-    return {p.name for p in here.glob("test_*.py") if 'scope="module"' in p.read_text()}
-
-
-@pytest.hookimpl(optionalhook=True)
-def pytest_xdist_make_scheduler(config, log):
-    """``--dist loadscope``: a module of :func:`whole_modules` is one piece of work, any
-    other test its own piece."""
-    if config.getvalue("dist") != "loadscope":
-        return None
-    from xdist.scheduler import LoadScopeScheduling
-
-    whole = whole_modules()
-
-    class ModuleOrTest(LoadScopeScheduling):
-        def _split_scope(self, nodeid):
-            path = nodeid.split("::", 1)[0]
-            return path if path.rsplit("/", 1)[-1] in whole else nodeid
-
-    return ModuleOrTest(config, log)
 
 
 def once_per_run(tmp_path_factory, name: str, compute):
@@ -105,30 +77,33 @@ def _is_slow(item) -> bool:
 
 
 def pytest_collection_modifyitems(config, items):
-    """Order the tests for two processes (xdist hands the pieces out in this order, a whole
-    module at the place of its first test): :data:`FIRST_MODULE` with its fresh-run tests
-    first, then the unit tests, then the whole modules that need the book (those with
-    the fewest tests first: their fixture is the long part), then the other book and
-    browser tests, one by one, to balance the end."""
-    whole = whole_modules()
+    """Order the modules for two processes (xdist's ``loadfile`` hands out whole modules,
+    each at the place of its first test): :data:`FIRST_MODULE` with its fresh-run tests
+    first, then the modules of unit tests, then the other modules that need the book,
+    the largest first."""
     by_module: dict = {}
     for n, item in enumerate(items):
         by_module.setdefault(item.path, []).append((n, item))
-    slow = {path for path, entries in by_module.items() if any(_is_slow(i) for _, i in entries)}
 
-    def rank(entry):
-        n, item = entry
-        path = item.path
+    def rank(path):
+        tests = [i for _, i in by_module[path]]
         if path.name == FIRST_MODULE:
-            return (0, not FRESH_FIXTURES & set(getattr(item, "fixturenames", ())), n)
-        if path not in slow:
-            return (1, 0, n)
-        if path.name in whole:
-            return (2, len(by_module[path]), min(m for m, _ in by_module[path]), n)
-        return (3, not _is_slow(item), n)
+            return (0, 0)
+        if not any(_is_slow(i) for i in tests):
+            return (1, 0)
+        return (2, -len(tests))
 
-    items[:] = [item for _, item in sorted(((n, i) for n, i in enumerate(items)),
-                                           key=rank)]
+    def first_fresh(entry):
+        n, item = entry
+        return (not FRESH_FIXTURES & set(getattr(item, "fixturenames", ())), n)
+
+    ordered = []
+    for path in sorted(by_module, key=lambda p: (rank(p), min(n for n, _ in by_module[p]))):
+        entries = by_module[path]
+        if path.name == FIRST_MODULE:
+            entries = sorted(entries, key=first_fresh)
+        ordered += [item for _, item in entries]
+    items[:] = ordered
 
 
 def line_paths(box) -> list[str]:

@@ -337,28 +337,3 @@ def test_a_session_value_is_computed_once_for_both_test_processes(tmp_path):
     computed = log.read_text().split()
     assert len(computed) == 1  # one process computed
     assert results[0] == results[1] == {"pid": int(computed[0]), "value": [1.5, 2.5]}
-
-
-def test_make_tests_scheduler_keeps_a_module_fixture_in_one_process():
-    """``make test``'s scheduler (conftest ``pytest_xdist_make_scheduler``): a module that
-    defines a module fixture (test_pdf: its PDF) is one piece of work, so the fixture is
-    made once; a test of any other module is a piece of its own."""
-    import conftest
-
-    class Config:  # what xdist's scheduler reads of pytest's config
-        def __init__(self, dist):
-            self.values = {"dist": dist, "tx": ["2*popen"]}
-
-        def getvalue(self, name):
-            return self.values[name]
-
-    assert conftest.pytest_xdist_make_scheduler(Config("load"), None) is None
-    sched = conftest.pytest_xdist_make_scheduler(Config("loadscope"), None)
-    whole = conftest.whole_modules()
-    assert {"test_pdf.py", "test_publish.py", "test_anywhere.py"} <= whole
-    assert "test_plants.py" not in whole and "test_a11y.py" not in whole
-    pdf = ["tests/test_pdf.py::test_pages_are_not_blank",
-           "tests/test_pdf.py::test_lecturer_print_expands_the_solutions"]
-    assert {sched._split_scope(n) for n in pdf} == {"tests/test_pdf.py"}
-    plants = ["tests/test_plants.py::test_a[1]", "tests/test_plants.py::test_b"]
-    assert [sched._split_scope(n) for n in plants] == plants
