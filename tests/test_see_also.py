@@ -132,3 +132,16 @@ def test_the_checker_rejects_broken_links():
     assert "not a name" in _link_target("flat_phase()", "design")[1]
     assert "not a name" in _link_target(see_also("See Also\n--------\nf, g : x")[0], "design")[1]
     assert see_also("No sections.") == []
+
+
+def test_every_public_function_links_its_relatives():
+    """Every function of ``fotools.__all__`` (every module, not only the ones checked
+    entry by entry above) has a numpydoc See Also section."""
+    import inspect
+
+    import fotools
+
+    missing = [f"{obj.__module__}.{name}" for name in fotools.__all__
+               if inspect.isfunction(obj := getattr(fotools, name))
+               and "See Also\n--------" not in (inspect.getdoc(obj) or "")]
+    assert missing == []

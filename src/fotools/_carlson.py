@@ -116,6 +116,11 @@ def order_fraction(q, *, max_denominator=10) -> Fraction:
         If q is outside (-1, 1), 0 or not finite, or if a float q is not
         m/p with p <= max_denominator to a relative 1e-9.
 
+    See Also
+    --------
+    carlson_order : the order of the Carlson model for this ratio.
+    carlson_polynomials : the exact polynomials of the iteration.
+
     Examples
     --------
     >>> order_fraction(0.5), order_fraction(-1 / 3), order_fraction(Fraction(33, 50))
@@ -415,6 +420,11 @@ def carlson_eq3_response(m, p, n, omega) -> np.ndarray:
     -------
     numpy.ndarray
         Complex response, 1-D.
+
+    See Also
+    --------
+    carlson_eq3 : the same recurrence as a transfer function.
+    carlson_response : the response of the corrected iteration.
 
     Examples
     --------

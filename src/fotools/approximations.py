@@ -169,6 +169,11 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
         For an unknown method, q outside (-1, 1) or 0, a bad band, an order out
         of range, or a q Carlson cannot take.
 
+    See Also
+    --------
+    approximation_error : its largest phase and gain error against s^q.
+    fotools.robustness.realise_loop : the approximation put into a loop.
+
     Examples
     --------
     >>> import numpy as np

@@ -147,6 +147,11 @@ def phase_slope(L: Loop | ct.TransferFunction | ct.StateSpace, w):
 def phase_slope_deg_per_decade(L: Loop | ct.TransferFunction | ct.StateSpace, w):
     """Phase slope in degrees per decade (:func:`phase_slope` times 180 ln10 / pi).
 
+    See Also
+    --------
+    phase_slope : the same slope in rad per neper.
+    flat_band : the band where the phase stays flat.
+
     Examples
     --------
     >>> import fotools as fo
@@ -211,6 +216,11 @@ def gain_crossover(L: Loop | ct.TransferFunction | ct.StateSpace, *, w_range=(1e
 
 def phase_margin_deg(L: Loop | ct.TransferFunction | ct.StateSpace, wgc):
     """Phase margin :math:`180 + \\angle L(j\\omega_{gc})` in degrees, from the continuous phase.
+
+    See Also
+    --------
+    gain_crossover : the crossovers to read it at.
+    phase_slope_deg_per_decade : how fast the phase changes there.
 
     Examples
     --------

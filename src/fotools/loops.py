@@ -145,6 +145,10 @@ def as_loop(L, name="L") -> Loop:
         If ``L`` is neither a :class:`Loop` nor a rational system; the message
         names the parameter and the type received.
 
+    See Also
+    --------
+    Loop : the protocol of what it returns.
+
     Examples
     --------
     >>> import control as ct

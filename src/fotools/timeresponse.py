@@ -230,6 +230,11 @@ def loop_at(loop: Loop | FractionalFactor | ct.TransferFunction, s) -> np.ndarra
         their cut on :math:`(-\infty, -a]`. At a pole or a branch point of
         :math:`L` the value is not finite (NaN).
 
+    See Also
+    --------
+    fractional_step : the step response inverted from these values.
+    rhp_zero_count : the right-half-plane zeros of 1 + K L(s).
+
     Examples
     --------
     >>> import numpy as np
@@ -280,6 +285,11 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
         :math:`s = 0`, if the loop is improper, or if :math:`|KL|` does not
         fall below 1 at high frequency (a neutral delay loop with
         :math:`|KL(\infty)| \ge 1`).
+
+    See Also
+    --------
+    loop_at : the loop at complex points.
+    fotools.matignon.loop_stable : the stability verdict from these counts.
 
     Examples
     --------
