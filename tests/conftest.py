@@ -34,10 +34,10 @@ def load_script(path):
 # made once. A session fixture is set up in each process that uses it, so the expensive
 # ones (the book, the student edition and its venv, the fresh runs) go through
 # once_per_run: the first process to ask computes, the other waits for it and reads its
-# result. The modules are ordered (_rank) so that one process starts the longest chain
-# at once (book, zip, venv, 14 chapters: test_anywhere) while the other takes the unit
-# tests. (`--dist loadgroup` would group across modules, but on pytest 9.2 it silently
-# groups nothing: pytest-xdist issue #1386.)
+# result. pytest_collection_modifyitems orders the modules so that one process starts
+# the longest chain at once (book, zip, venv, 14 chapters: test_anywhere) while the
+# other takes the unit tests. (`--dist loadgroup` would group across modules, but on
+# pytest 9.2 it silently groups nothing: pytest-xdist issue #1386.)
 
 #: the module whose tests start the longest chain (the fresh runs in the student venv)
 FIRST_MODULE = "test_anywhere.py"
@@ -192,6 +192,17 @@ def built_site(tmp_path_factory):
         outcomes, wall_s, cache = report
         proc.execution = ex.Report([ex.Outcome(**o) for o in outcomes], wall_s, cache)
     return proc, root / "_build" / "html"
+
+
+def copy_of_build(build_dir, dest):
+    """Copy a build folder (``_build``) to ``dest/_build`` for a test that builds again
+    with ``--path-output dest``, so the session's pages are never rewritten under the
+    other tests. The chapter cache stays out: a build reads it from the repository."""
+    import shutil
+
+    shutil.copytree(build_dir, dest / "_build", symlinks=True,
+                    ignore=shutil.ignore_patterns(".jupyter_cache"))
+    return dest / "_build"
 
 
 def executed_notebooks(html):

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import load_script, toc_pages
+from conftest import copy_of_build, load_script, toc_pages
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.browser
@@ -71,8 +71,7 @@ def book_after_pdf(book_pdf, tmp_path_factory):
     again because the PDF appeared (``book/_ext/fotools_downloads.py``), though no source
     changed."""
     out = tmp_path_factory.mktemp("after-pdf")
-    shutil.copytree(ROOT / "_build", out / "_build", symlinks=True,
-                    ignore=shutil.ignore_patterns(".jupyter_cache"))
+    copy_of_build(ROOT / "_build", out)
     proc = load_script(ROOT / "tools" / "build_book.py").build(path_output=out)
     assert proc.returncode == 0, proc.stdout[-3000:]
     assert not proc.execution.executed, "nothing changed, yet chapters were executed"

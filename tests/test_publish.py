@@ -10,7 +10,6 @@ would for a project site, and open its 404 page in Chromium under that path.
 import doctest
 import http.server
 import re
-import shutil
 import subprocess
 import threading
 from functools import partial
@@ -18,7 +17,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import load_script, toc_pages
+from conftest import copy_of_build, load_script, toc_pages
 
 ROOT = Path(__file__).resolve().parents[1]
 EXT = load_script(ROOT / "book" / "_ext" / "fotools_publish.py")
@@ -105,7 +104,7 @@ def project_site(built_site, tmp_path_factory):
     proc, html = built_site
     assert proc.returncode == 0, "the book must build"
     out = tmp_path_factory.mktemp("pages")
-    shutil.copytree(html.parent, out / "_build", symlinks=True)
+    copy_of_build(html.parent, out)
     env = {**os.environ, "GITHUB_SERVER_URL": "https://github.com",
            "GITHUB_REPOSITORY": OWNER_REPO, "FOTOOLS_BASE_PATH": "/fotools-book",
            "FOTOOLS_SITE_URL": SITE_URL}
