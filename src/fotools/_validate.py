@@ -179,6 +179,11 @@ def w_range(pair, name: str = "w_range") -> tuple[float, float]:
     hi = positive(pair[1], f"{name}[1]")
     if not lo < hi:
         raise ValueError(f"{name} must satisfy 0 < w_low < w_high < inf, got {pair!r}")
+    return decade_span(lo, hi, name)
+
+
+def decade_span(lo: float, hi: float, name: str) -> tuple[float, float]:
+    """``(lo, hi)`` (rad/s, ``0 < lo < hi``) if at most :data:`MAX_DECADES` decades apart."""
     if math.log10(hi / lo) > MAX_DECADES:
         raise ValueError(f"{name} must span at most {MAX_DECADES} decades, got "
                          f"{math.log10(hi / lo):.3g} ({show(lo)} to {show(hi)} rad/s)")

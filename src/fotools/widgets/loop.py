@@ -31,8 +31,7 @@ LOOP_LIMITS = {"q_max_abs": 0.99, "q_min_abs": 0.01, "a_max": 100.0, "K_min": 1e
 _OMEGA = (1e-2, 1e3)  # default frequency range, rad/s
 _DELAY_LAG_DEG = 720.0  # a loop with dead time L is drawn up to where L alone lags this much
 _MIN_DECADES = 3.0
-_MAX_DECADES = 30.0  # the widest range fotools.gain_crossover scans
-_MAX_BAND_DECADES = 15.0  # the widest search of fotools.flat_band on each side
+_MAX_BAND_DECADES = _v.MAX_DECADES / 2  # the widest search of fotools.flat_band on each side
 
 
 class Stage(NamedTuple):
@@ -145,9 +144,8 @@ class LoopExplorer(Explorer):
             raise ValueError(f"realisation must be 'exact' or 'first-order', got {realisation!r}")
         omega = _default_omega(delay) if omega is None else omega
         lo, hi = (_v.positive(x, f"omega[{i}]") for i, x in enumerate(omega))
-        if hi > lo and math.log10(hi / lo) > _MAX_DECADES:  # what fotools.gain_crossover scans
-            raise ValueError(f"omega must span at most {_MAX_DECADES:g} decades, got "
-                             f"{math.log10(hi / lo):.3g} ({_v.show(lo)} to {_v.show(hi)} rad/s)")
+        if hi > lo:  # (high <= low is refused by Explorer) what fotools.gain_crossover scans
+            _v.decade_span(lo, hi, "omega")
         pn, pd = _coeffs(plant, "plant")
         cn, cd = _coeffs(controller, "controller")
         super().__init__(
