@@ -376,8 +376,13 @@ def fresh_runs(tmp_path_factory, student_edition, student_venv):
 # Python playwright package; `playwright install` is never needed.
 
 CHROMIUM = "/usr/bin/chromium"
+#: Every host name but 127.0.0.1 fails to resolve, so no page can reach the network: a
+#: request off the local server fails at once, and PageLog.watch records it as blocked.
+#: (Intercepting every request with playwright's ``route`` did the same at about 0.4 s
+#: a page load.)
+OFFLINE = "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--no-first-run", "--disable-sync"]
+                 "--disable-component-update", "--no-first-run", "--disable-sync", OFFLINE]
 
 
 #: Fixtures that need the built book: a test using one (directly or through another
@@ -613,33 +618,35 @@ class PageLog:
                 + [f"request failed: {u}" for u in self.failed]
                 + [f"console error: {e}" for e in self.errors])
 
+    def watch(self, page, local: str):
+        """Record ``page``'s console errors, uncaught exceptions, failed requests to
+        ``local`` (the site's URL) and requests anywhere else, which :data:`OFFLINE`
+        makes fail: those are the blocked ones."""
+        def failed(r):
+            if r.url.startswith(local):
+                self.failed.append(f"{r.url} ({r.failure})")
+            elif not r.url.startswith(("blob:", "data:")):
+                self.blocked.append(r.url)
+
+        page.on("console", lambda m: m.type == "error" and self.errors.append(m.text))
+        page.on("pageerror", lambda e: self.errors.append(f"uncaught: {e}"))
+        page.on("requestfailed", failed)
+        page.on("response", lambda r: r.status >= 400 and self.failed.append(
+            f"{r.url} (HTTP {r.status})"))
+        return self
+
 
 @pytest.fixture
 def open_page(chromium, site_url):
-    """``open_page(path)`` -> (page, PageLog); every request not for 127.0.0.1 is aborted."""
+    """``open_page(path)`` -> (page, PageLog); no request leaves 127.0.0.1 (:data:`OFFLINE`)."""
     contexts = []
     local = site_url + "/"
 
     def _open(path: str, *, width: int = 1280, settle_ms: int = 300):
         ctx = chromium.new_context(viewport={"width": width, "height": 900})
         contexts.append(ctx)
-        log = PageLog()
-
-        def route(r):
-            if r.request.url.startswith(local) or r.request.url.startswith(("blob:", "data:")):
-                r.continue_()
-            else:
-                log.blocked.append(r.request.url)
-                r.abort()
-
-        ctx.route("**/*", route)
         page = ctx.new_page()
-        page.on("console", lambda m: m.type == "error" and log.errors.append(m.text))
-        page.on("pageerror", lambda e: log.errors.append(f"uncaught: {e}"))
-        page.on("requestfailed", lambda r: r.url.startswith(local) and log.failed.append(
-            f"{r.url} ({r.failure})"))
-        page.on("response", lambda r: r.status >= 400 and log.failed.append(
-            f"{r.url} (HTTP {r.status})"))
+        log = PageLog().watch(page, local)
         page.goto(local + path, wait_until="load")
         page.wait_for_load_state("networkidle")
         page.wait_for_timeout(settle_ms)

@@ -1,10 +1,10 @@
 """Accessibility of the built site (WCAG 2.1 AA), sharp figures, and the explorers for
 readers of every kind.
 
-* axe-core (pinned in ``package.json``, installed by ``npm ci``) runs in headless
-  Chromium on every page of the table of contents, in the light and the dark colour
-  mode, at desktop and phone width: no critical or serious violation. No axe rule is
-  excluded; the theme's own markup is fixed where it is written
+* axe-core (pinned in ``package.json``, installed by ``npm ci``) audits every page of
+  the table of contents in the light and the dark colour mode, at desktop and phone
+  width: tests/test_pages.py, which loads each page once per view for all its checks.
+  No axe rule is excluded; the theme's own markup is fixed where it is written
   (``book/_ext/fotools_a11y.py``, ``_static/fotools.css``).
 * Every ``<img>`` has a text alternative (a figure's caption), never its file path,
   unless it is marked decorative; figures are drawn at 2x and stay sharp in a
@@ -34,14 +34,10 @@ import pytest
 from conftest import load_script, run_node_tests, toc_pages
 
 ROOT = Path(__file__).resolve().parents[1]
-AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
 PAGES = [f"{p}.html" for p in toc_pages()]
 EXPLORERS = "book/explorers.html"
 WIDGET_PAGES = [EXPLORERS, "book/dead_time.html"]
 MODES = ["light", "dark"]
-WIDTHS = {"desktop": 1280, "phone": 390}
-# No axe rule is disabled. Were one ever needed, it would be listed here with the reason.
-EXCLUDED_RULES: dict[str, str] = {}
 
 
 # ---- pages in Chromium, in a colour mode ---------------------------------------------
@@ -56,8 +52,6 @@ def open_mode(chromium, site_url):
         ctx = chromium.new_context(viewport={"width": width, "height": 900},
                                    color_scheme=mode, device_scale_factor=scale)
         contexts.append(ctx)
-        ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
-            (local, "blob:", "data:")) else r.abort())
         page = ctx.new_page()
         page.goto(local + path, wait_until="load")
         page.wait_for_load_state("networkidle")
@@ -70,29 +64,6 @@ def open_mode(chromium, site_url):
     yield _open
     for ctx in contexts:
         ctx.close()
-
-
-def _axe(page):
-    if not AXE.exists():
-        pytest.fail(f"{AXE} is missing: run `npm ci` (package.json pins axe-core)")
-    page.add_script_tag(path=str(AXE))
-    rules = {r: {"enabled": False} for r in EXCLUDED_RULES}
-    return page.evaluate(
-        """async (rules) => (await axe.run(document, {resultTypes: ['violations'], rules}))
-        .violations.map(v => ({id: v.id, impact: v.impact, help: v.help,
-          nodes: v.nodes.slice(0, 5).map(n => n.target.join(' ') + ': '
-            + (n.failureSummary || '').replace(/\\s+/g, ' ').slice(0, 240))}))""", rules)
-
-
-@pytest.mark.browser
-@pytest.mark.parametrize("width", list(WIDTHS), ids=list(WIDTHS))
-@pytest.mark.parametrize("mode", MODES)
-@pytest.mark.parametrize("path", PAGES)
-def test_axe_finds_no_serious_violation(open_mode, path, mode, width):
-    page = open_mode(path, mode, WIDTHS[width])
-    bad = [v for v in _axe(page) if v["impact"] in ("critical", "serious")]
-    assert not bad, f"{path} ({mode}, {width}):\n" + "\n".join(
-        f"{v['impact']} {v['id']} ({v['help']}):\n    " + "\n    ".join(v["nodes"]) for v in bad)
 
 
 # ---- images ----------------------------------------------------------------------

@@ -1,10 +1,10 @@
 """The built site in headless Chromium, served from 127.0.0.1 with every other request blocked.
 
 Uses the session ``built_site`` build (through the ``site_html`` fixture of
-conftest). Checks that every page of the table of contents loads with no
-failed request and no console error, that math renders with the site's own
-MathJax, that every internal link resolves, that search works, and that each
-explorer is live: its sliders redraw the curve and its numbers match fotools.
+conftest). Checks that every internal link resolves, that search works, that the
+explorer pages serve their fonts and fit a phone, and that each explorer is live:
+its sliders redraw the curve and its numbers match fotools. Every page of the table
+of contents loading offline, its math, its width and axe: tests/test_pages.py.
 Where Chromium is missing the tests skip with the reason; under CI=true they fail.
 """
 
@@ -19,7 +19,7 @@ from urllib.parse import unquote, urldefrag
 
 import numpy as np
 import pytest
-from conftest import line_paths, numbers_in, toc_pages
+from conftest import line_paths, numbers_in
 
 import fotools as fo
 from fotools import carlson_response
@@ -31,34 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 EXPLORERS = "book/explorers.html"
 
 
-PAGES = [f"{p}.html" for p in toc_pages()]
-
 
 # ---- every page -------------------------------------------------------------------
-
-@pytest.mark.parametrize("path", PAGES)
-def test_page_loads_offline_without_errors(open_page, path):
-    page, log = open_page(path)
-    assert page.title(), path
-    assert not log.problems(), f"{path}:\n" + "\n".join(log.problems())
-
-
-@pytest.mark.parametrize("path", PAGES)
-def test_math_renders(open_page, path):
-    page, log = open_page(path)
-    n_math = page.locator(".math").count()
-    if n_math == 0:
-        pytest.skip(f"{path} has no math")
-    page.wait_for_selector("mjx-container", state="attached", timeout=15000)
-    page.wait_for_function(
-        "() => [...document.querySelectorAll('.math')]"
-        ".every(e => e.querySelector('mjx-container'))", timeout=15000)
-    raw = page.evaluate("""() => [...document.querySelectorAll('article p, article li, article td')]
-        .filter(e => !e.closest('pre, code, .highlight, .cell_output'))
-        .map(e => e.innerText).filter(t => t.includes('$$') || /\\\\\\(|\\\\\\[/.test(t))""")
-    assert not raw, f"raw TeX left in {path}: {raw[:3]}"
-    assert not [u for u in log.blocked if "mathjax" in u.lower()]
-
 
 class _Links(HTMLParser):
     def __init__(self):
@@ -115,24 +89,6 @@ def test_search_finds(open_page, word):
     page.wait_for_selector("#search-results li", timeout=15000)
     assert page.locator("#search-results li").count() > 0
     assert not log.problems()
-
-
-@pytest.mark.parametrize("path", PAGES)
-def test_page_does_not_scroll_sideways_on_a_phone(open_page, path):
-    page, _ = open_page(path, width=390)
-    wide = page.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
-    assert wide <= 1, f"{path} scrolls sideways by {wide}px on a 390px screen"
-
-
-@pytest.mark.parametrize("path", PAGES)
-def test_no_table_or_output_scrolls_sideways_on_a_desktop(open_page, path):
-    page, _ = open_page(path, width=1280)
-    wide = page.evaluate("""() => [...document.querySelectorAll(
-            'article table, article div.cell_output pre')]
-        .filter(e => e.scrollWidth > e.clientWidth + 1)
-        .map(e => `${e.tagName} ${e.scrollWidth - e.clientWidth}px: ${e.innerText.slice(0, 60)}`)
-        """)
-    assert not wide, f"{path} at 1280px: " + " | ".join(wide)
 
 
 @pytest.mark.parametrize("path", [EXPLORERS, "book/dead_time.html"])

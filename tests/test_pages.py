@@ -1,0 +1,181 @@
+"""Every page of the table of contents in headless Chromium: it loads offline, its math
+renders, it does not scroll sideways, and axe-core finds no serious violation.
+
+A page is loaded once per view and every check of that view reads the same load:
+
+* ``light-desktop`` (1280 px): the page loads with no failed or blocked request and no
+  console error, its math is typeset by the site's own MathJax with no raw TeX left,
+  no table or cell output scrolls sideways, and the full axe audit (WCAG 2.1 AA);
+* ``light-phone`` (390 px): the page does not scroll sideways, and the full axe audit;
+* ``dark-desktop`` and ``dark-phone``: axe's colour rules (:data:`COLOUR_RULES`).
+
+The dark views are loaded as a reader in dark mode meets them (the context's
+``prefers-color-scheme``, so the theme's own start-up chooses the dark theme); only
+colours differ from the light views, so the colour rules are the ones whose verdict can
+differ. The images a theme shows in one mode only are checked for a text alternative
+in the HTML itself (tests/test_a11y.py, every ``<img>``). No axe rule is excluded.
+
+A view is a module fixture with the page as its parameter, so pytest runs all the
+checks of one view together and opens each view once (68 loads for 17 pages; each
+test opening its own page took 136). The checks only read the page. Where Chromium
+is missing the tests skip with the reason; under CI=true they fail.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from conftest import PageLog, toc_pages
+
+pytestmark = pytest.mark.browser
+
+ROOT = Path(__file__).resolve().parents[1]
+AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
+PAGES = [f"{p}.html" for p in toc_pages()]
+#: name: (colour mode, viewport width in px)
+VIEWS = {"light-desktop": ("light", 1280), "light-phone": ("light", 390),
+         "dark-desktop": ("dark", 1280), "dark-phone": ("dark", 390)}
+#: axe's rules whose verdict depends on colours: what the dark views are audited with
+COLOUR_RULES = ("color-contrast", "link-in-text-block")
+# No axe rule is disabled. Were one ever needed, it would be listed here with the reason.
+EXCLUDED_RULES: dict[str, str] = {}
+
+
+def _views(*names):
+    return pytest.mark.parametrize(
+        "view", [(path, name) for path in PAGES for name in names], indirect=True,
+        ids=[f"{path}-{name}" for path in PAGES for name in names])
+
+
+@pytest.fixture(scope="module")
+def view(request, chromium, site_url):
+    """(page, PageLog, path, view name) of one page in one view, opened once for every
+    check of that view; requests off 127.0.0.1 fail and are logged (conftest.OFFLINE)."""
+    path, name = request.param
+    mode, width = VIEWS[name]
+    ctx = chromium.new_context(viewport={"width": width, "height": 900}, color_scheme=mode)
+    page = ctx.new_page()
+    log = PageLog().watch(page, site_url + "/")
+    page.goto(f"{site_url}/{path}", wait_until="load")
+    page.wait_for_load_state("networkidle")
+    if page.locator("script[type='application/vnd.jupyter.widget-state+json']").count():
+        page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+    page.wait_for_timeout(300)
+    assert page.evaluate("document.documentElement.dataset.theme") == mode, (path, name)
+    yield page, log, path, name
+    ctx.close()
+
+
+# ---- light, desktop ------------------------------------------------------------------
+
+@_views("light-desktop")
+def test_page_loads_offline_without_errors(view):
+    page, log, path, _ = view
+    assert page.title(), path
+    assert not log.problems(), f"{path}:\n" + "\n".join(log.problems())
+
+
+@_views("light-desktop")
+def test_math_renders(view):
+    page, log, path, _ = view
+    n_math = page.locator(".math").count()
+    if n_math == 0:
+        pytest.skip(f"{path} has no math")
+    page.wait_for_selector("mjx-container", state="attached", timeout=15000)
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('.math')]"
+        ".every(e => e.querySelector('mjx-container'))", timeout=15000)
+    raw = page.evaluate("""() => [...document.querySelectorAll('article p, article li, article td')]
+        .filter(e => !e.closest('pre, code, .highlight, .cell_output'))
+        .map(e => e.innerText).filter(t => t.includes('$$') || /\\\\\\(|\\\\\\[/.test(t))""")
+    assert not raw, f"raw TeX left in {path}: {raw[:3]}"
+    assert not [u for u in log.blocked if "mathjax" in u.lower()]
+
+
+@_views("light-desktop")
+def test_no_table_or_output_scrolls_sideways_on_a_desktop(view):
+    page, _, path, _ = view
+    wide = page.evaluate("""() => [...document.querySelectorAll(
+            'article table, article div.cell_output pre')]
+        .filter(e => e.scrollWidth > e.clientWidth + 1)
+        .map(e => `${e.tagName} ${e.scrollWidth - e.clientWidth}px: ${e.innerText.slice(0, 60)}`)
+        """)
+    assert not wide, f"{path} at 1280px: " + " | ".join(wide)
+
+
+# ---- light, phone --------------------------------------------------------------------
+
+@_views("light-phone")
+def test_page_does_not_scroll_sideways_on_a_phone(view):
+    page, _, path, _ = view
+    wide = page.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
+    assert wide <= 1, f"{path} scrolls sideways by {wide}px on a 390px screen"
+
+
+# ---- axe, every view -----------------------------------------------------------------
+
+def _axe(page, *, only=None):
+    """axe's violations on ``page``: every rule, or the rules ``only`` names."""
+    if not AXE.exists():
+        pytest.fail(f"{AXE} is missing: run `npm ci` (package.json pins axe-core)")
+    if not page.evaluate("typeof window.axe !== 'undefined'"):
+        page.add_script_tag(path=str(AXE))
+    options = {"resultTypes": ["violations"],
+               "rules": {r: {"enabled": False} for r in EXCLUDED_RULES}}
+    if only is not None:
+        options["runOnly"] = {"type": "rule", "values": list(only)}
+    return page.evaluate(
+        """async (options) => (await axe.run(document, options))
+        .violations.map(v => ({id: v.id, impact: v.impact, help: v.help,
+          nodes: v.nodes.slice(0, 5).map(n => n.target.join(' ') + ': '
+            + (n.failureSummary || '').replace(/\\s+/g, ' ').slice(0, 240))}))""", options)
+
+
+@_views(*VIEWS)
+def test_axe_finds_no_serious_violation(view):
+    page, _, path, name = view
+    violations = _axe(page, only=COLOUR_RULES if name.startswith("dark") else None)
+    bad = [v for v in violations if v["impact"] in ("critical", "serious")]
+    assert not bad, f"{path} ({name}):\n" + "\n".join(
+        f"{v['impact']} {v['id']} ({v['help']}):\n    " + "\n    ".join(v["nodes"]) for v in bad)
+
+
+def test_a_request_off_the_local_server_fails_and_is_logged(chromium, site_url):
+    """What the offline check rests on: a script or an image from a CDN cannot load, and
+    the page's log says so (conftest.OFFLINE, PageLog.watch)."""
+    ctx = chromium.new_context()
+    try:
+        page = ctx.new_page()
+        log = PageLog().watch(page, site_url + "/")
+        page.goto(f"{site_url}/{PAGES[0]}", wait_until="load")
+        loaded = page.evaluate("""async () => {
+            const img = new Image(); img.src = 'https://cdn.jsdelivr.net/npm/x/logo.png';
+            document.body.append(img);
+            try { await fetch('https://unpkg.com/axe-core/axe.min.js'); return true; }
+            catch (e) { return false; } }""")
+        page.wait_for_load_state("networkidle")
+        assert loaded is False
+        assert set(log.blocked) == {"https://cdn.jsdelivr.net/npm/x/logo.png",
+                                    "https://unpkg.com/axe-core/axe.min.js"}, log.blocked
+        assert not log.failed
+    finally:
+        ctx.close()
+
+
+def test_the_colour_rules_are_axe_rules_and_find_low_contrast(chromium):
+    """The dark views' rules exist in the pinned axe-core, and they flag grey on grey."""
+    if not AXE.exists():
+        pytest.fail(f"{AXE} is missing: run `npm ci` (package.json pins axe-core)")
+    ctx = chromium.new_context()
+    try:
+        page = ctx.new_page()
+        page.set_content('<html lang="en"><head><title>t</title></head><body><main>'
+                         '<p style="color:#777;background:#888">grey on grey</p>'
+                         '</main></body></html>')
+        page.add_script_tag(path=str(AXE))
+        rules = set(page.evaluate("axe.getRules().map(r => r.ruleId)"))
+        assert set(COLOUR_RULES) <= rules
+        assert {v["id"] for v in _axe(page, only=COLOUR_RULES)} == {"color-contrast"}
+    finally:
+        ctx.close()
