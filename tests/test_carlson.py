@@ -194,16 +194,31 @@ fractions_p10 = st.builds(
 )
 
 
-@settings(max_examples=40, deadline=None)
-@given(q=fractions_p10, n=st.integers(1, 3))
+#: every q = m/p (p <= 10) and n <= 3 whose approximant has order <= 100 (71 of the 93;
+#: the exact Routh test of one of order 172 takes 19 s, so those are left out)
+SMALL_APPROXIMANTS = [(Fraction(m, p), n) for p in range(2, 11) for m in range(1, p)
+                      if math.gcd(m, p) == 1 for n in (1, 2, 3)
+                      if fo.carlson_order(Fraction(m, p), n) <= 100]
+
+
+@pytest.mark.parametrize("q, n", SMALL_APPROXIMANTS, ids=str)
 def test_stable_and_minimum_phase(q, n):
-    # exact Routh test on the integer denominator (poles) and numerator (zeros)
-    assume(fo.carlson_order(q, n) <= 200)
+    # exact Routh test on the integer denominator (poles) and numerator (zeros); the
+    # approximant of -q is the reciprocal, so its polynomials are the same two, swapped
     poly = fo.carlson_polynomials(q, n)
     assert _hurwitz(poly.den) and _hurwitz(poly.num)
+    inverse = fo.carlson_polynomials(-q, n)
+    assert (inverse.num, inverse.den) == (poly.den, poly.num)
     if fo.carlson_order(q, n) <= 20:  # float poles of the returned TF agree
         H = fo.carlson(q, n)
         assert np.all(H.poles().real < 0) and np.all(H.zeros().real < 0)
+
+
+def test_the_exact_routh_test_rejects_what_it_should():
+    assert _hurwitz([1, 3, 3, 1])  # (s + 1)^3
+    assert not _hurwitz([1, 0, 1])  # s^2 + 1: roots on the axis
+    assert not _hurwitz([1, 1, 4, 30])  # a right-half-plane pair (Routh row 1, -26)
+    assert not _hurwitz([1, -1, 2])
 
 
 @settings(max_examples=40, deadline=None)

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import sympy as sp
 from conftest import load_script
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import fotools as fo
@@ -419,7 +419,17 @@ _ANY = st.one_of(
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(answer=_ANY, label=st.sampled_from(LABELS))
+@example(answer=[0.0, 2.7359104425650795e-84], label="ex-carlson-1")  # found by this test
 def test_check_never_raises_on_any_answer(label, answer):
     # property: any non-empty answer gives a CheckResult with a message, never an exception
     res = E.check(label, answer)
     assert isinstance(res, E.CheckResult) and res.message
+
+
+def test_an_alpha_too_far_from_1_is_described_not_raised():
+    # the description asked q_from_alpha for the order of each alpha, which refuses an
+    # alpha whose q rounds to -1 or 1; the check now says so instead of raising
+    res = E.check("ex-carlson-1", [1e-84, 1e20])
+    assert not res.passed
+    assert res.message.startswith("your alphas give no order (alpha must lie in [1e-15, 1e15]")
+    assert "got 1e-84 (q rounds to +1)" in res.message and "got 1e+20 (q rounds to -1)" in res.message

@@ -30,7 +30,10 @@ def _q_of(alpha) -> str:
         return "q = 0 (alpha = 1 is no fractional order)"
     if alpha <= 0:
         return f"no order (alpha = {alpha:.4g} is not > 0)"
-    return f"q = {_fo().q_from_alpha(alpha):.4g}"
+    try:
+        return f"q = {_fo().q_from_alpha(alpha):.4g}"
+    except ValueError as e:  # alpha so far from 1 that q rounds to -1 or 1
+        return f"no order ({e})"
 
 
 def _G():
