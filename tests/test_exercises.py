@@ -432,4 +432,5 @@ def test_an_alpha_too_far_from_1_is_described_not_raised():
     res = E.check("ex-carlson-1", [1e-84, 1e20])
     assert not res.passed
     assert res.message.startswith("your alphas give no order (alpha must lie in [1e-15, 1e15]")
-    assert "got 1e-84 (q rounds to +1)" in res.message and "got 1e+20 (q rounds to -1)" in res.message
+    assert "got 1e-84 (q rounds to +1)" in res.message
+    assert "got 1e+20 (q rounds to -1)" in res.message

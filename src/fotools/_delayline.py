@@ -193,6 +193,10 @@ class DelayChar:
     than pi/4 between samples) are computed once per radius and reused; only the
     points that depend on K (the crossings |L| = 1 and the polished extrema) are
     evaluated per gain.
+
+    H is evaluated through the complex Schur form Phi = Z T Z^H, computed once:
+    (zI - Phi)^{-1} = Z (zI - T)^{-1} Z^H, a triangular solve per point (O(n^2), not
+    the O(n^3) of a dense solve), done for all the points of a circle at once.
     """
 
     def __init__(self, Phi, G0, G1, c, D, m):
@@ -201,6 +205,10 @@ class DelayChar:
         n = Phi.shape[0]
         self.n = n
         self.lam = np.linalg.eigvals(Phi) if n else np.zeros(0, complex)
+        if n:  # H through the Schur form (see H)
+            T, Z = sla.schur(np.asarray(Phi, dtype=complex), output="complex")
+            self._T, self._cZ = T, np.asarray(c, dtype=complex) @ Z
+            self._b0, self._b1 = Z.conj().T @ G0, Z.conj().T @ G1
         # zeros of H (finite eigenvalues of the Rosenbrock pencil): only to place grid points
         if n:
             M = np.zeros((n + 1, n + 1))
@@ -217,13 +225,25 @@ class DelayChar:
         z = np.atleast_1d(np.asarray(z, dtype=complex))
         if self.n == 0:
             return np.full(z.shape, complex(self.D))
-        A = z[:, None, None] * np.eye(self.n) - self.Phi[None]
-        rhs = (self.G0[None, :] + z[:, None] * self.G1[None, :])[..., None]
-        try:
-            x = np.linalg.solve(A, rhs)[..., 0]
-        except np.linalg.LinAlgError:  # z is an eigenvalue of Phi
-            return np.full(z.shape, complex(np.inf))
-        return self.D + x @ self.c
+        # (zI - T) y = Z^H (G0 + z G1), H = D + (c Z) y: LAPACK's triangular solve for a
+        # few points, else back substitution over every point at once. At an eigenvalue
+        # of Phi the value is not finite.
+        T = self._T
+        y = self._b0[None, :] + z[:, None] * self._b1[None, :]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            if z.size <= 8:
+                for k, zk in enumerate(z):
+                    try:
+                        y[k] = sla.solve_triangular(zk * np.eye(self.n) - T, y[k],
+                                                    check_finite=False)
+                    except np.linalg.LinAlgError:  # exactly singular
+                        y[k] = np.inf
+            else:
+                for i in range(self.n - 1, -1, -1):
+                    y[:, i] = (y[:, i] + y[:, i + 1:] @ T[i, i + 1:]) / (z - T[i, i])
+            out = self.D + y @ self._cZ
+        out[~np.isfinite(out)] = complex(np.inf)
+        return out
 
     def stable(self, K) -> bool:
         """Whether every root for gain K has modulus <= 1 + 1e-9 (see delay_stable)."""
