@@ -35,6 +35,7 @@ from __future__ import annotations
 import html
 import numbers
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import NamedTuple
 
 import numpy as np
@@ -364,6 +365,14 @@ def routh_array(coeffs, *, s=None) -> RouthArray:
     if cs[0] == 0 or sp.cancel(cs[0]) == 0:
         raise ValueError(f"coeffs: the leading coefficient must not be 0, got {list(coeffs)!r}")
     params = sorted(set().union(*[c.free_symbols for c in cs]) - {EPSILON}, key=str)
+    if not params and all(c.is_Rational for c in cs):
+        fast = _rational_rows(cs)
+        if fast is not None:  # no special case: the same array in exact fractions
+            return RouthArray(coeffs=tuple(cs),
+                              rows=tuple(tuple(sp.Rational(x.numerator, x.denominator)
+                                               for x in r) for r in fast),
+                              epsilon_rows=(), auxiliary=(), s=s,
+                              _signs=tuple(1 if r[0] > 0 else -1 for r in fast), _exact=None)
     fld, els = sp.sfield(cs, EPSILON, *params)
     zero, eps = fld.zero, fld.gens[0]
 
@@ -537,6 +546,26 @@ def _to_sympy(c, i):
         raise ValueError(f"coeffs[{i}] must be real, got {c!r}")
     raise TypeError(f"coeffs[{i}] must be a real number or sympy expression, "
                     f"got {c!r} of type {type(c).__name__}")
+
+
+def _rational_rows(cs):
+    """Routh's array of rational coefficients in exact fractions, by the recursion of
+    :func:`routh_array`; None where a first entry is 0 (a special case, which
+    routh_array's field in EPSILON handles)."""
+    fr = [Fraction(int(c.p), int(c.q)) for c in cs]
+    width = (len(fr) - 1) // 2 + 1
+    rows = [_pad(fr[0::2], width, Fraction(0)), _pad(fr[1::2], width, Fraction(0))]
+    if rows[1][0] == 0:
+        return None
+    for _ in range(2, len(fr)):
+        up, cur = rows[-2], rows[-1]
+        piv = cur[0]
+        new = _pad([(piv * up[j + 1] - up[0] * cur[j + 1]) / piv for j in range(width - 1)],
+                   width, Fraction(0))
+        if new[0] == 0:
+            return None
+        rows.append(new)
+    return rows
 
 
 def _pad(row, width, zero):
