@@ -43,6 +43,12 @@ def load_script(path):
 FIRST_MODULE = "test_anywhere.py"
 #: the fixtures of that chain: its tests run first within their module
 FRESH_FIXTURES = {"fresh_runs", "student_venv", "student_edition"}
+#: the longest modules that need the book, in seconds of a clean two-process run: they
+#: are handed out first, so that no long one is left for the end (only an order; the
+#: others follow by their number of tests)
+MODULE_SECONDS = {"test_pages.py": 300, "test_browser.py": 95, "test_pdf.py": 92,
+                  "test_a11y.py": 75, "test_gain_browser.py": 57, "test_execute.py": 56,
+                  "test_publish.py": 33, "test_message_browser.py": 21}
 #: markers of the tests that need the book, a browser or a venv
 SLOW_MARKERS = {"book", "browser", "venv", "jupyterlab"}
 
@@ -79,8 +85,9 @@ def _is_slow(item) -> bool:
 def pytest_collection_modifyitems(config, items):
     """Order the modules for two processes (xdist's ``loadfile`` hands out whole modules,
     each at the place of its first test): :data:`FIRST_MODULE` with its fresh-run tests
-    first, then the modules of unit tests, then the other modules that need the book,
-    the largest first."""
+    first, then the modules of unit tests, then the other modules with fresh venvs
+    (marker ``venv``), then the other modules that need the book, the longest first
+    (:data:`MODULE_SECONDS`), and last the ones that read the fresh runs."""
     by_module: dict = {}
     for n, item in enumerate(items):
         by_module.setdefault(item.path, []).append((n, item))
@@ -91,7 +98,11 @@ def pytest_collection_modifyitems(config, items):
             return (0, 0)
         if not any(_is_slow(i) for i in tests):
             return (1, 0)
-        return (2, -len(tests))
+        if any(i.get_closest_marker("venv") for i in tests):
+            return (2, 0)  # the other installs: beside the fresh-run chain, not at the end
+        if any(FRESH_FIXTURES & set(getattr(i, "fixturenames", ())) for i in tests):
+            return (4, 0)  # read the chain's results: last, when the chain is done
+        return (3, -MODULE_SECONDS.get(path.name, 0), -len(tests))
 
     def first_fresh(entry):
         n, item = entry
@@ -192,6 +203,25 @@ def built_site(tmp_path_factory):
         outcomes, wall_s, cache = report
         proc.execution = ex.Report([ex.Outcome(**o) for o in outcomes], wall_s, cache)
     return proc, root / "_build" / "html"
+
+
+@pytest.fixture(scope="session")
+def build_dir(site_html):
+    """The session build's folder (``_build``: html, notebooks, jupyter_execute)."""
+    return site_html.parent
+
+
+@pytest.fixture(scope="session")
+def book(build_dir):
+    """The build's notebook record (tools/notebooks.py's BOOK_JSON: chapters, wheel, version)."""
+    import json
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    from notebooks import BOOK_JSON
+
+    return json.loads((build_dir / "notebooks" / BOOK_JSON).read_text())
 
 
 def copy_of_build(build_dir, dest):
@@ -306,6 +336,19 @@ def write_kernelspec(folder, python, name):
         "display_name": name, "language": "python",
         "env": {"MPLBACKEND": "module://matplotlib_inline.backend_inline", "PYTHONPATH": ""}}))
     return name
+
+
+def run_python(python, code: str, cwd) -> str:
+    """Run ``code`` with ``python`` (a venv's) in ``cwd``, without the repository's
+    PYTHONPATH or MPLBACKEND; return its stdout (a failure fails the test)."""
+    import os
+    import subprocess
+
+    proc = subprocess.run([str(python), "-c", code], cwd=cwd, capture_output=True, text=True,
+                          timeout=300, env={k: v for k, v in os.environ.items()
+                                            if k not in ("PYTHONPATH", "MPLBACKEND")})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return proc.stdout
 
 
 STUDENT_KERNEL = "fotools-student-venv"

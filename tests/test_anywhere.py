@@ -5,26 +5,20 @@ the launch buttons, and fresh virtual environments that install only what a read
 * On the built site: every chapter has a generated notebook next to its page with no
   raw MyST, the glued numbers (checked against closed forms), every output and every
   explorer's static figure; each link in it points at a page and anchor that exist.
-* Fresh venvs (marker ``venv``, slow; one per purpose): the wheel alone imports and
-  computes, and with ``[widgets]`` builds an explorer; a notebook downloaded from the
-  served site installs fotools from its first cell in an empty folder; the student zip
-  runs after its README's one install step (the chapters of ``fresh_runs`` run there).
+* The student zip runs after its README's one install step, in a fresh venv (the
+  chapters of ``fresh_runs`` run there). The wheel alone and a downloaded notebook,
+  each in a fresh venv of its own: tests/test_install.py.
 """
 
 from __future__ import annotations
 
-import cmath
 import hashlib
 import json
 import math
 import os
 import re
-import shutil
-import socket
 import subprocess
 import sys
-import time
-import urllib.request
 import zipfile
 from html.parser import HTMLParser
 from pathlib import Path
@@ -33,14 +27,7 @@ from urllib.parse import parse_qs, unquote, urldefrag, urlsplit
 import nbformat
 import pytest
 import yaml
-from conftest import (
-    line_paths,
-    load_script,
-    make_venv,
-    numbers_in,
-    pip_install,
-    write_kernelspec,
-)
+from conftest import line_paths, load_script, numbers_in, run_python
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/notebooks.py, as tools/student.py imports it
@@ -253,16 +240,6 @@ def test_pyproject_declares_what_fotools_imports():
 
 # ---- the built site --------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def build_dir(site_html):
-    return site_html.parent
-
-
-@pytest.fixture(scope="module")
-def book(build_dir):
-    return json.loads((build_dir / "notebooks" / nbconv.BOOK_JSON).read_text())
-
-
 def _notebook(site_html, docname):
     return nbformat.read(site_html / f"{docname}.ipynb", as_version=4)
 
@@ -304,7 +281,6 @@ def test_glued_numbers_are_in_the_notebook_text(site_html):
     """Closed forms of what carlson.md glues: the paper's eq. 20 has alpha = 0.5, so
     q = (1 - alpha)/(1 + alpha) = 1/3; for q = 1/2, alpha = 1/3 and the phase of
     (s + alpha)/(alpha s + 1) at 1 rad/s is arctan(1/alpha) - arctan(alpha)."""
-    import math
 
     text = "\n".join(c.source for c in _notebook(site_html, "book/carlson").cells)
     q = (1 - 0.5) / (1 + 0.5)
@@ -474,155 +450,13 @@ def test_make_lab_opens_the_generated_notebooks_and_src_the_sources():
 
 # ---- fresh virtual environments ---------------------------------------------------------
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def served_site(tmp_path_factory, build_dir, book):
-    """A copy of the built site, its notebooks converted for the address it is served at
-    (http://127.0.0.1:<port>/), served by http.server; yields (url, html folder)."""
-    port = _free_port()
-    url = f"http://127.0.0.1:{port}/"
-    html = tmp_path_factory.mktemp("served") / "html"
-    shutil.copytree(build_dir / book.get("html", "html"), html)
-    nbconv.write_site_notebooks(book, build_dir=build_dir, site_url=url, html_dir=html)
-    proc = subprocess.Popen([sys.executable, "-m", "http.server", "--bind", "127.0.0.1",
-                             str(port)], cwd=html, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 15
-    while True:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
-            break
-        except OSError:
-            if time.monotonic() > deadline:
-                proc.terminate()
-                pytest.fail("http.server did not start")
-            time.sleep(0.1)
-    yield url, html
-    proc.terminate()
-    proc.wait(timeout=10)
-
-
-_venv, _pip = make_venv, pip_install
-
-
-def _run(python: Path, code: str, cwd: Path) -> str:
-    proc = subprocess.run([str(python), "-c", code], cwd=cwd, capture_output=True, text=True,
-                          timeout=300, env={k: v for k, v in os.environ.items()
-                                            if k not in ("PYTHONPATH", "MPLBACKEND")})
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return proc.stdout
-
-
-@pytest.mark.book
-@pytest.mark.venv
-def test_the_wheel_alone_installs_and_computes_then_the_extra_builds_an_explorer(
-        tmp_path, served_site, book):
-    url, _ = served_site
-    wheel_url = f"{url}_downloads/{book['wheel']}"
-    python = _venv(tmp_path / "venv")
-    _pip(python, wheel_url)  # pip resolves the declared dependencies from the registry
-    out = _run(python, (
-        "import sys, fotools\n"
-        "H = fotools.carlson(0.5, 2)\n"
-        "assert 'traitlets' not in sys.modules\n"
-        "import numpy as np\n"
-        "print(float(np.degrees(np.angle(H(1j)))))\n"
-        "try:\n    fotools.widgets\nexcept ModuleNotFoundError as e:\n    print(e)\n"), tmp_path)
-    phase, missing = out.splitlines()
-    # Carlson's iteration for s^(1/2), by hand at s = j: H <- H (H^2 + 3s) / (3H^2 + s)
-    import cmath
-    import math
-
-    s, h = 1j, 1.0
-    for _ in range(2):
-        h = h * (h**2 + 3 * s) / (3 * h**2 + s)
-    assert float(phase) == pytest.approx(math.degrees(cmath.phase(h)), abs=1e-9)
-    assert "fotools-isodamped[widgets]" in missing
-    _pip(python, f"fotools-isodamped[widgets] @ {wheel_url}")
-    out = _run(python, ("import fotools\n"
-                        "w = fotools.widgets.CarlsonExplorer(q=0.5, n=2)\n"
-                        "print(w.q, w.n, *w.band())"), tmp_path)
-    q, n, lo, hi = out.split()
-    assert (float(q), int(n)) == (0.5, 2) and 0 < float(lo) < 1 < float(hi)
-
-
-def _kernel(tmp_path: Path, python: Path, monkeypatch) -> str:
-    """A kernelspec for ``python`` (found through JUPYTER_PATH); return its name."""
-    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
-    monkeypatch.delenv("PYTHONPATH", raising=False)
-    return write_kernelspec(tmp_path / "jupyter", python, "fotools-fresh")
-
-
-def _execute(nb: nbformat.NotebookNode, kernel: str, cwd: Path) -> nbformat.NotebookNode:
-    from nbclient import NotebookClient
-
-    NotebookClient(nb, timeout=300, kernel_name=kernel,
-                   resources={"metadata": {"path": str(cwd)}}).execute()
-    return nb
-
-
-def _errors(nb) -> list:
-    return [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
-            if o.output_type == "error"]
-
-
-@pytest.mark.book
-@pytest.mark.venv
-def test_a_downloaded_notebook_sets_itself_up_in_a_bare_venv(tmp_path, served_site,
-                                                             monkeypatch, book):
-    """A notebook downloaded from the served site, in an empty folder, with a bare kernel.
-
-    Its first cell installs fotools (with the explorers) from the site's wheel, its
-    imports then resolve, and the library computes; a second notebook finds fotools
-    installed. Only these cells run: the chapters themselves run twice in a test
-    session, in the build and in ``fresh_runs`` (issue 20).
-    """
-    url, _ = served_site
-    python = _venv(tmp_path / "venv")
-    _pip(python, "ipykernel")  # a bare Jupyter kernel: fotools comes from the first cell
-    kernel = _kernel(tmp_path, python, monkeypatch)
-    work = tmp_path / "empty"
-    work.mkdir()
-    probe = nbformat.v4.new_code_cell(
-        "import cmath, math\n"
-        "H = fo.carlson(0.5, 2)\n"
-        "print(repr(math.degrees(cmath.phase(complex(H(1j))))), fo.widgets.CarlsonExplorer)")
-    for docname in ("book/dead_time", "book/carlson"):
-        path = work / f"{Path(docname).name}.ipynb"
-        urllib.request.urlretrieve(f"{url}{docname}.ipynb", path)
-        full = nbformat.read(path, as_version=4)
-        code = [c for c in full.cells if c.cell_type == "code"]
-        assert "fotools-install" in code[0].metadata.get("tags", [])
-        nb = nbformat.v4.new_notebook(cells=[code[0], code[1], probe],
-                                      metadata=full.metadata)  # install, imports, probe
-        _execute(nb, kernel, work)
-        assert _errors(nb) == [], (docname, _errors(nb)[:1])
-        first = "".join(o.get("text", "") for o in nb.cells[0].outputs)
-        if docname == "book/dead_time":
-            assert first == (f"installing fotools {book['version']} from the wheel on "
-                             f"{url}_downloads/{book['wheel']}\n")
-        else:
-            assert first == f"fotools {book['version']} is installed: nothing to do\n"
-        shown = "".join(o.get("text", "") for o in nb.cells[2].outputs).split()
-        s, h = 1j, 1.0  # Carlson's iteration for s^(1/2) by hand at s = j
-        for _ in range(2):
-            h = h * (h**2 + 3 * s) / (3 * h**2 + s)
-        assert float(shown[0]) == pytest.approx(math.degrees(cmath.phase(h)), abs=1e-9)
-        assert "CarlsonExplorer" in shown[-1]
-
-
 @pytest.mark.book
 @pytest.mark.venv
 def test_the_student_zip_runs_after_its_one_install_step(student_venv, fresh_runs):
     """The student chapters of ``fresh_runs`` ran in the venv the zip's README sets up,
     with the zip's own fotools; the explorers are live widgets there."""
     python, _, _ = student_venv
-    where = _run(python, "import fotools; print(fotools.__file__)", python.parent)
+    where = run_python(python, "import fotools; print(fotools.__file__)", python.parent)
     assert Path(where.strip()).is_relative_to(python.parents[1])  # the venv, not src/
     for name in ("book/carlson", "book/dead_time"):
         nb, _, error = fresh_runs[name]
