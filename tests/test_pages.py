@@ -1,24 +1,28 @@
 """Every page of the table of contents in headless Chromium: it loads offline, its math
-renders, it does not scroll sideways, and axe-core finds no serious violation.
+renders, it does not scroll sideways, and axe-core finds no serious violation, in the
+light and the dark colour mode.
 
-A page is loaded once per view and every check of that view reads the same load:
+A page is loaded once per width, in the light mode, and every check at that width
+reads the same load:
 
-* ``light-desktop`` (1280 px): the page loads with no failed or blocked request and no
-  console error, its math is typeset by the site's own MathJax with no raw TeX left,
-  no table or cell output scrolls sideways, and the full axe audit (WCAG 2.1 AA);
-* ``light-phone`` (390 px): the page does not scroll sideways, and the full axe audit;
-* ``dark-desktop`` and ``dark-phone``: axe's colour rules (:data:`COLOUR_RULES`).
+* desktop (1280 px): the page loads with no failed or blocked request and no console
+  error, its math is typeset by the site's own MathJax with no raw TeX left, and no
+  table or cell output scrolls sideways;
+* phone (390 px): the page does not scroll sideways;
+* at both widths, the full axe audit (WCAG 2.1 AA) in the light mode; then the
+  reader's system turns to dark, the theme follows (its ``prefers-color-scheme``
+  listener, as for a reader whose system switches at dusk), and axe's colour rules
+  (:data:`COLOUR_RULES`) audit the dark page. Only colours change with the mode, so
+  the colour rules are the ones whose verdict can differ. The images a theme shows
+  in one mode only are checked for a text alternative in the HTML itself
+  (tests/test_a11y.py, every ``<img>``), and the explorers' own colours after a page
+  loads in dark (tests/test_a11y.py). No axe rule is excluded.
 
-The dark views are loaded as a reader in dark mode meets them (the context's
-``prefers-color-scheme``, so the theme's own start-up chooses the dark theme); only
-colours differ from the light views, so the colour rules are the ones whose verdict can
-differ. The images a theme shows in one mode only are checked for a text alternative
-in the HTML itself (tests/test_a11y.py, every ``<img>``). No axe rule is excluded.
-
-A view is a module fixture with the page as its parameter, so pytest runs all the
-checks of one view together and opens each view once (68 loads for 17 pages; each
-test opening its own page took 136). The checks only read the page. Where Chromium
-is missing the tests skip with the reason; under CI=true they fail.
+The view is a module fixture with the page and width as its parameter, so pytest runs
+all the checks of one view together: 32 page loads for 16 pages (each check opening
+its own page took 128). The checks only read the page, except the dark audit, which
+runs last. Where Chromium is missing the tests skip with the reason; under CI=true
+they fail.
 """
 
 from __future__ import annotations
@@ -33,28 +37,28 @@ pytestmark = pytest.mark.browser
 ROOT = Path(__file__).resolve().parents[1]
 AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
 PAGES = [f"{p}.html" for p in toc_pages()]
-#: name: (colour mode, viewport width in px)
-VIEWS = {"light-desktop": ("light", 1280), "light-phone": ("light", 390),
-         "dark-desktop": ("dark", 1280), "dark-phone": ("dark", 390)}
+#: name: viewport width in px
+WIDTHS = {"desktop": 1280, "phone": 390}
 #: axe's rules whose verdict depends on colours: what the dark views are audited with
 COLOUR_RULES = ("color-contrast", "link-in-text-block")
 # No axe rule is disabled. Were one ever needed, it would be listed here with the reason.
 EXCLUDED_RULES: dict[str, str] = {}
 
 
-def _views(*names):
+def _views(*widths):
     return pytest.mark.parametrize(
-        "view", [(path, name) for path in PAGES for name in names], indirect=True,
-        ids=[f"{path}-{name}" for path in PAGES for name in names])
+        "view", [(path, w) for path in PAGES for w in widths], indirect=True,
+        ids=[f"{path}-{w}" for path in PAGES for w in widths])
 
 
 @pytest.fixture(scope="module")
 def view(request, chromium, site_url):
-    """(page, PageLog, path, view name) of one page in one view, opened once for every
-    check of that view; requests off 127.0.0.1 fail and are logged (conftest.OFFLINE)."""
+    """(page, PageLog, path, width name) of one page at one width, opened once, in the
+    light mode, for every check at that width; requests off 127.0.0.1 fail and are
+    logged (conftest.OFFLINE). The dark audit, last, switches the same page to dark."""
     path, name = request.param
-    mode, width = VIEWS[name]
-    ctx = chromium.new_context(viewport={"width": width, "height": 900}, color_scheme=mode)
+    ctx = chromium.new_context(viewport={"width": WIDTHS[name], "height": 900},
+                               color_scheme="light")
     page = ctx.new_page()
     log = PageLog().watch(page, site_url + "/")
     page.goto(f"{site_url}/{path}", wait_until="load")
@@ -62,21 +66,21 @@ def view(request, chromium, site_url):
     if page.locator("script[type='application/vnd.jupyter.widget-state+json']").count():
         page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
     page.wait_for_timeout(300)
-    assert page.evaluate("document.documentElement.dataset.theme") == mode, (path, name)
+    assert page.evaluate("document.documentElement.dataset.theme") == "light", (path, name)
     yield page, log, path, name
     ctx.close()
 
 
-# ---- light, desktop ------------------------------------------------------------------
+# ---- desktop ------------------------------------------------------------------------
 
-@_views("light-desktop")
+@_views("desktop")
 def test_page_loads_offline_without_errors(view):
     page, log, path, _ = view
     assert page.title(), path
     assert not log.problems(), f"{path}:\n" + "\n".join(log.problems())
 
 
-@_views("light-desktop")
+@_views("desktop")
 def test_math_renders(view):
     page, log, path, _ = view
     n_math = page.locator(".math").count()
@@ -93,7 +97,7 @@ def test_math_renders(view):
     assert not [u for u in log.blocked if "mathjax" in u.lower()]
 
 
-@_views("light-desktop")
+@_views("desktop")
 def test_no_table_or_output_scrolls_sideways_on_a_desktop(view):
     page, _, path, _ = view
     wide = page.evaluate("""() => [...document.querySelectorAll(
@@ -104,9 +108,9 @@ def test_no_table_or_output_scrolls_sideways_on_a_desktop(view):
     assert not wide, f"{path} at 1280px: " + " | ".join(wide)
 
 
-# ---- light, phone --------------------------------------------------------------------
+# ---- phone --------------------------------------------------------------------------
 
-@_views("light-phone")
+@_views("phone")
 def test_page_does_not_scroll_sideways_on_a_phone(view):
     page, _, path, _ = view
     wide = page.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
@@ -132,13 +136,30 @@ def _axe(page, *, only=None):
             + (n.failureSummary || '').replace(/\\s+/g, ' ').slice(0, 240))}))""", options)
 
 
-@_views(*VIEWS)
-def test_axe_finds_no_serious_violation(view):
-    page, _, path, name = view
-    violations = _axe(page, only=COLOUR_RULES if name.startswith("dark") else None)
+def _no_serious(violations, path, what):
     bad = [v for v in violations if v["impact"] in ("critical", "serious")]
-    assert not bad, f"{path} ({name}):\n" + "\n".join(
+    assert not bad, f"{path} ({what}):\n" + "\n".join(
         f"{v['impact']} {v['id']} ({v['help']}):\n    " + "\n    ".join(v["nodes"]) for v in bad)
+
+
+@_views(*WIDTHS)
+def test_axe_finds_no_serious_violation_in_light(view):
+    page, _, path, name = view
+    _no_serious(_axe(page), path, f"light, {name}")
+
+
+@_views(*WIDTHS)
+def test_axe_finds_no_serious_violation_in_dark(view):
+    """The reader's system turns to dark while the page is open: the theme follows
+    (its ``prefers-color-scheme`` listener) and axe's colour rules audit the page."""
+    page, _, path, name = view
+    page.emulate_media(color_scheme="dark")
+    page.wait_for_function("document.documentElement.dataset.theme === 'dark'", timeout=5000)
+    page.wait_for_timeout(300)
+    r, g, b = page.evaluate("""() => getComputedStyle(document.body).backgroundColor
+        .match(/[\\d.]+/g).slice(0, 3).map(Number)""")
+    assert max(r, g, b) < 80, f"{path}: the body is still light ({r}, {g}, {b}) in dark"
+    _no_serious(_axe(page, only=COLOUR_RULES), path, f"dark, {name}")
 
 
 def test_a_request_off_the_local_server_fails_and_is_logged(chromium, site_url):
