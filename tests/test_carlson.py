@@ -194,11 +194,12 @@ fractions_p10 = st.builds(
 )
 
 
-#: every q = m/p (p <= 10) and n <= 3 whose approximant has order <= 100 (71 of the 93;
-#: the exact Routh test of one of order 172 takes 19 s, so those are left out)
+#: every q = m/p (p <= 10) and n <= 3 whose approximant has order <= 80 (66 of the 93;
+#: the exact Routh test takes about 1 s at order 90 and 19 s at order 172, so the
+#: larger ones are left out)
 SMALL_APPROXIMANTS = [(Fraction(m, p), n) for p in range(2, 11) for m in range(1, p)
                       if math.gcd(m, p) == 1 for n in (1, 2, 3)
-                      if fo.carlson_order(Fraction(m, p), n) <= 100]
+                      if fo.carlson_order(Fraction(m, p), n) <= 80]
 
 
 @pytest.mark.parametrize("q, n", SMALL_APPROXIMANTS, ids=str)
