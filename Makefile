@@ -41,14 +41,21 @@ $(NODE_STAMP): package.json package-lock.json
 # venv, chapters) starts at once in one, the unit tests run in the other meanwhile; the
 # book is built once for both (tests/conftest.py, once_per_run). TEST_JOBS=1: one process.
 TEST_JOBS ?= 2
+# each target's temporary files in a folder of its own, emptied when it next starts:
+# pytest's numbered folders in /tmp would be pruned at the end of a later run, which then
+# spends some 20 s deleting make test's venvs (copy_of_build in tests/conftest.py skips it)
+PYTEST_TMP := _build/pytest
 
 test: $(STAMP) $(NODE_STAMP)
-	$(BIN)/python -m pytest $(if $(filter 1,$(TEST_JOBS)),,-n $(TEST_JOBS) --dist loadfile --no-loadscope-reorder)
+	@mkdir -p $(PYTEST_TMP)
+	$(BIN)/python -m pytest --basetemp=$(PYTEST_TMP)/test $(if $(filter 1,$(TEST_JOBS)),,-n $(TEST_JOBS) --dist loadfile --no-loadscope-reorder)
 
 # the quick tier: everything but the book build, the notebook runs and the browser,
-# spread over the cores (pytest-xdist)
+# spread over the cores (pytest-xdist), whole modules to a process so that a module's
+# fixture is made once
 check: $(STAMP) $(NODE_STAMP)
-	$(BIN)/python -m pytest -n auto -m "not book and not browser and not jupyterlab"
+	@mkdir -p $(PYTEST_TMP)
+	$(BIN)/python -m pytest --basetemp=$(PYTEST_TMP)/check -n auto --dist loadfile -m "not book and not browser and not jupyterlab"
 
 # The generated notebooks (what a reader downloads: values filled in, no raw MyST) are
 # copied to _build/lab, and copied again only when the book is rebuilt (cp -u), so edits

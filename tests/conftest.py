@@ -227,11 +227,16 @@ def book(build_dir):
 def copy_of_build(build_dir, dest):
     """Copy a build folder (``_build``) to ``dest/_build`` for a test that builds again
     with ``--path-output dest``, so the session's pages are never rewritten under the
-    other tests. The chapter cache stays out: a build reads it from the repository."""
+    other tests. The chapter cache stays out (a build reads it from the repository), and
+    so does ``_build/pytest``, where make test keeps its temporary files."""
     import shutil
+    from pathlib import Path
 
-    shutil.copytree(build_dir, dest / "_build", symlinks=True,
-                    ignore=shutil.ignore_patterns(".jupyter_cache"))
+    def ignore(folder, names):  # the chapter cache anywhere, make's pytest folder on top
+        return [n for n in names if n == ".jupyter_cache"
+                or (n == "pytest" and Path(folder) == Path(build_dir))]
+
+    shutil.copytree(build_dir, dest / "_build", symlinks=True, ignore=ignore)
     return dest / "_build"
 
 
