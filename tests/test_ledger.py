@@ -174,7 +174,9 @@ def test_sec2d_parts_against_python_control(rows):
             gm, pm, _, wpc, wgc, _ = ct.stability_margins(K * L)
             assert v[f"pm_true_{i}"] == pytest.approx(pm, abs=1e-6)
         else:
-            data = fo.exact_frd(K * L, omega=np.logspace(-2, 2, 40001), delay=delay)
+            # python-control refines the crossings between grid points: on this grid
+            # they agree with the ledger's to 3e-14 (the assertions allow 1e-5 and 1e-4)
+            data = fo.exact_frd(K * L, omega=np.logspace(-2, 2, 10001), delay=delay)
             gm, _, _, wpc, wgc, _ = ct.stability_margins(data)
         assert v[f"gm_true_{i}"] == pytest.approx(gm, rel=1e-5)
         assert v[f"gm_eq15_{i}"] == pytest.approx((wpc / wgc) ** 2, rel=1e-4)

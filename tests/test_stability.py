@@ -160,12 +160,13 @@ def test_exact_delay_matches_high_order_pade(name):
 def test_exact_delay_matches_stability_margins_on_exact_frd(name):
     L, T = DELAYED[name]
     m = fo.marginal_gain(L, delay=T)
-    data = fo.exact_frd(L, omega=np.geomspace(1e-3, 1e3, 20001), delay=T)
+    data = fo.exact_frd(L, omega=np.geomspace(1e-3, 1e3, 5001), delay=T)
     gms, _, _, wpcs, _, _ = ct.stability_margins(data, returnall=True)
     # K_m is one of the -180 deg crossings python-control finds on the exact response
+    # (it refines the crossing between grid points: 5e-12 apart at worst on this grid)
     i = int(np.argmin(np.abs(np.asarray(gms) - m.K_m)))
-    assert gms[i] == pytest.approx(m.K_m, rel=1e-4)  # grid interpolation in python-control
-    assert wpcs[i] == pytest.approx(m.w_pc, rel=1e-4)
+    assert gms[i] == pytest.approx(m.K_m, rel=1e-9)
+    assert wpcs[i] == pytest.approx(m.w_pc, rel=1e-9)
 
 
 def test_unstable_at_small_gain_with_delay():
