@@ -1,5 +1,7 @@
 """Shared test set-up: a headless plotting backend, figures closed after each test."""
 
+import contextlib
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -605,31 +607,40 @@ def site_html(request):
     return html
 
 
-@pytest.fixture(scope="session")
-def site_url(site_html):
-    """Serve the site with ``python -m http.server`` on 127.0.0.1; stop it afterwards."""
+@contextlib.contextmanager
+def http_server(folder, port=None):
+    """``python -m http.server`` serving ``folder`` on 127.0.0.1 (at ``port``, or a free
+    one); yields its base URL (no trailing slash) once it answers, stops it afterwards."""
     import socket
     import subprocess
     import sys
     import time
 
-    port = _free_port()
+    port = _free_port() if port is None else port
     proc = subprocess.Popen(
         [sys.executable, "-m", "http.server", "--bind", "127.0.0.1", str(port)],
-        cwd=site_html, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 15
-    while time.monotonic() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
-            break
-        except OSError:
-            time.sleep(0.1)
-    else:  # pragma: no cover - the server did not come up
+        cwd=folder, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+                break
+            except OSError:
+                time.sleep(0.1)
+        else:  # pragma: no cover - the server did not come up
+            pytest.fail("the local http.server did not start")
+        yield f"http://127.0.0.1:{port}"
+    finally:
         proc.terminate()
-        pytest.fail("the local http.server did not start")
-    yield f"http://127.0.0.1:{port}"
-    proc.terminate()
-    proc.wait(timeout=10)
+        proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="session")
+def site_url(site_html):
+    """Serve the site with ``python -m http.server`` on 127.0.0.1; stop it afterwards."""
+    with http_server(site_html) as url:
+        yield url
 
 
 @pytest.fixture(scope="session")
@@ -682,6 +693,18 @@ class PageLog:
         page.on("response", lambda r: r.status >= 400 and self.failed.append(
             f"{r.url} (HTTP {r.status})"))
         return self
+
+
+def goto_settled(page, url: str, *, mode: str):
+    """Load ``url`` in ``page`` and wait until it is still: the network idle, every
+    explorer drawn (a page with widget state), 300 ms more; then check that the theme
+    is in colour mode ``mode``."""
+    page.goto(url, wait_until="load")
+    page.wait_for_load_state("networkidle")
+    if page.locator("script[type='application/vnd.jupyter.widget-state+json']").count():
+        page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+    page.wait_for_timeout(300)
+    assert page.evaluate("document.documentElement.dataset.theme") == mode, url
 
 
 @pytest.fixture

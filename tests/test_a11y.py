@@ -31,7 +31,7 @@ from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
-from conftest import load_script, run_node_tests, toc_pages
+from conftest import goto_settled, load_script, run_node_tests, toc_pages
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = [f"{p}.html" for p in toc_pages()]
@@ -53,12 +53,7 @@ def open_mode(chromium, site_url):
                                    color_scheme=mode, device_scale_factor=scale)
         contexts.append(ctx)
         page = ctx.new_page()
-        page.goto(local + path, wait_until="load")
-        page.wait_for_load_state("networkidle")
-        if page.locator("script[type='application/vnd.jupyter.widget-state+json']").count():
-            page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
-        page.wait_for_timeout(300)
-        assert page.evaluate("document.documentElement.dataset.theme") == mode
+        goto_settled(page, local + path, mode=mode)
         return page
 
     yield _open

@@ -16,16 +16,20 @@ from __future__ import annotations
 import cmath
 import math
 import shutil
-import socket
-import subprocess
 import sys
-import time
 import urllib.request
 from pathlib import Path
 
 import nbformat
 import pytest
-from conftest import _free_port, make_venv, pip_install, run_python, write_kernelspec
+from conftest import (
+    _free_port,
+    http_server,
+    make_venv,
+    pip_install,
+    run_python,
+    write_kernelspec,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/notebooks.py
@@ -41,22 +45,8 @@ def served_site(tmp_path_factory, build_dir, book):
     html = tmp_path_factory.mktemp("served") / "html"
     shutil.copytree(build_dir / book.get("html", "html"), html)
     nbconv.write_site_notebooks(book, build_dir=build_dir, site_url=url, html_dir=html)
-    proc = subprocess.Popen([sys.executable, "-m", "http.server", "--bind", "127.0.0.1",
-                             str(port)], cwd=html, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 15
-    while True:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
-            break
-        except OSError:
-            if time.monotonic() > deadline:
-                proc.terminate()
-                pytest.fail("http.server did not start")
-            time.sleep(0.1)
-    yield url, html
-    proc.terminate()
-    proc.wait(timeout=10)
+    with http_server(html, port):
+        yield url, html
 
 
 @pytest.mark.book

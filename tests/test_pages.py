@@ -30,7 +30,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import PageLog, toc_pages
+from conftest import PageLog, goto_settled, toc_pages
 
 pytestmark = pytest.mark.browser
 
@@ -61,12 +61,7 @@ def view(request, chromium, site_url):
                                color_scheme="light")
     page = ctx.new_page()
     log = PageLog().watch(page, site_url + "/")
-    page.goto(f"{site_url}/{path}", wait_until="load")
-    page.wait_for_load_state("networkidle")
-    if page.locator("script[type='application/vnd.jupyter.widget-state+json']").count():
-        page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
-    page.wait_for_timeout(300)
-    assert page.evaluate("document.documentElement.dataset.theme") == "light", (path, name)
+    goto_settled(page, f"{site_url}/{path}", mode="light")
     yield page, log, path, name
     ctx.close()
 
@@ -186,17 +181,14 @@ def test_a_request_off_the_local_server_fails_and_is_logged(chromium, site_url):
 
 def test_the_colour_rules_are_axe_rules_and_find_low_contrast(chromium):
     """The dark views' rules exist in the pinned axe-core, and they flag grey on grey."""
-    if not AXE.exists():
-        pytest.fail(f"{AXE} is missing: run `npm ci` (package.json pins axe-core)")
     ctx = chromium.new_context()
     try:
         page = ctx.new_page()
         page.set_content('<html lang="en"><head><title>t</title></head><body><main>'
                          '<p style="color:#777;background:#888">grey on grey</p>'
                          '</main></body></html>')
-        page.add_script_tag(path=str(AXE))
+        assert {v["id"] for v in _axe(page, only=COLOUR_RULES)} == {"color-contrast"}
         rules = set(page.evaluate("axe.getRules().map(r => r.ruleId)"))
         assert set(COLOUR_RULES) <= rules
-        assert {v["id"] for v in _axe(page, only=COLOUR_RULES)} == {"color-contrast"}
     finally:
         ctx.close()

@@ -205,12 +205,12 @@ class DelayChar:
         n = Phi.shape[0]
         self.n = n
         self.lam = np.linalg.eigvals(Phi) if n else np.zeros(0, complex)
-        if n:  # H through the Schur form (see H)
+        if n:
+            # H through the Schur form (see H)
             T, Z = sla.schur(np.asarray(Phi, dtype=complex), output="complex")
             self._T, self._cZ = T, np.asarray(c, dtype=complex) @ Z
             self._b0, self._b1 = Z.conj().T @ G0, Z.conj().T @ G1
-        # zeros of H (finite eigenvalues of the Rosenbrock pencil): only to place grid points
-        if n:
+            # zeros of H (finite eigenvalues of the Rosenbrock pencil): to place grid points
             M = np.zeros((n + 1, n + 1))
             N = np.zeros((n + 1, n + 1))
             M[:n, :n], M[:n, n], M[n, :n], M[n, n] = Phi, G0, -c, -D

@@ -381,10 +381,7 @@ def routh_array(coeffs, *, s=None) -> RouthArray:
     eps_rows, aux = [], []
     _fix_row(rows, 1, n, s, eps, eps_rows, aux)
     for i in range(2, n + 1):
-        up, cur = rows[i - 2], rows[i - 1]
-        piv = cur[0]
-        new = [(piv * up[j + 1] - up[0] * cur[j + 1]) / piv for j in range(width - 1)]
-        rows.append(_pad(new, width, zero))
+        rows.append(_next_row(rows[i - 2], rows[i - 1], zero))
         _fix_row(rows, i, n, s, eps, eps_rows, aux)
     signs = tuple(_field_sign(r[0]) for r in rows)
     exact = None
@@ -558,14 +555,19 @@ def _rational_rows(cs):
     if rows[1][0] == 0:
         return None
     for _ in range(2, len(fr)):
-        up, cur = rows[-2], rows[-1]
-        piv = cur[0]
-        new = _pad([(piv * up[j + 1] - up[0] * cur[j + 1]) / piv for j in range(width - 1)],
-                   width, Fraction(0))
+        new = _next_row(rows[-2], rows[-1], Fraction(0))
         if new[0] == 0:
             return None
         rows.append(new)
     return rows
+
+
+def _next_row(up, cur, zero):
+    """The row below ``up`` and ``cur`` (same width, ``cur[0]`` not 0), padded with
+    ``zero``: b_j = (cur_0 up_{j+1} - up_0 cur_{j+1}) / cur_0."""
+    piv = cur[0]
+    new = [(piv * up[j + 1] - up[0] * cur[j + 1]) / piv for j in range(len(up) - 1)]
+    return _pad(new, len(up), zero)
 
 
 def _pad(row, width, zero):
