@@ -660,10 +660,13 @@ def _rhp_cauchy(p):
     n = p.degree()
     if n < 1:
         return 0
+    # (jw)^k = (-1)^(k//2) w^k times 1 (k even) or j (k odd)
     w = sp.Symbol("w", real=True)
-    pj = sp.expand(p.as_expr().subs(p.gen, sp.I * w))
-    R = sp.Poly(sp.re(pj), w, domain=sp.QQ)
-    I_ = sp.Poly(sp.im(pj), w, domain=sp.QQ)
+    on_axis = [(-1) ** (k // 2) * c for k, c in enumerate(reversed(p.all_coeffs()))]
+    R = sp.Poly([c if k % 2 == 0 else 0 for k, c in enumerate(on_axis)][::-1], w,
+                domain=sp.QQ)
+    I_ = sp.Poly([c if k % 2 == 1 else 0 for k, c in enumerate(on_axis)][::-1], w,
+                 domain=sp.QQ)
     f, g = (R, I_) if n % 2 == 0 else (I_, R)
     chain = [f, g]
     while not chain[-1].is_zero:
