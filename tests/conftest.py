@@ -497,13 +497,46 @@ def chapter_code_cells() -> dict:
 
 
 def _count_chapter_executions():
+    """Count through nbclient's NotebookClient, patched as soon as nbclient.client is
+    imported (importing nbclient takes about 2 s, which a session that runs no notebook,
+    such as make check, should not pay in each of its processes)."""
+    import sys
+
+    if "nbclient.client" in sys.modules:
+        _count_in(sys.modules["nbclient.client"].NotebookClient)
+    else:
+        sys.meta_path.insert(0, _PatchOnImport())
+
+
+class _PatchOnImport:
+    """A meta-path finder that lets nbclient.client load as usual, then counts its
+    NotebookClient's executions; it removes itself at that first import."""
+
+    def find_spec(self, name, path, target=None):
+        if name != "nbclient.client":
+            return None
+        import importlib.util
+        import sys
+
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        load = spec.loader.exec_module
+
+        def exec_module(module):
+            load(module)
+            _count_in(module.NotebookClient)
+
+        spec.loader.exec_module = exec_module
+        return spec
+
+
+def _count_in(client):
     import threading
 
-    import nbclient
     from nbclient.util import run_sync
 
     lock = threading.Lock()
-    original = nbclient.NotebookClient.async_execute
+    original = client.async_execute
 
     async def counted(self, *args, **kwargs):
         name = chapter_of(self.nb, chapter_code_cells())
@@ -513,8 +546,8 @@ def _count_chapter_executions():
         return await original(self, *args, **kwargs)
 
     # execute is run_sync(async_execute), bound when the class was made: wrap both
-    nbclient.NotebookClient.async_execute = counted
-    nbclient.NotebookClient.execute = run_sync(counted)
+    client.async_execute = counted
+    client.execute = run_sync(counted)
 
 
 @pytest.hookimpl(optionalhook=True)

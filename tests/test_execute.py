@@ -296,6 +296,23 @@ def test_the_execution_count_knows_a_chapter_by_its_code_cells():
     assert len(nb.cells) == 2 and chapter_of(nb, chapters) is None
 
 
+def test_every_notebook_execution_is_counted(monkeypatch):
+    """conftest wraps NotebookClient when nbclient is first imported: an execution is
+    counted before it starts (here it stops at once, on a kernel that does not exist)."""
+    import conftest
+    import nbclient
+    import nbformat
+    from jupyter_client.kernelspec import NoSuchKernel
+
+    monkeypatch.setattr(conftest, "chapter_code_cells", dict)
+    monkeypatch.setattr(conftest, "chapter_of", lambda nb, chapters: "probe/chapter")
+    monkeypatch.setitem(conftest._EXECUTIONS, "probe/chapter", 0)
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1 + 1")])
+    with pytest.raises(NoSuchKernel):
+        nbclient.NotebookClient(nb, kernel_name="fotools-no-such-kernel").execute()
+    assert conftest._EXECUTIONS["probe/chapter"] == 1
+
+
 def _ask_once(shared, log, out, ready):
     """One 'xdist worker' of the test below: ask for the shared value after ``ready``."""
     import os
