@@ -15,16 +15,29 @@ PI = ct.tf([1.64, 2.64], [1, 0])  # eq. 18
 
 
 def _stable(L, K):
+    return bool(_stable_at(L, np.array([K]))[0])
+
+
+def _stable_at(L, ks):
+    """Are the roots of den + K num all in the left half-plane, for each K of ``ks``?
+    (eigenvalues of the companion matrices, all gains in one call; numpy.roots' method)"""
     num, den = np.atleast_1d(L.num[0][0]), np.atleast_1d(L.den[0][0])
     n = max(num.size, den.size)
-    p = np.pad(den, (n - den.size, 0)) + K * np.pad(num, (n - num.size, 0))
-    return bool(np.all(np.roots(np.trim_zeros(p, "f")).real < 0))
+    num, den = np.pad(num, (n - num.size, 0)), np.pad(den, (n - den.size, 0))
+    if np.any(den[0] + ks * num[0] == 0):  # the degree drops: one gain at a time
+        return np.array([np.all(np.roots(np.trim_zeros(den + k * num, "f")).real < 0)
+                         for k in ks])
+    p = den[None, :] + ks[:, None] * num[None, :]
+    comp = np.zeros((ks.size, n - 1, n - 1))
+    comp[:, 0, :] = -p[:, 1:] / p[:, :1]
+    comp[:, np.arange(1, n - 1), np.arange(n - 2)] = 1.0
+    return np.all(np.linalg.eigvals(comp).real < 0, axis=1)
 
 
 def _sweep_marginal(L, k_lo=1e-3, k_hi=1e5, n=4000):
     """Independent root-locus sweep: first stable -> unstable K on a grid, then bisection."""
     ks = np.geomspace(k_lo, k_hi, n)
-    st = [_stable(L, k) for k in ks]
+    st = _stable_at(L, ks)
     for i in range(1, n):
         if st[i - 1] and not st[i]:
             a, b = ks[i - 1], ks[i]
