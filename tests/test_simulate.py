@@ -222,3 +222,64 @@ def test_warn_false_records_instability_without_a_warning():
     # closed loop -3/(s - 2): y(t) = -3/2 (e^{2t} - 1)
     assert np.isclose(quiet.y[0, -1], -1.5 * (np.exp(2.0) - 1.0), rtol=1e-3)
     assert np.isnan(spread.overshoot_pct[0]) and list(spread.stable) == [False, True]
+
+
+# ---- the block marches (simulate._constant_input_states, _delay_blocks) -------------------
+
+def _foh_recursion_mp(loop, K, n_steps, dps=30):
+    """The delay recursion of _delay_steps, one step at a time in dps-digit arithmetic on
+    the same (float) Phi, G0, G1, c, D: the exact result of the scheme."""
+    import mpmath as mp
+
+    with mp.workdps(dps):
+        Phi, G0, G1 = (mp.matrix(v.tolist()) for v in (loop.Phi, loop.G0, loop.G1))
+        c, D, K, m = mp.matrix([loop.c.tolist()]), mp.mpf(float(loop.D)), mp.mpf(K), loop.m
+        ep, em, y = [mp.mpf(1)] + [mp.mpf(0)] * n_steps, [mp.mpf(0)] * (n_steps + 1), [0.0]
+        x = mp.matrix(loop.n, 1)
+        for k in range(n_steps):
+            j = k - m
+            u0 = K * ep[j] if j >= 0 else 0
+            u1 = K * em[j + 1] if j + 1 >= 0 else 0
+            x = Phi * x + G0 * u0 + G1 * u1
+            cx = (c * x)[0]
+            em[k + 1] = 1 - (cx + D * u1)
+            yk = cx + D * (K * ep[j + 1] if j + 1 >= 0 else 0)
+            y.append(float(yk))
+            ep[k + 1] = 1 - yk
+        return np.array(y)
+
+
+@pytest.mark.parametrize("K, stable", [(0.2, True), (0.5, False)])
+def test_delay_march_equals_the_recursion_in_exact_arithmetic(K, stable):
+    """10/(s+1)^3 with a 1 s delay (100 samples), 10,000 steps: a stable gain is marched
+    100 steps at a time, an unstable one step by step. Blocks repeat the same rounded
+    maps, which moves a growing mode: at K = 0.5 (growing to 1e9) the blocks are 2e-10
+    off the 30-digit recursion, relative, and the steps 8e-12; at K = 0.2 both are
+    within 1e-14."""
+    from fotools._delayline import SampledLoop
+    from fotools.simulate import _delay_blocks, _delay_steps
+
+    L = ct.tf([10.0], [1.0, 3.0, 3.0, 1.0])
+    A, B, C, D, _ = rational_ss(L, 1.0)
+    loop = SampledLoop(A, B, C, D, 0.01, 100)
+    assert loop.stable(K) is stable
+    ref = _foh_recursion_mp(loop, K, 10_000)
+    scale = np.maximum(1.0, np.abs(ref))
+    y = closed_loop_steps(L, [K], delay=1.0, t_final=100.0, dt=0.01, warn=False).y[0]
+    assert np.max(np.abs(y - ref) / scale) < (1e-13 if stable else 4e-11)
+    # the other march: as close on the stable loop, off on the unstable one
+    other = (_delay_steps if stable else _delay_blocks)(loop, np.array([K]), 10_000)[0][0]
+    err = np.max(np.abs(other - ref) / scale)
+    assert (err < 1e-13) if stable else (err > 4e-11)
+
+
+@pytest.mark.parametrize("K", [0.5, 2.0])
+def test_no_delay_march_of_a_light_damped_loop_against_the_closed_form(K):
+    """3/(s^2 + 0.01 s + 1) at gain K: y = f (1 - e^{-at} (cos wt + (a/w) sin wt)),
+    a = 0.005, w^2 = 1 + 3K - a^2, f = 3K/(1 + 3K); 50,000 steps, marched 223 at a time."""
+    L = ct.tf([3.0], [1.0, 0.01, 1.0])
+    res = closed_loop_steps(L, [K], t_final=100.0, dt=0.002)
+    a, w, f = 0.005, math.sqrt(1 + 3 * K - 0.005**2), 3 * K / (1 + 3 * K)
+    t = res.t
+    exact = f * (1 - np.exp(-a * t) * (np.cos(w * t) + a / w * np.sin(w * t)))
+    np.testing.assert_allclose(res.y[0], exact, rtol=0, atol=2e-12)

@@ -325,15 +325,28 @@ def _no_delay(loop: SampledLoop, gains, n_steps):
             y[i] = Dcl
             continue
         Phi, Gam = _zoh(Acl, Bcl, dt)
-        x = np.zeros(n)
+        b = max(math.isqrt(n_steps), 1) if stable[i] else 1  # see _block_maps
+        y[i] = _constant_input_states(Phi, Gam, n_steps, b) @ Ccl.ravel() + Dcl
         y[i, 0] = Dcl  # right limit at t = 0+
-        xs = np.empty((n_steps + 1, n))
-        xs[0] = x
-        for k in range(n_steps):
-            x = Phi @ x + Gam
-            xs[k + 1] = x
-        y[i] = xs @ Ccl.ravel() + Dcl
     return y, stable
+
+
+def _constant_input_states(Phi, Gam, n_steps, b):
+    """States x_0 = 0, x_{k+1} = Phi x_k + Gam for k < n_steps, as rows.
+
+    The first b steps are taken one by one; after them, as the input is constant,
+    x_{k+b} = Phi^b x_k + x_b, b rows at a time.
+    """
+    xs = np.empty((n_steps + 1, Phi.shape[0]))
+    xs[0] = 0.0
+    for k in range(min(b, n_steps)):
+        xs[k + 1] = Phi @ xs[k] + Gam
+    if n_steps > b:
+        step_b = np.linalg.matrix_power(Phi, b).T
+        for lo in range(b + 1, n_steps + 1, b):
+            hi = min(lo + b, n_steps + 1)
+            xs[lo:hi] = xs[lo - b:hi - b] @ step_b + xs[b]
+    return xs
 
 
 def _zoh(A, B, dt):
@@ -345,8 +358,24 @@ def _zoh(A, B, dt):
     return E[:n, :n], E[:n, n]
 
 
+# a block of the delay recursion is at most this many steps (its maps are b x b)
+_MAX_BLOCK = 256
+
+
 def _with_delay(loop: SampledLoop, gains, n_steps):
     """Delay line of m samples; error interpolated linearly between samples."""
+    stable = np.array([loop.stable(K) for K in gains])  # one DelayChar for every gain
+    y = np.empty((gains.size, n_steps + 1))
+    y_left = np.empty((gains.size, n_steps + 1))
+    # the stable gains b steps at a time, the unstable ones step by step (_block_maps)
+    for group, march in ((stable, _delay_blocks), (~stable, _delay_steps)):
+        if np.any(group):
+            y[group], y_left[group] = march(loop, gains[group], n_steps)
+    return y, y_left, stable
+
+
+def _delay_steps(loop: SampledLoop, gains, n_steps):
+    """y(t_k+) and y(t_k-) (gains x steps) of the delay loop, one step at a time."""
     n, m, D, c = loop.n, loop.m, loop.D, loop.c
     G = gains.size
     Phi, G0, G1 = loop.Phi, loop.G0, loop.G1
@@ -369,9 +398,84 @@ def _with_delay(loop: SampledLoop, gains, n_steps):
         yk = cx + D * u1p
         y[k + 1] = yk
         e_plus[k + 1] = 1.0 - yk
-    stable = np.array([loop.stable(K) for K in gains])  # one DelayChar for every gain
     y_left = 1.0 - e_minus
     y_left[0] = 0.0  # e(0-) = 0 as r(0-) = 0, so y(0-) = 0
-    return y.T.copy(), y_left.T.copy(), stable
+    return y.T, y_left.T
+
+
+def _delay_blocks(loop: SampledLoop, gains, n_steps):
+    """As :func:`_delay_steps`, b = min(m, 256) steps at a time.
+
+    The input over steps k0 .. k0 + b - 1 is made of errors at k0 and before
+    (b <= m), so a block of b steps is known in advance: the state moves by the
+    maps of :func:`_block_maps`.
+    """
+    m, D = loop.m, loop.D
+    b = min(m, _MAX_BLOCK, n_steps)
+    # e_plus[k], e_minus[k]: right/left limits of the error at t_k (shape steps x gains)
+    e_plus = np.zeros((n_steps + 1, gains.size))
+    e_minus = np.zeros((n_steps + 1, gains.size))
+    y = np.zeros((n_steps + 1, gains.size))
+    e_plus[0] = 1.0  # r jumps to 1 at t = 0; y(0) = 0 because u(t) = 0 for t < delay
+    x = np.zeros((loop.n, gains.size))
+    free, T0, T1, Phi_b, R0, R1 = _block_maps(loop.Phi, loop.G0, loop.G1, loop.c, b)
+    for k0 in range(0, n_steps, b):
+        ks = np.arange(k0, min(k0 + b, n_steps))
+        nb = ks.size
+        # inputs at step k: u0 from e(t_{k-m}+), u1 from e(t_{k-m+1}-); u1p for y(t_{k+1}+)
+        u0 = _delayed(e_plus, ks - m) * gains
+        u1 = _delayed(e_minus, ks - m + 1) * gains
+        u1p = _delayed(e_plus, ks - m + 1) * gains
+        cx = free[:nb] @ x + T0[:nb, :nb] @ u0 + T1[:nb, :nb] @ u1  # c x_{k+1}
+        e_minus[ks + 1] = 1.0 - (cx + D * u1)
+        y[ks + 1] = cx + D * u1p
+        e_plus[ks + 1] = 1.0 - y[ks + 1]
+        if nb == b:
+            x = Phi_b @ x + R0 @ u0 + R1 @ u1
+    y_left = 1.0 - e_minus
+    y_left[0] = 0.0  # e(0-) = 0 as r(0-) = 0, so y(0-) = 0
+    return y.T, y_left.T
+
+
+def _block_maps(Phi, G0, G1, c, b):
+    """The maps of b steps of x_{k+1} = Phi x_k + G0 u0_k + G1 u1_k, y_k = c x_k.
+
+    Each block applies the same rounded maps, a perturbation of Phi^b of a few ulps
+    made again at every block: harmless while the loop is stable (the blocks agree
+    with the step-by-step recursion to 1e-12), but it moves an unstable mode's growth
+    rate, so an unstable loop is marched step by step.
+
+    Returns ``free`` (b x n; row i-1 is c Phi^i), the lower-triangular Toeplitz
+    ``T0``, ``T1`` (b x b; T[i-1, l] = c Phi^(i-1-l) G for l < i), ``Phi_b`` = Phi^b,
+    and ``R0``, ``R1`` (n x b; column l is Phi^(b-1-l) G): then
+    c x_{k0+i} = free[i-1] x_{k0} + (T0 u0 + T1 u1)[i-1] and
+    x_{k0+b} = Phi_b x_{k0} + R0 u0 + R1 u1 over the block's inputs.
+    """
+    n = Phi.shape[0]
+    free = np.empty((b, n))
+    row = c
+    for i in range(b):
+        row = row @ Phi
+        free[i] = row
+    powers = []  # Phi^j G0, Phi^j G1 for j = 0 .. b-1
+    g0, g1 = G0.copy(), G1.copy()
+    for _ in range(b):
+        powers.append((g0, g1))
+        g0, g1 = Phi @ g0, Phi @ g1
+    h0 = np.array([c @ p0 for p0, _ in powers])
+    h1 = np.array([c @ p1 for _, p1 in powers])
+    lag = np.arange(b)[:, None] - np.arange(b)[None, :]  # i - 1 - l for row i - 1
+    T0 = np.where(lag >= 0, h0[np.clip(lag, 0, None)], 0.0)
+    T1 = np.where(lag >= 0, h1[np.clip(lag, 0, None)], 0.0)
+    R0 = np.array([p0 for p0, _ in powers[::-1]]).T.reshape(n, b)
+    R1 = np.array([p1 for _, p1 in powers[::-1]]).T.reshape(n, b)
+    return free, T0, T1, np.linalg.matrix_power(Phi, b), R0, R1
+
+
+def _delayed(e, idx):
+    """Rows idx of e, and zeros for negative idx (the error before t = 0 is 0)."""
+    out = e[np.clip(idx, 0, None)]
+    out[idx < 0] = 0.0
+    return out
 
 

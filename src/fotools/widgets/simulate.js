@@ -1,9 +1,10 @@
 // simulate.js: the GainExplorer's closed-loop step responses, computed in the page.
 //
-// fotools.closed_loop_step, line for line:
+// fotools.closed_loop_step's recursions, one step at a time (Python marches a
+// stable loop in blocks of the same recursion, to 1e-12):
 // - with a dead time of m steps: the first-order-hold recursion with a delay
 //   line of the error, carrying its left and right limits at jumps
-//   (simulate._with_delay), from the matrices Phi, G0, G1 that Python ships;
+//   (simulate._delay_steps), from the matrices Phi, G0, G1 that Python ships;
 // - without a dead time: the closed loop for the current K, discretised exactly
 //   (zero-order hold, matrix exponential; simulate._no_delay).
 // Stability comes from Python (the same test as closed_loop_step), as the
