@@ -98,6 +98,19 @@ def test_infeasible_single_stage_states_the_miss():
     assert d.residuals.pm_error_deg == pytest.approx(pm_ind - 39.285, abs=1e-9)
 
 
+def test_warn_false_keeps_the_verdict_and_issues_no_warning():
+    with pytest.warns(fo.DesignWarning, match="cannot reach"):
+        loud = fo.flat_phase(*FOPTD, wgc=0.662, pm_deg=39.285, stages=1, spread=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # any warning fails
+        quiet = fo.flat_phase(*FOPTD, wgc=0.662, pm_deg=39.285, stages=1, spread=False,
+                              warn=False)
+    assert (quiet.met, quiet.message, quiet.pm_deg) == (loud.met, loud.message, loud.pm_deg)
+    assert not quiet.met and "cannot reach" in quiet.message
+    with pytest.raises(TypeError, match="warn"):
+        fo.flat_phase(*FOPTD, wgc=0.662, spread=False, warn="no")
+
+
 def test_biproper_loop_without_roll_off_is_not_met():
     # FOPTD with the ideal-derivative PID is biproper: a net lead makes |L| grow without bound;
     # the single stage that flattens the phase there must lead, so the designer says so

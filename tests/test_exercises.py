@@ -176,17 +176,14 @@ def test_dc_pi_gains_place_the_pair():
 
 def test_single_stage_and_comparison_references():
     import math
-    import warnings
 
     # u/(1+u^2) peaks at u = 1, where atan(1/u) = pi/4
     assert np.allclose(E.exercise("ex-single-stage-2").solution(), [1.0, math.pi / 4])
     # the smallest single-stage margin: fotools.flat_phase meets it just above, not below
     pm_min = E.exercise("ex-single-stage-1").solution()
     P, C = fo.dc_motor(), fo.cases.dc_motor_controller()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", fo.DesignWarning)
-        assert fo.flat_phase(P, C, wgc=3.0, pm_deg=pm_min + 0.5, spread=False).met
-        assert not fo.flat_phase(P, C, wgc=3.0, pm_deg=pm_min - 0.5, spread=False).met
+    assert fo.flat_phase(P, C, wgc=3.0, pm_deg=pm_min + 0.5, spread=False).met
+    assert not fo.flat_phase(P, C, wgc=3.0, pm_deg=pm_min - 0.5, spread=False, warn=False).met
     # Oustaloup: 2N + 1 pairs, odd; N - 1 misses the 1 degree tolerance on [0.1, 10]
     pairs = E.exercise("ex-comparison-2").solution()
     n = int((pairs - 1) / 2)

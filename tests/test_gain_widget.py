@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import math
 import sys
-import warnings
 from functools import cache
 from pathlib import Path
 
@@ -65,9 +64,8 @@ def _responses(w: GainExplorer) -> list[dict]:
         row = {"rel": rel, "loops": []}
         for i, model in enumerate(w.models):
             K = rel * w.loops[i]["nominal"]
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", fo.UnstableLoopWarning)
-                res = fo.closed_loop_step(model, K=K, delay=w.delay, t_final=w.t_final, dt=w.dt)
+            res = fo.closed_loop_step(model, K=K, delay=w.delay, t_final=w.t_final, dt=w.dt,
+                                      warn=False)
             over = w.spread(i, [rel]).overshoot_pct[0]
             keep = sorted(set(range(0, res.y.size, EVERY)) | {res.y.size - 1,
                                                                int(np.argmax(res.y)),
@@ -161,10 +159,8 @@ def test_pid_stability_edge_is_where_closed_loop_step_changes_its_verdict():
     (lo, hi), = w.loops[0]["stable_intervals"]
     assert lo == 0.5 and hi < 2.0
     K_n = w.loops[0]["nominal"]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", fo.UnstableLoopWarning)
-        sweep = fo.closed_loop_steps(w.models[0], [hi * (1 - 1e-6) * K_n, hi * (1 + 1e-6) * K_n],
-                                     delay=w.delay, t_final=w.t_final, dt=w.dt)
+    sweep = fo.closed_loop_steps(w.models[0], [hi * (1 - 1e-6) * K_n, hi * (1 + 1e-6) * K_n],
+                                 delay=w.delay, t_final=w.t_final, dt=w.dt, warn=False)
     assert sweep.stable.tolist() == [True, False]
     assert w.loops[1]["stable_intervals"] == [[0.5, 2.0]]
 
@@ -182,10 +178,8 @@ def test_pid_stability_edge_near_the_exact_delay_margin():
 def test_spread_is_that_of_overshoot_spread():
     w = explorers()["foptd"]
     for i, case in enumerate((foptd_case("pid"), foptd_case("carlson3"))):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", fo.UnstableLoopWarning)  # counted below
-            res = fo.overshoot_spread(case.model, np.array(w.spread_gains) * case.gain,
-                                      delay=1.0, t_final=w.t_final, dt=w.dt)
+        res = fo.overshoot_spread(case.model, np.array(w.spread_gains) * case.gain,
+                                  delay=1.0, t_final=w.t_final, dt=w.dt, warn=False)
         assert w.loops[i]["spread_pct"] == pytest.approx(res.spread_pct, rel=1e-12)
         assert w.loops[i]["spread_unstable"] == int(np.sum(~res.stable))
 

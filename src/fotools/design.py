@@ -377,7 +377,7 @@ def shaper_reachable(base_slope, phase_change_rad, *, stages, q_max=Q_MAX) -> np
 
 
 def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted", delay=None,
-               spread=True, q_max=Q_MAX) -> FlatPhaseDesign:
+               spread=True, q_max=Q_MAX, warn=True) -> FlatPhaseDesign:
     r"""Flat-phase shaper: zero slope, target PM and unit gain at ``wgc``, widest flat band.
 
     Parameters
@@ -403,6 +403,10 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
         realised loop (about 0.5-1 s).
     q_max : float, optional
         Largest allowed :math:`|q|` per stage, in (0, 1].
+    warn : bool, optional
+        Issue a :class:`DesignWarning` when the targets are missed (default
+        True). ``warn=False`` leaves the verdict to ``met`` and ``message``,
+        for sweeps that expect misses.
 
     Returns
     -------
@@ -417,8 +421,8 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     Warns
     -----
     DesignWarning
-        When the targets cannot all be met; ``met`` is then False and
-        ``message`` gives the misses.
+        When the targets cannot all be met (unless ``warn=False``); ``met``
+        is then False and ``message`` gives the misses.
 
     See Also
     --------
@@ -449,7 +453,16 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     (-0.339, 9)
     >>> [abs(x) < 1e-9 for x in d.residuals]
     [True, True, True]
+
+    A phase margin one stage cannot reach is a miss, told by ``met`` and
+    ``message`` (and a DesignWarning unless ``warn=False``):
+
+    >>> d = flat_phase(fo.dc_motor(), fo.cases.dc_motor_controller(), wgc=0.265,
+    ...                pm_deg=170.0, spread=False, warn=False)
+    >>> d.met, d.message.startswith("targets not met")
+    (False, True)
     """
+    warn = _v.flag(warn, "warn")
     base = _base_loop(plant, controller, delay)
     wgc = _v.in_range(wgc, "wgc", 1e-100, 1e100, why=" rad/s")
     n = _v.integer(stages, "stages", minimum=1, maximum=3)
@@ -463,7 +476,7 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
         raise ValueError(f"wgc = {_v.show(wgc)} rad/s: the base loop's gain or phase is not "
                          f"finite in floating point within {_DECADES} decades of wgc; choose a "
                          "wgc where |L| is representable, or rescale time")
-    return _finish(problem, problem.form.solve(problem), spread)
+    return _finish(problem, problem.form.solve(problem), spread, warn)
 
 
 # -- private helpers ---------------------------------------------------------
@@ -826,7 +839,7 @@ def _penalised(pb: _Problem, q, a):
     return np.append(pb.residuals(q, a), 10.0 * viol)
 
 
-def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
+def _finish(pb: _Problem, stage_list, spread, warn) -> FlatPhaseDesign:
     wgc = pb.wgc
     w = np.array([wgc])
     unit = pb.form.shaped(pb.base, stage_list)
@@ -861,7 +874,8 @@ def _finish(pb: _Problem, stage_list, spread) -> FlatPhaseDesign:
                f"2-deg flat band {flat.width_decades:.3f} decades")
     else:
         msg = "targets not met" + pb.form.unreachable_note(pb) + ": " + "; ".join(misses)
-        warnings.warn(msg, DesignWarning, stacklevel=3)
+        if warn:
+            warnings.warn(msg, DesignWarning, stacklevel=3)
     sp = None
     if spread:
         t_final = simulation_horizon(wgc, pb.base.delay)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from ._api import FO
@@ -22,10 +20,8 @@ def _dead_time_design(*, wgc_factor: float, stages: int = 3):
     """fotools.flat_phase for the dead-time case at wgc_factor times the paper's crossover."""
     fo = _fo()
     case = fo.cases.foptd_case("exact")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", fo.DesignWarning)
-        return fo.flat_phase(fo.foptd(), fo.cases.foptd_controller(), wgc=case.wgc * wgc_factor,
-                             pm_deg=case.pm_deg, stages=stages)
+    return fo.flat_phase(fo.foptd(), fo.cases.foptd_controller(), wgc=case.wgc * wgc_factor,
+                         pm_deg=case.pm_deg, stages=stages, warn=False)
 
 
 def _half_spread() -> float:

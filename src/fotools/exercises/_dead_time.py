@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import control as ct
 import numpy as np
 from scipy.optimize import fsolve
@@ -86,9 +84,8 @@ def _flat_phase_design() -> ct.TransferFunction:
 
 def _spread(shaper):
     gains = np.geomspace(GAIN_LOW, GAIN_HIGH, N_GAINS)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # unstable gains are reported in the verdict
-        return _iso().overshoot_spread(_loop(shaper), gains, t_final=T_FINAL, dt=DT)
+    # unstable gains are reported in the verdict
+    return _iso().overshoot_spread(_loop(shaper), gains, t_final=T_FINAL, dt=DT, warn=False)
 
 
 def _evaluate_design(shaper: ct.TransferFunction) -> Measure:
