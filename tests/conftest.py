@@ -520,6 +520,8 @@ class _PatchOnImport:
 
         sys.meta_path.remove(self)
         spec = importlib.util.find_spec(name)
+        if spec is None:  # no nbclient here: nothing to count
+            return None
         load = spec.loader.exec_module
 
         def exec_module(module):
