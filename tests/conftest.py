@@ -80,6 +80,32 @@ def once_per_run(tmp_path_factory, name: str, compute):
         return value
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _verdicts_once_per_run(tmp_path_factory):
+    """fotools.verdict_robustness once per run, not once per process.
+
+    A claim's verdict re-runs every approximation of its loop (about 6 s) and depends on
+    the claim alone. Its doctest, test_robustness, test_ledger (through the ledger) and
+    test_fuzz all ask for it; under xdist they may sit in different processes, so the
+    library's per-process cache is backed by :func:`once_per_run`: the first process to
+    ask computes, the other reads the result.
+    """
+    import functools
+
+    from fotools import robustness
+
+    original = robustness._verdict_robustness
+
+    @functools.cache
+    def shared(claim):
+        return once_per_run(tmp_path_factory, f"verdict_robustness-{claim}",
+                            lambda: original(claim))
+
+    robustness._verdict_robustness = shared
+    yield
+    robustness._verdict_robustness = original
+
+
 def _is_slow(item) -> bool:
     return bool(SLOW_MARKERS & {m.name for m in item.iter_markers()})
 

@@ -288,7 +288,7 @@ def test_every_public_name_is_covered():
     assert not missing, f"add these entry points to CALLS: {sorted(missing)}"
 
 
-#: Entry points whose first call is documented to take 20-50 s and is then cached: warmed
+#: Entry points whose first call takes several seconds (about 6 s) and is then cached: warmed
 #: up outside the hang detector (which is for the calls under test, as for the exercises).
 CACHED_SLOW = {"robustness_note", "verdict_robustness"}
 
@@ -1409,8 +1409,8 @@ def _inv_loop_metrics(draw, name):
 
 @invariant("verdict_robustness", "robustness_note", examples=1)
 def _inv_robustness(draw, name):
-    # eq24 only: eq21 takes another 20-50 s (verdict_robustness is cached per claim)
-    fo.verdict_robustness("eq24")  # 20-50 s once, then cached: outside the hang detector
+    # eq24 only: eq21 takes another 6 s (verdict_robustness is cached per claim)
+    fo.verdict_robustness("eq24")  # about 6 s once, then cached: outside the hang detector
     r = _run(fo.verdict_robustness, "eq24")
     assert len(r.realisations) == 10
     assert all(m.phase_error_deg >= 0 and m.gain_error_db >= 0 for m in r.realisations)

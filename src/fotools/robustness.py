@@ -261,8 +261,9 @@ def verdict_robustness(claim) -> Robustness:
 
     Notes
     -----
-    Takes 20-50 s per claim (84 exact step responses and 420 simulated
-    realisations); the result is cached. ``tests/test_robustness.py`` checks
+    Takes about 6 s per claim on a 2-core machine (up to 84 exact step
+    responses and 420 simulated ones of the realisations); the result is
+    cached. ``tests/test_robustness.py`` checks
     it against the case studies' own models.
 
     Examples
