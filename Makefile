@@ -52,10 +52,10 @@ test: $(STAMP) $(NODE_STAMP)
 
 # the quick tier: everything but the book build, the notebook runs and the browser,
 # spread over the cores (pytest-xdist), whole modules to a process so that a module's
-# fixture is made once
+# fixture is made once, handed out in conftest's order (the longest first)
 check: $(STAMP) $(NODE_STAMP)
 	@mkdir -p $(PYTEST_TMP)
-	$(BIN)/python -m pytest --basetemp=$(PYTEST_TMP)/check -n auto --dist loadfile -m "not book and not browser and not jupyterlab"
+	$(BIN)/python -m pytest --basetemp=$(PYTEST_TMP)/check -n auto --dist loadfile --no-loadscope-reorder -m "not book and not browser and not jupyterlab"
 
 # The generated notebooks (what a reader downloads: values filled in, no raw MyST) are
 # copied to _build/lab, and copied again only when the book is rebuilt (cp -u), so edits

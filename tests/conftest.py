@@ -51,6 +51,13 @@ FRESH_FIXTURES = {"fresh_runs", "student_venv", "student_edition"}
 MODULE_SECONDS = {"test_pages.py": 300, "test_browser.py": 95, "test_pdf.py": 92,
                   "test_a11y.py": 75, "test_gain_browser.py": 57, "test_execute.py": 56,
                   "test_publish.py": 33, "test_message_browser.py": 21}
+#: the longest modules of unit tests (make check's tier), in seconds of one process of
+#: make check: handed out first, the longest first, so that the two processes end
+#: together (xdist gives a process its next module when it is nearly done)
+UNIT_SECONDS = {"test_fuzz.py": 25, "test_simulate.py": 12, "test_routh.py": 11,
+                "test_ledger.py": 9, "test_exercises.py": 6.5, "test_stability.py": 6,
+                "test_gain_widget.py": 5.7, "test_timeresponse.py": 5.6,
+                "test_alphasearch.py": 4, "test_fopid.py": 3.6}
 #: markers of the tests that need the book, a browser or a venv
 SLOW_MARKERS = {"book", "browser", "venv", "jupyterlab"}
 
@@ -113,7 +120,8 @@ def _is_slow(item) -> bool:
 def pytest_collection_modifyitems(config, items):
     """Order the modules for two processes (xdist's ``loadfile`` hands out whole modules,
     each at the place of its first test): :data:`FIRST_MODULE` with its fresh-run tests
-    first, then the modules of unit tests, then the other modules with fresh venvs
+    first, then the modules of unit tests (the longest first, :data:`UNIT_SECONDS`),
+    then the other modules with fresh venvs
     (marker ``venv``), then the other modules that need the book, the longest first
     (:data:`MODULE_SECONDS`), and last the ones that read the fresh runs."""
     by_module: dict = {}
@@ -125,7 +133,7 @@ def pytest_collection_modifyitems(config, items):
         if path.name == FIRST_MODULE:
             return (0, 0)
         if not any(_is_slow(i) for i in tests):
-            return (1, 0)
+            return (1, -UNIT_SECONDS.get(path.name, 0))
         if any(i.get_closest_marker("venv") for i in tests):
             return (2, 0)  # the other installs: beside the fresh-run chain, not at the end
         if any(FRESH_FIXTURES & set(getattr(i, "fixturenames", ())) for i in tests):
