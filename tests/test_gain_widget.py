@@ -58,6 +58,12 @@ def _none(x):
     return None if isinstance(x, float) and not math.isfinite(x) else x
 
 
+def _peak(y) -> int:
+    """The first sample within 1e-9 of the largest: on a flat top (a response that creeps
+    up to its final value) argmax would pick whichever sample rounding favours."""
+    return int(np.flatnonzero(y >= y.max() - 1e-9)[0])
+
+
 def _responses(w: GainExplorer) -> list[dict]:
     out = []
     for rel in GAINS:
@@ -67,9 +73,8 @@ def _responses(w: GainExplorer) -> list[dict]:
             res = fo.closed_loop_step(model, K=K, delay=w.delay, t_final=w.t_final, dt=w.dt,
                                       warn=False)
             over = w.spread(i, [rel]).overshoot_pct[0]
-            keep = sorted(set(range(0, res.y.size, EVERY)) | {res.y.size - 1,
-                                                               int(np.argmax(res.y)),
-                                                               int(np.argmax(res.y_left))})
+            keep = sorted(set(range(0, res.y.size, EVERY)) | {res.y.size - 1, _peak(res.y),
+                                                               _peak(res.y_left)})
             entry = {"stable": bool(res.stable), "overshoot_pct": _none(float(over))}
             if res.stable:  # an unstable response is never drawn or compared
                 entry.update(index=keep, y=[float(res.y[k]) for k in keep],
@@ -114,9 +119,11 @@ def _dump(data: dict) -> str:
 
 
 def test_gain_vectors_are_current():
-    # floating-point noise across machines (BLAS, eigvals) is allowed, a change is not
+    # floating-point noise across machines (BLAS, eigvals) is allowed, a change is not;
+    # abs_tol: an overshoot in percent carries 100 times the noise of y (a 5e-8 % overshoot
+    # is 5e-13 points apart between the block and the step-by-step march)
     assert_close_tree(json.loads(_dump(make_vectors())), json.loads(VECTORS.read_text()),
-                      rel_tol=1e-10, abs_tol=1e-13)
+                      rel_tol=1e-10, abs_tol=1e-11)
 
 
 def test_js_gain_simulation_matches_fotools_under_node(node):
