@@ -17,6 +17,11 @@ exactly as left and right limits.
 Without delay the closed loop is an ordinary LTI system and its step response
 is computed exactly at the samples (zero-order hold of a constant input).
 
+A stable loop is marched many samples at a time: without delay its input is
+constant, and with a delay of m samples the input of the next m steps is already
+known, so a block of steps is a few matrix products. An unstable loop is marched
+one step at a time, where rounding does not move its growing mode (``_block_maps``).
+
 :func:`closed_loop_step_pade` gives the same loop with the delay replaced by
 a Pade approximant of a given order, for comparison only.
 """
@@ -374,16 +379,28 @@ def _with_delay(loop: SampledLoop, gains, n_steps):
     return y, y_left, stable
 
 
+def _delay_signals(n_steps, n_gains):
+    """e_plus, e_minus (the right and left limits of the error at t_k) and y, each
+    steps x gains, before the march: r jumps to 1 at t = 0, and y(0) = 0 because
+    u(t) = 0 for t < delay."""
+    e_plus, e_minus, y = (np.zeros((n_steps + 1, n_gains)) for _ in range(3))
+    e_plus[0] = 1.0
+    return e_plus, e_minus, y
+
+
+def _limits(y, e_minus):
+    """y(t_k+) and y(t_k-), gains x steps; e(0-) = 0 as r(0-) = 0, so y(0-) = 0."""
+    y_left = 1.0 - e_minus
+    y_left[0] = 0.0
+    return y.T, y_left.T
+
+
 def _delay_steps(loop: SampledLoop, gains, n_steps):
     """y(t_k+) and y(t_k-) (gains x steps) of the delay loop, one step at a time."""
     n, m, D, c = loop.n, loop.m, loop.D, loop.c
     G = gains.size
     Phi, G0, G1 = loop.Phi, loop.G0, loop.G1
-    # e_plus[k], e_minus[k]: right/left limits of the error at t_k (shape steps x gains)
-    e_plus = np.zeros((n_steps + 1, G))
-    e_minus = np.zeros((n_steps + 1, G))
-    y = np.zeros((n_steps + 1, G))
-    e_plus[0] = 1.0  # r jumps to 1 at t = 0; y(0) = 0 because u(t) = 0 for t < delay
+    e_plus, e_minus, y = _delay_signals(n_steps, G)
     x = np.zeros((n, G))
     zero = np.zeros(G)
     G0c, G1c = G0[:, None], G1[:, None]
@@ -398,9 +415,7 @@ def _delay_steps(loop: SampledLoop, gains, n_steps):
         yk = cx + D * u1p
         y[k + 1] = yk
         e_plus[k + 1] = 1.0 - yk
-    y_left = 1.0 - e_minus
-    y_left[0] = 0.0  # e(0-) = 0 as r(0-) = 0, so y(0-) = 0
-    return y.T, y_left.T
+    return _limits(y, e_minus)
 
 
 def _delay_blocks(loop: SampledLoop, gains, n_steps):
@@ -412,11 +427,7 @@ def _delay_blocks(loop: SampledLoop, gains, n_steps):
     """
     m, D = loop.m, loop.D
     b = min(m, _MAX_BLOCK, n_steps)
-    # e_plus[k], e_minus[k]: right/left limits of the error at t_k (shape steps x gains)
-    e_plus = np.zeros((n_steps + 1, gains.size))
-    e_minus = np.zeros((n_steps + 1, gains.size))
-    y = np.zeros((n_steps + 1, gains.size))
-    e_plus[0] = 1.0  # r jumps to 1 at t = 0; y(0) = 0 because u(t) = 0 for t < delay
+    e_plus, e_minus, y = _delay_signals(n_steps, gains.size)
     x = np.zeros((loop.n, gains.size))
     free, T0, T1, Phi_b, R0, R1 = _block_maps(loop.Phi, loop.G0, loop.G1, loop.c, b)
     for k0 in range(0, n_steps, b):
@@ -432,9 +443,7 @@ def _delay_blocks(loop: SampledLoop, gains, n_steps):
         e_plus[ks + 1] = 1.0 - y[ks + 1]
         if nb == b:
             x = Phi_b @ x + R0 @ u0 + R1 @ u1
-    y_left = 1.0 - e_minus
-    y_left[0] = 0.0  # e(0-) = 0 as r(0-) = 0, so y(0-) = 0
-    return y.T, y_left.T
+    return _limits(y, e_minus)
 
 
 def _block_maps(Phi, G0, G1, c, b):
