@@ -266,11 +266,12 @@ def test_delay_march_equals_the_recursion_in_exact_arithmetic(K, stable):
     ref = _foh_recursion_mp(loop, K, 10_000)
     scale = np.maximum(1.0, np.abs(ref))
     y = closed_loop_steps(L, [K], delay=1.0, t_final=100.0, dt=0.01, warn=False).y[0]
-    assert np.max(np.abs(y - ref) / scale) < (1e-13 if stable else 4e-11)
-    # the other march: as close on the stable loop, off on the unstable one
+    err = np.max(np.abs(y - ref) / scale)
+    assert err < (1e-13 if stable else 4e-11)
+    # the other march: as close on the stable loop, far worse on the unstable one (25x here)
     other = (_delay_steps if stable else _delay_blocks)(loop, np.array([K]), 10_000)[0][0]
-    err = np.max(np.abs(other - ref) / scale)
-    assert (err < 1e-13) if stable else (err > 4e-11)
+    err_other = np.max(np.abs(other - ref) / scale)
+    assert (err_other < 1e-13) if stable else (err_other > 5 * err)
 
 
 @pytest.mark.parametrize("K", [0.5, 2.0])
