@@ -466,18 +466,16 @@ def _block_maps(Phi, G0, G1, c, b):
     for i in range(b):
         row = row @ Phi
         free[i] = row
-    powers = []  # Phi^j G0, Phi^j G1 for j = 0 .. b-1
-    g0, g1 = G0.copy(), G1.copy()
-    for _ in range(b):
-        powers.append((g0, g1))
+    Q0, Q1 = np.empty((b, n)), np.empty((b, n))  # row j: Phi^j G0, Phi^j G1
+    g0, g1 = G0, G1
+    for j in range(b):
+        Q0[j], Q1[j] = g0, g1
         g0, g1 = Phi @ g0, Phi @ g1
-    h0 = np.array([c @ p0 for p0, _ in powers])
-    h1 = np.array([c @ p1 for _, p1 in powers])
     lag = np.arange(b)[:, None] - np.arange(b)[None, :]  # i - 1 - l for row i - 1
-    T0 = np.where(lag >= 0, h0[np.clip(lag, 0, None)], 0.0)
-    T1 = np.where(lag >= 0, h1[np.clip(lag, 0, None)], 0.0)
-    R0 = np.array([p0 for p0, _ in powers[::-1]]).T.reshape(n, b)
-    R1 = np.array([p1 for _, p1 in powers[::-1]]).T.reshape(n, b)
+    T0, T1 = (np.where(lag >= 0, np.array([c @ q for q in Q])[np.clip(lag, 0, None)], 0.0)
+              for Q in (Q0, Q1))
+    # n x b, column l = Phi^(b-1-l) G, stored column by column
+    R0, R1 = (np.ascontiguousarray(Q[::-1]).T for Q in (Q0, Q1))
     return free, T0, T1, np.linalg.matrix_power(Phi, b), R0, R1
 
 
