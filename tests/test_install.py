@@ -36,6 +36,15 @@ sys.path.insert(0, str(ROOT / "tools"))  # tools/notebooks.py
 import notebooks as nbconv  # noqa: E402
 
 
+def _carlson_by_hand_deg() -> float:
+    """Phase in degrees at s = j of two steps of Carlson's iteration for s^(1/2), by hand:
+    H <- H (H^2 + 3s) / (3H^2 + s) from H = 1 (what fotools.carlson(0.5, 2) must give)."""
+    s, h = 1j, 1.0
+    for _ in range(2):
+        h = h * (h**2 + 3 * s) / (3 * h**2 + s)
+    return math.degrees(cmath.phase(h))
+
+
 @pytest.fixture(scope="module")
 def served_site(tmp_path_factory, build_dir, book):
     """A copy of the built site, its notebooks converted for the address it is served at
@@ -65,14 +74,7 @@ def test_the_wheel_alone_installs_and_computes_then_the_extra_builds_an_explorer
         "print(float(np.degrees(np.angle(H(1j)))))\n"
         "try:\n    fotools.widgets\nexcept ModuleNotFoundError as e:\n    print(e)\n"), tmp_path)
     phase, missing = out.splitlines()
-    # Carlson's iteration for s^(1/2), by hand at s = j: H <- H (H^2 + 3s) / (3H^2 + s)
-    import cmath
-    import math
-
-    s, h = 1j, 1.0
-    for _ in range(2):
-        h = h * (h**2 + 3 * s) / (3 * h**2 + s)
-    assert float(phase) == pytest.approx(math.degrees(cmath.phase(h)), abs=1e-9)
+    assert float(phase) == pytest.approx(_carlson_by_hand_deg(), abs=1e-9)
     assert "fotools-isodamped[widgets]" in missing
     pip_install(python, f"fotools-isodamped[widgets] @ {wheel_url}")
     out = run_python(python, ("import fotools\n"
@@ -140,8 +142,5 @@ def test_a_downloaded_notebook_sets_itself_up_in_a_bare_venv(tmp_path, served_si
         else:
             assert first == f"fotools {book['version']} is installed: nothing to do\n"
         shown = "".join(o.get("text", "") for o in nb.cells[2].outputs).split()
-        s, h = 1j, 1.0  # Carlson's iteration for s^(1/2) by hand at s = j
-        for _ in range(2):
-            h = h * (h**2 + 3 * s) / (3 * h**2 + s)
-        assert float(shown[0]) == pytest.approx(math.degrees(cmath.phase(h)), abs=1e-9)
+        assert float(shown[0]) == pytest.approx(_carlson_by_hand_deg(), abs=1e-9)
         assert "CarlsonExplorer" in shown[-1]
