@@ -91,7 +91,7 @@ def test_reference_values_match_closed_forms():
     assert np.sqrt(2 / 4) > np.sqrt(np.sqrt(2) - 1)
     assert E.exercise("ex-routh-3").solution() == "over"
     # eq. 17 from the parameters of Section III-A
-    gp = E.exercise("ex-dc-3").solution()
+    gp = E.exercise("ex-dc-1").solution()
     assert np.allclose(gp(1j * w), 0.01 / (0.005 * (1j * w) ** 2 + 0.06j * w + 0.1001))
 
 
@@ -157,14 +157,14 @@ def test_routh_references_match_a_root_sweep():
     # the paper's alpha = 0.5: no K up to 1e7 destabilises the loop
     assert _km_root_sweep(0.5)[0] == np.inf
     assert E.exercise("ex-dc-5").solution() == np.inf
-    # alpha* of ex-dc-2: K_m infinite just below it, finite just above
-    a_star = E.exercise("ex-dc-2").solution()
+    # alpha* of ex-dc-4: K_m infinite just below it, finite just above
+    a_star = E.exercise("ex-dc-4").solution()
     assert _km_root_sweep(0.97 * a_star, k_max=1e9)[0] == np.inf
     assert np.isfinite(_km_root_sweep(1.03 * a_star, k_max=1e9)[0])
 
 
 def test_dc_pi_gains_place_the_pair():
-    # ex-dc-1's loop: the PI gains put a pole pair at zeta = 0.8, wn = 3 (roots of den + num)
+    # ex-dc-3's loop: the PI gains put a pole pair at zeta = 0.8, wn = 3 (roots of den + num)
     from fotools.exercises._dc_motor import pi_for_pair
 
     L = fo.pid(*pi_for_pair(0.8, 3.0), 0.0) * fo.dc_motor()
@@ -205,13 +205,13 @@ def test_dead_time_references_match_sampled_phase():
     k = np.argmin(np.abs(np.log(np.abs(L))))
     ph = np.degrees(np.unwrap(np.angle(L)))
     ph -= 360 * np.round((ph[0] - np.degrees(np.angle(L[0]))) / 360)
-    assert E.exercise("ex-dead_time-1").solution() == pytest.approx(180 + ph[k], abs=0.01)
+    assert E.exercise("ex-dead-time-1").solution() == pytest.approx(180 + ph[k], abs=0.01)
     slope = np.gradient(ph, np.log10(w))[k]
-    assert E.exercise("ex-dead_time-2").solution() == pytest.approx(slope, rel=1e-3)
+    assert E.exercise("ex-dead-time-2").solution() == pytest.approx(slope, rel=1e-3)
     # closed-loop poles of the PI loop: roots of den + num
     Lm = fo.pid(1.64, 2.64, 0) * fo.dc_motor()
     poles = np.sort(np.roots(np.polyadd(Lm.den[0][0], Lm.num[0][0])).real)
-    assert np.allclose(np.sort(np.real(E.exercise("ex-dc-4").solution())), poles)
+    assert np.allclose(np.sort(np.real(E.exercise("ex-dc-2").solution())), poles)
 
 
 # -- specific feedback, in the issue's words --------------------------------------------
@@ -242,9 +242,9 @@ def test_sign_convention_feedback_names_q_and_eq8():
         ("ex-carlson-5", ct.tf([2, 1], [1, 2]) * ct.tf([1], [1, 1]), "largest relative gap"),
         ("ex-shaping-1", [_eq13_a(3.0, np.sqrt(10.0)), -7.59], "sqrt(w_r)"),
         ("ex-shaping-1", [-1.0, -7.59], "negative"),
-        ("ex-dc-4", np.array([-2.4 + 1.8j, -2.4 - 1.8j]), "paper's claim implies"),
-        ("ex-dc-4", [1.0, 2.0, 3.0], "not the closed-loop poles"),
-        ("ex-dc-5", 21.64, "K_m = inf"),
+        ("ex-dc-2", np.array([-2.4 + 1.8j, -2.4 - 1.8j]), "paper's claim implies"),
+        ("ex-dc-2", [1.0, 2.0, 3.0], "not the closed-loop poles"),
+        ("ex-dc-5", 21.64, "really change sign"),
         ("ex-routh-1", np.inf, "1/alpha in place of alpha"),
         ("ex-routh-3", "under", "more gently than -40"),
         ("ex-routh-3", "maybe", "'over' or 'under'"),
@@ -256,9 +256,9 @@ def test_sign_convention_feedback_names_q_and_eq8():
         ("ex-shaping-4", ct.tf([1, 1 / 10], [1, 1 / 2.5]), "1/w_r"),
         ("ex-shaping-4", ct.tf([1, 12.5], [1, 2]), "lag"),
         ("ex-shaping-4", ct.tf([1, 2], [1, 3, 2]), "one zero and one pole"),
-        ("ex-dead_time-3", ct.tf([1], [1]), "make the phase flat"),
-        ("ex-dead_time-3", ct.tf([0.3], [1]), "overdamped"),
-        ("ex-dead_time-3", ct.tf([1], [1, -1]), "right half-plane"),
+        ("ex-dead-time-3", ct.tf([1], [1]), "make the phase flat"),
+        ("ex-dead-time-3", ct.tf([0.3], [1]), "overdamped"),
+        ("ex-dead-time-3", ct.tf([1], [1, -1]), "right half-plane"),
     ],
 )
 def test_specific_feedback(label, answer, words):
@@ -274,13 +274,13 @@ def test_specific_feedback(label, answer, words):
 
 
 def test_eq24_first_order_shaper_gets_its_hint():
-    res = E.check("ex-dead_time-3", 1 / fo.offset_shaper(0.66, 1.0))
+    res = E.check("ex-dead-time-3", 1 / fo.offset_shaper(0.66, 1.0))
     assert not res.passed
     assert "eq. 24" in res.message, res.message
 
 
 def test_design_check_measures_the_spread():
-    res = E.check("ex-dead_time-3", E.exercise("ex-dead_time-3").solution())
+    res = E.check("ex-dead-time-3", E.exercise("ex-dead-time-3").solution())
     spread = float(re.search(r"spread ([0-9.]+) points", res.message).group(1))
     assert res.passed and spread <= 2.0
 
@@ -312,7 +312,7 @@ def test_wrong_types_get_a_message_not_a_traceback(label, bad):
         ("ex-carlson-2", "G", "sympy expression"),
         ("ex-carlson-2", [1, 2], "one fixed point"),
         ("ex-carlson-4", [1, 2, 3], "3 entries"),
-        ("ex-dead_time-3", 1.0, "control.TransferFunction"),
+        ("ex-dead-time-3", 1.0, "control.TransferFunction"),
     ],
 )
 def test_wrong_type_messages_name_the_expected_type(label, answer, words):
@@ -334,11 +334,11 @@ def test_equivalent_forms_are_accepted():
     assert E.check("ex-carlson-2", sp.sqrt(sp.Symbol("G"))).passed      # H = sqrt(G)
     n, p = sp.symbols("n p")
     assert E.check("ex-carlson-3", (p + 1) ** n / p - 1 / p).passed
-    assert E.check("ex-dc-4", E.exercise("ex-dc-4").solution()[::-1]).passed
+    assert E.check("ex-dc-2", E.exercise("ex-dc-2").solution()[::-1]).passed
 
 
 def test_unknown_label_lists_the_valid_ones():
-    with pytest.raises(ValueError, match="ex-carlson-1.*ex-dead_time-3"):
+    with pytest.raises(ValueError, match="ex-carlson-1.*ex-dead-time-3"):
         E.check("ex-carlson-99", 0.5)
     with pytest.raises(ValueError, match="label must be one of"):
         E.check(3, 0.5)
@@ -386,6 +386,76 @@ def test_every_exercise_in_the_book_is_registered():
     found = {lab for md in BOOK for lab in _printed_labels(md)}
     missing = sorted(found - set(LABELS))
     assert not missing, f"exercises in the book without a check: {missing}"
+
+
+def test_every_registered_exercise_is_printed_in_its_chapter_in_order():
+    """The registry and the chapters agree: the lecturer's table needs no look at book/."""
+    for chapter in {E.exercise(lab).chapter for lab in LABELS}:
+        printed = _printed_labels(ROOT / "book" / f"{chapter}.md")
+        assert printed == E.labels(chapter), chapter
+
+
+LABEL_STYLE = re.compile(r"ex-[a-z]+(?:-[a-z]+)*-(\d+)")
+
+
+@pytest.mark.parametrize("md", BOOK, ids=lambda p: p.stem)
+def test_labels_have_one_style_and_count_up_as_the_exercises_are_numbered(md):
+    """Exercise N.M is labelled ex-<chapter>-M (lowercase words joined by hyphens), so a
+    student can go from the number in the book to the label that check() takes."""
+    printed = _printed_labels(md)
+    for m, label in enumerate(printed, start=1):
+        match = LABEL_STYLE.fullmatch(label)
+        assert match, f"{md.name}: {label!r} is not of the form ex-<chapter>-<number>"
+        assert int(match.group(1)) == m, f"{md.name}: exercise {m} is labelled {label}"
+    assert len({lab.rsplit("-", 1)[0] for lab in printed}) <= 1, printed
+
+
+def _numbers(text: str) -> list[float]:
+    return [float(x) for x in re.findall(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]
+
+
+def _wrong_answers(ex):
+    """Wrong answers of every kind a student may give: each mistake's value, and the
+    worked answer scaled off it."""
+    ref = ex.solution()
+    found = [m.wrong() for m in ex.mistakes if m.wrong is not None]
+    if ex.kind == "number":
+        found += [5.0, 0.2, -1.0] if np.isinf(ref) else [ref * 1.3, ref * 0.6, ref + 1.0]
+    elif ex.kind == "array":
+        arr = np.asarray(ref)
+        found += [arr * 1.3, arr * 0.6, arr[::-1] if arr.ndim else arr]
+    return found
+
+
+#: numbers a message may show although they equal an entry of the answer, and why
+TOLD_ON_PURPOSE = {
+    # eq. 8's q <-> alpha map is its own inverse: "your alphas give q = 0.6" for an alpha
+    # of 0.25 names the alpha of q = 0.25, but it only says what the student's value means
+    "ex-carlson-1": {0.6},
+}
+
+
+@pytest.mark.parametrize("label", [lab for lab in LABELS
+                                   if E.exercise(lab).kind in ("number", "array")])
+def test_no_wrong_answer_is_told_the_worked_answer(label):
+    """A wrong answer's message names the student's value and the goal, never the worked
+    answer: no number in it is the answer (to 4 figures) unless the exercise states it."""
+    ex = E.exercise(label)
+    ref = np.atleast_1d(np.asarray(ex.solution()))
+    given = _numbers(ex.summary)
+    for answer in _wrong_answers(ex):
+        res = E.check(label, answer)
+        if res.passed:
+            continue
+        assert not ("inf" in res.message and np.isinf(ref).any()), res.message
+        mine = _numbers(str(np.asarray(answer).tolist()))  # the student's own numbers
+        for x in _numbers(res.message):
+            if any(np.isclose(x, v, rtol=5e-4) for v in mine + given) \
+                    or x in TOLD_ON_PURPOSE.get(label, ()):
+                continue
+            leaks = [r for r in ref if np.isfinite(r) and np.isclose(x, np.real(r), rtol=5e-4,
+                                                                     atol=1e-12)]
+            assert not leaks, f"{label}: {res.message!r} tells the answer {leaks[0]}"
 
 
 @pytest.mark.parametrize("md", BOOK, ids=lambda p: p.stem)

@@ -198,7 +198,7 @@ def _numeric_labels():
 
 @pytest.mark.parametrize("label", _numeric_labels())
 def test_worked_answer_rounded_to_4_significant_figures_passes(label):
-    # regression: ex-single-stage-2 refused 0.7854 for pi/4 (tolerance 1e-6) and ex-dc-2
+    # regression: ex-single-stage-2 refused 0.7854 for pi/4 (tolerance 1e-6) and ex-dc-4
     # 10.49 for 10.4856 (1e-4): honest rounding to 4 significant figures must pass
     from fotools import exercises
 
@@ -241,7 +241,7 @@ def test_sympy_answer_with_rounded_decimals_is_told_so():
     assert not wrong.passed and "rounding" not in wrong.message
 
 
-@pytest.mark.parametrize("label", ["ex-dc-2", "ex-single-stage-1", "ex-carlson-1"])
+@pytest.mark.parametrize("label", ["ex-dc-4", "ex-single-stage-1", "ex-carlson-1"])
 def test_huge_integer_answer_gets_a_message_not_overflow(label):
     from fotools import exercises
 

@@ -1,6 +1,6 @@
 """Exercises of the case study "DC motor speed control" (book/dc_motor.md, eq. 17-21).
 
-All five (ex-dc-1 to -5) are printed in the chapter's Exercises section.
+All five (ex-dc-1 to ex-dc-5) are printed in the chapter's Exercises section.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from ._routh import km
 __all__ = ["EXERCISES"]
 
 KP, KI, KD = 1.64, 2.64, 0   # eq. 18
-SPREAD_GAINS = (0.5, 0.71, 1.0, 1.41, 2.0)  # ex-dc-1: 0.5x to 2x, as in the chapter
-T_FINAL, DT = 10.0, 0.002    # ex-dc-1: step-response horizon and step, s
+SPREAD_GAINS = (0.5, 0.71, 1.0, 1.41, 2.0)  # ex-dc-3: 0.5x to 2x, as in the chapter
+T_FINAL, DT = 10.0, 0.002    # ex-dc-3: step-response horizon and step, s
 ZETA_CLAIM, WN_CLAIM = 0.8, 3.0  # the paper's claim for the PI loop (Section III-A)
 ALPHA_PAPER = 0.5            # eq. 20: the paper's "best" alpha
 
@@ -118,6 +118,53 @@ EXERCISES = [
     Exercise(
         label="ex-dc-1",
         chapter="dc_motor",
+        summary="Derive the speed transfer function w(s)/V(s) of the DC motor from J = 0.01, "
+                "b = 0.1, K = 0.01, R = 1, L = 0.5 and enter it as a transfer function (eq. 17).",
+        goal="Build a plant model from physics: K/((J s + b)(L s + R) + K**2).",
+        kind="tf",
+        what="G_p(s)",
+        reference=lambda: _fo().dc_motor(),
+        omega=lambda: np.logspace(-2, 3, 51),
+        rtol=1e-5,
+        mistakes=[
+            Mistake("gave the position transfer function (an extra integrator 1/s)",
+                    "That is the position (angle) transfer function: the speed one has no "
+                    "pole at s = 0.",
+                    wrong=lambda: _fo().dc_motor() * ct.tf([1], [1, 0])),
+            Mistake("forgot the back-emf term K**2 in the denominator",
+                    "The denominator misses the back-emf coupling K**2: it is "
+                    "(J s + b)(L s + R) + K**2 (0.1001, not 0.1, in eq. 17).",
+                    wrong=lambda: ct.tf([0.01], np.polymul([0.01, 0.1], [0.5, 1.0]))),
+        ],
+    ),
+    Exercise(
+        label="ex-dc-2",
+        chapter="dc_motor",
+        summary="Compute the closed-loop poles of the PI loop G_c G_p/(1 + G_c G_p) (eq. 17-18) "
+                "and enter them as an array (any order). Are they what the paper claims "
+                "(zeta = 0.8, wn = 3 rad/s)?",
+        goal="Test a published tuning claim by computing the closed-loop poles instead of "
+             "trusting the text.",
+        kind="custom",
+        what="the closed-loop poles",
+        expected="an array of complex or real numbers (the poles)",
+        reference=_cl_poles,
+        evaluate=_evaluate_poles,
+        mistakes=[
+            Mistake("gave the pair the paper claims (zeta = 0.8, wn = 3 rad/s)",
+                    "Those are the poles the paper's claim implies; the loop of eq. 17-18 "
+                    "does not have them: compute the roots of den + num of G_c G_p.",
+                    test=lambda ans: _same_poles(ans, _claimed_poles())),
+            Mistake("gave the open-loop poles (of G_c G_p)",
+                    "Those are the open-loop poles of G_c G_p; the closed-loop poles are the "
+                    "roots of 1 + G_c G_p = 0.",
+                    test=lambda ans: _same_poles(
+                        ans, (_fo().pid(KP, KI, KD) * _fo().dc_motor()).poles())),
+        ],
+    ),
+    Exercise(
+        label="ex-dc-3",
+        chapter="dc_motor",
         summary="With PI gains that really give zeta = 0.8, wn = 3 rad/s, measure the overshoot "
                 "spread over 0.5x to 2x the gain without a shaper and with (1/alpha) G_ph1 "
                 "(eq. 16, 20); answer [spread without, spread with] in percentage points.",
@@ -143,7 +190,7 @@ EXERCISES = [
         ],
     ),
     Exercise(
-        label="ex-dc-2",
+        label="ex-dc-4",
         chapter="dc_motor",
         summary="Find alpha*, the alpha above which the marginal gain of eq. 16 is finite, from "
                 "the symbolic Routh array: the sign change, for large K, of the s^2 entry.",
@@ -164,53 +211,6 @@ EXERCISES = [
         ],
     ),
     Exercise(
-        label="ex-dc-3",
-        chapter="dc_motor",
-        summary="Derive the speed transfer function w(s)/V(s) of the DC motor from J = 0.01, "
-                "b = 0.1, K = 0.01, R = 1, L = 0.5 and enter it as a transfer function (eq. 17).",
-        goal="Build a plant model from physics: K/((J s + b)(L s + R) + K**2).",
-        kind="tf",
-        what="G_p(s)",
-        reference=lambda: _fo().dc_motor(),
-        omega=lambda: np.logspace(-2, 3, 51),
-        rtol=1e-5,
-        mistakes=[
-            Mistake("gave the position transfer function (an extra integrator 1/s)",
-                    "That is the position (angle) transfer function: the speed one has no "
-                    "pole at s = 0.",
-                    wrong=lambda: _fo().dc_motor() * ct.tf([1], [1, 0])),
-            Mistake("forgot the back-emf term K**2 in the denominator",
-                    "The denominator misses the back-emf coupling K**2: it is "
-                    "(J s + b)(L s + R) + K**2 (0.1001, not 0.1, in eq. 17).",
-                    wrong=lambda: ct.tf([0.01], np.polymul([0.01, 0.1], [0.5, 1.0]))),
-        ],
-    ),
-    Exercise(
-        label="ex-dc-4",
-        chapter="dc_motor",
-        summary="Compute the closed-loop poles of the PI loop G_c G_p/(1 + G_c G_p) (eq. 17-18) "
-                "and enter them as an array (any order). Are they what the paper claims "
-                "(zeta = 0.8, wn = 3 rad/s)?",
-        goal="Test a published tuning claim by computing the closed-loop poles instead of "
-             "trusting the text.",
-        kind="custom",
-        what="the closed-loop poles",
-        expected="an array of complex or real numbers (the poles)",
-        reference=_cl_poles,
-        evaluate=_evaluate_poles,
-        mistakes=[
-            Mistake("gave the pair the paper claims (zeta = 0.8, wn = 3 rad/s)",
-                    "Those are the poles the paper's claim implies; the loop of eq. 17-18 "
-                    "does not have them: compute the roots of den + num of G_c G_p.",
-                    test=lambda ans: _same_poles(ans, _claimed_poles())),
-            Mistake("gave the open-loop poles (of G_c G_p)",
-                    "Those are the open-loop poles of G_c G_p; the closed-loop poles are the "
-                    "roots of 1 + G_c G_p = 0.",
-                    test=lambda ans: _same_poles(
-                        ans, (_fo().pid(KP, KI, KD) * _fo().dc_motor()).poles())),
-        ],
-    ),
-    Exercise(
         label="ex-dc-5",
         chapter="dc_motor",
         summary=f"Find the marginal gain K_m of eq. 16 for the DC-motor PI loop with the paper's "
@@ -223,8 +223,9 @@ EXERCISES = [
         rtol=2e-3,
         mistakes=[
             Mistake("reported a finite K_m where the loop is stable for every K > 0",
-                    "Look at the first column for large K: every entry keeps its sign, so no "
-                    "K > 0 makes this loop unstable (K_m = inf, as a root locus confirms).",
+                    "Look at the first column for large K: does any entry really change sign "
+                    "for some K > 0? Check your K_m on the closed-loop poles at a gain just "
+                    "above it.",
                     test=lambda x: 0 < x < np.inf),
         ],
     ),

@@ -12,9 +12,9 @@ from ._core import Exercise, Measure, Mistake
 __all__ = ["EXERCISES"]
 
 KP, KI, KD = 0.364, 0.22, 0.149   # eq. 23
-GAIN_LOW, GAIN_HIGH = 0.7, 1.4     # ex-dead_time-3: a 2x range of loop gains
+GAIN_LOW, GAIN_HIGH = 0.7, 1.4     # ex-dead-time-3: a 2x range of loop gains
 N_GAINS = 5
-SPREAD_MAX_PCT = 2.0               # ex-dead_time-3: iso-damped = spread below 2 points
+SPREAD_MAX_PCT = 2.0               # ex-dead-time-3: iso-damped = spread below 2 points
 OVERSHOOT_MIN_PCT = 5.0            # ... with a real overshoot to keep constant
 T_FINAL, DT = 80.0, 0.02           # simulation horizon and step, s (exact dead time)
 DESIGN_WGC, DESIGN_PM_DEG = 0.3, 60.0  # the worked design's crossover and phase margin
@@ -112,7 +112,7 @@ def _evaluate_design(shaper: ct.TransferFunction) -> Measure:
 
 EXERCISES = [
     Exercise(
-        label="ex-dead_time-1",
+        label="ex-dead-time-1",
         chapter="dead_time",
         summary="Give the phase margin, in degrees, of the PID loop of eq. 22-23 with the exact "
                 "dead time e^{-s}.",
@@ -137,7 +137,7 @@ EXERCISES = [
         ],
     ),
     Exercise(
-        label="ex-dead_time-2",
+        label="ex-dead-time-2",
         chapter="dead_time",
         summary="Give the phase slope d(phase)/d(log10 w), in degrees per decade, of the same "
                 "loop at its gain crossover.",
@@ -161,7 +161,7 @@ EXERCISES = [
         ],
     ),
     Exercise(
-        label="ex-dead_time-3",
+        label="ex-dead-time-3",
         chapter="dead_time",
         summary=f"Design a shaper G_ph (a transfer function; it may include a gain) that makes "
                 f"the loop G_c G_ph G_p e^{{-s}} iso-damped over the 2x gain range "

@@ -62,8 +62,12 @@ def _describe_a_peak(v) -> str:
     if a < 0:
         return f"your a = {a:.4g} is negative (eq. 11 needs a >= 0)"
     w, ph = _peak(_fo().shifted_shaper(Q1, a))
-    return (f"your a puts the extremum at w = {w:.4g} rad/s (where the phase is {ph:.4g} "
-            f"degrees; you gave {float(v[1]):.4g})")
+    mine = float(v[1])
+    same = "is" if abs(mine - ph) <= 2e-3 * abs(ph) else "is not"
+    # the phase at the student's own extremum is not printed: with the right a, it would
+    # be the answer's second entry
+    return (f"your a puts the extremum at w = {w:.4g} rad/s, and your peak phase of "
+            f"{mine:.4g} degrees {same} the phase there")
 
 
 def _offset_peak_limit():
