@@ -45,10 +45,9 @@ html:
   use_edit_page_button: false
   home_page_in_navbar: true
 
-# Binder opens the chapter's .md from the repository (binder/: the pinned requirements,
-# with jupytext, and postBuild). Colab opens the generated .ipynb, which the Pages
-# workflow publishes to the `notebooks` branch; book/_ext/fotools_downloads.py points
-# the Colab button there.
+# Binder and Colab open the generated .ipynb (numbers filled in, solutions folded), which
+# the Pages workflow publishes to the `notebooks` branch with binder/ (the run-time pins
+# and postBuild) and the wheel; book/_ext/fotools_downloads.py points both buttons there.
 launch_buttons:
   notebook_interface: jupyterlab
   thebe: false

@@ -44,7 +44,8 @@ def load_script(path):
 #: the module whose tests start the longest chain (the fresh runs in the student venv)
 FIRST_MODULE = "test_anywhere.py"
 #: the fixtures of that chain: its tests run first within their module
-FRESH_FIXTURES = {"fresh_runs", "student_venv", "student_edition"}
+FRESH_FIXTURES = {"fresh_runs", "student_runs", "all_fresh_runs", "student_venv",
+                  "reader_venv", "student_edition", "site_downloads"}
 #: the longest modules that need the book, in seconds of a clean two-process run: they
 #: are handed out first, so that no long one is left for the end (only an order; the
 #: others follow by their number of tests)
@@ -322,23 +323,58 @@ def figure_hashes(cell):
     return out
 
 
+#: the path prefix the site is served under for the reader's downloads: a notebook must not
+#: depend on where its site lives
+MIRROR_PREFIX = "mirror/a-course/fotools"
+
+
 @pytest.fixture(scope="session")
-def student_edition(tmp_path_factory, site_html):
-    """The student edition, written once from the session's built book (the converter reads
-    its executed chapters): (out dir, notebooks, folder the zip was extracted to)."""
+def site_downloads(tmp_path_factory, site_html):
+    """What a reader takes home from the site, as a reader does: the built site served on
+    127.0.0.1 under a path prefix (:data:`MIRROR_PREFIX`), every chapter's notebook and
+    both kits downloaded over HTTP into an empty folder, then the server stopped. Returns
+    ``{"notebooks": folder of <chapter>.ipynb, "student": unzipped student kit,
+    "lecturer": unzipped lecturer's kit, "url": the address it was served at}``."""
+    import json
+    import urllib.request
     import zipfile
     from pathlib import Path
 
-    def write():
-        student = load_script(Path(__file__).resolve().parents[1] / "tools" / "student.py")
-        out = tmp_path_factory.mktemp("student")
-        notebooks, zpath = student.build(out, build_dir=site_html.parent)
-        unpacked = tmp_path_factory.mktemp("unzipped")
-        with zipfile.ZipFile(zpath) as z:
-            z.extractall(unpacked)
-        return out, notebooks, unpacked / "fotools-student"
+    def fetch():
+        root = tmp_path_factory.mktemp("mirror")
+        mount = root / MIRROR_PREFIX
+        mount.parent.mkdir(parents=True)
+        mount.symlink_to(site_html, target_is_directory=True)
+        book = json.loads((site_html.parent / "notebooks" / "book.json").read_text())
+        home = tmp_path_factory.mktemp("downloads")
+        (home / "notebooks").mkdir()
+        with http_server(root) as base:
+            url = f"{base}/{MIRROR_PREFIX}/"
+            for docname in book["executed"]:
+                urllib.request.urlretrieve(f"{url}{docname}.ipynb",
+                                           home / "notebooks" / f"{Path(docname).name}.ipynb")
+            kits = {}
+            for kit in ("student", "lecturer"):
+                zpath = home / f"fotools-{kit}.zip"
+                urllib.request.urlretrieve(f"{url}_downloads/{zpath.name}", zpath)
+                with zipfile.ZipFile(zpath) as z:
+                    z.extractall(home)
+                kits[kit] = home / f"fotools-{kit}"
+        return {"notebooks": home / "notebooks", **kits, "url": url}  # the server is stopped
 
-    return once_per_run(tmp_path_factory, "student_edition", write)
+    return once_per_run(tmp_path_factory, "site_downloads", fetch)
+
+
+@pytest.fixture(scope="session")
+def student_edition(site_html, site_downloads):
+    """The student kit the build wrote (``<build>/kits/student``) and the one fetched from
+    the site and unzipped: (build's folder, its notebooks in book order, unzipped folder)."""
+    from pathlib import Path
+
+    student = load_script(Path(__file__).resolve().parents[1] / "tools" / "student.py")
+    out = site_html.parent / "kits" / "student"
+    notebooks = [out / f"{md.stem}.ipynb" for md in student.student_chapters()]
+    return out, notebooks, site_downloads["student"]
 
 
 def make_venv(path):
@@ -393,11 +429,15 @@ def run_python(python, code: str, cwd) -> str:
 
 
 STUDENT_KERNEL = "fotools-student-venv"
+READER_KERNEL = "fotools-reader-venv"
+#: what a reader's Python may already hold: the registry's unrelated "fotools" (a file
+#: organiser that installs a folder of the same name), which the first cell must replace
+UNRELATED_FOTOOLS = "fotools==0.1.2"
 
 
 @pytest.fixture(scope="session")
 def student_venv(tmp_path_factory, student_edition):
-    """A fresh venv set up as the student zip's README says, with its one install step
+    """A fresh venv set up as the student kit's README says, with its one install step
     (``pip install -r requirements.txt`` in the unzipped folder), and a kernelspec for
     it: ``(python, JUPYTER_PATH folder, kernel name)``."""
     _, _, unpacked = student_edition
@@ -415,44 +455,89 @@ def student_venv(tmp_path_factory, student_edition):
 
 
 @pytest.fixture(scope="session")
-def fresh_runs(tmp_path_factory, student_edition, student_venv):
-    """One fresh-kernel run of every chapter, outside the book build, all in parallel.
+def reader_venv(tmp_path_factory):
+    """A reader's bare Python: a fresh venv with a Jupyter kernel and nothing of fotools'
+    but the registry's unrelated ``fotools`` (:data:`UNRELATED_FOTOOLS`), and a kernelspec:
+    ``(python, JUPYTER_PATH folder, kernel name)``. A downloaded notebook's first cell
+    must install everything else."""
+    def install():
+        base = tmp_path_factory.mktemp("reader-venv")
+        python = make_venv(base / "venv")
+        pip_install(python, "ipykernel")
+        pip_install(python, "--no-deps", UNRELATED_FOTOOLS)
+        jupyter = base / "jupyter"
+        return python, jupyter, write_kernelspec(jupyter, python, READER_KERNEL)
 
-    A chapter of the student edition runs as a student runs it: its notebook from the
-    zip, answers left empty, in the venv the zip's README sets up (``student_venv``:
-    its wheel of ``fotools``, the pinned versions of its constraints), from the
-    unzipped folder. A chapter the edition leaves out (the lecturer's notes) runs in
-    full, converted with jupytext, from ``book/``, in the repository's environment. One
-    kernel per core (tools/execute.py's pool), a 120 s limit per cell. Returns
-    ``{docname: (executed notebook or None, seconds, error text)}``; together with the
-    build, no chapter is executed more than twice in a test session (the other venv
-    tests run only an install cell, and JupyterLab a notebook's first explorer).
+    return once_per_run(tmp_path_factory, "reader_venv", install)
+
+
+#: the downloaded notebook that runs first, alone: its first cell sets the reader's venv up,
+#: with the explorers' packages (a chapter with explorers), so that the others run beside
+#: each other with nothing left to install
+FIRST_DOWNLOAD = "book/explorers"
+
+
+@pytest.fixture(scope="session")
+def all_fresh_runs(tmp_path_factory, site_downloads, student_edition, student_venv,
+                   reader_venv):
+    """Every chapter run in a fresh kernel, outside the book build, as its users run it.
+
+    ``"download"``: each chapter's notebook as downloaded from the site (served under a
+    prefix, then stopped: :func:`site_downloads`), from the folder it was saved in, in the
+    reader's bare venv (:func:`reader_venv`): :data:`FIRST_DOWNLOAD` runs first, alone, so
+    that its first cell installs fotools (replacing the unrelated package) before the
+    others find it there. ``"student"``: each notebook of the student kit fetched from the
+    site, answers left empty, in the venv its README sets up, from the unzipped folder.
+    One kernel per core (tools/execute.py's pool), a 120 s limit per cell. Returns
+    ``{"download" | "student": {docname: (executed notebook or None, seconds, error)}}``.
+    With the build, each chapter is executed three times in a test session (twice for the
+    lecturer's notes, which the student kit leaves out; the other venv tests run only
+    install cells, and JupyterLab a notebook's first explorer).
     """
     import os
     from pathlib import Path
 
-    import jupytext
     import nbformat
 
     root = Path(__file__).resolve().parents[1]
     ex = load_script(root / "tools" / "execute.py")
     _, notebooks, unpacked = student_edition
-    _, jupyter, kernel = student_venv
-    in_edition = {p.stem for p in notebooks}
-    items = {}
-    for md in ex.chapters(root):
-        name = ex.docname(md, root)
-        if md.stem in in_edition:
-            items[name] = (nbformat.read(unpacked / f"{md.stem}.ipynb", as_version=4),
-                           unpacked, kernel)
-        else:
-            nb = nbformat.reads(nbformat.writes(jupytext.read(md)), as_version=4)
-            items[name] = (nb, md.parent)
-    items = {name: items[name] for name in ex.slowest_first(items, root)}
-    path = os.pathsep.join(p for p in (str(jupyter), os.environ.get("JUPYTER_PATH")) if p)
-    return once_per_run(tmp_path_factory, "fresh_runs", lambda: {
-        name: (nb, seconds, error) for name, nb, seconds, error
-        in ex.run_parallel(items, timeout=120, env={"JUPYTER_PATH": path})})
+    _, s_jupyter, s_kernel = student_venv
+    _, r_jupyter, r_kernel = reader_venv
+    in_kit = {p.stem for p in notebooks}
+    folder = site_downloads["notebooks"]
+    names = ex.slowest_first([ex.docname(md, root) for md in ex.chapters(root)], root)
+    downloads = {n: (nbformat.read(folder / f"{Path(n).name}.ipynb", as_version=4), folder,
+                     r_kernel) for n in names}
+    students = {n: (nbformat.read(unpacked / f"{Path(n).name}.ipynb", as_version=4), unpacked,
+                    s_kernel) for n in names if Path(n).name in in_kit}
+    path = os.pathsep.join(str(p) for p in (s_jupyter, r_jupyter, os.environ.get("JUPYTER_PATH"))
+                           if p)
+
+    def run():
+        first = {FIRST_DOWNLOAD: downloads.pop(FIRST_DOWNLOAD)}
+        items = {**{("download", n): v for n, v in downloads.items()},
+                 **{("student", n): v for n, v in students.items()}}
+        out = {"download": {}, "student": {}}
+        for batch in ({("download", n): v for n, v in first.items()}, items):
+            for (kind, name), nb, seconds, error in ex.run_parallel(
+                    batch, timeout=120, env={"JUPYTER_PATH": path}):
+                out[kind][name] = (nb, seconds, error)
+        return out
+
+    return once_per_run(tmp_path_factory, "fresh_runs", run)
+
+
+@pytest.fixture(scope="session")
+def fresh_runs(all_fresh_runs):
+    """The downloaded notebooks' runs: ``{docname: (executed notebook, seconds, error)}``."""
+    return all_fresh_runs["download"]
+
+
+@pytest.fixture(scope="session")
+def student_runs(all_fresh_runs):
+    """The student kit's runs: ``{docname: (executed notebook, seconds, error)}``."""
+    return all_fresh_runs["student"]
 
 
 # ---- browser tests: a local server for the built site and headless Chromium ----------
@@ -471,7 +556,8 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networki
 
 #: Fixtures that need the built book: a test using one (directly or through another
 #: fixture) is marked ``book``, so ``make check`` (``-m "not book ..."``) never builds it.
-BOOK_FIXTURES = {"built_site", "site_html", "site_url", "student_edition", "fresh_runs"}
+BOOK_FIXTURES = {"built_site", "site_html", "site_url", "student_edition", "fresh_runs",
+                 "student_runs", "all_fresh_runs", "site_downloads"}
 
 
 def pytest_itemcollected(item):
@@ -492,7 +578,9 @@ def pytest_configure(config):
 # chapter whose code cells it mostly holds. A session that executes a chapter a third
 # time fails, naming it; the terminal summary lists the counts.
 
-MAX_CHAPTER_EXECUTIONS = 2
+#: the build, the downloaded notebook and the student kit's notebook (tests/conftest.py,
+#: all_fresh_runs)
+MAX_CHAPTER_EXECUTIONS = 3
 _EXECUTIONS: dict = {}
 
 

@@ -57,7 +57,9 @@ def _links(site_url=None):
                                          "Carlson and Halijak, 1964", "", "citation")},
         # the functions of the private module _carlson are documented there and called by
         # their public names: {func}`fotools.carlson` finds fotools._carlson.carlson
-        objects={"fotools._carlson.carlson": Target("book/api", "fotools._carlson.carlson")})
+        objects={"fotools._carlson.carlson": Target("book/api", "fotools._carlson.carlson")},
+        notebooks=frozenset({"book/carlson", "book/routh"}),
+        references={"carlson1964": "G. E. Carlson and C. A. Halijak (1964). Approximation."})
 
 
 def _record(name, plain, **more):
@@ -90,12 +92,19 @@ def test_inline_roles_become_values_and_links():
         "and {cite}`carlson1964`; {func}`fotools.carlson` and {math}`s^q`."))
     out = nbconv.convert(nb, links=_links())
     md = out.cells[1].source
+    # the site's address unknown: links go to the chapters' notebooks (beside this one), or
+    # within this one; the API page has no notebook, so its function is named, not linked;
+    # a citation gives author and year and links the reference list the notebook ends with
     assert md == (
-        "# Title\n\n$q =$ 0.3333, roots $\\pm 2 j$; see [Routh's criterion](routh.html), "
-        "[Fig. 4.2](routh.html#fig-a), [A section](routh.html#sec-x), "
-        "[Exercise 2.1](carlson.html#ex-carlson-1), [(2.1)](carlson.html#equation-eq-first) "
-        "and \\[[Carlson and Halijak, 1964](bibliography.html#id4)\\]; "
-        "[`fotools.carlson()`](api.html#fotools._carlson.carlson) and $s^q$.")
+        '<a id="ch-x"></a>\n\n# Title\n\n$q =$ 0.3333, roots $\\pm 2 j$; see '
+        "[Routh's criterion](routh.ipynb), [Fig. 4.2](routh.ipynb#fig-a), "
+        "[A section](routh.ipynb#sec-x), [Exercise 2.1](#ex-carlson-1), "
+        "[(2.1)](#equation-eq-first) and ([Carlson and Halijak, 1964](#ref-carlson1964)); "
+        "`fotools.carlson()` and $s^q$.")
+    assert out.cells[-1].source == (
+        '<a id="references"></a>\n\n## References\n\n* <a id="ref-carlson1964"></a>'
+        "G. E. Carlson and C. A. Halijak (1964). Approximation.")
+    assert ".html" not in "".join(c.source for c in out.cells)
     # the glue records are gone from the outputs; the code is copied as it is
     assert out.cells[0].outputs == []
     assert out.cells[0].source == nb.cells[0].source
@@ -133,9 +142,11 @@ def test_blocks_admonitions_equations_exercises_and_folded_solutions():
     out = nbconv.convert(nb, links=_links())
     first, sol_text, code, after = out.cells
     assert first.source == (
+        '<a id="equation-eq-first"></a>\n\n'
         "$$\nx = 1\n\\tag{2.1}\n$$\n\n> **Reproduction note**\n>\n> The paper errs, "
-        "[(2.1)](carlson.html#equation-eq-first).\n\n$$\ny = 2\n\\tag{2.1}\n$$\n\n"
-        "#### Exercise 2.1\n\nDerive it.")
+        '[(2.1)](#equation-eq-first).\n\n<a id="equation-eq-first"></a>\n\n$$\ny = 2\n'
+        "\\tag{2.1}\n$$\n\n"
+        '<a id="ex-carlson-1"></a>\n#### Exercise 2.1\n\nDerive it.')
     assert sol_text.source == ("<details>\n<summary>Solution to Exercise 2.1</summary>\n\n"
                                "From the form.\n\n</details>")
     assert code.metadata["jupyter"] == {"source_hidden": True, "outputs_hidden": True}
@@ -171,7 +182,8 @@ def test_widget_output_becomes_a_note_and_the_static_figure_stays():
     note, fig, caption = out.cells
     assert note.outputs[0]["data"]["text/plain"].startswith("CarlsonExplorer: a live explorer")
     assert fig.outputs[0]["data"]["image/png"] == "iVBOR"
-    assert caption.source == "**Fig. 4.2.** Static view, [(2.1)](carlson.html#equation-eq-first)."
+    assert caption.source == ('<a id="fig-a"></a>**Fig. 4.2.** Static view, '
+                              "[(2.1)](#equation-eq-first).")
 
 
 @pytest.mark.parametrize("source", ["{foo}`bar`", "```{figure} x.png\n```",
@@ -181,23 +193,114 @@ def test_what_cannot_be_converted_fails_loudly(source):
         nbconv.convert(_chapter(nbformat.v4.new_markdown_cell(source)), links=_links())
 
 
-def test_the_install_cell_installs_only_another_version(monkeypatch, capsys):
-    import importlib.metadata
+BUILD = "b" * 64
+INSTALL = Install(version="0.1.0", build=BUILD,
+                  wheel_name="fotools_isodamped-0.1.0-py3-none-any.whl",
+                  wheel=b"PK-the-wheel-bytes", widget_modules=("anywidget", "ipywidgets"))
 
-    have = importlib.metadata.version(nbconv.DIST_NAME)
-    calls = []
-    monkeypatch.setattr(subprocess, "run", lambda cmd, check: calls.append(cmd))
-    url = "http://127.0.0.1:9/_downloads/w.whl"
-    exec(nbconv.install_cell(Install(version=have, wheel_url=url)).source, {})
-    assert calls == []
-    assert capsys.readouterr().out == f"fotools {have} is installed: nothing to do\n"
-    exec(nbconv.install_cell(Install(version="999.0", wheel_url=url)).source, {})
-    assert calls == [[sys.executable, "-m", "pip", "install", "--quiet",
-                      f"fotools-isodamped[widgets] @ {url}"]]
-    assert capsys.readouterr().out == f"installing fotools 999.0 from the wheel on {url}\n"
-    cell = nbconv.install_cell(Install(version="999.0", repository_url="https://github.com/o/r"))
-    assert "@ https://github.com/o/r/archive/main.zip" in cell.source
-    assert "from the repository https://github.com/o/r (main)" in cell.source
+
+class _Dist:
+    def __init__(self, version, direct_url=None):
+        self.version, self._direct = version, direct_url
+
+    def read_text(self, name):
+        return self._direct if name == "direct_url.json" else None
+
+
+def _run_install_cell(monkeypatch, tmp_path, *, have=None, ours=None, unrelated=None,
+                      missing=(), widgets=True):
+    """Run the install cell in this process against a made-up environment: ``have`` is the
+    installed fotools' _build.json (None: no fotools), ``ours``/``unrelated`` the installed
+    distributions; return (printed lines, pip calls, the wheel the calls installed)."""
+    import importlib.metadata
+    import importlib.util
+    import types
+
+    origin = None
+    if have is not None:
+        pkg = tmp_path / "site" / "fotools"
+        pkg.mkdir(parents=True, exist_ok=True)
+        (pkg / "__init__.py").write_text("")
+        if have != "no build file":
+            (pkg / "_build.json").write_text(json.dumps(have))
+        origin = str(pkg / "__init__.py")
+    dists = {nbconv.DIST_NAME: ours, "fotools": unrelated}
+
+    def distribution(name):
+        if dists.get(name) is None:
+            raise importlib.metadata.PackageNotFoundError(name)
+        return dists[name]
+
+    def find_spec(name, *a):
+        if name == "fotools":
+            return types.SimpleNamespace(origin=origin) if origin else None
+        return None if name in missing else types.SimpleNamespace(origin="x")
+
+    calls, wheels = [], []
+
+    def run(cmd, check):
+        calls.append(cmd[3:-2])  # after python -m pip, before --quiet --disable-...
+        whl = next((Path(a.removesuffix("[widgets]")) for a in cmd if a.endswith(
+            (".whl", ".whl[widgets]"))), None)
+        if whl is not None:
+            wheels.append(whl.read_bytes())
+
+    monkeypatch.setattr(importlib.metadata, "distribution", distribution)
+    monkeypatch.setattr(importlib.util, "find_spec", find_spec)
+    monkeypatch.setattr(subprocess, "run", run)
+    monkeypatch.delitem(sys.modules, "fotools", raising=False)
+    exec(nbconv.install_cell(INSTALL, widgets=widgets).source, {})
+    return calls, wheels
+
+
+WANT = {"version": "0.1.0", "build": BUILD}
+INSTALLS = [["install", "--force-reinstall", "--no-deps", "W"], ["install", "W[widgets]"]]
+
+
+@pytest.mark.parametrize(("state", "said", "pip"), [
+    (dict(have=WANT, ours=_Dist("0.1.0")), "fotools 0.1.0 (build bbbbbbbbbbbb) is installed: "
+     "nothing to do", []),
+    (dict(), "installing fotools 0.1.0 (build bbbbbbbbbbbb) from this notebook", INSTALLS),
+    (dict(have={"version": "0.1.0", "build": "c" * 64}, ours=_Dist("0.1.0")),
+     "replacing fotools 0.1.0 (build cccccccccccc) with fotools 0.1.0 (build bbbbbbbbbbbb), "
+     "the one this notebook was made with", INSTALLS),
+    (dict(have="no build file", ours=_Dist("0.0.9")), "replacing fotools 0.0.9 (build unknown) "
+     "with fotools 0.1.0 (build bbbbbbbbbbbb), the one this notebook was made with", INSTALLS),
+    (dict(have="no build file", unrelated=_Dist("0.1.2")), "removing the unrelated package "
+     "'fotools' 0.1.2, which installs a folder of the same name, and installing fotools 0.1.0 "
+     "(build bbbbbbbbbbbb) from this notebook", [["uninstall", "-y", "fotools"], *INSTALLS]),
+    (dict(have=WANT, ours=_Dist("0.1.0"), missing=("ipywidgets",)), "installing the explorers' "
+     "packages (ipywidgets) for fotools 0.1.0 (build bbbbbbbbbbbb)", INSTALLS),
+    (dict(have="no build file", ours=_Dist("0.1.0", '{"url": "file:///r", "dir_info": '
+                                                    '{"editable": true}}')),
+     "fotools is installed for development (pip install -e): using it as it is", []),
+], ids=["same build", "none", "other build", "older version", "unrelated fotools",
+        "widgets missing", "editable"])
+def test_the_install_cell_installs_this_build_unless_it_is_there(monkeypatch, tmp_path, capsys,
+                                                                 state, said, pip):
+    """Installed means this build (version and content hash) with the explorers' packages;
+    anything else is installed from the wheel the cell carries, in one sentence."""
+    calls, wheels = _run_install_cell(monkeypatch, tmp_path, **state)
+    assert capsys.readouterr().out.splitlines() == [said]
+    assert [[a if not a.startswith("/") else ("W[widgets]" if a.endswith("]") else "W")
+             for a in c] for c in calls] == pip
+    assert wheels == [INSTALL.wheel] * (len(pip) > 0) * 2  # the bytes the cell carries
+
+
+def test_a_chapter_without_explorers_installs_no_widget_packages(monkeypatch, tmp_path, capsys):
+    calls, _ = _run_install_cell(monkeypatch, tmp_path, have=WANT, ours=_Dist("0.1.0"),
+                                 missing=("anywidget", "ipywidgets"), widgets=False)
+    assert calls == [] and capsys.readouterr().out.endswith("nothing to do\n")
+    calls, _ = _run_install_cell(monkeypatch, tmp_path / "2", widgets=False)
+    assert not any(a.endswith("[widgets]") for c in calls for a in c)
+
+
+def test_the_install_cell_is_collapsed_and_names_no_address():
+    cell = nbconv.install_cell(INSTALL, widgets=True)
+    assert cell.metadata["jupyter"]["source_hidden"] and cell.metadata["cellView"] == "form"
+    assert "http" not in cell.source and "github" not in cell.source.lower()
+    assert cell.source.splitlines()[0].startswith("#@title Set-up, run me first")  # Colab
+    assert max(len(line) for line in cell.source.splitlines()) <= 110
 
 
 def test_import_fotools_does_not_import_the_widget_stack():
@@ -328,22 +431,27 @@ def _ids(path: Path) -> set[str]:
 
 
 @pytest.mark.book
-def test_every_link_in_the_notebooks_reaches_a_page_and_anchor(site_html, book):
-    site = book.get("site_url") or None  # links are absolute when the build knew the site
+def test_with_the_sites_address_every_link_reaches_a_page_and_anchor(tmp_path, site_html,
+                                                                     build_dir, book):
+    """Converted for a site address (as the Pages workflow builds), every link of every
+    notebook is a page of the site and an anchor on it; the notebooks' own anchors and
+    references: test_downloaded_notebooks_link_where_they_are."""
+    site = "https://owner.example.org/fotools/"
+    nbconv.write_site_notebooks(book, build_dir=build_dir, site_url=site, html_dir=tmp_path)
     link = re.compile(r"\]\(([^)\s]+)\)")
     seen = {}
     checked = 0
     for docname in NOTEBOOK_CHAPTERS:
-        for text in nbconv.markdown_texts(_notebook(site_html, docname)):
+        for text in nbconv.markdown_texts(_notebook(tmp_path, docname)):
             for href in link.findall(text):
-                if site and href.startswith(site):
+                if href.startswith(site):
                     path, anchor = urldefrag(href.removeprefix(site))
                     page = site_html / unquote(path)
                 elif href.startswith(("http://", "https://", "data:")):
                     continue
                 else:
-                    path, anchor = urldefrag(href)
-                    page = (site_html / docname).parent / unquote(path)
+                    assert href.startswith("#"), f"{docname}: {href}"  # its own anchors
+                    continue
                 checked += 1
                 assert page.exists(), f"{docname}: {href}"
                 if anchor:
@@ -390,21 +498,38 @@ def test_launch_buttons_point_at_files_that_exist(site_html, book):
     for docname in NOTEBOOK_CHAPTERS:
         links = _launch_links(site_html / f"{docname}.html")
         assert set(links) == {"binder", "colab"}, (docname, links)
-        binder = urlsplit(links["binder"])
-        assert binder.path == f"/v2/gh/{repo}/main"
+        binder = urlsplit(links["binder"])  # the generated notebook, on the published branch
+        assert binder.path == f"/v2/gh/{repo}/{nbconv.NOTEBOOK_BRANCH}"
         urlpath = parse_qs(binder.query)["urlpath"][0]
-        assert urlpath == f"lab/tree/{docname}.md" and f"{docname}.md" in files
+        assert urlpath == f"lab/tree/{docname}.ipynb" and f"{docname}.ipynb" in layout
         colab = links["colab"]
         prefix = f"https://colab.research.google.com/github/{repo}/blob/{nbconv.NOTEBOOK_BRANCH}/"
         assert colab.startswith(prefix), colab
         rel = colab.removeprefix(prefix)
         assert rel in layout and (site_html / layout[rel]).exists(), colab
-    # Binder's environment: the repository's pins, which include jupytext
-    assert {"binder/requirements.txt", "binder/postBuild"} <= files
-    req = (ROOT / "binder" / "requirements.txt").read_text()
-    assert "-r ../requirements.txt" in req
-    assert re.search(r"^jupytext==", (ROOT / "requirements.txt").read_text(), flags=re.M)
+    assert set(nbconv.BINDER_FILES) <= files
     assert os.access(ROOT / "binder" / "postBuild", os.X_OK)
+
+
+def _pins(path: Path) -> dict[str, str]:
+    return {m.group(1).lower(): m.group(2) for m in re.finditer(
+        r"^([A-Za-z0-9_.-]+)==(\S+)", path.read_text(), flags=re.M)}
+
+
+def test_binder_installs_what_the_notebooks_run_on_at_the_book_pins():
+    """Binder's requirements: fotools' run-time dependencies, its widgets extra and a
+    kernel with JupyterLab, pinned as the book is, and nothing of the book's toolchain."""
+    import tomllib
+
+    binder = _pins(ROOT / "binder" / "requirements.txt")
+    book_pins = {**_pins(ROOT / "constraints.txt"), **_pins(ROOT / "requirements.txt")}
+    assert {k: book_pins.get(k) for k in binder} == binder
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    needed = {re.match(r"[\w.-]+", r).group(0).lower() for r in
+              project["dependencies"] + project["optional-dependencies"]["widgets"]}
+    assert needed | {"ipykernel", "jupyterlab"} == set(binder)
+    text = (ROOT / "binder" / "requirements.txt").read_text()
+    assert "-r " not in text and "-e " not in text
 
 
 def test_the_pages_workflow_publishes_the_branch_colab_opens(tmp_path):
@@ -422,15 +547,59 @@ def test_the_pages_workflow_publishes_the_branch_colab_opens(tmp_path):
     build = tmp_path / "_build"
     (build / "notebooks").mkdir(parents=True)
     (build / "html" / "book").mkdir(parents=True)
-    book = {"executed": {"book/carlson": "jupyter_execute/book/carlson.ipynb"}}
+    wheel = "fotools_isodamped-0.1.0-py3-none-any.whl"
+    book = {"executed": {"book/carlson": "jupyter_execute/book/carlson.ipynb"}, "wheel": wheel}
     (build / "notebooks" / nbconv.BOOK_JSON).write_text(json.dumps(book))
     (build / "html" / "book" / "carlson.ipynb").write_text("{}")
+    (build / "html" / "_downloads").mkdir()
+    (build / "html" / "_downloads" / wheel).write_bytes(b"PK")
     nbconv.main(["--build", str(build), "--publish", str(tmp_path / "branch")])
-    published = {p.relative_to(tmp_path / "branch").as_posix()
-                 for p in (tmp_path / "branch").rglob("*.ipynb")}
+    branch = tmp_path / "branch"
+    published = {p.relative_to(branch).as_posix() for p in branch.rglob("*.ipynb")}
     assert published == set(nbconv.branch_layout(book)) == {"book/carlson.ipynb"}
+    # Binder's environment and the wheel its postBuild installs ride along
+    assert {p.relative_to(branch).as_posix() for p in branch.rglob("*") if p.is_file()} == {
+        "book/carlson.ipynb", "README.md", wheel, *nbconv.BINDER_FILES}
+    assert os.access(branch / "binder" / "postBuild", os.X_OK)
+    assert (branch / wheel).read_bytes() == b"PK"
     assert nbconv.colab_url("https://github.com/o/r", "book/carlson").endswith(
         f"/blob/{nbconv.NOTEBOOK_BRANCH}/book/carlson.ipynb")
+    assert nbconv.binder_url("https://github.com/o/r", "book/carlson") == (
+        f"https://mybinder.org/v2/gh/o/r/{nbconv.NOTEBOOK_BRANCH}"
+        "?urlpath=lab/tree/book/carlson.ipynb")
+
+
+def test_a_version_tag_publishes_the_wheel_with_trusted_publishing():
+    """release.yml: a tag v<version> (checked against pyproject.toml) builds, checks and
+    publishes the distribution with OpenID Connect, no stored token."""
+    wf = yaml.safe_load((ROOT / ".github" / "workflows" / "release.yml").read_text())
+    on = wf.get("on", wf.get(True))  # YAML 1.1 reads the key on as True
+    assert on == {"push": {"tags": ["v*"]}}
+    build, publish = wf["jobs"]["build"], wf["jobs"]["publish"]
+    script = "\n".join(s.get("run", "") for s in build["steps"])
+    assert '"${GITHUB_REF_NAME}" = "v${version}"' in script and "['project']['version']" in script
+    assert "python -m build" in script and "twine check --strict" in script
+    assert publish["needs"] == "build" and publish["permissions"] == {"id-token": "write"}
+    assert publish["environment"]["name"] == "pypi"
+    uses = [s.get("uses", "") for s in publish["steps"]]
+    assert "pypa/gh-action-pypi-publish@release/v1" in uses
+    assert not any("password" in str(s.get("with", {})) for s in publish["steps"])
+    readme = (ROOT / "README.md").read_text()
+    assert "not registered on PyPI yet" in readme and 'pip install "fotools-isodamped[widgets]"' \
+        in readme
+
+
+def test_nothing_asks_the_registry_for_fotools_by_name():
+    """Until the name is registered, no notebook, kit or Binder file installs
+    ``fotools-isodamped`` from the registry by name (anybody's upload could answer)."""
+    by_name = re.compile(r"pip install[^\n]*(?<![\w/.@-])fotools-isodamped(?!\S*\.whl)(\[\w+\])?"
+                         r"(?!\s*@)", re.I)
+    for path in [ROOT / "tools" / "notebooks.py", ROOT / "tools" / "student.py",
+                 *(ROOT / "binder").iterdir()]:
+        assert not by_name.search(path.read_text()), path
+    cell = nbconv.install_cell(INSTALL, widgets=True).source
+    installs = re.findall(r'pip\("install", (.*)\)', cell)
+    assert len(installs) == 2 and all("str(wheel)" in args for args in installs), installs
 
 
 def test_make_lab_opens_the_generated_notebooks_and_src_the_sources():
@@ -452,14 +621,17 @@ def test_make_lab_opens_the_generated_notebooks_and_src_the_sources():
 
 @pytest.mark.book
 @pytest.mark.venv
-def test_the_student_zip_runs_after_its_one_install_step(student_venv, fresh_runs):
-    """The student chapters of ``fresh_runs`` ran in the venv the zip's README sets up,
-    with the zip's own fotools; the explorers are live widgets there."""
+def test_the_student_zip_runs_after_its_one_install_step(student_venv, student_runs):
+    """The student kit fetched from the site ran in the venv its README sets up, with the
+    kit's own fotools (so each first cell found its build); the explorers are live."""
     python, _, _ = student_venv
     where = run_python(python, "import fotools; print(fotools.__file__)", python.parent)
     assert Path(where.strip()).is_relative_to(python.parents[1])  # the venv, not src/
+    for name, (nb, _, error) in student_runs.items():
+        assert nb is not None and not error, (name, error)
+        assert _first_output(nb).endswith("is installed: nothing to do\n"), name
     for name in ("book/carlson", "book/dead_time"):
-        nb, _, error = fresh_runs[name]
+        nb, _, error = student_runs[name]
         assert nb is not None and not error, error
         for c in nb.cells:
             if c.cell_type != "code":
@@ -467,11 +639,84 @@ def test_the_student_zip_runs_after_its_one_install_step(student_venv, fresh_run
             errors = [o.ename for o in c.outputs if o.output_type == "error"]
             expected = ["NotAnsweredError"] if "fo.exercises.check(" in c.source else []
             assert errors == expected, (name, c.source[:200], errors)
-    nb, _, error = fresh_runs["book/explorers"]
+    nb, _, error = student_runs["book/explorers"]
     assert nb is not None and not error, error
     live = sum("application/vnd.jupyter.widget-view+json" in o.get("data", {})
                for c in nb.cells if c.cell_type == "code" for o in c.outputs)
     assert live == 4
+
+
+def _first_output(nb) -> str:
+    return "".join(o.get("text", "") for o in nb.cells[0].outputs)
+
+
+@pytest.mark.book
+@pytest.mark.venv
+def test_every_downloaded_notebook_runs_from_disk_with_the_site_gone(site_downloads, book,
+                                                                     reader_venv, fresh_runs):
+    """Each chapter's notebook, downloaded over HTTP from the site served under a path
+    prefix, the server then stopped, runs top to bottom from the folder it was saved in,
+    in a bare venv that held only a kernel and the registry's unrelated ``fotools``: its
+    first cell installs the build it carries (replacing that package) and everything
+    runs; no cell reaches for the site or a repository."""
+    from conftest import FIRST_DOWNLOAD, MIRROR_PREFIX
+
+    assert f"/{MIRROR_PREFIX}/" in site_downloads["url"]
+    build = f"fotools {book['version']} (build {book['build'][:12]})"
+    assert set(fresh_runs) == set(book["executed"])
+    for name, (nb, seconds, error) in fresh_runs.items():
+        assert nb is not None and not error, (name, error)
+        errors = [(c.source[:80], o.ename) for c in nb.cells if c.cell_type == "code"
+                  for o in c.outputs if o.output_type == "error"
+                  and "raises-exception" not in c.metadata.get("tags", [])]
+        assert errors == [], (name, errors)
+        said = _first_output(nb)
+        if name == FIRST_DOWNLOAD:
+            assert nbconv.uses_widgets(nb)  # so it installed the explorers' packages too
+            assert said == (f"removing the unrelated package 'fotools' 0.1.2, which installs a "
+                            f"folder of the same name, and installing {build} from this "
+                            "notebook\n"), said
+        else:
+            assert said == f"{build} is installed: nothing to do\n", (name, said)
+        print(f"{name}: {seconds:.1f} s in the reader's venv")
+    python, _, _ = reader_venv
+    out = run_python(python, "import importlib.metadata as m, fotools, json, pathlib\n"
+                     "print(m.version('fotools-isodamped'), [d.metadata['Name'] for d in "
+                     "m.distributions() if d.metadata['Name'] == 'fotools'], json.loads("
+                     "pathlib.Path(fotools.__file__).with_name('_build.json').read_text())"
+                     "['build'])", python.parent)
+    assert out.split() == [book["version"], "[]", book["build"]]
+
+
+@pytest.mark.book
+def test_downloaded_notebooks_link_where_they_are(site_downloads, book):
+    """With the site's address unknown at build time, a notebook links the chapters'
+    notebooks beside it (or its own anchors), never a relative .html page; citations give
+    author and year, and link the reference list at the notebook's end."""
+    folder = site_downloads["notebooks"]
+    for docname in book["executed"]:
+        nb = nbformat.read(folder / f"{Path(docname).name}.ipynb", as_version=4)
+        text = "\n".join(nbconv.markdown_texts(nb))
+        targets = re.findall(r"\]\(([^)\s]+)\)", text)
+        for target in targets:
+            if target.startswith(("data:", "https://", "http://")):
+                continue
+            path, _, anchor = target.partition("#")
+            assert not path.endswith(".html"), (docname, target)
+            if path:
+                assert (folder / path).exists(), (docname, target)
+                other = nbformat.read(folder / path, as_version=4)
+            else:
+                other = nb
+            if anchor:
+                assert f'<a id="{anchor}"></a>' in "\n".join(nbconv.markdown_texts(other)), \
+                    (docname, target)
+        cites = re.findall(r"\[([^\]]+, (?:\d{4}|n\.d\.))\]\(#ref-([\w-]+)\)", text)
+        if "{cite" in (ROOT / f"{docname}.md").read_text():
+            assert cites, docname
+            assert nb.cells[-1].source.startswith('<a id="references"></a>\n\n## References')
+            for _, key in cites:
+                assert f'<a id="ref-{key}"></a>' in nb.cells[-1].source
 
 
 # ---- JupyterLab, from a generated notebook --------------------------------------------

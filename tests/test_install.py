@@ -4,20 +4,21 @@ per purpose), from the built site served on 127.0.0.1 (issue 14):
 * the wheel alone installs from the registry what it declares, imports and computes
   (Carlson's iteration against a hand-written one), and with ``[widgets]`` builds an
   explorer;
-* a notebook downloaded from the served site, in an empty folder with a bare kernel,
-  installs fotools from its first cell, and a second notebook finds it installed.
+* a notebook's first cell, run where another build of the same version is installed
+  without the explorers' packages, replaces it with its own and installs them.
 
-The student zip's venv and its chapter runs: tests/test_anywhere.py (``fresh_runs``).
+Every downloaded notebook and the student kit, each run whole in a fresh venv:
+tests/test_anywhere.py (conftest's ``all_fresh_runs``).
 These need only the book, so they run beside that chain in the other test process.
 """
 
 from __future__ import annotations
 
 import cmath
+import json
 import math
 import shutil
 import sys
-import urllib.request
 from pathlib import Path
 
 import nbformat
@@ -28,7 +29,6 @@ from conftest import (
     make_venv,
     pip_install,
     run_python,
-    write_kernelspec,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,9 +60,13 @@ def served_site(tmp_path_factory, build_dir, book):
 
 @pytest.mark.book
 @pytest.mark.venv
-def test_the_wheel_alone_installs_and_computes_then_the_extra_builds_an_explorer(
+def test_the_wheel_alone_installs_and_computes_then_a_notebook_replaces_another_build(
         tmp_path, served_site, book):
-    url, _ = served_site
+    """The wheel alone, installed from the site, imports and computes without the widget
+    stack. An explorers notebook's first cell then finds another build of the same version
+    (its ``_build.json`` changed) without the explorers' packages: it says so, installs
+    its own build with them, and the explorer is built; run again, it does nothing."""
+    url, html = served_site
     wheel_url = f"{url}_downloads/{book['wheel']}"
     python = make_venv(tmp_path / "venv")
     pip_install(python, wheel_url)  # pip resolves the declared dependencies from the registry
@@ -76,71 +80,22 @@ def test_the_wheel_alone_installs_and_computes_then_the_extra_builds_an_explorer
     phase, missing = out.splitlines()
     assert float(phase) == pytest.approx(_carlson_by_hand_deg(), abs=1e-9)
     assert "fotools-isodamped[widgets]" in missing
-    pip_install(python, f"fotools-isodamped[widgets] @ {wheel_url}")
+    build_file = Path(run_python(python, "import fotools, pathlib; print(pathlib.Path("
+                                 "fotools.__file__).with_name('_build.json'))", tmp_path).strip())
+    assert json.loads(build_file.read_text()) == {"version": book["version"],
+                                                  "build": book["build"]}
+    build_file.write_text(json.dumps({"version": book["version"], "build": "0" * 64}))
+    cell = nbformat.read(html / "book" / "explorers.ipynb", as_version=4).cells[0]
+    assert "fotools-install" in cell.metadata["tags"]
+    (tmp_path / "cell.py").write_text(cell.source)
+    ours = f"fotools {book['version']} (build {book['build'][:12]})"
+    said = run_python(python, "exec(open('cell.py').read())", tmp_path)
+    assert said == (f"replacing fotools {book['version']} (build 000000000000) with {ours}, "
+                    "the one this notebook was made with\n")
+    assert run_python(python, "exec(open('cell.py').read())", tmp_path) == \
+        f"{ours} is installed: nothing to do\n"
     out = run_python(python, ("import fotools\n"
-                        "w = fotools.widgets.CarlsonExplorer(q=0.5, n=2)\n"
-                        "print(w.q, w.n, *w.band())"), tmp_path)
+                              "w = fotools.widgets.CarlsonExplorer(q=0.5, n=2)\n"
+                              "print(w.q, w.n, *w.band())"), tmp_path)
     q, n, lo, hi = out.split()
     assert (float(q), int(n)) == (0.5, 2) and 0 < float(lo) < 1 < float(hi)
-
-
-def _kernel(tmp_path: Path, python: Path, monkeypatch) -> str:
-    """A kernelspec for ``python`` (found through JUPYTER_PATH); return its name."""
-    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
-    monkeypatch.delenv("PYTHONPATH", raising=False)
-    return write_kernelspec(tmp_path / "jupyter", python, "fotools-fresh")
-
-
-def _execute(nb: nbformat.NotebookNode, kernel: str, cwd: Path) -> nbformat.NotebookNode:
-    from nbclient import NotebookClient
-
-    NotebookClient(nb, timeout=300, kernel_name=kernel,
-                   resources={"metadata": {"path": str(cwd)}}).execute()
-    return nb
-
-
-def _errors(nb) -> list:
-    return [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
-            if o.output_type == "error"]
-
-
-@pytest.mark.book
-@pytest.mark.venv
-def test_a_downloaded_notebook_sets_itself_up_in_a_bare_venv(tmp_path, served_site,
-                                                             monkeypatch, book):
-    """A notebook downloaded from the served site, in an empty folder, with a bare kernel.
-
-    Its first cell installs fotools (with the explorers) from the site's wheel, its
-    imports then resolve, and the library computes; a second notebook finds fotools
-    installed. Only these cells run: the chapters themselves run twice in a test
-    session, in the build and in ``fresh_runs`` (issue 20).
-    """
-    url, _ = served_site
-    python = make_venv(tmp_path / "venv")
-    pip_install(python, "ipykernel")  # a bare Jupyter kernel: fotools comes from the first cell
-    kernel = _kernel(tmp_path, python, monkeypatch)
-    work = tmp_path / "empty"
-    work.mkdir()
-    probe = nbformat.v4.new_code_cell(
-        "import cmath, math\n"
-        "H = fo.carlson(0.5, 2)\n"
-        "print(repr(math.degrees(cmath.phase(complex(H(1j))))), fo.widgets.CarlsonExplorer)")
-    for docname in ("book/dead_time", "book/carlson"):
-        path = work / f"{Path(docname).name}.ipynb"
-        urllib.request.urlretrieve(f"{url}{docname}.ipynb", path)
-        full = nbformat.read(path, as_version=4)
-        code = [c for c in full.cells if c.cell_type == "code"]
-        assert "fotools-install" in code[0].metadata.get("tags", [])
-        nb = nbformat.v4.new_notebook(cells=[code[0], code[1], probe],
-                                      metadata=full.metadata)  # install, imports, probe
-        _execute(nb, kernel, work)
-        assert _errors(nb) == [], (docname, _errors(nb)[:1])
-        first = "".join(o.get("text", "") for o in nb.cells[0].outputs)
-        if docname == "book/dead_time":
-            assert first == (f"installing fotools {book['version']} from the wheel on "
-                             f"{url}_downloads/{book['wheel']}\n")
-        else:
-            assert first == f"fotools {book['version']} is installed: nothing to do\n"
-        shown = "".join(o.get("text", "") for o in nb.cells[2].outputs).split()
-        assert float(shown[0]) == pytest.approx(_carlson_by_hand_deg(), abs=1e-9)
-        assert "CarlsonExplorer" in shown[-1]

@@ -9,9 +9,9 @@ again for them:
 * the notebook a reader downloads (the MyST source converted with jupytext) has
   exactly the code cells the build executed.
 
-Execution itself is tested once per chapter, outside the build, in a fresh kernel
-(the ``fresh_runs`` fixture: the student notebook from the zip, or the full chapter
-where the edition leaves it out, all in parallel): it finishes without error, and
+Execution itself is tested outside the build, in fresh kernels (conftest's
+``all_fresh_runs``: the student kit's notebook at the book's pins, or the downloaded
+notebook where the kit leaves the chapter out, all in parallel): it finishes without error, and
 every glued number and every figure it shares with the book is identical to the
 build's. So the parallel, cached build shows what a serial fresh execution shows.
 Marked ``book`` so that ``pytest -m "not book"`` leaves it out.
@@ -67,10 +67,13 @@ def test_the_downloaded_notebook_has_the_cells_the_build_ran(built, md):
 
 
 @pytest.mark.parametrize("md", PAGES, ids=lambda p: p.stem)
-def test_a_fresh_kernel_shows_the_books_numbers_and_figures(built, fresh_runs, md):
+def test_a_fresh_kernel_shows_the_books_numbers_and_figures(built, student_runs, fresh_runs,
+                                                            md):
     html, notebooks = built
     name = _name(md)
-    fresh, seconds, error = fresh_runs[name]
+    # the student kit's run, at the book's pins (its README's constraints); the lecturer's
+    # notes, which the kit leaves out, as downloaded (their numbers are counts)
+    fresh, seconds, error = student_runs.get(name) or fresh_runs[name]
     assert fresh is not None and not error, error
     book_nb = notebooks[name]
     book_glue = glue_values(book_nb, html.parent / "jupyter_execute" / f"{name}.glue.json")

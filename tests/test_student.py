@@ -123,8 +123,8 @@ def test_zip_holds_notebooks_readme_and_the_library(edition):
 
 @pytest.mark.book  # executes every chapter: deselect with -m "not book" for a quick run
 @pytest.mark.parametrize("md", CHAPTERS, ids=lambda p: p.stem)
-def test_student_notebook_runs_raising_only_not_answered(fresh_runs, md):
-    nb, _, error = fresh_runs[md.relative_to(ROOT).with_suffix("").as_posix()]
+def test_student_notebook_runs_raising_only_not_answered(student_runs, md):
+    nb, _, error = student_runs[md.relative_to(ROOT).with_suffix("").as_posix()]
     assert nb is not None and not error, error
     for c in nb.cells:
         if c.cell_type != "code":

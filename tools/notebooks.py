@@ -83,9 +83,13 @@ class Target:
 class Links:
     """What Sphinx knows about the book, as plain data (see fotools_downloads.py).
 
-    ``site_url`` is the site's address (``https://host/path/``); ``None`` makes
-    every link relative to ``docname``'s page. ``numfig_format`` maps a kind to
-    its numbered text ("Fig. %s").
+    ``site_url`` is the site's address (``https://host/path/``): links then go to its
+    pages. ``None`` (the site's address unknown at build time) links each chapter's
+    notebook, ``carlson.ipynb`` relative to ``docname``'s, which sits beside it on the site,
+    in the student kit and in a download folder; a page that has no notebook (the API
+    reference, the bibliography) is then named, not linked. ``numfig_format`` maps a kind
+    to its numbered text ("Fig. %s"). ``references`` holds each citation key's entry in
+    Markdown, for the reference list a notebook ends with.
     """
 
     docname: str
@@ -95,66 +99,136 @@ class Links:
     equations: Mapping[str, Target] = field(default_factory=dict)  # eq labels
     citations: Mapping[str, Target] = field(default_factory=dict)  # key -> its entry
     objects: Mapping[str, Target] = field(default_factory=dict)    # python full name
+    notebooks: frozenset = frozenset()                             # docnames with a notebook
+    references: Mapping[str, str] = field(default_factory=dict)    # key -> entry (Markdown)
     numfig_format: Mapping[str, str] = field(default_factory=lambda: {
         "figure": "Fig. %s", "table": "Table %s", "code-block": "Listing %s",
         "section": "Section %s", "exercise": "Exercise %s", "equation": "(%s)"})
 
-    def url(self, docname: str, anchor: str = "") -> str:
-        """The address of a page (and anchor): absolute on the site, or relative."""
+    def url(self, docname: str, anchor: str = "") -> str | None:
+        """The address of a page (and anchor): absolute on the site, else the page's
+        notebook relative to this one, else ``None`` (no link)."""
         if self.site_url:
             base = self.site_url.rstrip("/") + "/" + docname + ".html"
-        else:
+        elif docname == self.docname and anchor:
+            return f"#{anchor}"
+        elif docname in self.notebooks:
             here = posixpath.dirname(self.docname) or "."
-            base = posixpath.relpath(docname + ".html", here)
+            base = posixpath.relpath(docname + ".ipynb", here)
+        else:
+            return None
         return base + (f"#{anchor}" if anchor else "")
+
+    def link(self, text: str, docname: str, anchor: str = "") -> str:
+        """``[text](address)``, or ``text`` alone where :meth:`url` has no address."""
+        url = self.url(docname, anchor)
+        return f"[{text}]({url})" if url else text
 
 
 @dataclass(frozen=True)
 class Install:
-    """Where the first cell installs fotools from (see :func:`install_cell`)."""
+    """The fotools build a notebook carries in its first cell (see :func:`install_cell`).
+
+    ``wheel`` is the wheel file's bytes and ``wheel_name`` its file name; ``build`` is the
+    content hash the wheel's ``fotools/_build.json`` holds (fotools_downloads.build_id);
+    ``widget_modules`` are the import names of the ``widgets`` extra.
+    """
 
     version: str
-    wheel_url: str | None = None      # the wheel on the site the notebook came from
-    repository_url: str | None = None  # else an archive of the repository
-    ref: str = "main"
+    build: str
+    wheel_name: str
+    wheel: bytes = field(repr=False)
+    widget_modules: tuple[str, ...] = ("anywidget", "traitlets", "ipywidgets", "comm")
 
 
-def install_cell(install: Install) -> nbformat.NotebookNode:
-    """The first code cell: install fotools only when missing or of another version.
+_INSTALL_CODE = '''\
+#@title Set-up, run me first: the fotools this notebook was made with
+# Makes sure that this build of fotools is installed (the "{dist}" package, version
+# {version}, build {short}{with_widgets}), and installs it if not. The wheel
+# travels inside this cell, so the notebook needs no site and no repository: only the
+# package registry, for numpy, scipy and fotools' other dependencies.
+def _set_up_fotools(wheel_base64):
+    import base64, importlib.metadata, importlib.util, json, pathlib, subprocess, sys, tempfile
 
-    From ``install.wheel_url`` when the site's address was known at build time,
-    else from the repository's archive (``<repository>/archive/<ref>.zip``, no git
-    needed). It prints one line saying which.
-    """
-    if install.wheel_url:
-        source, where = install.wheel_url, f"the wheel on {install.wheel_url}"
-    elif install.repository_url:
-        source = install.repository_url.rstrip("/") + f"/archive/{install.ref}.zip"
-        where = f"the repository {install.repository_url} ({install.ref})"
+    want = {{"version": "{version}",
+            "build": "{build}"}}
+    # the explorers' packages (fotools' [widgets] extra), if this notebook has explorers
+    needs = {needs!r}
+    build = f"fotools {{want['version']}} (build {{want['build'][:12]}})"
+
+    def dist(name):
+        try:
+            return importlib.metadata.distribution(name)
+        except importlib.metadata.PackageNotFoundError:
+            return None
+
+    def pip(*args):
+        subprocess.run([sys.executable, "-m", "pip", *args, "--quiet",
+                        "--disable-pip-version-check"], check=True)
+
+    ours, unrelated = dist("{dist}"), dist("fotools")
+    spec = importlib.util.find_spec("fotools")
+    try:
+        have = json.loads(pathlib.Path(spec.origin).with_name("_build.json").read_text())
+    except (AttributeError, TypeError, OSError, ValueError):
+        have = {{}}  # no fotools, or one that is not a build of this book's
+    missing = [m for m in needs if importlib.util.find_spec(m) is None]
+    if ours is not None and '"editable": true' in (ours.read_text("direct_url.json") or ""):
+        print("fotools is installed for development (pip install -e): using it as it is")
+        return
+    if have == want and not missing:
+        print(f"{{build}} is installed: nothing to do")
+        return
+    if unrelated is not None:
+        print(f"removing the unrelated package 'fotools' {{unrelated.version}}, which installs a "
+              f"folder of the same name, and installing {{build}} from this notebook")
+        pip("uninstall", "-y", "fotools")
+    elif have == want:
+        print(f"installing the explorers' packages ({{', '.join(missing)}}) for {{build}}")
+    elif ours is not None:
+        print(f"replacing fotools {{ours.version}} (build {{have.get('build', 'unknown')[:12]}}) "
+              f"with {{build}}, the one this notebook was made with")
     else:
-        raise ValueError("install needs wheel_url or repository_url, got neither")
-    requirement = f"{DIST_NAME}[widgets] @ {source}"
-    code = f'''\
-# Set-up: installs fotools {install.version} (the "{DIST_NAME}" package) only if it is
-# missing or another version, from {where}.
-import importlib
-import importlib.metadata
-import subprocess
-import sys
+        print(f"installing {{build}} from this notebook")
+    with tempfile.TemporaryDirectory() as tmp:
+        wheel = pathlib.Path(tmp, "{wheel_name}")
+        wheel.write_bytes(base64.b64decode(wheel_base64))
+        pip("install", "--force-reinstall", "--no-deps", str(wheel))
+        pip("install", str(wheel) + ("[widgets]" if needs else ""))  # its dependencies
+    importlib.invalidate_caches()
+    if "fotools" in sys.modules:
+        print("restart the kernel (Kernel > Restart) so that the new fotools is imported")
 
-FOTOOLS_VERSION = "{install.version}"
-try:
-    _installed = importlib.metadata.version("{DIST_NAME}")
-except importlib.metadata.PackageNotFoundError:
-    _installed = None
-if _installed == FOTOOLS_VERSION:
-    print(f"fotools {{FOTOOLS_VERSION}} is installed: nothing to do")
-else:
-    print(f"installing fotools {{FOTOOLS_VERSION}} from {where}")
-    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet",
-                    {requirement!r}], check=True)
-    importlib.invalidate_caches()'''
-    return nbformat.v4.new_code_cell(code, metadata={"tags": ["fotools-install"]})
+
+_set_up_fotools("""
+{payload}
+""")'''
+
+
+def install_cell(install: Install, *, widgets: bool = False) -> nbformat.NotebookNode:
+    """The first code cell: install the fotools build this notebook was made with.
+
+    The cell holds the wheel itself (base64), so it works wherever the notebook is: opened
+    from disk, from any mirror or path prefix, in Colab, offline but for the package
+    registry (the wheel's dependencies come from there). Nothing happens when the
+    installed ``fotools`` is this build (version and content hash, from its
+    ``_build.json``) and, with ``widgets``, the explorers' packages import. Otherwise it
+    installs the wheel, after removing the unrelated registry package ``fotools`` (which
+    installs a folder of the same name) if present, and prints one sentence saying what it
+    did. A development install (``pip install -e``) is left alone. The cell's source is
+    collapsed (JupyterLab's ``source_hidden``; Colab's form view).
+    """
+    import base64
+    import textwrap
+
+    code = _INSTALL_CODE.format(
+        dist=DIST_NAME, version=install.version, build=install.build, short=install.build[:12],
+        with_widgets=", with its explorers" if widgets else "",
+        needs=list(install.widget_modules) if widgets else [],
+        wheel_name=install.wheel_name,
+        payload="\n".join(textwrap.wrap(base64.b64encode(install.wheel).decode(), 100)))
+    return nbformat.v4.new_code_cell(code, metadata={
+        "tags": ["fotools-install"], "jupyter": {"source_hidden": True}, "cellView": "form"})
 
 
 # ---- glue -------------------------------------------------------------------------------
@@ -215,6 +289,7 @@ _WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 
 def convert(executed_nb, *, links: Links, install: Install | None = None,
             glue: Mapping[str, Mapping] | None = None, solutions: bool = True,
+            fold_solutions: bool = True,
             answer_cells: Callable[[str | None], list] | None = None,
             keep_outputs: bool = True) -> nbformat.NotebookNode:
     """A plain notebook from one executed MyST chapter notebook (see the module docstring).
@@ -231,21 +306,27 @@ def convert(executed_nb, *, links: Links, install: Install | None = None,
         Extra glue values (``{key: mime bundle}``), e.g. myst-nb's ``.glue.json``;
         the notebook's own scrapbook outputs are always read.
     solutions : bool
-        Keep the solutions (folded); ``False`` drops their text and code cells and
+        Keep the solutions; ``False`` drops their text and code cells and
         puts ``answer_cells(label)`` in their place (the student edition).
+    fold_solutions : bool
+        Fold the kept solutions (``<details>``, collapsed code cells); ``False`` shows
+        them under a "Solution to Exercise N.M" heading (the lecturer's notebooks).
     keep_outputs : bool
         Keep the executed outputs (``False``: a notebook with no outputs).
     """
     values = {**(dict(glue) if glue else {}), **glue_values(executed_nb)}
-    conv = _Converter(links, values, solutions=solutions, answer_cells=answer_cells)
+    conv = _Converter(links, values, solutions=solutions, answer_cells=answer_cells,
+                      fold=fold_solutions)
     meta = {k: v for k, v in executed_nb.metadata.items()
             if k not in ("jupytext", "source_map", "widgets", "execution")}
     meta.setdefault("kernelspec", {"display_name": "Python 3", "language": "python",
                                    "name": "python3"})
-    meta["fotools"] = {"page": links.url(links.docname), "converted_by": "tools/notebooks.py"}
+    meta["fotools"] = {"converted_by": "tools/notebooks.py"}
+    if links.site_url:
+        meta["fotools"]["page"] = links.url(links.docname)
     out = nbformat.v4.new_notebook(metadata=meta)
     if install is not None:
-        out.cells.append(install_cell(install))
+        out.cells.append(install_cell(install, widgets=uses_widgets(executed_nb)))
     for cell in executed_nb.cells:
         if cell.cell_type == "markdown":
             out.cells += conv.markdown_cell(cell.source)
@@ -254,15 +335,33 @@ def convert(executed_nb, *, links: Links, install: Install | None = None,
         else:
             out.cells.append(copy.deepcopy(cell))
     out.cells += conv.finish()
+    out.cells += conv.references()
     for i, cell in enumerate(out.cells):  # nbformat 4.5 wants unique ids
         cell["id"] = f"cell-{i}"
     return out
 
 
+_WIDGETS_USE = re.compile(r"\b(?:fo|fotools)\.widgets\b|\bfrom\s+fotools(?:\.widgets\b|"
+                          r"\s+import\s+(?:.*,\s*)?widgets\b)")
+
+
+def uses_widgets(nb) -> bool:
+    """Whether a notebook's code uses the explorers (``fo.widgets``, ``fotools.widgets``)."""
+    return any(c.cell_type == "code" and _WIDGETS_USE.search(c.source) for c in nb.cells)
+
+
+KITS = {"student": "fotools-student.zip", "lecturer": "fotools-lecturer.zip"}
+"""The kits the site offers under ``_downloads/`` (``{kit}`student```; tools/student.py)."""
+
+REFERENCES_ANCHOR = "references"
+"""The anchor of the reference list each notebook ends with (citations link to it)."""
+
+
 class _Converter:
-    def __init__(self, links, glue, *, solutions, answer_cells):
+    def __init__(self, links, glue, *, solutions, answer_cells, fold=True):
         self.links, self.glue = links, glue
-        self.solutions, self.answer_cells = solutions, answer_cells
+        self.cited: list[str] = []  # citation keys, in the order the text first cites them
+        self.solutions, self.answer_cells, self.fold = solutions, answer_cells, fold
         self.solution = None  # label of the open gated solution, or None
         self.solution_shown = False  # has the open solution a <details> cell yet?
         self.pending: list = []
@@ -278,7 +377,7 @@ class _Converter:
                 if self.solution is not None:
                     if not self.solutions:
                         return
-                    body = _details(self._solution_title(self.solution), body)
+                    body = self._solution_box(body)
                     self.solution_shown = True
                 cells.append(nbformat.v4.new_markdown_cell(body))
 
@@ -341,12 +440,13 @@ class _Converter:
         if self.solution is not None:
             if not self.solutions:
                 return []
-            jup.update(source_hidden=True, outputs_hidden=True)
+            if self.fold:
+                jup.update(source_hidden=True, outputs_hidden=True)
             new.metadata["tags"] = [*tags, "solution"]
             if not self.solution_shown:  # a solution that is code only: say where it is
-                head = [nbformat.v4.new_markdown_cell(_details(
-                    self._solution_title(self.solution),
-                    "The solution is the folded code cell below: expand it to read it."))]
+                head = [nbformat.v4.new_markdown_cell(self._solution_box(
+                    "The solution is the folded code cell below: expand it to read it."
+                    if self.fold else "The solution is the code cell below."))]
                 self.solution_shown = True
         if jup:
             new.metadata["jupyter"] = jup
@@ -362,20 +462,34 @@ class _Converter:
             head = (self.links.numfig_format.get("figure", "Fig. %s") % target.number
                     if target is not None and target.number else "Figure")
             caption = " ".join(self._inline(fig["caption"]).split())
-            body = f"**{head}.** {caption}"
+            body = (self._anchor(name) if name else "") + f"**{head}.** {caption}"
             cells.append(nbformat.v4.new_markdown_cell(
-                _details(self._solution_title(self.solution), body)
-                if self.solution is not None else body))
+                self._solution_box(body) if self.solution is not None else body))
         return cells
 
     def finish(self) -> list:
         return self._close_solution() if self.solution is not None else []
+
+    def references(self) -> list:
+        """A last Markdown cell listing the entries the notebook cites (none: no cell)."""
+        if not self.cited:
+            return []
+        refs = self.links.references
+        entries = [f'* <a id="ref-{key}"></a>'
+                   + (refs.get(key) or _md(self.links.citations[key].title))
+                   for key in self.cited]
+        return [nbformat.v4.new_markdown_cell(
+            f'<a id="{REFERENCES_ANCHOR}"></a>\n\n## References\n\n' + "\n".join(entries))]
 
     def _close_solution(self) -> list:
         label, self.solution = self.solution, None
         if self.solutions or self.answer_cells is None:
             return []
         return list(self.answer_cells(label))
+
+    def _solution_box(self, body: str) -> str:
+        title = self._solution_title(self.solution)
+        return _details(title, body) if self.fold else f"**{title}.**\n\n{body}"
 
     def _solution_title(self, label):
         target = self.links.labels.get(label) if label else None
@@ -426,11 +540,16 @@ class _Converter:
                 out += lines[i:j + 1]
                 i = j + 1
                 continue
-            if _TARGET.match(line):
+            m = _TARGET.match(line)
+            if m:  # an anchor where the page has one, so that links to it land here
+                out += [self._anchor(m.group("label")), ""]
                 i += 1
                 continue
             e = _EQ_LABEL.match(line)
             if e:
+                opened = next((k for k in range(len(out) - 1, -1, -1)
+                               if out[k].lstrip().startswith("$$")), len(out))
+                out[opened:opened] = [self._eq_anchor(e.group("label")), ""]
                 tag = self._eq_number(e.group("label"))
                 head = self._inline(e.group("head")) if e.group("head").strip() else ""
                 out.append(f"{head} \\tag{{{tag}}} $$" if head.strip()
@@ -462,7 +581,8 @@ class _Converter:
         if name == "math":
             label = opts.get("label")
             tag = f" \\tag{{{self._eq_number(label)}}}" if label else ""
-            return ["$$", *body, *([tag.strip()] if tag else []), "$$"], j
+            anchor = [self._eq_anchor(label), ""] if label else []
+            return [*anchor, "$$", *body, *([tag.strip()] if tag else []), "$$"], j
         if name in ("code-block", "code", "sourcecode"):
             return [f"```{args}", *body, "```"], j
         if name == "list-table":
@@ -477,7 +597,16 @@ class _Converter:
         target = self.links.labels.get(label) if label else None
         number = f" {target.number}" if target and target.number else ""
         extra = f": {self._inline(title)}" if title else ""
-        return ["", f"#### Exercise{number}{extra}", ""]
+        return ["", *([self._anchor(label)] if label else []),
+                f"#### Exercise{number}{extra}", ""]
+
+    def _eq_anchor(self, label: str) -> str:
+        target = self.links.equations.get(label)
+        return f'<a id="{html.escape(target.anchor if target else "equation-" + label)}"></a>'
+
+    def _anchor(self, label: str) -> str:
+        target = self.links.labels.get(label)
+        return f'<a id="{html.escape(target.anchor if target and target.anchor else label)}"></a>'
 
     def _list_table(self, body, opts):
         rows: list[list[list[str]]] = []
@@ -521,7 +650,7 @@ class _Converter:
             doc = _resolve_doc(links.docname, target)
             if doc not in links.docs:
                 raise ConversionError(f"{links.docname}: {{doc}} to an unknown page {target!r}")
-            return f"[{_md(text or links.docs[doc])}]({links.url(doc)})"
+            return links.link(_md(text or links.docs[doc]), doc)
         if name in ("ref", "numref"):
             t = links.labels.get(target)
             if t is None:
@@ -533,22 +662,21 @@ class _Converter:
                 fmt = text or links.numfig_format.get(t.kind, "%s")
                 label = fmt.replace("%s", t.number).replace("{number}", t.number) \
                     .replace("{name}", t.title)
-            return f"[{_md(label)}]({links.url(t.docname, t.anchor)})"
+            return links.link(_md(label), t.docname, t.anchor)
         if name == "eq":
             t = links.equations.get(target)
             if t is None:
                 raise ConversionError(f"{links.docname}: {{eq}} to an unknown equation "
                                       f"{target!r}")
-            return f"[({t.number})]({links.url(t.docname, t.anchor)})"
+            return links.link(f"({t.number})", t.docname, t.anchor)
         if name.startswith("cite"):
             keys = [k.strip() for k in body.split(",") if k.strip()]
             unknown = [k for k in keys if k not in links.citations]
             if unknown:
                 raise ConversionError(f"{links.docname}: {{cite}} of unknown keys {unknown}")
-            refs = "; ".join(f"[{_md(links.citations[k].title)}]"
-                             f"({links.url(links.citations[k].docname, links.citations[k].anchor)})"
-                             for k in keys)
-            return f"\\[{refs}\\]"
+            self.cited += [k for k in keys if k not in self.cited]
+            refs = "; ".join(f"[{_md(links.citations[k].title)}](#ref-{k})" for k in keys)
+            return f"({refs})"
         short = name.split(":", 1)[-1] if name.startswith("py:") else name
         if short in _PY_ROLES:
             shown = target.lstrip("~.")
@@ -558,7 +686,13 @@ class _Converter:
                 shown += "()"
             shown = text or shown
             t = _find_object(links.objects, target.lstrip("~."))
-            return f"[`{shown}`]({links.url(t.docname, t.anchor)})" if t else f"`{shown}`"
+            return links.link(f"`{shown}`", t.docname, t.anchor) if t else f"`{shown}`"
+        if name == "kit":
+            if body not in KITS:
+                raise ConversionError(f"{links.docname}: {{kit}} of an unknown kit {body!r}")
+            if links.site_url:
+                return f"[{KITS[body]}]({links.site_url.rstrip('/')}/_downloads/{KITS[body]})"
+            return f"`{KITS[body]}` (on the book's site)"
         if name in _HTML_ROLES:
             tag = _HTML_ROLES[name]
             return f"<{tag}>{html.escape(body)}</{tag}>"
@@ -705,6 +839,26 @@ def colab_url(repository_url: str, docname: str, *, branch: str = NOTEBOOK_BRANC
             f"{branch}/{docname}.ipynb")
 
 
+def binder_url(repository_url: str, docname: str, *, binderhub: str = "https://mybinder.org",
+               branch: str = NOTEBOOK_BRANCH) -> str | None:
+    """The Binder address that opens a generated notebook from the published branch, in
+    JupyterLab (GitHub only). The branch carries ``binder/`` and the wheel
+    (:func:`publish_tree`), so Binder installs only what the notebooks run on.
+
+    >>> binder_url("https://github.com/owner/fotools", "book/carlson")
+    'https://mybinder.org/v2/gh/owner/fotools/notebooks?urlpath=lab/tree/book/carlson.ipynb'
+    """
+    m = re.fullmatch(r"https://github\.com/([\w.-]+)/([\w.-]+?)(?:\.git)?/?", repository_url or "")
+    if m is None:
+        return None
+    return (f"{binderhub.rstrip('/')}/v2/gh/{m.group(1)}/{m.group(2)}/{branch}"
+            f"?urlpath=lab/tree/{docname}.ipynb")
+
+
+#: what the published branch holds beside the notebooks: Binder's environment
+BINDER_FILES = ("binder/requirements.txt", "binder/postBuild", "binder/runtime.txt")
+
+
 def branch_layout(book: Mapping) -> dict[str, str]:
     """``{path on the notebooks branch: path under <html>}``: one generated notebook per
     chapter, at ``<docname>.ipynb`` (where :func:`colab_url` points)."""
@@ -712,8 +866,9 @@ def branch_layout(book: Mapping) -> dict[str, str]:
 
 
 def publish_tree(build_dir, dest) -> list:
-    """Copy the generated notebooks into ``dest`` in :func:`branch_layout`, with a README:
-    the tree the Pages workflow pushes to the ``notebooks`` branch."""
+    """Copy the generated notebooks into ``dest`` in :func:`branch_layout`, with Binder's
+    environment (:data:`BINDER_FILES`), the wheel and a README: the tree the Pages
+    workflow pushes to the ``notebooks`` branch, where Colab and Binder open them."""
     import json
     import shutil
     from pathlib import Path
@@ -726,10 +881,18 @@ def publish_tree(build_dir, dest) -> list:
         (dest / rel).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(html_dir / src, dest / rel)
         written.append(dest / rel)
+    root = Path(__file__).resolve().parents[1]
+    for rel in BINDER_FILES:
+        (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / rel, dest / rel)  # copy2 keeps postBuild executable
+        written.append(dest / rel)
+    shutil.copy(html_dir / "_downloads" / book["wheel"], dest / book["wheel"])
+    written.append(dest / book["wheel"])
     (dest / "README.md").write_text(
         "# Generated chapter notebooks\n\nWritten by the Pages workflow from the executed "
         "book (`tools/notebooks.py`); do not edit. The sources are the `.md` files of the "
-        "main branch.\n")
+        "main branch. Binder installs `binder/requirements.txt` and runs `binder/postBuild`, "
+        "which installs the wheel beside this README.\n")
     return written
 
 
@@ -741,16 +904,32 @@ def links_for(book: Mapping, docname: str, site_url: str | None) -> Links:
     return Links(docname=docname, site_url=site_url or None, docs=book["docs"],
                  labels=targets(book["labels"]), equations=targets(book["equations"]),
                  citations=targets(book["citations"]), objects=targets(book["objects"]),
-                 numfig_format={**Links(docname).numfig_format, **book.get("numfig_format", {})})
+                 numfig_format={**Links(docname).numfig_format, **book.get("numfig_format", {})},
+                 notebooks=frozenset(book.get("executed", ())),
+                 references=book.get("references", {}))
 
 
-def install_for(book: Mapping, site_url: str | None) -> Install:
-    """Where a notebook of this build installs fotools from: the site's wheel, if known."""
-    wheel = book.get("wheel")
-    return Install(version=book["version"],
-                   wheel_url=(site_url.rstrip("/") + "/_downloads/" + wheel)
-                   if site_url and wheel else None,
-                   repository_url=book.get("repository_url"), ref=book.get("ref", "main"))
+def install_for(book: Mapping, build_dir) -> Install:
+    """The fotools build the notebooks of this book carry: the site's wheel, read from
+    ``<build>/<html>/_downloads/``."""
+    from pathlib import Path
+
+    wheel = Path(build_dir) / book.get("html", "html") / "_downloads" / book["wheel"]
+    return Install(version=book["version"], build=book["build"], wheel_name=wheel.name,
+                   wheel=wheel.read_bytes(),
+                   widget_modules=tuple(book.get("widget_modules", Install.widget_modules)))
+
+
+def read_executed(book: Mapping, build_dir, docname: str):
+    """``(executed notebook, glue values)`` of one chapter of the build: the notebook
+    ``book["executed"]`` names, and its ``.glue.json`` (myst-nb's) when present."""
+    import json
+    from pathlib import Path
+
+    path = Path(build_dir) / book["executed"][docname]
+    glue_path = path.with_suffix(".glue.json")
+    glue = json.loads(glue_path.read_text()) if glue_path.exists() else {}
+    return nbformat.read(path, as_version=4), {k: v.get("data", v) for k, v in glue.items()}
 
 
 def write_site_notebooks(book: Mapping, *, build_dir, site_url: str | None,
@@ -763,19 +942,15 @@ def write_site_notebooks(book: Mapping, *, build_dir, site_url: str | None,
     Each notebook goes to ``<html>/<docname>.ipynb`` (next to the page) and to
     ``<html>/_sources/<docname>.ipynb`` (the page's download button).
     """
-    import json
     from pathlib import Path
 
     html_dir = Path(html_dir or Path(build_dir) / book.get("html", "html"))
+    install = install_for(book, build_dir)
     written = []
-    for docname, rel in book["executed"].items():
-        path = Path(build_dir) / rel
-        nb = nbformat.read(path, as_version=4)
-        glue_path = path.with_suffix(".glue.json")
-        glue = json.loads(glue_path.read_text()) if glue_path.exists() else None
-        glue = {k: v.get("data", v) for k, v in (glue or {}).items()}
+    for docname in book["executed"]:
+        nb, glue = read_executed(book, build_dir, docname)
         out = convert(nb, links=links_for(book, docname, site_url),
-                      install=install_for(book, site_url), glue=glue)
+                      install=install, glue=glue)
         for target in (html_dir / f"{docname}.ipynb", html_dir / "_sources" / f"{docname}.ipynb"):
             target.parent.mkdir(parents=True, exist_ok=True)
             nbformat.write(out, target)

@@ -128,20 +128,23 @@ def _answer_cells(label: str | None, *, has_fo: bool) -> list:
             nbformat.v4.new_code_cell("# your work here")]
 
 
-def student_notebook(docname: str, book: dict, build_dir: Path = BUILD) -> nbformat.NotebookNode:
+def student_notebook(docname: str, book: dict, build_dir: Path = BUILD, *,
+                     install=None, kit: frozenset | None = None) -> nbformat.NotebookNode:
     """The student version of one chapter: the book's converter (tools/notebooks.py) on
-    the executed chapter, without solutions and without outputs (module docstring)."""
+    the executed chapter, without solutions and without outputs (module docstring).
+
+    Its links go to the other notebooks of the kit (``kit``: their docnames; default every
+    chapter but the lecturer's notes), which sit beside it in the zip, never to a site.
+    """
+    import dataclasses
+
     conv = _converter()
-    path = Path(build_dir) / book["executed"][docname]
-    nb = nbformat.read(path, as_version=4)
-    glue_path = path.with_suffix(".glue.json")
-    glue = {k: v.get("data", v) for k, v in json.loads(glue_path.read_text()).items()} \
-        if glue_path.exists() else None
+    nb, glue = conv.read_executed(book, build_dir, docname)
     has_fo = any(c.cell_type == "code" and "import fotools as fo" in c.source for c in nb.cells)
-    site_url = book.get("site_url")
-    return conv.convert(nb, links=conv.links_for(book, docname, site_url),
-                        install=conv.install_for(book, site_url), glue=glue,
-                        solutions=False, keep_outputs=False,
+    kit = frozenset(book["executed"]) - EXCLUDE if kit is None else kit
+    links = dataclasses.replace(conv.links_for(book, docname, None), notebooks=kit)
+    return conv.convert(nb, links=links, install=install or conv.install_for(book, build_dir),
+                        glue=glue, solutions=False, keep_outputs=False,
                         answer_cells=lambda label: _answer_cells(label, has_fo=has_fo))
 
 
@@ -149,24 +152,64 @@ def build(out: Path = OUT, root: Path = ROOT, build_dir: Path = BUILD) -> tuple[
     """Write the student notebooks and the zip into ``out``; return (notebooks, zip)."""
     book = book_data(build_dir)
     out.mkdir(parents=True, exist_ok=True)
+    install = _converter().install_for(book, build_dir)
+    docnames = [md.relative_to(root).with_suffix("").as_posix() for md in student_chapters(root)]
     notebooks = []
-    for md in student_chapters(root):
-        docname = md.relative_to(root).with_suffix("").as_posix()
-        path = out / f"{md.stem}.ipynb"
-        nbformat.write(student_notebook(docname, book, build_dir), path)
+    for docname in docnames:
+        path = out / f"{Path(docname).name}.ipynb"
+        nbformat.write(student_notebook(docname, book, build_dir, install=install,
+                                        kit=frozenset(docnames)), path)
         notebooks.append(path)
+    return notebooks, _write_kit(out, notebooks, book, root, build_dir, zip_name=ZIP_NAME,
+                                 readme=_README)
+
+
+LECTURER_ZIP = "fotools-lecturer.zip"
+
+
+def build_lecturer(out: Path, root: Path = ROOT,
+                   build_dir: Path = BUILD) -> tuple[list[Path], Path]:
+    """The lecturer's kit in ``out``: every chapter's notebook (the lecturer's notes too)
+    with the solutions shown, unfolded, beside the same wheel, README and requirements as
+    the student kit; return (notebooks, zip)."""
+    import dataclasses
+
+    conv = _converter()
+    book = book_data(build_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    install = conv.install_for(book, build_dir)
+    docnames = [md.relative_to(root).with_suffix("").as_posix() for md in toc_chapters(root)
+                if is_notebook(md)]
+    notebooks = []
+    for docname in docnames:
+        nb, glue = conv.read_executed(book, build_dir, docname)
+        links = dataclasses.replace(conv.links_for(book, docname, None),
+                                    notebooks=frozenset(docnames))
+        nb = conv.convert(nb, links=links, install=install, glue=glue, fold_solutions=False)
+        target = out / f"{Path(docname).name}.ipynb"
+        nbformat.write(nb, target)
+        notebooks.append(target)
+    return notebooks, _write_kit(out, notebooks, book, root, build_dir, zip_name=LECTURER_ZIP,
+                                 readme=_LECTURER_README)
+
+
+def _write_kit(out: Path, notebooks: list[Path], book: dict, root: Path, build_dir: Path, *,
+               zip_name: str, readme: str) -> Path:
+    """The wheel, README, requirements and constraints beside ``notebooks``, and the zip of
+    them all under one folder named after the zip."""
     wheel = Path(build_dir) / book.get("html", "html") / "_downloads" / book["wheel"]
     shutil.copy(wheel, out / wheel.name)
-    readme = out / "README.md"
-    readme.write_text(_README.format(wheel=wheel.name))
+    (out / "README.md").write_text(readme.format(wheel=wheel.name))
     (out / "requirements.txt").write_text(_REQUIREMENTS.format(wheel=wheel.name))
     shutil.copy(root / "constraints.txt", out / "constraints.txt")
-    extras = [readme, out / "requirements.txt", out / "constraints.txt", out / wheel.name]
-    zpath = out / ZIP_NAME
+    extras = [out / "README.md", out / "requirements.txt", out / "constraints.txt",
+              out / wheel.name]
+    zpath = out / zip_name
+    folder = zip_name.removesuffix(".zip")
     with zipfile.ZipFile(zpath, "w", zipfile.ZIP_DEFLATED) as z:
         for p in [*notebooks, *extras]:
-            z.write(p, f"fotools-student/{p.name}")
-    return notebooks, zpath
+            z.write(p, f"{folder}/{p.name}")
+    return zpath
 
 
 _REQUIREMENTS = """\
@@ -176,6 +219,33 @@ _REQUIREMENTS = """\
 -c constraints.txt
 ./{wheel}[widgets]
 jupyterlab
+"""
+
+_SET_UP = """\
+## Setting up (once)
+
+You need Python 3.11 or newer. In a terminal, in this folder:
+
+macOS and Linux:
+
+    python3 -m venv .venv
+    . .venv/bin/activate
+    pip install -r requirements.txt
+    jupyter lab
+
+Windows (PowerShell or the Command Prompt):
+
+    py -m venv .venv
+    .venv\\Scripts\\activate
+    pip install -r requirements.txt
+    jupyter lab
+
+`pip install -r requirements.txt` installs the course library `fotools` from the wheel
+in this folder ({wheel}), its dependencies and JupyterLab, at the versions the book
+was built with. Next time, activate the environment again (the second line) and run
+`jupyter lab`. Each notebook's first cell checks that this very build of `fotools` is
+installed and installs it from the notebook itself if not, so a notebook also runs on
+its own, in Colab or in any other Jupyter.
 """
 
 _README = """\
@@ -192,20 +262,24 @@ Replace `None` with your answer (a number, an array, a `control.TransferFunction
 or a sympy expression, as the comment says) and run the cell: `check` tells you
 whether it matches the worked solution and, if not, what to look at. While an
 answer is still `None` the cell shows `NotAnsweredError: not answered yet`; that
-is expected.
+is expected. The label in the call names the exercise: `ex-dc-3` is Exercise 3 of
+the DC-motor chapter.
 
-## Running the notebooks
-
-In this folder, with Python 3.11 or newer:
-
-    python3 -m venv .venv && . .venv/bin/activate
-    pip install -r requirements.txt
-    jupyter lab
-
-`requirements.txt` installs the course library `fotools` from the wheel in this
-folder ({wheel}) and JupyterLab. In JupyterLab, "Run All" stops at the first empty
-answer cell; use "Run Selected Cell and All Below" to carry on past it.
+""" + _SET_UP + """
+In JupyterLab, "Run All" stops at the first empty answer cell; use "Run Selected Cell
+and All Below" to carry on past it.
 """
+
+_LECTURER_README = """\
+# fotools: the lecturer's notebooks
+
+One notebook per chapter of the book "Iso-damped PID loops with fractional-order
+phase shapers", and the notes for the lecturer (`lecturer.ipynb`), with every
+number filled in and every exercise's worked solution shown under it. The student
+kit (`fotools-student.zip`, on the same site) holds the same notebooks without the
+solutions, with an answer cell after each exercise that `fo.exercises.check` marks.
+
+""" + _SET_UP
 
 
 def main() -> int:

@@ -5,19 +5,24 @@ A local Sphinx extension (``_config.yml``, ``sphinx: local_extensions``). At
 
 1. builds the fotools wheel from ``pyproject.toml`` and ``src/`` into
    ``<html>/_downloads/`` (``fotools_isodamped-<version>-py3-none-any.whl``), with
-   a PEP 503 index at ``_downloads/simple/`` as its stable address:
-   ``pip install --extra-index-url <site>/_downloads/simple/ fotools-isodamped``;
+   ``fotools/_build.json`` naming its build (:func:`build_id`, a content hash), and a
+   PEP 503 index at ``_downloads/simple/`` (for ``pip --index-url``/``--find-links``;
+   not ``--extra-index-url``, which would also ask the registry for the name);
 2. collects what Sphinx knows about the book (titles, numbered labels,
-   equations, citations, API objects) as JSON in ``<build>/notebooks/book.json``;
+   equations, citations and their entries, API objects) as JSON in
+   ``<build>/notebooks/book.json``;
 3. converts each executed chapter notebook with ``tools/notebooks.py`` (a pure
-   converter: glue values filled in, cross-references as links to the site, no
-   raw MyST, an install cell first) and writes it next to its page,
+   converter: glue values filled in, cross-references as links, no raw MyST, a first
+   cell that carries the wheel and installs it) and writes it next to its page,
    ``<html>/<page>.ipynb``, and to ``_sources/<page>.ipynb``, where the page's
-   download button points.
+   download button points;
+4. writes the student kit and the lecturer's kit (tools/student.py) and copies their
+   zips into ``_downloads/``, where the ``{kit}`` role of the index and the lecturer's
+   page links them.
 
 The notebooks link to the site at ``FOTOOLS_SITE_URL`` (``html_baseurl``, set by
-``fotools_publish``) and install the wheel from there; without it, their links
-are relative and they install fotools from the repository.
+``fotools_publish``) when it is set; without it, they link each other's notebooks. Either
+way they install fotools from themselves, never from an address.
 ``python tools/notebooks.py --site-url URL`` re-converts a built site for another
 address from ``book.json``.
 
@@ -115,20 +120,24 @@ def _offer_ipynb(app, pagename, templatename, context, doctree):
 
 
 def _colab_to_published(app, pagename, templatename, context, doctree):
-    """Point the Colab button at the generated notebook on the published branch (the
-    theme would link the .md source, which Colab cannot open); drop it off GitHub."""
-    repo = (app.config.html_theme_options or {}).get("repository_url", "")
-    url = _converter().colab_url(repo, pagename)
+    """Point the Colab and Binder buttons at the generated notebook on the published branch
+    (the theme would link the .md source, whose glued numbers only Sphinx fills in, and
+    which Colab cannot open at all); drop them off GitHub."""
+    options = app.config.html_theme_options or {}
+    repo = options.get("repository_url", "")
+    hub = (options.get("launch_buttons") or {}).get("binderhub_url") or "https://mybinder.org"
+    urls = {"Colab": _converter().colab_url(repo, pagename),
+            "Binder": _converter().binder_url(repo, pagename, binderhub=hub)}
     for button in context.get("header_buttons", []):
         items = button.get("buttons") if isinstance(button, dict) else None
         if not items:
             continue
         for item in list(items):
-            if item.get("text") == "Colab":
-                if url is None:
+            if item.get("text") in urls:
+                if urls[item["text"]] is None:
                     items.remove(item)
                 else:
-                    item["url"] = url
+                    item["url"] = urls[item["text"]]
 
 
 # ---- the wheel ------------------------------------------------------------------------
@@ -141,9 +150,35 @@ def project_version(root: Path = ROOT) -> tuple[str, str]:
     return project["name"], project["version"]
 
 
+BUILD_FILE = "_build.json"
+"""The file inside the wheel's ``fotools/`` folder that names its build (:func:`build_id`)."""
+
+
+def build_id(tree: Path) -> str:
+    """The build of a source tree: SHA-256 of ``pyproject.toml`` and every file of
+    ``src/fotools`` (paths and bytes, in sorted order), the wheel's content.
+
+    A notebook's first cell compares it with the ``_build.json`` of the installed
+    ``fotools``: the same version with other code is another build.
+    """
+    import hashlib
+
+    digest = hashlib.sha256()
+    files = [tree / "pyproject.toml", *sorted(p for p in (tree / "src" / "fotools").rglob("*")
+                                              if p.is_file() and p.name != BUILD_FILE)]
+    for path in files:
+        digest.update(path.relative_to(tree).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
 def build_wheel(dest: Path, root: Path = ROOT) -> Path:
     """Build the pure-Python wheel of fotools into ``dest`` (from a copy of the sources,
-    so the checkout gets no ``build/`` or ``egg-info``); return its path."""
+    so the checkout gets no ``build/`` or ``egg-info``); return its path.
+
+    The copy's ``fotools/_build.json`` holds ``{"version", "build"}`` (:func:`build_id`),
+    so an installed ``fotools`` tells which build it is.
+    """
     dest.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         tree = Path(tmp) / "src-tree"
@@ -151,7 +186,10 @@ def build_wheel(dest: Path, root: Path = ROOT) -> Path:
         for name in ("pyproject.toml", "README.md"):
             shutil.copy(root / name, tree / name)
         shutil.copytree(root / "src", tree / "src",
-                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info"))
+                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info",
+                                                      BUILD_FILE))
+        (tree / "src" / "fotools" / BUILD_FILE).write_text(json.dumps(
+            {"version": project_version(root)[1], "build": build_id(tree)}, sort_keys=True))
         out = Path(tmp) / "wheel"
         proc = subprocess.run(
             [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
@@ -215,21 +253,65 @@ def links_data(app) -> dict:
         anchor = f"equation-{label}"
         nums = figs.get(doc, {}).get("displaymath", {}).get(anchor)
         equations[label] = [doc, anchor, "", _number(nums) if nums else str(eqno), "equation"]
-    from pybtex.richtext import Text
-
-    citations = {}
+    citations, references = {}, {}
     for c in env.domaindata.get("cite", {}).get("citations", []):
-        people = [Text.from_latex(" ".join(p.prelast_names + p.last_names) or str(p))
-                  .render_as("text") for p in c.entry.persons.get("author", [])]
+        people = [_latex_braces(" ".join(p.prelast_names + p.last_names) or str(p))
+                  for p in c.entry.persons.get("author", [])]
         who = (people[0] if len(people) == 1 else " and ".join(people) if len(people) == 2
                else f"{people[0]} et al." if people else c.key)
         text = f"{who}, {c.entry.fields.get('year', 'n.d.')}"
         citations[c.key] = [c.bibliography_key.docname, c.citation_id, text, "", "citation"]
+        references[c.key] = reference_text(c.entry)
     objects = {name: [o.docname, o.node_id, "", "", o.objtype]
                for name, o in env.domaindata["py"]["objects"].items()}
     return {"docs": {doc: t.astext() for doc, t in env.titles.items()},
             "labels": labels, "equations": equations, "citations": citations,
-            "objects": objects, "numfig_format": dict(app.config.numfig_format or {})}
+            "references": references, "objects": objects,
+            "numfig_format": dict(app.config.numfig_format or {})}
+
+
+def _latex_braces(text: str) -> str:
+    """A BibTeX field as Markdown: accents written in LaTeX become their letters, braces
+    that only protect case go, and math stays as written."""
+    import codecs
+
+    import latexcodec  # noqa: F401 - registers the "ulatex" codec (a pybtex dependency)
+
+    parts = text.split("$")
+    for i in range(0, len(parts), 2):  # outside $...$: {N}ewton, {\'a}, {\AA}str{\"o}m
+        part = parts[i]
+        core = codecs.decode(part.strip(), "ulatex") if part.strip() else ""
+        lead, trail = part[:len(part) - len(part.lstrip())], part[len(part.rstrip()):]
+        parts[i] = lead + core.replace("{", "").replace("}", "") + trail
+    return "$".join(parts)
+
+
+def reference_text(entry) -> str:
+    """One bibliography entry in Markdown (authors, year, title, where, pages, DOI), for the
+    reference list a downloaded notebook ends with."""
+    people = [" ".join(p.first_names + p.middle_names + p.prelast_names + p.last_names)
+              for p in entry.persons.get("author", [])]
+    who = ", ".join(people[:-1]) + f" and {people[-1]}" if len(people) > 1 else "".join(people)
+    f = entry.fields
+    where = f.get("journal") or f.get("booktitle") or f.get("publisher") or f.get("school", "")
+    volume = f.get("volume", "") + (f"({f['number']})" if f.get("number") else "")
+    parts = [f"{_latex_braces(who)} ({f.get('year', 'n.d.')}).",
+             f"{_latex_braces(f.get('title', ''))}." if f.get("title") else "",
+             f"*{_latex_braces(where)}*" + (f", {volume}" if volume else "")
+             + (f", {f['pages'].replace('--', '–')}" if f.get("pages") else "") + "."
+             if where else "",
+             f"doi:{f['doi']}" if f.get("doi") else ""]
+    return " ".join(p for p in parts if p)
+
+
+def widget_modules(root: Path = ROOT) -> list[str]:
+    """The import names of the ``widgets`` extra of ``pyproject.toml`` (anywidget, ...)."""
+    import re
+    import tomllib
+
+    project = tomllib.loads((root / "pyproject.toml").read_text())["project"]
+    return [re.match(r"[A-Za-z0-9_.-]+", req).group(0).replace("-", "_")
+            for req in project["optional-dependencies"]["widgets"]]
 
 
 def _write_notebooks(app, exception):
@@ -251,14 +333,59 @@ def _write_notebooks(app, exception):
                 raise RuntimeError(f"no executed notebook for {docname} at {path}")
             executed[docname] = path.relative_to(build_dir).as_posix() \
                 if path.is_relative_to(build_dir) else str(path)
+    import zipfile
+
+    with zipfile.ZipFile(wheel) as z:
+        build = json.loads(z.read(f"fotools/{BUILD_FILE}"))["build"]
     book = {**links_data(app), "executed": executed, "html": outdir.relative_to(build_dir)
-            .as_posix(), "version": version, "wheel": wheel.name, "site_url": site_url,
+            .as_posix(), "version": version, "wheel": wheel.name, "build": build,
+            "dist": dist, "widget_modules": widget_modules(), "site_url": site_url,
             "repository_url": (app.config.html_theme_options or {}).get("repository_url"),
             "ref": (app.config.html_theme_options or {}).get("repository_branch") or "main"}
     store = build_dir / "notebooks"
     store.mkdir(parents=True, exist_ok=True)
     (store / conv.BOOK_JSON).write_text(json.dumps(book, indent=1, sort_keys=True))
     conv.write_site_notebooks(book, build_dir=build_dir, site_url=site_url)
+    write_kits(build_dir, downloads)
+
+
+@functools.cache
+def _student():
+    spec = importlib.util.spec_from_file_location("fotools_student", ROOT / "tools" / "student.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("fotools_student", mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def write_kits(build_dir: Path, downloads: Path) -> list[Path]:
+    """The student kit and the lecturer's kit (tools/student.py), made from this build
+    into ``<build>/kits/`` and copied into the site's ``_downloads/`` (the {kit} role's
+    links): the published site always offers the current kits."""
+    student, conv = _student(), _converter()
+    kits = Path(build_dir) / "kits"
+    shutil.rmtree(kits, ignore_errors=True)
+    made = [student.build(kits / "student", build_dir=build_dir)[1],
+            student.build_lecturer(kits / "lecturer", build_dir=build_dir)[1]]
+    assert sorted(z.name for z in made) == sorted(conv.KITS.values()), made
+    for z in made:
+        shutil.copy2(z, downloads / z.name)
+    return [downloads / z.name for z in made]
+
+
+def _kit_role(name, rawtext, text, lineno, inliner, options=None, content=None):
+    """``{kit}`student``` or ``{kit}`lecturer```: a link to that kit's zip on the site."""
+    from docutils import nodes
+
+    kits = _converter().KITS
+    if text not in kits:
+        msg = inliner.reporter.error(f"kit must be one of {', '.join(kits)}, got {text!r}",
+                                     line=lineno)
+        return [inliner.problematic(rawtext, rawtext, msg)], [msg]
+    docname = inliner.document.settings.env.docname
+    uri = "../" * docname.count("/") + "_downloads/" + kits[text]
+    return [nodes.reference(rawtext, kits[text], refuri=uri,
+                            classes=["fotools-kit"])], []
 
 
 def setup(app):
@@ -267,6 +394,7 @@ def setup(app):
     # after sphinx-book-theme's launch buttons (priority 501)
     app.connect("html-page-context", _colab_to_published, priority=900)
     app.connect("build-finished", _write_notebooks)
+    app.add_role("kit", _kit_role)
     app.add_config_value("fotools_printed_book", "", "html", types=[str])
     app.connect("config-inited", _note_printed_book)
     # after sphinx-book-theme has built them (priority 501)
