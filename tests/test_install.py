@@ -99,3 +99,63 @@ def test_the_wheel_alone_installs_and_computes_then_a_notebook_replaces_another_
                               "print(w.q, w.n, *w.band())"), tmp_path)
     q, n, lo, hi = out.split()
     assert (float(q), int(n)) == (0.5, 2) and 0 < float(lo) < 1 < float(hi)
+
+
+@pytest.mark.book
+@pytest.mark.venv
+def test_binder_builds_in_a_bare_python_and_opens_a_generated_notebook(tmp_path, build_dir,
+                                                                      book):
+    """What repo2docker does on the published branch, in a fresh venv (a bare Python 3.11
+    image): ``pip install -r binder/requirements.txt``, then ``binder/postBuild``; then
+    its Jupyter server serves a generated notebook, whose first cell finds its own build
+    installed, and the chapter's imports and an explorer work."""
+    import json as _json
+    import os
+    import subprocess
+    import time
+    import urllib.error
+    import urllib.request
+
+    branch = tmp_path / "branch"
+    nbconv.publish_tree(build_dir, branch)
+    python = make_venv(tmp_path / "venv")
+    pip_install(python, "-r", "binder/requirements.txt", cwd=branch)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "MPLBACKEND")}
+    env["PATH"] = f"{python.parent}{os.pathsep}{env['PATH']}"  # repo2docker's pip is the venv's
+    proc = subprocess.run(["bash", "binder/postBuild"], cwd=branch, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    check = subprocess.run([str(python), "-m", "pip", "check"], capture_output=True, text=True)
+    assert check.returncode == 0, check.stdout
+    port = _free_port()
+    server = subprocess.Popen(
+        [str(python.parent / "jupyter"), "server", "--no-browser", "--ip=127.0.0.1",
+         f"--port={port}", "--IdentityProvider.token=t", f"--ServerApp.root_dir={branch}",
+         "--allow-root"],  # CI runs as root
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        url = f"http://127.0.0.1:{port}/api/contents/book/carlson.ipynb?token=t"
+        deadline = time.monotonic() + 120
+        while True:  # until the server answers (or gives up)
+            try:
+                with urllib.request.urlopen(url, timeout=5) as r:
+                    served = _json.loads(r.read())
+                break
+            except (urllib.error.URLError, ConnectionError):
+                assert server.poll() is None and time.monotonic() < deadline, "no server"
+                time.sleep(0.2)
+        lab = f"http://127.0.0.1:{port}/lab/tree/book/carlson.ipynb?token=t"  # Binder's urlpath
+        with urllib.request.urlopen(lab, timeout=30) as r:
+            assert r.status == 200 and b"JupyterLab" in r.read()
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+    assert served["type"] == "notebook"
+    cells = served["content"]["cells"]
+    assert "fotools-install" in cells[0]["metadata"]["tags"]
+    (tmp_path / "cell.py").write_text(cells[0]["source"])
+    out = run_python(python, "exec(open('cell.py').read())\nimport fotools as fo\n"
+                     "print(type(fo.widgets.CarlsonExplorer(q=0.5, n=2)).__name__)", tmp_path)
+    assert out.splitlines() == [
+        f"fotools {book['version']} (build {book['build'][:12]}) is installed: nothing to do",
+        "CarlsonExplorer"]
