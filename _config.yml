@@ -66,6 +66,7 @@ sphinx:
     fotools_publish: book/_ext
     fotools_modmap: book/_ext
     fotools_a11y: book/_ext
+    fotools_answers: book/_ext
   extra_extensions:
     - sphinx_exercise
     - notfound.extension

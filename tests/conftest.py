@@ -50,6 +50,7 @@ FRESH_FIXTURES = {"fresh_runs", "student_runs", "all_fresh_runs", "student_venv"
 #: are handed out first, so that no long one is left for the end (only an order; the
 #: others follow by their number of tests)
 MODULE_SECONDS = {"test_pages.py": 300, "test_browser.py": 95, "test_pdf.py": 92,
+                  "test_install.py": 160, "test_answers_browser.py": 45,
                   "test_a11y.py": 75, "test_gain_browser.py": 57, "test_execute.py": 56,
                   "test_publish.py": 33, "test_message_browser.py": 21}
 #: the longest modules of unit tests (make check's tier), in seconds of one process of
@@ -58,7 +59,7 @@ MODULE_SECONDS = {"test_pages.py": 300, "test_browser.py": 95, "test_pdf.py": 92
 UNIT_SECONDS = {"test_fuzz.py": 25, "test_simulate.py": 12, "test_routh.py": 11,
                 "test_ledger.py": 9, "test_exercises.py": 6.5, "test_stability.py": 6,
                 "test_gain_widget.py": 5.7, "test_timeresponse.py": 5.6,
-                "test_alphasearch.py": 4, "test_fopid.py": 3.6}
+                "test_alphasearch.py": 4, "test_fopid.py": 3.6, "test_answers.py": 9}
 #: markers of the tests that need the book, a browser or a venv
 SLOW_MARKERS = {"book", "browser", "venv", "jupyterlab"}
 

@@ -37,8 +37,8 @@ import control as ct
 import numpy as np
 import sympy as sp
 
-__all__ = ["CheckResult", "Exercise", "Measure", "Mistake", "NotAnsweredError", "plain_symbols",
-           "run_check"]
+__all__ = ["Band", "CheckResult", "Exercise", "Measure", "Mistake", "NotAnsweredError",
+           "plain_symbols", "run_check"]
 
 KINDS = ("number", "array", "tf", "sympy", "custom")
 
@@ -95,6 +95,66 @@ class CheckResult:
 
 
 @dataclass(frozen=True)
+class Band:
+    """Where a typical wrong number lies: a mistake test stated as data, not as code.
+
+    The book's pages check numeric answers in the browser (``fotools.exercises._web``
+    exports the exercises, ``_static/fotools-answers.js`` checks), so a mistake of a
+    numeric exercise recognised by a property of the answer is given as a band, which
+    Python (:func:`band_matches`) and the page evaluate with the same arithmetic.
+
+    The answer ``x`` (a number, or entry ``entry`` of an array) has the distance ``d = x``
+    when there are no centres, else ``d = |x - c|`` (``|x / c - 1|`` if ``relative``) for
+    each centre ``c``; it matches when ``low < d < high`` (``low <= d <= high`` if
+    ``closed``) for at least one of them.
+
+    Parameters
+    ----------
+    low, high : float
+        The ends of the band (``-inf`` and ``inf`` when not given).
+    centres : callable, optional
+        ``centres() -> sequence of float``, computed with fotools when first needed.
+    relative : bool
+        Measure the distance from a centre relative to it.
+    entry : int, optional
+        For an array answer, the (flat) index of the entry the band looks at.
+    closed : bool
+        Include both ends.
+    """
+
+    low: float = -math.inf
+    high: float = math.inf
+    centres: Callable[[], Sequence[float]] | None = None
+    relative: bool = False
+    entry: int | None = None
+    closed: bool = False
+
+    def __post_init__(self):
+        if not self.low <= self.high:
+            raise ValueError(f"low must not exceed high; got low={self.low!r}, "
+                             f"high={self.high!r}")
+        if self.relative and self.centres is None:
+            raise ValueError("relative=True needs centres; got centres=None")
+
+    def resolve(self) -> dict:
+        """The band as plain data (centres computed): what :func:`band_matches` reads."""
+        centres = None if self.centres is None else [float(c) for c in self.centres()]
+        return {"low": float(self.low), "high": float(self.high), "centres": centres,
+                "relative": self.relative, "entry": self.entry, "closed": self.closed}
+
+
+def band_matches(band: dict, value) -> bool:
+    """Whether ``value`` lies in ``band`` (a :meth:`Band.resolve` record)."""
+    x = float(value if band["entry"] is None else np.ravel(value)[band["entry"]])
+    if band["centres"] is None:
+        gaps = [x]
+    else:
+        gaps = [abs(x / c - 1) if band["relative"] else abs(x - c) for c in band["centres"]]
+    low, high = band["low"], band["high"]
+    return any(low <= d <= high if band["closed"] else low < d < high for d in gaps)
+
+
+@dataclass(frozen=True)
 class Mistake:
     """A typical wrong answer and the hint that goes with it.
 
@@ -109,15 +169,26 @@ class Mistake:
         ``wrong() -> answer``: the answer this mistake produces, computed with
         fotools; a student's answer that matches it (same comparison, same
         tolerance) triggers the hint.
+    band : Band, optional
+        For a numeric answer recognised by where it lies rather than by one value:
+        the band, as data, so the book's pages can check it too.
     test : callable, optional
         ``test(answer) -> bool``, for mistakes recognised by a property of the
-        answer rather than by one value (design exercises).
+        answer that is neither a value nor a band (design exercises); the book's
+        pages cannot evaluate it.
     """
 
     description: str
     hint: str
     wrong: Callable[[], object] | None = None
     test: Callable[[object], bool] | None = None
+    band: Band | None = None
+
+    def __post_init__(self):
+        given = [name for name in ("wrong", "test", "band") if getattr(self, name) is not None]
+        if len(given) > 1:
+            raise ValueError(f"a Mistake takes one of wrong, test or band; got "
+                             f"{' and '.join(given)} ({self.description!r})")
 
 
 @dataclass(frozen=True)
@@ -287,17 +358,24 @@ def _matches(ex: Exercise, m: Mistake, value) -> bool:
         except (ValueError, TypeError, ArithmeticError, AttributeError, IndexError,
                 sp.SympifyError):
             return False  # the answer is not of the shape this mistake looks at
+    if m.band is not None:
+        return band_matches(mistake_data(ex, m), value)
     if m.wrong is None:
         return False
-    key = ("wrong", m.description)
-    if key not in ex._cache:
-        ex._cache[key] = m.wrong()
-    wrong = ex._cache[key]
     try:
-        ok, _ = _compare(ex, value, wrong)
+        ok, _ = _compare(ex, value, mistake_data(ex, m))
     except (ValueError, TypeError):
         return False
     return ok
+
+
+def mistake_data(ex: Exercise, m: Mistake):
+    """What a value or band mistake compares with, computed once and cached: the answer
+    ``m.wrong()`` gives, or the band as data (:meth:`Band.resolve`)."""
+    key = ("band" if m.band is not None else "wrong", m.description)
+    if key not in ex._cache:
+        ex._cache[key] = m.band.resolve() if m.band is not None else m.wrong()
+    return ex._cache[key]
 
 
 def _compare(ex: Exercise, value, ref) -> tuple[bool, str]:

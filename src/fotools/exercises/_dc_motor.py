@@ -10,7 +10,7 @@ import numpy as np
 import sympy as sp
 
 from ._api import FO
-from ._core import Exercise, Measure, Mistake
+from ._core import Band, Exercise, Measure, Mistake
 from ._routh import km
 
 __all__ = ["EXERCISES"]
@@ -204,7 +204,8 @@ EXERCISES = [
             Mistake("read alpha* off the figure's alpha grid",
                     "That is close, but at the resolution of the figure's alpha grid: solve "
                     "the leading K-coefficient of the s^2 entry for alpha exactly.",
-                    test=lambda x: 0 < abs(x / _alpha_star() - 1) < 0.15),
+                    band=Band(low=0, high=0.15, centres=lambda: [_alpha_star()],
+                              relative=True)),
             Mistake("gave 1/alpha* (the differentiator's reading of the shaper)",
                     "That is 1/alpha*: alpha* > 1 here, an integrating shaper.",
                     wrong=lambda: 1 / _alpha_star()),
@@ -226,7 +227,7 @@ EXERCISES = [
                     "Look at the first column for large K: does any entry really change sign "
                     "for some K > 0? Check your K_m on the closed-loop poles at a gain just "
                     "above it.",
-                    test=lambda x: 0 < x < np.inf),
+                    band=Band(low=0, high=np.inf)),
         ],
     ),
 ]

@@ -6,7 +6,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from ._api import FO
-from ._core import Exercise, Mistake
+from ._core import Band, Exercise, Mistake
 
 __all__ = ["EXERCISES"]
 
@@ -90,7 +90,7 @@ EXERCISES = [
             Mistake("solved 90 gamma = PM (the lag, not the margin)",
                     "Your gamma makes the phase lag equal to the margin; the margin is "
                     "180 - 90 gamma.",
-                    test=lambda a: abs(a[0] - PM2_DEG / 90) < 1e-3),
+                    band=Band(high=1e-3, centres=lambda: [PM2_DEG / 90], entry=0)),
             Mistake("gave the overshoot as a fraction instead of percent",
                     "Your overshoot looks like a fraction; give it in percent.",
                     wrong=lambda: _gamma_and_overshoot() * [1, 0.01]),
@@ -111,7 +111,7 @@ EXERCISES = [
             Mistake("gave a corner frequency (1/3 or 3) instead of their geometric mean",
                     "That is a corner; the phase peaks at the geometric mean of the zero and "
                     "pole corners.",
-                    test=lambda x: min(abs(x - 1 / 3), abs(x - 3)) < 1e-3),
+                    band=Band(high=1e-3, centres=lambda: [1 / 3, 3])),
             Mistake("gave the peak phase instead of its frequency",
                     "That is the peak phase in degrees; the exercise asks where it occurs.",
                     wrong=_peak_phase_deg),

@@ -10,7 +10,7 @@ import numpy as np
 import sympy as sp
 
 from ._api import FO
-from ._core import Exercise, Measure, Mistake
+from ._core import Band, Exercise, Measure, Mistake
 
 __all__ = ["EXERCISES"]
 
@@ -132,7 +132,7 @@ EXERCISES = [
             Mistake("counted the sign changes of the coefficients (Descartes) instead",
                     "All coefficients are positive; count the sign changes of the *first "
                     "column* of the array, with the zero replaced by epsilon.",
-                    test=lambda x: x == 4),
+                    band=Band(low=4, high=4, closed=True)),  # exactly 4
         ],
     ),
     Exercise(
