@@ -56,7 +56,8 @@ MODULE_SECONDS = {"test_pages.py": 300, "test_browser.py": 95, "test_pdf.py": 92
 #: the longest modules of unit tests (make check's tier), in seconds of one process of
 #: make check: handed out first, the longest first, so that the two processes end
 #: together (xdist gives a process its next module when it is nearly done)
-UNIT_SECONDS = {"test_fuzz.py": 25, "test_simulate.py": 12, "test_routh.py": 11,
+UNIT_SECONDS = {"test_report.py": 30, "test_fuzz.py": 25, "test_simulate.py": 12,
+                "test_routh.py": 11,
                 "test_ledger.py": 9, "test_exercises.py": 6.5, "test_stability.py": 6,
                 "test_gain_widget.py": 5.7, "test_timeresponse.py": 5.6,
                 "test_alphasearch.py": 4, "test_fopid.py": 3.6, "test_answers.py": 9}

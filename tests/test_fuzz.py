@@ -112,6 +112,8 @@ CALLS = {
     "routh_conditions": ((sp.Poly(_X**3 + 2 * _X**2 + 3 * _X + _K, _X), _K), {"s": _X}),
     "gain_crossover_estimate": ((_L3, 1.0), {}),
     "marginal_gain": ((_L3,), {"delay": 0.5}),
+    "measure": ((_L3,), {"K": 0.5, "gains": [0.5, 1.0], "tol_deg": 5.0, "t_final": 40.0}),
+    "step_peak": ((_L3,), {"K": 0.5, "t_final": 40.0}),
     "stability_ratio": ((_L3, 2.0), {"delay": 0.5}),
     "alpha_search": ((fo.dc_motor(), _CTRL, [1.0, 2.0]), {"include_inverse_alpha": True}),
     "characteristic_polynomial": ((fo.dc_motor(), _CTRL), {"K": 2.0, "alpha": 3.0}),
@@ -160,12 +162,14 @@ NOT_ENTRY_POINTS = {
     "DesignResiduals", "FlatPhaseDesign", "OffsetStagesLoop", "ShaperStage", "ShaperTargets",
     "APPROXIMATION_METHODS", "ApproximationError", "ApproximationZpk", "FopidDesign",
     "FractionalStep", "Loop", "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness",
+    "LoopReport", "StepPeak",
 }
 
 #: Entry points whose documented results include inf or NaN (K_m = inf: stable for every
 #: gain; NaN settling time or peak time; NaN rows for unstable gains; a growing unstable
 #: response).
 NONFINITE_OK = {
+    "measure", "step_peak",  # no peak time without overshoot; NaN overshoot where unstable
     "marginal_gain", "stability_ratio", "gain_crossover_estimate", "ideal_peak",
     "step_metrics", "overshoot_spread", "alpha_search", "closed_loop_step",
     "closed_loop_step_pade", "closed_loop_steps", "closed_loop_modes", "flat_phase",
@@ -502,7 +506,8 @@ NOTHING_TO_CHECK = {
                  "MarginalGain", "AlphaSearch", "OustaloupZpk", "DesignResiduals",
                  "FlatPhaseDesign", "OffsetStagesLoop", "ShaperStage", "ShaperTargets",
                  "ApproximationError", "ApproximationZpk", "FopidDesign", "FractionalStep",
-                 "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness")},
+                 "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness",
+                 "LoopReport", "StepPeak")},
 }
 
 
@@ -973,6 +978,28 @@ def _inv_phase(draw, name):
     else:
         assert np.allclose(_run(fo.phase_slope_deg_per_decade, L, w),
                            slope_ref * 180 * math.log(10) / math.pi, rtol=1e-9, atol=1e-13)
+
+
+@invariant("measure", "step_peak", examples=4)
+def _inv_report(draw, name):
+    """K/(s(s + a)): the overshoot is the closed form 100 exp(-pi zeta/sqrt(1 - zeta^2)),
+    zeta = a/(2 sqrt(K)), 0 when zeta >= 1; measure's margins are phase_margin_deg's."""
+    a = draw(st.floats(0.5, 3.0))
+    K = draw(_logu(0.1, 10.0))
+    L = ct.tf([1.0], [1.0, a, 0.0])
+    zeta = a / (2 * math.sqrt(K))
+    ref = 100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)) if zeta < 1 else 0.0
+    t_final = min(60.0 / (zeta * math.sqrt(K)), 1e4)
+    if name == "step_peak":
+        p = _run(fo.step_peak, L, K=K, t_final=t_final)
+        assert p.overshoot_pct == pytest.approx(ref, abs=1e-4)
+        assert (p.kind == "none") == (ref < 1e-9)
+        return
+    r = _run(fo.measure, L, K=K, gains=[K, 2 * K], t_final=t_final)
+    assert r.step.overshoot_pct == pytest.approx(ref, abs=1e-4) and r.stable
+    assert r.overshoots_pct[0] == r.step.overshoot_pct and r.unstable_gains == ()
+    assert r.pm_deg == pytest.approx(float(fo.phase_margin_deg(ct.tf([K], [1.0, a, 0.0]),
+                                                               r.wgc)), abs=1e-9)
 
 
 @invariant("gain_crossover", "flat_band")

@@ -93,6 +93,7 @@ from .realisation import (
     model_error,
     realise,
 )
+from .report import LoopReport, StepPeak, measure, step_peak
 from .robustness import (
     RealisedMetrics,
     Robustness,
@@ -154,6 +155,10 @@ def __dir__():
     return sorted(set(globals()) | set(_LAZY))
 
 __all__ = [
+    "LoopReport",
+    "StepPeak",
+    "measure",
+    "step_peak",
     "cases",
     "design",
     "exercises",

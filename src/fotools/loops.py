@@ -46,6 +46,7 @@ from ._angles import root_angle
 from ._laplace import LaplaceParts
 from ._statespace import series, tf_ss, zpk_ss
 from .fractional import ExactLoop
+from .plants import DeadTimePlant
 
 __all__ = ["Loop", "as_loop", "OffsetShapedLoop", "ZpkShapedLoop", "OffsetStagesLoop",
            "FopidLoop"]
@@ -130,8 +131,9 @@ def as_loop(L, name="L") -> Loop:
 
     Parameters
     ----------
-    L : Loop, control.TransferFunction or control.StateSpace
-        The open loop (a rational system must be single-input single-output).
+    L : Loop, control.TransferFunction, control.StateSpace or DeadTimePlant
+        The open loop (a rational system must be single-input single-output; a plant
+        with dead time is its rational part with the delay held exactly).
     name : str, optional
         The parameter's name in the error message.
 
@@ -164,6 +166,8 @@ OffsetStagesLoop, FopidLoop) or a control.TransferFunction or StateSpace, got st
         return L
     if isinstance(L, ct.TransferFunction | ct.StateSpace):
         return ExactLoop(rational=_v.siso_tf(L, name))
+    if isinstance(L, DeadTimePlant):  # a rational plant and its exact delay
+        return ExactLoop(rational=_v.siso_tf(L.rational, name), delay=L.delay)
     if isinstance(L, Loop):
         return L
     raise TypeError(f"{name} must be a fotools.loops.Loop (ExactLoop, OffsetShapedLoop, "
