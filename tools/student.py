@@ -45,7 +45,6 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 BUILD = ROOT / "_build"
 OUT = BUILD / "student"
-ZIP_NAME = "fotools-student.zip"
 EXCLUDE = {"book/lecturer"}  # never hand the lecturer's notes out
 ANSWER_TAG = "raises-exception"
 
@@ -102,6 +101,10 @@ def _converter():
     import notebooks
 
     return notebooks
+
+
+ZIP_NAME, LECTURER_ZIP = _converter().KITS["student"], _converter().KITS["lecturer"]
+"""The kits' zip names: the converter's ``KITS``, which the book's ``{kit}`` role links."""
 
 
 def book_data(build_dir: Path = BUILD) -> dict:
@@ -162,9 +165,6 @@ def build(out: Path = OUT, root: Path = ROOT, build_dir: Path = BUILD) -> tuple[
         notebooks.append(path)
     return notebooks, _write_kit(out, notebooks, book, root, build_dir, zip_name=ZIP_NAME,
                                  readme=_README)
-
-
-LECTURER_ZIP = "fotools-lecturer.zip"
 
 
 def build_lecturer(out: Path, root: Path = ROOT,

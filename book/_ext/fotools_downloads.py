@@ -92,13 +92,19 @@ def _copy_pdf(app, exception):
 
 
 @functools.cache
-def _converter():
-    spec = importlib.util.spec_from_file_location("fotools_notebooks",
-                                                  ROOT / "tools" / "notebooks.py")
+def _tool(stem: str):
+    """The script ``tools/<stem>.py`` as a module (``fotools_<stem>``), loaded once."""
+    spec = importlib.util.spec_from_file_location(f"fotools_{stem}",
+                                                  ROOT / "tools" / f"{stem}.py")
     mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("fotools_notebooks", mod)
+    sys.modules.setdefault(f"fotools_{stem}", mod)
     spec.loader.exec_module(mod)
     return mod
+
+
+def _converter():
+    """tools/notebooks.py, the notebook converter."""
+    return _tool("notebooks")
 
 
 def executed_notebook(app, docname: str) -> Path:
@@ -349,25 +355,15 @@ def _write_notebooks(app, exception):
     write_kits(build_dir, downloads)
 
 
-@functools.cache
-def _student():
-    spec = importlib.util.spec_from_file_location("fotools_student", ROOT / "tools" / "student.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("fotools_student", mod)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def write_kits(build_dir: Path, downloads: Path) -> list[Path]:
     """The student kit and the lecturer's kit (tools/student.py), made from this build
     into ``<build>/kits/`` and copied into the site's ``_downloads/`` (the {kit} role's
     links): the published site always offers the current kits."""
-    student, conv = _student(), _converter()
+    student = _tool("student")
     kits = Path(build_dir) / "kits"
     shutil.rmtree(kits, ignore_errors=True)
     made = [student.build(kits / "student", build_dir=build_dir)[1],
             student.build_lecturer(kits / "lecturer", build_dir=build_dir)[1]]
-    assert sorted(z.name for z in made) == sorted(conv.KITS.values()), made
     for z in made:
         shutil.copy2(z, downloads / z.name)
     return [downloads / z.name for z in made]

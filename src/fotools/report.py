@@ -345,13 +345,14 @@ def _step_or_none(loop: Loop, K: float, t_final: float) -> StepPeak | None:
     """The supremum at K, or None when the closed loop is unstable."""
     rational = _rational(loop)
     if rational is not None:
-        return _marched_peak(*rational, K, t_final)
+        return _marched_peak(loop, K, t_final)
     if not _stable(loop, K):
         return None
     return _exact_peak(loop, K, t_final)
 
 
-def _marched_peak(system, delay, K, t_final) -> StepPeak | None:
+def _marched_peak(loop: ExactLoop, K, t_final) -> StepPeak | None:
+    system, delay = loop.rational, float(loop.delay)
     dt = t_final / _N_MARCHED
     if delay:
         dt = delay / max(1, math.ceil(delay / dt))
@@ -360,7 +361,7 @@ def _marched_peak(system, delay, K, t_final) -> StepPeak | None:
         return None
     t, y, yl = sweep.t, sweep.y[0], sweep.y_left[0]
     m = sweep.delay_steps
-    yf = _final_value(ExactLoop(rational=system), K)
+    yf = _final_value(loop, K)
     at_delay = (np.arange(t.size) % m == 0) if m else np.zeros(t.size, bool)
     at_delay[0] = False  # at t = 0 the left limit is the rest before the step
     t = np.where(at_delay, np.arange(t.size) // max(m, 1) * delay, t)  # n tau exactly
