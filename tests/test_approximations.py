@@ -140,6 +140,8 @@ def test_bad_input():
         approximate(1.2, method="cfe", band=BAND, order=2)
     with pytest.raises(ValueError, match="band"):
         approximate(0.5, method="cfe", band=(10.0, 1.0), order=2)
+    with pytest.raises(ValueError, match="band must span at most 30 decades, got 40"):
+        approximation_zpk(0.5, method="matsuda", band=(1e-20, 1e20), order=2)
     with pytest.raises(ValueError, match="order"):
         approximate(0.5, method="matsuda", band=BAND, order=13)
     with pytest.raises(ValueError, match="carlson needs"):

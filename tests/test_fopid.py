@@ -13,7 +13,7 @@ import pytest
 
 import fotools as fo
 from fotools import cases
-from fotools.fopid import FopidLoop, fopid_controller, monje_tuning, pid_tuning
+from fotools.fopid import fopid_controller, monje_tuning, pid_tuning
 
 S = ct.tf("s")
 
@@ -51,7 +51,7 @@ def test_fo_pi_with_lambda_one_is_pi(delay):
     t = np.arange(0, 301) * 0.05
     ref = fo.closed_loop_step((0.2 + 0.1 / S) * G, delay=delay, t_final=15.0, dt=0.001).y[::50]
     for lam in (1.0, 1.0 - 1e-7):
-        y = fo.fractional_step(FopidLoop(base, 0.2, 0.1, lam, 0.0, 0.5), t=t).y
+        y = fo.fractional_step(base * fo.FopidFactor(0.2, 0.1, lam, 0.0, 0.5), t=t).y
         assert np.max(np.abs(y - ref)) < 1e-6
 
 
@@ -71,14 +71,14 @@ def test_realised_controller_close_to_exact():
     d = monje_tuning(fo.foptd(), wgc=0.5, pm_deg=60.0, A_db=-5.0, B_db=-10.0)
     C = fopid_controller(d, method="oustaloup", order=4, band=(5e-4, 500.0))
     w = np.geomspace(0.05, 5.0, 21)
-    ratio = np.asarray(C(1j * w)).reshape(-1) / d.loop.controller(1j * w)
+    ratio = np.asarray(C(1j * w)).reshape(-1) / d.controller.at(1j * w)
     assert np.max(np.abs(np.degrees(np.angle(ratio)))) < 1.0  # Oustaloup N = 4 ripple: 0.6 deg
     assert np.max(np.abs(20 * np.log10(np.abs(ratio)))) < 0.1
 
 
 def test_bad_input():
     with pytest.raises(ValueError, match="lam"):
-        FopidLoop(fo.exact_loop(1 / S), 1.0, 1.0, 1.2, 0.0, 0.5)
+        fo.FopidFactor(1.0, 1.0, 1.2, 0.0, 0.5)
     with pytest.raises(ValueError, match="pm_deg"):
         monje_tuning(fo.foptd(), wgc=0.5, pm_deg=190.0)
     with pytest.raises(TypeError, match="plant"):
@@ -123,3 +123,70 @@ def test_monje_conditions_from_the_raw_formula(name):
     # bound, and says so
     assert d.at_bound
     assert (d.lam if name == "foptd" else d.mu) == pytest.approx(0.99, abs=1e-4)
+
+
+def _census(plant_response, wgc, pm_deg, grid, A_db, B_db):
+    """The mesh census of monje_tuning, written out from the plant's formula: for each
+    (lam, mu) the 3x3 solve of conditions 1-3, then |T| and |S| on Monje's bands."""
+    s = 1j * wgc
+    G = plant_response(s)
+    target = np.exp(1j * (np.radians(pm_deg) - np.pi)) / G
+    h = 1e-6  # the plant's phase slope by a central difference in ln w
+    sigma = (np.angle(plant_response(s * np.exp(h))) - np.angle(plant_response(s * np.exp(-h)))) \
+        / (2 * h)
+    w_hi = 1j * np.geomspace(10 * wgc, 1e4 * wgc, 1500)
+    w_lo = 1j * np.geomspace(wgc / 1e4, wgc / 10, 300)
+    counts = [0, 0, 0, 0]
+    for lam in np.linspace(0.02, 0.98, grid):
+        for mu in np.linspace(0.02, 0.98, grid):
+            a, b = s ** -lam, s ** mu
+            M = [[a.imag, b.imag], [(-lam * a / target).imag, (mu * b / target).imag]]
+            ki, kd = np.linalg.solve(M, [target.imag, -sigma])
+            kp = target.real - ki * a.real - kd * b.real
+            if min(kp, ki, kd) < 0:
+                continue
+
+            def L(x, kp=kp, ki=ki, kd=kd, lam=lam, mu=mu):
+                return (kp + ki * x ** -lam + kd * x ** mu) * plant_response(x)
+
+            t4 = np.max(20 * np.log10(np.abs(L(w_hi) / (1 + L(w_hi))))) <= A_db + 0.01
+            t5 = np.max(20 * np.log10(np.abs(1 / (1 + L(w_lo))))) <= B_db + 0.01
+            counts = [counts[0] + 1, counts[1] + t4, counts[2] + t5, counts[3] + (t4 and t5)]
+    return tuple(int(c) for c in counts)
+
+
+@pytest.mark.parametrize("name", ["foptd", "dc"])
+def test_the_mesh_census_counts_the_orders_that_meet_the_conditions(name):
+    if name == "foptd":
+        plant, case = fo.foptd(), cases.foptd_case("exact")
+
+        def G(x):
+            return 5.0 / (1.5 * x + 1.0) * np.exp(-x)
+    else:
+        plant, case = fo.dc_motor(), cases.dc_motor_case("cascade_exact")
+        num, den = (np.asarray(c[0][0], float) for c in (plant.num, plant.den))
+
+        def G(x):
+            return np.polyval(num, x) / np.polyval(den, x)
+    d = monje_tuning(plant, wgc=case.wgc, pm_deg=case.pm_deg, A_db=-5.0, B_db=-10.0, grid=15)
+    assert d.mesh_size == 225 and d.objective == "noise"
+    assert d.mesh_counts == _census(G, case.wgc, case.pm_deg, 15, -5.0, -10.0)
+    assert d.feasible == d.mesh_counts[3]
+
+
+def test_fixed_orders_tune_the_gains_there_and_say_whether_all_five_hold():
+    case = cases.dc_motor_case("cascade_exact")
+    d = monje_tuning(fo.dc_motor(), wgc=case.wgc, pm_deg=case.pm_deg, A_db=-5.0, B_db=-10.0,
+                     orders=(0.7, 0.5))
+    assert (d.lam, d.mu) == (0.7, 0.5) and d.met
+    w = np.array([case.wgc])
+    assert abs(d.loop.magnitude(w)[0] - 1) < 1e-9
+    assert abs(180 + d.loop.phase_deg(w)[0] - case.pm_deg) < 1e-7
+    assert abs(d.loop.log_derivative(w)[0].imag) < 1e-9
+    with pytest.raises(ValueError, match=r"orders: conditions 1-3 at lam=0\.5, mu=0\.5 need "
+                                         r"non-negative gains, got Kp=-10\.1"):
+        monje_tuning(fo.dc_motor(), wgc=case.wgc, pm_deg=case.pm_deg, orders=(0.5, 0.5))
+    with pytest.raises(ValueError, match=r"orders: mu must lie in \[0\.01, 0\.99\], got 1\.2"):
+        monje_tuning(fo.dc_motor(), wgc=case.wgc, pm_deg=case.pm_deg, orders=(0.5, 1.2))
+    with pytest.raises(ValueError, match="objective must be 'noise' or 'margin', got 'T'"):
+        monje_tuning(fo.dc_motor(), wgc=case.wgc, pm_deg=case.pm_deg, objective="T")

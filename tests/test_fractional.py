@@ -98,7 +98,7 @@ def test_loop_algebra():
     s = ct.tf("s")
     L1 = fo.exact_loop(1 / (s + 1), delay=0.5)
     L2 = fo.FractionalFactor(0.3, a=1.0) * L1 * 2.0 * fo.exact_loop(delay=0.25)
-    assert isinstance(L2, fo.ExactLoop)
+    assert isinstance(L2, fo.Loop)
     assert L2.delay == pytest.approx(0.75)
     w = np.array([0.7, 3.0])
     expected = 2 * (1j * w + 1) ** 0.3 / (1j * w + 1) * np.exp(-0.75j * w)

@@ -77,7 +77,9 @@ CALLS = {
     "carlson_first_order": ((0.5,), {}),
     "q_from_alpha": ((0.5,), {}),
     "valid_band": ((0.5,), {}),
-    "ExactLoop": ((_LAG,), {"factors": (), "delay": 0.5}),
+    "Loop": ((_LAG,), {"factors": (), "delay": 0.5}),
+    "OffsetFactor": ((0.5, 1.0), {"K": 1.0, "power": -1}),
+    "ZpkFactor": (([-1.0], [-2.0], 1.0), {}),
     "FractionalFactor": ((0.5,), {"a": 1.0, "K": 1.0}),
     "exact_frd": ((_LAG,), {"omega": [1.0, 2.0], "delay": 0.5}),
     "exact_loop": ((_LAG,), {"delay": 0.5}),
@@ -131,7 +133,7 @@ CALLS = {
     "approximation_zpk": ((0.5,), {"method": "oustaloup", "band": (0.01, 100.0), "order": 2}),
     "approximation_error": ((0.5, fo.approximate(0.5, method="oustaloup", band=(0.01, 100.0),
                                                   order=2)), {"band": (0.1, 10.0), "points": 101}),
-    "FopidLoop": ((fo.exact_loop(_LAG), 1.0, 0.5, 0.5, 0.1, 0.5), {}),
+    "FopidFactor": ((1.0, 0.5, 0.5, 0.1, 0.5), {}),
     "as_loop": ((_LAG,), {}),
     "fopid_loop": ((_LAG, 1.0, 0.5, 0.5, 0.1, 0.5), {}),
     "fopid_controller": ((fo.monje_tuning(_PLANT2, wgc=1.0, pm_deg=60.0, A_db=-5.0, B_db=-10.0,
@@ -140,6 +142,8 @@ CALLS = {
     "monje_tuning": ((_PLANT2,), {"wgc": 1.0, "pm_deg": 60.0, "A_db": -5.0, "B_db": -10.0,
                                   "grid": 11}),
     "fractional_step": ((_FLOOP,), {"K": 1.0, "t": [0.5, 1.0]}),
+    "step": ((_FLOOP,), {"K": 1.0, "t": [0.5, 1.0], "method": "auto"}),
+    "stable": ((_FLOOP,), {"K": 1.0}),
     "loop_at": ((_FLOOP, [1j, 2j]), {}),
     "loop_stable": ((_FLOOP,), {"K": 1.0}),
     "rhp_zero_count": ((_FLOOP,), {"K": 1.0}),
@@ -159,10 +163,10 @@ NOT_ENTRY_POINTS = {
     "CarlsonPolynomials", "Band", "PhasePeak", "ClosedLoopModes", "StepResult", "StepSweep",
     "FlatBand", "OvershootSpread", "Realisation", "StepMetrics", "RouthArray",
     "RouthConditions", "CrossoverEstimate", "MarginalGain", "AlphaSearch", "OustaloupZpk",
-    "DesignResiduals", "FlatPhaseDesign", "OffsetStagesLoop", "ShaperStage", "ShaperTargets",
+    "DesignResiduals", "FlatPhaseDesign", "ShaperStage", "ShaperTargets", "Factor",
     "APPROXIMATION_METHODS", "ApproximationError", "ApproximationZpk", "FopidDesign",
-    "FractionalStep", "Loop", "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness",
-    "LoopReport", "StepPeak",
+    "FractionalStep", "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness",
+    "LoopReport", "StepPeak", "StepResponse", "Stability",
 }
 
 #: Entry points whose documented results include inf or NaN (K_m = inf: stable for every
@@ -495,8 +499,8 @@ NOTHING_TO_CHECK = {
        for n in ("cases", "design", "exercises", "ledger", "widgets")},
     **{n: "a constant (its use is checked through the functions that enforce it)"
        for n in ("CARLSON_MAX_ORDER", "OUSTALOUP_MAX_TF_ORDER", "APPROXIMATION_METHODS")},
-    "Loop": "the loop protocol, a class: every loop class is checked against it, and "
-            "scaled() against the response it scales, in tests/test_loops.py",
+    "Factor": "the base class of the loop's factors, abstract: every factor is checked "
+              "against its closed form, on and off the axis, in tests/test_loops.py",
     **{n: "an exception or warning class" for n in (
         "UnstableLoopWarning", "UndecidableSignError", "DesignWarning")},
     **{n: "a result container (NamedTuple or dataclass) returned, and checked, by a function"
@@ -504,10 +508,10 @@ NOTHING_TO_CHECK = {
                  "StepResult", "StepSweep", "FlatBand", "OvershootSpread", "Realisation",
                  "StepMetrics", "RouthArray", "RouthConditions", "CrossoverEstimate",
                  "MarginalGain", "AlphaSearch", "OustaloupZpk", "DesignResiduals",
-                 "FlatPhaseDesign", "OffsetStagesLoop", "ShaperStage", "ShaperTargets",
+                 "FlatPhaseDesign", "ShaperStage", "ShaperTargets",
                  "ApproximationError", "ApproximationZpk", "FopidDesign", "FractionalStep",
                  "LoopStability", "MatignonResult", "RealisedMetrics", "Robustness",
-                 "LoopReport", "StepPeak")},
+                 "LoopReport", "StepPeak", "StepResponse", "Stability")},
 }
 
 
@@ -785,7 +789,7 @@ def _loop_ref(rational, factor, delay, w):
     return (_tf_at(rational, w) * (1j * w + factor.a) ** factor.q * np.exp(-1j * w * delay))
 
 
-@invariant("ExactLoop", "exact_loop", "exact_frd", "loop_at")
+@invariant("Loop", "exact_loop", "exact_frd", "loop_at")
 def _inv_exact_loop(draw, name):
     # the loop's response is the product of its parts' responses times exp(-j w delay)
     rational, factor, delay = _loop_case(draw)
@@ -796,8 +800,8 @@ def _inv_exact_loop(draw, name):
     elif name == "loop_at":
         got = _run(fo.loop_at, fo.exact_loop(rational, factor, delay=delay), 1j * w)
     else:
-        f = fo.ExactLoop if name == "ExactLoop" else fo.exact_loop
-        loop = (_run(f, rational, factors=(factor,), delay=delay) if name == "ExactLoop"
+        f = fo.Loop if name == "Loop" else fo.exact_loop
+        loop = (_run(f, rational, factors=(factor,), delay=delay) if name == "Loop"
                 else _run(f, rational, factor, delay=delay))
         got = loop.response(w)
     assert np.allclose(np.atleast_1d(got), ref, rtol=1e-9, atol=1e-300)
@@ -915,7 +919,7 @@ def _inv_bode_ideal(draw, name):
     assert pm == pytest.approx(180 - 90 * gamma) == fo.phase_margin_deg(loop, wc)
 
 
-@invariant("ideal_step", "fractional_step", examples=5)
+@invariant("ideal_step", "fractional_step", "step", examples=5)
 def _inv_ideal_step(draw, name):
     # 1 - E_gamma(-(wc t)^gamma) against the Mittag-Leffler series in 60 digits; y(0) = 0
     gamma = draw(st.floats(0.05, 1.95))
@@ -926,6 +930,10 @@ def _inv_ideal_step(draw, name):
         method = draw(st.sampled_from(["series", "talbot"]))
         y = _run(fo.ideal_step, gamma, t, wc=wc, method=method)
         tol = 1e-6
+    elif name == "step":
+        res = _run(fo.step, fo.bode_ideal(gamma, wc), t=t)
+        y, tol = res.outputs, max(1e-5, 10 * float(np.max(res.error)))
+        assert res.method == "talbot" and np.all(np.isfinite(res.error))
     else:
         res = _run(fo.fractional_step, fo.bode_ideal(gamma, wc), t=t)
         y, tol = res.y, max(1e-5, 10 * res.error_max)
@@ -1197,13 +1205,18 @@ _CENTRE_TOL = {"carlson": 0.5, "oustaloup": 1.2, "refined-oustaloup": 16.0, "mat
 @invariant("approximate", "approximation_zpk", "oustaloup", "oustaloup_zpk",
            "approximation_error")
 def _inv_approximations(draw, name):
-    # stable, zeros in the closed left half-plane (documented for all five), phase at the
-    # band centre within the tolerance above of q 90 deg, gain there |j w_c|^q
+    # stable and minimum phase, poles and zeros in the open left half-plane (documented for
+    # all five, with the refined filter's one root at s = 0), at every order (Matsuda's
+    # right-half-plane pairs appeared from order 7), phase at the band centre within the
+    # tolerance above of q 90 deg, gain there |j w_c|^q
     oust = name.startswith("oustaloup")
     method = "oustaloup" if oust else draw(st.sampled_from(fo.APPROXIMATION_METHODS))
     q = float(draw(_QFRAC)) if method == "carlson" else draw(
         st.floats(-0.99, 0.99).filter(lambda x: abs(x) > 0.01))
-    order = draw(st.integers(2, 3) if method == "carlson" else st.integers(3, 4))
+    top = {"carlson": 3, "matsuda": 12, "cfe": 12}.get(method, 30 if oust else 40)
+    if name in ("approximate", "oustaloup", "approximation_error"):
+        top = min(top, 4 if name == "oustaloup" else 8)  # expanded or evaluated systems
+    order = draw(st.integers(2, 3) if method == "carlson" else st.integers(3, max(3, top)))
     wc = draw(_logu(1e-4, 1e4))
     band = (wc / 100, wc * 100)
     if name == "approximation_error":
@@ -1228,14 +1241,20 @@ def _inv_approximations(draw, name):
     else:
         poles, zeros = np.asarray(out.poles), np.asarray(out.zeros)
         s = 1j * wc
-        h = out.gain * np.prod(s - zeros) / np.prod(s - poles)
+        # paired in order of magnitude: 61 roots near 1e6 overflow a product of zeros alone
+        zs, ps = (r[np.argsort(np.abs(r))] for r in (zeros, poles))
+        h = out.gain * np.prod((s - zs) / (s - ps))
     scale = max(1.0, np.max(np.abs(poles)))
     origin = np.abs(poles) == 0
     if method == "refined-oustaloup" and q < 0:  # documented: one pole at the origin
         assert np.sum(origin) == 1, poles
         poles = poles[~origin]
+    if method == "refined-oustaloup" and q > 0:  # documented: one zero at the origin
+        at0 = np.abs(zeros) <= 1e-9 * scale
+        assert np.sum(at0) == 1, zeros
+        zeros = zeros[~at0]
     assert np.all(poles.real < 0), poles
-    assert np.all(zeros.real <= 1e-9 * scale), zeros
+    assert np.all(zeros.real < 0), zeros
     if oust:
         assert len(poles) == len(zeros) == 2 * order + 1
         assert np.all(np.abs(poles.imag) == 0) and np.all(np.abs(zeros.imag) == 0)
@@ -1305,14 +1324,34 @@ def _fopid_ref(Kp, Ki, lam, Kd, mu, w):
     return (Kp + Ki * s ** (-lam) + Kd * s ** mu) * _tf_at(_PLANT2, w)
 
 
-@invariant("FopidLoop", "fopid_loop")
+@invariant("FopidFactor", "fopid_loop")
 def _inv_fopid_loop(draw, name):
     Kp, Ki, Kd = (draw(_logu(1e-3, 1e3)) for _ in range(3))
     lam, mu = draw(st.floats(0.01, 1.99)), draw(st.floats(0.01, 1.99))
     w = np.array(draw(st.lists(_logu(1e-3, 1e3), min_size=1, max_size=3)))
-    loop = (_run(fo.FopidLoop, fo.exact_loop(_PLANT2), Kp, Ki, lam, Kd, mu)
-            if name == "FopidLoop" else _run(fo.fopid_loop, _PLANT2, Kp, Ki, lam, Kd, mu))
+    loop = (fo.exact_loop(_PLANT2) * _run(fo.FopidFactor, Kp, Ki, lam, Kd, mu)
+            if name == "FopidFactor" else _run(fo.fopid_loop, _PLANT2, Kp, Ki, lam, Kd, mu))
     assert np.allclose(loop.response(w), _fopid_ref(Kp, Ki, lam, Kd, mu, w), rtol=1e-9)
+
+
+@invariant("OffsetFactor", "ZpkFactor")
+def _inv_offset_zpk(draw, name):
+    # the factor's value on the axis is its closed form, and its phase the angle up to turns
+    w = np.array(draw(st.lists(_logu(1e-3, 1e3), min_size=1, max_size=3)))
+    s = 1j * w
+    if name == "OffsetFactor":
+        q, a = draw(st.floats(-1.99, 1.99).filter(lambda x: abs(x) > 1e-3)), draw(_logu(1e-3, 1e3))
+        K, p = draw(_logu(1e-3, 1e3)), draw(st.sampled_from([1, -1]))
+        f = _run(fo.OffsetFactor, q, a, K=K, power=p)
+        ref = (K * (s ** q + a)) ** p
+    else:
+        z, pole = -draw(_logu(1e-3, 1e3)), -draw(_logu(1e-3, 1e3))
+        k = draw(st.floats(-1e3, 1e3).filter(lambda x: abs(x) > 1e-3))
+        f = _run(fo.ZpkFactor, [z], [pole], k)
+        ref = k * (s - z) / (s - pole)
+    assert np.allclose(f.at(s), ref, rtol=1e-9)
+    turns = (f.phase_rad(w) - np.angle(ref)) / (2 * np.pi)
+    assert np.allclose(turns, np.round(turns), atol=1e-9)
 
 
 def _meets_crossover(design, wgc, pm):
@@ -1348,7 +1387,7 @@ def _inv_tuning(draw, name):
 
 # ---- time responses and stability of exact fractional loops ----
 
-@invariant("loop_stable", "rhp_zero_count")
+@invariant("loop_stable", "rhp_zero_count", "stable")
 def _inv_loop_stable(draw, name):
     # for a rational loop, against numpy's roots of den + K num
     L = _l3(draw)
@@ -1360,6 +1399,9 @@ def _inv_loop_stable(draw, name):
     if name == "loop_stable":
         r = _run(fo.loop_stable, fo.exact_loop(L), K=K)
         assert r.stable == (n_rhp == 0) and r.rhp_poles == n_rhp and r.open_loop_rhp_poles == 0
+    elif name == "stable":  # the Routh array, and the argument principle with a tiny delay
+        r = _run(fo.stable, L, K=K)
+        assert r == fo.Stability(n_rhp == 0, n_rhp, "routh")
     else:
         assert _run(fo.rhp_zero_count, fo.exact_loop(L), K=K) == n_rhp
 
@@ -1376,8 +1418,9 @@ def _inv_matignon(draw, name):
         reject()
     r = _run(fo.matignon_stable, coeffs, q)
     assert r.stable == bool(np.all(args > q * np.pi / 2))
-    if q == 1.0:
+    if q == 1.0:  # s = lambda: every root is a pole (the real ones were dropped)
         assert r.stable == (_n_rhp(coeffs[::-1]) == 0 and np.all(np.abs(lam.real) > 0))
+        np.testing.assert_allclose(np.sort_complex(r.poles), np.sort_complex(lam), atol=1e-9)
     for p in np.atleast_1d(r.poles):
         val = sum(c * np.exp(k * q * np.log(p)) for k, c in enumerate(coeffs))
         assert abs(val) <= 1e-6 * sum(abs(c) * abs(p) ** (k * q) for k, c in enumerate(coeffs))
@@ -1398,7 +1441,15 @@ def _inv_realise(draw, name):
         r = _run(fo.realise, loop, n, band=(wc / 10, wc * 10))
         sys = r.system
         err = r.max_phase_error_deg
-        assert err >= 0 and r.max_gain_error_db >= 0
+        # the two errors are finite, and they are the largest |phase| and |20 log10| of the
+        # ratio realised / exact on realise's 400-point grid, the exact loop 1/(s + 1) s^q
+        # written out here on the principal branch
+        assert math.isfinite(err) and math.isfinite(r.max_gain_error_db)
+        w = np.logspace(math.log10(wc / 10), math.log10(wc * 10), 400)
+        ratio = _at(sys, w) / ((1j * w) ** q / (1j * w + 1.0))
+        assert err == pytest.approx(float(np.max(np.abs(_deg(ratio)))), abs=1e-6)
+        assert r.max_gain_error_db == pytest.approx(
+            float(np.max(np.abs(20 * np.log10(np.abs(ratio))))), abs=1e-6)
     else:
         method = draw(st.sampled_from(["oustaloup", "cfe", "matsuda"]))
         rl = _run(fo.realise_loop, loop, method=method, order=3, wgc=wc)
@@ -1431,7 +1482,27 @@ def _inv_loop_metrics(draw, name):
     assert abs(gain * _FLOOP.response(np.array([r.wgc]))[0]) == pytest.approx(1.0, rel=1e-6)
     assert r.slope_deg_per_decade == pytest.approx(
         fo.phase_slope_deg_per_decade(_FLOOP, [r.wgc])[0], rel=1e-6)
-    assert r.spread_paper_pct >= 0 and r.spread_wide_pct >= 0
+    # each spread is max - min of the overshoots over its gain range (0.8x-1.2x, 0.5x-2x),
+    # read as loop_metrics reads them: finite, and at least the difference between the
+    # overshoots at the two ends of the range
+    assert math.isfinite(r.spread_paper_pct) and math.isfinite(r.spread_wide_pct)
+    from fotools.isodamping import simulation_horizon
+
+    t_final = simulation_horizon(r.wgc)
+
+    def overshoot(k):
+        T = min(t_final, 20.0 / r.wgc)
+        while True:
+            t = np.linspace(0.0, T, 200)
+            m = fo.step_metrics(t, fo.fractional_step(_FLOOP, K=k, t=t).y, 1.0)
+            if m.peak_time < 0.75 * T or T >= t_final:
+                return m.overshoot_pct
+            T = t_final
+
+    ends = {"paper": (0.8, 1.2), "wide": (0.5, 2.0)}
+    for which, spread in (("paper", r.spread_paper_pct), ("wide", r.spread_wide_pct)):
+        lo, hi = ends[which]
+        assert spread >= abs(overshoot(hi * gain) - overshoot(lo * gain)) - 1e-9, which
 
 
 @invariant("verdict_robustness", "robustness_note", examples=1)
@@ -1440,7 +1511,10 @@ def _inv_robustness(draw, name):
     fo.verdict_robustness("eq24")  # about 6 s once, then cached: outside the hang detector
     r = _run(fo.verdict_robustness, "eq24")
     assert len(r.realisations) == 10
-    assert all(m.phase_error_deg >= 0 and m.gain_error_db >= 0 for m in r.realisations)
+    assert all(math.isfinite(m.phase_error_deg) and math.isfinite(m.gain_error_db)
+               for m in r.realisations)
+    # the exact loop is its own reference: zero error (loop_metrics' documented value)
+    assert (r.exact.phase_error_deg, r.exact.gain_error_db) == (0.0, 0.0)
     assert r.flat_robust in (True, False) and r.iso_robust in (True, False)
     note = _run(fo.robustness_note, "eq24")
     assert ("robust" in note) and (("depends" in note) != (r.flat_robust and r.iso_robust))

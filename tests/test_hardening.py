@@ -247,3 +247,269 @@ def test_huge_integer_answer_gets_a_message_not_overflow(label):
 
     result = exercises.check(label, 10**400)
     assert not result.passed and "too large for floating point" in result.message
+
+
+# == second round (issue 29): results that were finite and wrong, flags, shapes ==============
+
+
+def _matsuda_by_linear_solve(q, lo, hi, N, dps=80):
+    """Matsuda's interpolant, independently: the (N, N) rational function through s^q at the
+    2N + 1 geometric points, from the linear conditions P(x_i) = x_i^q Q(x_i) (Q monic),
+    solved in ``dps``-digit arithmetic. Returns the numerator and denominator roots."""
+    import mpmath
+
+    with mpmath.workdps(dps):
+        wc = mpmath.sqrt(mpmath.mpf(lo) * hi)
+        x = [mpmath.mpf(v) for v in np.geomspace(lo, hi, 2 * N + 1)]
+        rows, rhs = [], []
+        for xi in x:  # unknowns p_0..p_N, q_0..q_{N-1} (ascending, in s/wc); q_N = 1
+            u, f = xi / wc, (xi / wc) ** mpmath.mpf(q)
+            rows.append([u**k for k in range(N + 1)] + [-f * u**k for k in range(N)])
+            rhs.append(f * u**N)
+        c = mpmath.lu_solve(mpmath.matrix(rows), mpmath.matrix(rhs))
+        num = [c[k] for k in range(N, -1, -1)]
+        den = [mpmath.mpf(1)] + [c[N + 1 + k] for k in range(N - 1, -1, -1)]
+        z = [complex(r) * float(wc) for r in mpmath.polyroots(num, maxsteps=400, extraprec=400)]
+        p = [complex(r) * float(wc) for r in mpmath.polyroots(den, maxsteps=400, extraprec=400)]
+    return np.sort_complex(np.array(z)), np.sort_complex(np.array(p))
+
+
+@pytest.mark.parametrize(("q", "band", "order"), [
+    (0.5, (0.1, 1.0), 12),       # the reproducer: three right-half-plane pairs, Re = +0.40
+    (0.9, (1.0, 10**0.5), 12),   # half a decade
+    (-0.66, (1e-2, 1e0), 9),
+])
+def test_matsuda_high_order_on_a_narrow_band_is_stable_and_is_the_interpolant(q, band, order):
+    h = fo.approximation_zpk(q, method="matsuda", band=band, order=order)
+    assert np.all(h.poles.real < 0) and np.all(h.zeros.real < 0)
+    # the same roots as an independent 80-digit linear solve of the interpolation conditions
+    z, p = _matsuda_by_linear_solve(q, *band, order)
+    np.testing.assert_allclose(np.sort_complex(h.zeros), z, rtol=1e-9)
+    np.testing.assert_allclose(np.sort_complex(h.poles), p, rtol=1e-9)
+
+
+def test_matsuda_on_a_vanishing_band_is_the_pade_approximant():
+    # 2N + 1 points coalescing at 1 rad/s: the interpolant tends to the Pade [N/N] of s^q at
+    # s = 1, which is the CFE approximant (an independent construction, mpmath.pade)
+    w = np.geomspace(0.1, 10.0, 9)
+    m = fo.approximation_zpk(0.5, method="matsuda", band=(1.0, 1.0 + 1e-9), order=6)
+    c = fo.approximation_zpk(0.5, method="cfe", band=(1.0, 1.0 + 1e-9), order=6)
+    assert np.all(m.poles.real < 0) and np.all(m.zeros.real < 0)
+    np.testing.assert_allclose(m.response(w), c.response(w), rtol=1e-6)
+
+
+@pytest.mark.parametrize("sys", [
+    ct.tf([1.0, 1.0], [1.0, 2.0], 0.1),
+    ct.ss(ct.tf([1.0, 1.0], [1.0, 2.0], 0.1)),
+], ids=["tf", "ss"])
+def test_approximation_error_refuses_a_discrete_time_system(sys):
+    # it evaluated H(z = j omega)
+    with pytest.raises(ValueError, match="approximation must be a continuous-time system.*dt=0.1"):
+        fo.approximation_error(0.5, sys, band=(0.1, 1.0))
+
+
+def test_approximation_error_refuses_a_mimo_system():
+    sys = ct.ss(-np.eye(2), np.eye(2), np.eye(2), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="approximation must be SISO, got 2 output"):
+        fo.approximation_error(0.5, sys, band=(0.1, 1.0))
+
+
+def test_approximation_error_of_61_roots_near_1e6_rad_s_is_finite():
+    # the response was a product of the 61 zeros over a product of the 61 poles: inf/inf = NaN.
+    # Reference: the phase as a sum of the factors' angles; one decade inside the band edge
+    # Oustaloup's edge error is |q| arctan(1/10) rad (the _oustaloup module docstring)
+    h = fo.approximation_zpk(0.5, method="oustaloup", band=(1e3, 1e9), order=30)
+    e = fo.approximation_error(0.5, h, band=(1e4, 1e8), points=401)
+    w = np.geomspace(1e4, 1e8, 401)
+    phase = (np.sum(np.angle(1j * w[:, None] - h.zeros), axis=1)
+             - np.sum(np.angle(1j * w[:, None] - h.poles), axis=1))
+    assert e.phase_deg == pytest.approx(np.degrees(np.max(np.abs(phase - np.pi / 4))), abs=1e-9)
+    assert e.phase_deg == pytest.approx(0.5 * math.degrees(math.atan(0.1)), abs=0.05)
+
+
+def test_band_far_below_1_rad_s_keeps_its_centre():
+    # sqrt(w_low w_high) underflowed to 0 below 1e-154: CFE returned zeros, poles and gain 0
+    wc = 1e-295
+    h = fo.approximation_zpk(0.5, method="cfe", band=(wc / 1e5, wc * 1e5), order=4)
+    at_wc = h.gain * np.prod((wc - h.zeros) / (wc - h.poles))
+    assert at_wc == pytest.approx(wc**0.5, rel=1e-12)  # Pade at the real point s = wc: exact
+    # and the same filter as on (1e-5, 1e5), rescaled: H(wc s) = wc^q H_1(s)
+    h1 = fo.approximation_zpk(0.5, method="cfe", band=(1e-5, 1e5), order=4)
+    w = np.geomspace(1e-3, 1e3, 7)
+    np.testing.assert_allclose(h.response(wc * w), wc**0.5 * h1.response(w), rtol=1e-12)
+
+
+def test_carlson_refusals_name_order_and_band():
+    # they named carlson_zpk's own parameters (n, about), which the caller never wrote
+    with pytest.raises(ValueError, match=r"order = 3 .* degree 133, .* largest order for "
+                                         r"q = 3/10 is 2"):
+        fo.approximation_zpk(0.3, method="carlson", band=(0.1, 10.0), order=3)
+    with pytest.raises(ValueError, match=r"band must have its centre .* got 1e-125 rad/s"):
+        fo.approximation_zpk(0.5, method="carlson", band=(1e-130, 1e-120), order=1)
+
+
+def test_approximate_refuses_a_system_python_control_cannot_evaluate():
+    # the refined filter at q = 0.9 on 16 decades, as a state-space cascade, was 130 % off
+    # its own factored form on the band; 8 decades are fine (1e-3 is the documented bound)
+    with pytest.raises(ValueError, match=r"band = .*departs from its factored form"):
+        fo.approximate(0.9, method="refined-oustaloup", band=(1e-8, 1e8), order=13)
+    sys = fo.approximate(0.9, method="refined-oustaloup", band=(1e-4, 1e4), order=13)
+    h = fo.approximation_zpk(0.9, method="refined-oustaloup", band=(1e-4, 1e4), order=13)
+    w = np.geomspace(1e-4, 1e4, 17)
+    np.testing.assert_allclose(np.asarray(sys(1j * w)).ravel(), h.response(w), rtol=1e-6)
+
+
+@pytest.mark.parametrize(("coeffs", "roots"), [
+    ([2.0, 3.0, 1.0], [-2.0, -1.0]),               # the reproducer: (s + 1)(s + 2)
+    ([6.0, 11.0, 6.0, 1.0], [-3.0, -2.0, -1.0]),
+    ([5.0, 2.0, 1.0], [-1 - 2j, -1 + 2j]),         # a complex pair, for comparison
+    ([-2.0, 1.0, 1.0], [-2.0, 1.0]),               # one unstable real pole
+])
+def test_matignon_at_q_1_keeps_real_poles(coeffs, roots):
+    # at q = 1 every real pole was dropped (|arg lambda| = pi is not < q pi); s = lambda there
+    r = fo.matignon_stable(coeffs, 1.0)
+    np.testing.assert_allclose(np.sort_complex(r.poles), np.sort_complex(roots), atol=1e-12)
+    # the verdict is Hurwitz's, from Routh's count of the same polynomial
+    assert r.stable == (fo.routh_array(coeffs[::-1]).sign_changes() == 0)
+
+
+# loops for the argument principle against Routh: (numerator, denominator, K), biproper and
+# strictly proper, stable and unstable open loops
+_ROUTH_LOOPS = [
+    ([1, 2], [1, 1], 1.0),             # the reproducer: "could not close the contour"
+    ([1, -2], [1, 1], 1.0),            # 1 + L = (2s - 1)/(s + 1): one zero at 0.5
+    ([2, 1], [1, 3, 2], 5.0),
+    ([1, 0, 4], [1, 2, 3], 0.5),       # biproper, zeros on the axis
+    ([-1, 3], [1, 1], 0.8),            # biproper, K L(inf) = -0.8
+    ([-1, 3], [1, 1], 1.5),            # K L(inf) = -1.5: 1 + K L(inf) < 0
+    ([1, -1, 2], [1, -1, 3], 2.0),     # biproper, unstable open loop
+    ([1], [1, 3, 3, 1], 7.0),          # strictly proper: stable below K = 8
+    ([1], [1, 3, 3, 1], 9.0),
+    ([1], [1, -0.8], 0.5),             # its |KL| on the axis peaks at 0.62: the RHP pole
+    ([1], [1, -0.8], 2.0),             # stabilised by feedback
+    ([1, 1], [1, -1, -2, 0.5], 3.0),
+    ([1, 2, 1], [1, -1, 2, 3, 1], 1.0),
+]
+
+
+@pytest.mark.parametrize(("num", "den", "K"), _ROUTH_LOOPS)
+def test_loop_stable_agrees_with_routh_on_rational_loops(num, den, K):
+    L = ct.tf(num, den)
+    closed = np.polyadd(den, K * np.asarray(num, dtype=float))  # den + K num
+    want = fo.routh_array(closed.tolist()).sign_changes()
+    assert want == int(np.sum(np.roots(closed).real > 0))  # Routh, checked by the roots
+    r = fo.loop_stable(L, K=K)
+    assert r.rhp_poles == want and r.stable == (want == 0)
+    assert r.open_loop_rhp_poles == int(np.sum(np.roots(den).real > 0))
+
+
+def test_loop_stable_refuses_an_improper_closed_loop():
+    # 1 + K L(inf) = 0: den + K num drops a degree, a closed-loop pole at infinity
+    with pytest.raises(ValueError, match=r"1 \+ K L\(inf\) = 0"):
+        fo.loop_stable(ct.tf([-1, -2], [1, 1]))
+
+
+@pytest.mark.parametrize(("call", "name"), [
+    (lambda: fo.pid_tuning(fo.foptd(), wgc=0.5, pm_deg=60.0, flat="False"), "flat"),
+    (lambda: fo.shaped_loop(P3, ct.tf(1, 1), 0.5, include_inverse_alpha=None),
+     "include_inverse_alpha"),
+    (lambda: fo.alpha_search(P3, ct.tf(1, 1), [0.5], include_inverse_alpha=None),
+     "include_inverse_alpha"),
+    (lambda: fo.characteristic_polynomial(P3, ct.tf(1, 1), include_inverse_alpha=1),
+     "include_inverse_alpha"),
+    (lambda: fo.flat_phase(fo.dc_motor(), fo.cases.dc_motor_controller(), wgc=0.265,
+                           pm_deg=60.0, spread="no"), "spread"),
+    (lambda: fo.ledger.ledger(approximations=0), "approximations"),
+    (lambda: fo.closed_loop_step(P3, t_final=1.0, warn="yes"), "warn"),
+])
+def test_flags_refuse_anything_but_a_bool(call, name):
+    # "False" and None were read by truthiness: flat="False" gave the flat design
+    with pytest.raises(TypeError, match=rf"^{name} must be True or False, got "):
+        call()
+
+
+def test_include_inverse_alpha_numpy_bool_is_a_bool():
+    # None silently meant False (K_m 12.6 instead of 6.3); a numpy bool is a bool. The 1/alpha
+    # factor only rescales the gain: K_m with it is alpha times K_m without (eq. 16)
+    G, C, a = 1 / ((s + 1) * (s + 2)), 1 / s, 0.5
+    with_it = fo.alpha_search(G, C, [a], include_inverse_alpha=np.True_).K_m[0]
+    without = fo.alpha_search(G, C, [a], include_inverse_alpha=np.False_).K_m[0]
+    assert with_it == fo.alpha_search(G, C, [a]).K_m[0]
+    assert with_it == pytest.approx(a * without, rel=1e-9)
+    assert with_it == pytest.approx(6.3029, abs=1e-4)
+
+
+@pytest.mark.parametrize(("call", "exc", "match"), [
+    # a 2-D array was flattened into one polynomial
+    (lambda: fo.routh_array(np.array([[1.0, 2.0], [3.0, 4.0]])), ValueError,
+     r"coeffs must be a 1-D .* shape \(2, 2\)"),
+    (lambda: fo.routh_array([[1.0, 2.0], [3.0, 4.0]]), ValueError, "coeffs must be a 1-D"),
+    (lambda: fo.routh_array(np.array(3.0)), ValueError, r"coeffs must be a 1-D .* shape \(\)"),
+    # s = nan was accepted as the variable
+    (lambda: fo.routh_array([1, 2, 3], s=math.nan), TypeError, "s must be a sympy.Symbol"),
+    (lambda: fo.routh_conditions([1, 2, 3], __import__("sympy").Symbol("K"), s=math.nan),
+     TypeError, "s must be a sympy.Symbol"),
+])
+def test_routh_refuses_a_2d_array_and_a_nan_variable(call, exc, match):
+    with pytest.raises(exc, match=match):
+        call()
+
+
+@pytest.mark.parametrize("C", [ct.tf([2.0, 1.0], [1.0, 0.0]),
+                               ct.ss(ct.tf([2.0, 1.0], [1.0, 0.0])), 2.5, np.float64(2.5)],
+                         ids=["tf", "ss", "float", "numpy"])
+def test_dead_time_plant_times_a_controller_is_a_dead_time_plant(C):
+    # C * foptd() said "can't multiply sequence by non-int"; the product is C K e^{-Ls}/(Ts + 1)
+    P = fo.foptd()
+    w = np.geomspace(0.01, 10.0, 13)
+    Cjw = np.asarray(C(1j * w)).ravel() if not np.isscalar(C) else C
+    exact = Cjw * 5.0 * np.exp(-1j * w) / (1.5j * w + 1.0)   # eq. 22 times C, by hand
+    for L in (C * P, P * C):
+        assert isinstance(L, fo.DeadTimePlant) and L.delay == 1.0
+        got = np.asarray(L.rational(1j * w)).ravel() * np.exp(-1j * w * L.delay)
+        np.testing.assert_allclose(got, exact, rtol=1e-12)
+
+
+@pytest.mark.parametrize(("other", "exc", "match"), [
+    ("2", TypeError, "'str' and 'DeadTimePlant'"),
+    (1j, TypeError, "'complex' and 'DeadTimePlant'"),
+    (True, TypeError, "'bool' and 'DeadTimePlant'"),
+    (fo.foptd(), TypeError, "'DeadTimePlant' and 'DeadTimePlant'.*P1.delay \\+ P2.delay"),
+    (ct.tf([1.0], [1.0, 1.0], 0.1), ValueError, "continuous-time"),
+    (ct.ss(-np.eye(2), np.eye(2), np.eye(2), np.zeros((2, 2))), ValueError, "SISO"),
+])
+def test_dead_time_plant_times_anything_else_names_both_types(other, exc, match):
+    with pytest.raises(exc, match=match):
+        other * fo.foptd()
+
+
+def test_a_plant_with_dead_time_is_accepted_by_every_function_that_takes_a_loop():
+    # each against the same call given the rational part and the delay separately
+    P = fo.foptd()
+    G, T = P.rational, P.delay
+    C = fo.pid(0.364, 0.22, 0.149)
+    a = fo.closed_loop_step(C * P, t_final=10.0, dt=0.01).y
+    b = fo.closed_loop_step(C * G, delay=T, t_final=10.0, dt=0.01).y
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    assert fo.exact_loop(P).delay == T and fo.as_loop(P).delay == T
+    t = [0.5, 2.0, 4.0]
+    np.testing.assert_allclose(fo.fractional_step(P, t=t, K=0.2).y,
+                               fo.fractional_step(fo.exact_loop(G, delay=T), t=t, K=0.2).y)
+    assert fo.loop_stable(P, K=0.2) == fo.loop_stable(fo.exact_loop(G, delay=T), K=0.2)
+    assert fo.marginal_gain(P) == fo.marginal_gain(G, delay=T)
+    assert fo.stable(P, K=0.2).stable and not fo.stable(P, K=2.0).stable
+    np.testing.assert_allclose(fo.step(P, K=0.2, t=t).outputs,
+                               fo.fractional_step(P, t=t, K=0.2).y, atol=1e-6)
+    assert fo.measure(C * P).pm_deg == pytest.approx(fo.measure(
+        fo.exact_loop(C * G, delay=T)).pm_deg, abs=1e-12)
+    with pytest.raises(ValueError, match=r"L already carries its delay \(1 s\); got delay=1"):
+        fo.marginal_gain(P, delay=1.0)
+
+
+def test_a_delay_far_below_the_horizon_is_refused_by_name_not_run_out_of_memory():
+    loop = fo.exact_loop(ct.tf([1.0], [1.0, 1.0, 0.0]), delay=1e-12)
+    with pytest.raises(ValueError, match=r"loop\.delay must be at least t_final/10000 = 0\.003 "
+                                         r"s .* got 1e-12 s"):
+        fo.step_peak(loop, t_final=30.0)
+    with pytest.raises(ValueError, match=r"loop\.delay must be at least"):
+        fo.measure(loop * fo.FractionalFactor(0.1), t_final=30.0)

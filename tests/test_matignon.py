@@ -31,7 +31,7 @@ def test_one_over_s_alpha_plus_one(alpha):
         expected_sheet = alpha > 1  # exp(j pi/alpha) is on the principal sheet iff alpha > 1
         assert (poles.size == 2) == expected_sheet
     # the argument principle on the exact loop s^-alpha agrees, on both sides of alpha = 2
-    loop = fo.ExactLoop(factors=(fo.FractionalFactor(-alpha),))
+    loop = fo.Loop(factors=(fo.FractionalFactor(-alpha),))
     assert loop_stable(loop).stable is (alpha < 2)
     assert loop_stable(loop).rhp_poles == (0 if alpha < 2 else 2)
 
@@ -76,27 +76,27 @@ def test_commensurate_agrees_with_argument_principle(seed):
     r = matignon_stable([d, c, b, 1.0], q)
     if abs(r.margin_deg) < 1.0:
         pytest.skip("too close to the boundary for a numerical winding count")
-    # 1 + L as a sum is not a product of factors: count zeros of P directly on the contour
-    loop_terms = [fo.ExactLoop(factors=(fo.FractionalFactor(-k * q, K=v),))
-                  for k, v in ((1, b), (2, c), (3, d))]
+    # 1 + L as a sum is not a product of the package's factors: a factor written here
+    terms = ((1, b), (2, c), (3, d))
 
-    from fotools._laplace import LaplaceParts
     from fotools.timeresponse import rhp_zero_count
 
-    class _Sum(LaplaceParts):  # the sum b s^-q + c s^-2q + d s^-3q on the principal branch
-        def __init__(self):
-            super().__init__(ct.tf([1], [1]))
+    class _Sum(fo.Factor):  # the sum b s^-q + c s^-2q + d s^-3q on the principal branch
+        relative_degree, leading_gain = q, b
 
-        def relative_degree(self):
-            return q
+        def at(self, s):
+            s = np.asarray(s, dtype=complex)
+            return sum(v * np.exp(-k * q * np.log(s)) for k, v in terms)
 
-        def poles(self):
-            return []
+        def dlog(self, s):
+            s = np.asarray(s, dtype=complex)
+            return sum(-k * q * v * np.exp(-k * q * np.log(s)) for k, v in terms) / self.at(s)
 
-        def __call__(self, s, *, with_delay):
-            return sum(fo.loop_at(t, s) for t in loop_terms)
+        def phase_rad(self, w):
+            return np.angle(self.at(1j * np.asarray(w)))
 
-    assert rhp_zero_count(_Sum()) == (0 if r.stable else int(np.sum(np.real(r.poles) > 0)))
+    expected = 0 if r.stable else int(np.sum(np.real(r.poles) > 0))
+    assert rhp_zero_count(fo.Loop(factors=(_Sum(),))) == expected
 
 
 def test_cross_check_with_fractional_step():
@@ -105,7 +105,7 @@ def test_cross_check_with_fractional_step():
     for alpha, stable in ((1.8, True), (2.15, False)):
         # 1 + s^alpha = 1 + lambda^2 with lambda = s^(alpha/2): commensurate of order alpha/2
         assert matignon_stable([1, 0, 1], alpha / 2).stable is stable
-        loop = fo.ExactLoop(factors=(fo.FractionalFactor(-alpha),))
+        loop = fo.Loop(factors=(fo.FractionalFactor(-alpha),))
         y = fractional_step(loop, t=t).y
         if stable:
             assert abs(y[-1] - 1.0) < 0.05 and np.max(np.abs(y[-30:] - 1)) < 0.05
@@ -119,4 +119,4 @@ def test_case_study_loops_stable():
     ex = cases.foptd_loop("exact")
     assert loop_stable(ex).stable
     # e^{-s}/s loses stability at K = pi/2
-    assert not loop_stable(fo.ExactLoop(1 / S, delay=1.0), K=1.6).stable
+    assert not loop_stable(fo.Loop(1 / S, delay=1.0), K=1.6).stable

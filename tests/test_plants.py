@@ -44,7 +44,7 @@ def test_foptd_eq22_exact_delay():
     w = np.logspace(-2, 1, 30)
     ref = 5 * np.exp(-1j * w) / (1.5j * w + 1)  # eq. 22
     np.testing.assert_allclose(P.loop.response(w), ref, rtol=1e-12)
-    assert isinstance(P.loop, fo.ExactLoop) and P.loop.delay == 1.0
+    assert isinstance(P.loop, fo.Loop) and P.loop.delay == 1.0
 
 
 def test_foptd_rejects_bad_input():

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import fotools as fo
 from fotools.realisation import (
-    _factor_zpk,  # zeros/poles of one realised factor
+    _carlson_zpk,  # zeros/poles of Carlson's approximant of s^q
     realise,
 )
 
@@ -47,8 +47,8 @@ def test_realisation_is_stable_and_minimum_phase(q, a, n):
     q = float(q)
     r = realise(fo.exact_loop(fo.FractionalFactor(q, a=a)), n, band=(0.1, 10.0))
     assert np.all(np.linalg.eigvals(r.system.A).real < 0)
-    zeros, poles, _ = _factor_zpk(fo.FractionalFactor(q, a=a), n, 1.0)
-    assert np.all(zeros.real < 0) and np.all(poles.real < 0)
+    f = fo.FractionalFactor(q, a=a).approximated(lambda x, c: _carlson_zpk(x, n, c), centre=1.0)
+    assert np.all(f.zeros.real < 0) and np.all(f.poles_.real < 0)
 
 
 @pytest.mark.parametrize("q,n,about", [(0.5, 3, 1.0), (-1 / 3, 2, 4.0), (0.6, 2, 0.2),

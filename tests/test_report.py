@@ -170,7 +170,7 @@ def test_fopid_peak_is_a_cusp_at_twice_the_delay():
     value at 2L, above every neighbour."""
     case = cases.foptd_case("exact")
     m = fo.monje_tuning(fo.foptd(), wgc=case.wgc, pm_deg=case.pm_deg, A_db=-5.0, B_db=-10.0)
-    Kp, Ki, lam, Kd, mu = m.loop.fractional_pid
+    Kp, Ki, lam, Kd, mu = m.controller.fractional_pid
 
     def L0(s):
         return (Kp + Ki * s ** (-lam) + Kd * s**mu) * 5 / (1.5 * s + 1)
@@ -227,3 +227,20 @@ def test_bad_input_is_refused_by_name(kwargs, words):
 def test_not_a_loop_is_refused_by_name():
     with pytest.raises(TypeError, match="loop must be"):
         measure("1/s")
+
+
+def test_a_report_shows_itself_as_a_table_of_its_own_numbers():
+    # zeta = 0.5: crossover 0.786 rad/s, margin 51.8 deg, overshoot 16.3 % (closed forms)
+    r = fo.measure(ct.tf([1], [1, 1, 0]), gains=[0.5, 1.0, 2.0])
+    md = r._repr_markdown_()
+    lines = md.splitlines()
+    assert lines[:2] == ["| quantity | value |", "| --- | --- |"]
+    table = dict(line.strip("| ").split(" | ") for line in lines[2:])
+    wgc = math.sqrt((math.sqrt(5) - 1) / 2)
+    assert float(table["gain crossover (rad/s)"]) == pytest.approx(wgc, rel=1e-3)
+    assert float(table["phase margin (deg)"]) == pytest.approx(
+        180 - 90 - math.degrees(math.atan(wgc)), abs=0.01)
+    assert table["step overshoot (%)"].startswith(f"{100 * math.exp(-math.pi / math.sqrt(3)):.2f}")
+    assert float(table["overshoot spread over 0.5x-2x (points)"]) == pytest.approx(
+        r.spread_pct, abs=0.005)
+    assert table["closed loop"] == "stable" and "marginal gain" in table

@@ -30,7 +30,7 @@ def test_realise_loop_close_to_exact(name, method, order, tol_deg):
     ratio = real.response(w) / loop.response(w)
     assert np.max(np.abs(np.degrees(np.angle(ratio)))) < tol_deg
     assert real.delay == loop.delay
-    assert np.all(np.real(real.poles) < 0)  # realised shapers are stable
+    assert np.all(np.real([p for f in real.factors for p in f.poles()]) < 0)  # stable shapers
 
 
 def test_eq24_exact_against_case_model():

@@ -54,15 +54,20 @@ def test_q_one_reproduces_the_rational_loop(delay):
 
 
 def _mp_Y(loop, K):
-    parts = fo.as_loop(loop).laplace_parts()
+    parts = fo.as_loop(loop)
+
+    def factor(f, s):  # each factor's closed form, written out in mpmath
+        if isinstance(f, fo.FractionalFactor):
+            return f.K * (s + f.a) ** f.q
+        if isinstance(f, fo.OffsetFactor):
+            return (f.K * (s**f.q + f.a)) ** f.power
+        raise TypeError(type(f).__name__)
 
     def F(s):
         H = mpmath.polyval([mpmath.mpf(c) for c in parts.num], s) / mpmath.polyval(
             [mpmath.mpf(c) for c in parts.den], s)
         for f in parts.factors:
-            H *= f.K * (s + f.a) ** f.q
-        for q, a, k in parts.offsets:
-            H /= k * (s**q + a)
+            H *= factor(f, s)
         H *= mpmath.exp(-s * parts.delay)
         G = K * H
         return G / (s * (1 + G))
@@ -99,8 +104,7 @@ def test_offset_stages_loop_against_mpmath_invertlaplace():
     # the designer's offset form on the FOPTD + PID loop: (s^-0.4 + 0.5)/(s^0.66 + 1); the
     # reference is written out here in mpmath from the loop's formula, not from its parts
     base = cases.foptd_loop("pid")
-    loop = fo.OffsetStagesLoop(base, (fo.ShaperStage(0.66, 1.0), fo.ShaperStage(-0.4, 0.5)),
-                               powers=(-1, 1))
+    loop = base.times(fo.OffsetFactor(0.66, 1.0, power=-1), fo.OffsetFactor(-0.4, 0.5))
     num, den = (np.atleast_1d(np.asarray(c[0][0], dtype=float))
                 for c in (base.rational.num, base.rational.den))
 
@@ -121,21 +125,22 @@ def test_offset_stages_loop_against_mpmath_invertlaplace():
 
 def test_offset_stages_that_cancel_give_the_base_loop():
     base = cases.foptd_loop("pid")
-    st = fo.ShaperStage(0.66, 1.0)
     t = np.linspace(0.0, 30.0, 61)
-    a = fractional_step(fo.OffsetStagesLoop(base, (st, st), powers=(1, -1)), t=t)
+    a = fractional_step(base.times(fo.OffsetFactor(0.66, 1.0), fo.OffsetFactor(0.66, 1.0,
+                                                                               power=-1)), t=t)
     b = fractional_step(base, t=t)
     assert np.all(np.abs(a.y - b.y) <= a.error + b.error + 1e-12)
-    inverse = fo.OffsetStagesLoop(base, (st,), powers=(-1,))  # is eq. 24's OffsetShapedLoop
+    inverse = base * fo.OffsetFactor(0.66, 1.0, power=-1)  # eq. 24's loop
     assert np.array_equal(fractional_step(inverse, t=t).y,
-                          fractional_step(fo.loops.OffsetShapedLoop(base, 0.66, 1.0), t=t).y)
+                          fractional_step(cases.foptd_loop("exact"), t=t).y)
     assert fo.loop_stable(inverse).stable and not fo.loop_stable(inverse, K=5.0).stable
 
 
-@pytest.mark.parametrize("q, a", [(1.2, 1.0), (0.5, -1.0)])
-def test_offset_stage_that_can_vanish_on_the_principal_sheet_is_refused(q, a):
-    loop = fo.OffsetStagesLoop(cases.foptd_loop("pid"), (fo.ShaperStage(q, a),), powers=(-1,))
-    with pytest.raises(ValueError, match=r"^stages\[0\] must have q in \(-1, 1\)"):
+@pytest.mark.parametrize("q", [1.2, -1.5])
+def test_offset_stage_that_can_vanish_on_the_principal_sheet_is_refused(q):
+    loop = cases.foptd_loop("pid") * fo.OffsetFactor(q, 1.0, power=-1)
+    with pytest.raises(ValueError, match=r"^loop\.factors\[0\] \(OffsetFactor\): q must lie "
+                                         r"in \(-1, 1\)"):
         fractional_step(loop, t=[1.0])
 
 
@@ -177,7 +182,7 @@ def test_product_integration_is_second_order():
 def test_unstable_loop_grows_and_both_methods_agree():
     # 1/(1 + s^2.2) has poles at s = exp(+-j pi/2.2), Re > 0 (Matignon: unstable for alpha > 2).
     # Talbot's contour misses them; they are located, their residues added analytically.
-    loop = fo.ExactLoop(factors=(fo.FractionalFactor(-2.2),))
+    loop = fo.Loop(factors=(fo.FractionalFactor(-2.2),))
     assert rhp_zero_count(loop) == 2
     t = np.linspace(0, 40, 201)
     a = fractional_step(loop, t=t, method="talbot")
@@ -199,7 +204,7 @@ def test_lightly_damped_poles_located_and_removed():
 
 def test_rhp_zero_count_delay_integrator():
     # e^{-s}/s: stable for K < pi/2 (crossing at w = pi/2)
-    loop = fo.ExactLoop(1 / S, delay=1.0)
+    loop = fo.Loop(1 / S, delay=1.0)
     assert rhp_zero_count(loop, K=0.99 * np.pi / 2) == 0
     assert rhp_zero_count(loop, K=1.01 * np.pi / 2) == 2
 
@@ -222,9 +227,9 @@ def test_result_type_and_bad_input():
     with pytest.raises(ValueError, match="K must not be 0"):
         fractional_step(loop, K=0.0, t=[1.0])
     with pytest.raises(ValueError, match="proper"):
-        fractional_step(fo.ExactLoop(factors=(fo.FractionalFactor(0.5),)), t=[1.0])
+        fractional_step(fo.Loop(factors=(fo.FractionalFactor(0.5),)), t=[1.0])
     with pytest.raises(ValueError, match="delay/dt"):
-        fractional_step(fo.ExactLoop(1 / S, delay=1.0), t=[1.0], method="product-integration",
+        fractional_step(fo.Loop(1 / S, delay=1.0), t=[1.0], method="product-integration",
                         dt=0.3)
     with pytest.raises(TypeError, match="loop must be"):
         fractional_step("L", t=[1.0])

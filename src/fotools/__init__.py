@@ -69,7 +69,7 @@ from .fopid import (
     monje_tuning,
     pid_tuning,
 )
-from .fractional import ExactLoop, FractionalFactor, exact_frd, exact_loop, fractional_response
+from .fractional import exact_frd, exact_loop, fractional_response
 from .isodamping import (
     FlatBand,
     OvershootSpread,
@@ -82,7 +82,7 @@ from .isodamping import (
     phase_slope_deg_per_decade,
     step_metrics,
 )
-from .loops import FopidLoop, Loop, OffsetStagesLoop, as_loop
+from .loops import Factor, FopidFactor, FractionalFactor, Loop, OffsetFactor, ZpkFactor, as_loop
 from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
 from .plants import DeadTimePlant, dc_motor, foptd
 from .realisation import (
@@ -94,6 +94,7 @@ from .realisation import (
     realise,
 )
 from .report import LoopReport, StepPeak, measure, step_peak
+from .response import Stability, StepResponse, stable, step
 from .robustness import (
     RealisedMetrics,
     Robustness,
@@ -148,7 +149,11 @@ def __getattr__(name):
                 'pip install "fotools-isodamped[widgets]"', name=err.name) from err
         globals()[name] = module
         return module
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    if name.startswith("_"):
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    from . import _retired  # names retired with a DeprecationWarning naming the replacement
+
+    return _retired.lookup(__name__, name)
 
 
 def __dir__():
@@ -159,6 +164,10 @@ __all__ = [
     "StepPeak",
     "measure",
     "step_peak",
+    "StepResponse",
+    "Stability",
+    "step",
+    "stable",
     "cases",
     "design",
     "exercises",
@@ -189,8 +198,11 @@ __all__ = [
     "carlson_first_order",
     "q_from_alpha",
     "valid_band",
-    "ExactLoop",
+    "Factor",
     "FractionalFactor",
+    "OffsetFactor",
+    "ZpkFactor",
+    "FopidFactor",
     "exact_frd",
     "exact_loop",
     "Loop",
@@ -251,7 +263,6 @@ __all__ = [
     "DesignResiduals",
     "DesignWarning",
     "FlatPhaseDesign",
-    "OffsetStagesLoop",
     "ShaperStage",
     "ShaperTargets",
     "flat_phase",
@@ -279,7 +290,6 @@ __all__ = [
     "robustness_note",
     "verdict_robustness",
     "FopidDesign",
-    "FopidLoop",
     "fopid_controller",
     "fopid_loop",
     "monje_tuning",

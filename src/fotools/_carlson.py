@@ -412,7 +412,11 @@ def carlson_eq3_response(m, p, n, omega) -> np.ndarray:
     m, p : int
         Order q = m/p with 1 <= m < p.
     n : int
-        Number of steps, >= 1.
+        Number of steps, >= 1, any size: a frequency stops iterating once a step
+        no longer moves its response (to rounding) next to the fixed point
+        :math:`\sqrt{s}`. Where it has not converged after 100,000 steps (or
+        :math:`5 \cdot 10^7` frequency-steps in all), a larger n is refused:
+        :math:`|1 - 2m/p|` then lies within about 1e-4 of 1.
     omega : float or array_like
         Frequencies in rad/s, all > 0.
 
@@ -420,6 +424,12 @@ def carlson_eq3_response(m, p, n, omega) -> np.ndarray:
     -------
     numpy.ndarray
         Complex response, 1-D.
+
+    Raises
+    ------
+    ValueError
+        For m, p or omega out of range, or an n beyond the steps above that the
+        iteration has not converged in.
 
     See Also
     --------
@@ -432,10 +442,13 @@ def carlson_eq3_response(m, p, n, omega) -> np.ndarray:
     >>> H = carlson_eq3_response(1, 10, 60, [0.1, 1.0, 10.0])  # meant to be s^0.1
     >>> np.round(np.degrees(np.angle(H)), 3)
     array([45., 45., 45.])
+    >>> H = carlson_eq3_response(1, 3, 10**400, [1.0, 4.0])     # converged: sqrt(s)
+    >>> bool(np.allclose(H, np.sqrt([1j, 4j]), rtol=1e-14))
+    True
     """
     m, p = _eq3_mp(m, p)
     n = _v.integer(n, "n", minimum=1)
-    return _iterate_response(1j * _v.omega(omega), n, 2, p - m, p + m)
+    return _eq3_response(1j * _v.omega(omega), n, m, p)
 
 
 # -- private helpers: integer polynomials, lowest power first ---------------------
@@ -480,6 +493,53 @@ def _iterate_response(G: np.ndarray, n: int, k: int, c_lo: int, c_hi: int) -> np
     for _ in range(n):
         Hk = H**k
         H = H * (c_lo * Hk + c_hi * G) / (c_hi * Hk + c_lo * G)
+    return H
+
+
+#: eq. 3 run pointwise: without convergence, refused past this many steps, or
+#: frequency-steps in all (about 1 s of work either way).
+_EQ3_MAX_STEPS = 100_000
+_EQ3_MAX_WORK = 50_000_000
+
+
+def _eq3_response(G: np.ndarray, n: int, m: int, p: int) -> np.ndarray:
+    """n steps of eq. 3 at the complex values G, as H <- H (r H^2 + G)/(H^2 + r G) with
+    r = (p - m)/(p + m) (a float however large p is).
+
+    Near its fixed point sqrt(G) the step contracts by rho = |1 - 2m/p|, and rounding
+    keeps the iterate within about 32 eps/(1 - rho) of it: a value stops once it is that
+    close (and within 1e-8), as further steps only add rounding. Refused (naming n) when
+    the values still moving would need more than _EQ3_MAX_STEPS steps or _EQ3_MAX_WORK in
+    all.
+    """
+    r = float(Fraction(p - m, p + m))
+    gap = float(1 - abs(1 - 2 * Fraction(m, p)))  # 1 - rho, exactly rounded
+    close = min(32 * np.finfo(float).eps / gap, 1e-8) if gap > 0 else 1e-8
+
+    def refuse(step, moving):
+        raise ValueError(
+            f"n must be at most {step} here unless eq. 3 converges first, got {_v.show(n)}: "
+            f"for m/p = {_v.show(m)}/{_v.show(p)} it contracts by |1 - 2m/p| = {1 - gap:.6g} "
+            f"per step and {moving} of {G.size} frequencies have not converged")
+
+    if n > _EQ3_MAX_STEPS and gap * _EQ3_MAX_STEPS < math.log(1e8):  # cannot get within 1e-8
+        refuse(_EQ3_MAX_STEPS, G.size)
+    root = np.sqrt(G)
+    H = np.ones_like(G)
+    active = np.arange(G.size)
+    work = 0
+    step = 0
+    while step < n and active.size:
+        if step >= _EQ3_MAX_STEPS or work + active.size > _EQ3_MAX_WORK:
+            refuse(step, active.size)
+        Ha, Ga = H[active], G[active]
+        H2 = Ha * Ha
+        new = Ha * (r * H2 + Ga) / (H2 + r * Ga)
+        H[active] = new
+        work += active.size
+        step += 1
+        done = np.abs(new - root[active]) <= close * np.abs(root[active])
+        active = active[~done]
     return H
 
 

@@ -23,34 +23,38 @@ from scipy.optimize import brentq, minimize_scalar
 
 from . import _validate as _v
 from ._angles import wrap
-from .fractional import ExactLoop
+from .loops import as_loop
 
 #: Default number of time steps (t_final/dt) when no step is given.
 DEFAULT_STEPS = 3000
 
 
+def _split(L):
+    """A rational system and the loop's own delay: a python-control system as it is, any
+    other loop (:func:`fotools.as_loop`) as its state-space system (:attr:`Loop.system`)."""
+    if isinstance(L, ct.TransferFunction | ct.StateSpace):
+        return L, 0.0
+    try:
+        loop = as_loop(L, "L")
+    except TypeError:
+        raise TypeError("L must be a control.TransferFunction or StateSpace, a fotools.Loop "
+                        f"or a DeadTimePlant, got {type(L).__name__}") from None
+    if not loop.is_rational:
+        raise TypeError(f"L has fractional factors ({len(loop.fractional())}); realise them as "
+                        "rational functions first (fotools.realise)")
+    return (loop.system if loop.factors else loop.rational), loop.delay
+
+
 def as_rational(L):
-    if isinstance(L, ExactLoop):
-        if L.factors:
-            raise TypeError(
-                "L has fractional factors; realise them as rational functions first "
-                "(fotools.realisation.realise), got an ExactLoop with "
-                f"{len(L.factors)} factor(s)"
-            )
-        return L.rational
-    if not isinstance(L, ct.TransferFunction | ct.StateSpace):
-        raise TypeError(
-            f"L must be a control.TransferFunction, StateSpace or ExactLoop, got {type(L).__name__}"
-        )
-    return L
+    """The rational system of a loop without fractional factors (its delay is not included)."""
+    return _split(L)[0]
 
 
 def rational_ss(L, delay):
     """State-space matrices of the rational part, and the total delay."""
     delay = _v.nonnegative(delay, "delay")
-    if isinstance(L, ExactLoop):
-        delay += L.delay
-    L = as_rational(L)
+    L, own = _split(L)
+    delay += own
     if isinstance(L, ct.StateSpace):
         if L.ninputs != 1 or L.noutputs != 1 or not L.isctime():
             raise ValueError("L must be a SISO continuous-time system")

@@ -92,7 +92,8 @@ def shaped_loop(plant, controller, alpha, *, include_inverse_alpha=True) -> ct.T
     ValueError
         If alpha <= 0.
     TypeError
-        If plant or controller is not a transfer function.
+        If plant or controller is not a transfer function, or
+        ``include_inverse_alpha`` is not True or False.
 
     See Also
     --------
@@ -106,6 +107,7 @@ def shaped_loop(plant, controller, alpha, *, include_inverse_alpha=True) -> ct.T
     >>> L.num[0][0], L.den[0][0]
     (array([2., 1.]), array([0.5, 1.5, 1. ]))
     """
+    include_inverse_alpha = _v.flag(include_inverse_alpha, "include_inverse_alpha")
     plant = _v.siso_tf(plant, "plant")
     controller = _v.siso_tf(controller, "controller")
     a = _v.positive(alpha, "alpha")
@@ -134,6 +136,8 @@ def alpha_search(plant, controller, alphas, *, include_inverse_alpha=True) -> Al
     ------
     ValueError
         If an alpha is <= 0 or not finite, or the loop is improper.
+    TypeError
+        If ``include_inverse_alpha`` is not True or False.
 
     See Also
     --------
@@ -155,6 +159,7 @@ def alpha_search(plant, controller, alphas, *, include_inverse_alpha=True) -> Al
     >>> [round(float(k), 4) for k in r.K_m]
     [6.3029, 6.0, 3.0]
     """
+    include_inverse_alpha = _v.flag(include_inverse_alpha, "include_inverse_alpha")
     a = _v.omega(alphas, "alphas")
     out_k, out_w = np.empty(a.size), np.empty(a.size)
     for i, ai in enumerate(a):
@@ -206,6 +211,7 @@ def characteristic_polynomial(plant, controller, *, include_inverse_alpha=True,
     >>> p.all_coeffs()
     [alpha, alpha + 1, K + 1, K*alpha]
     """
+    include_inverse_alpha = _v.flag(include_inverse_alpha, "include_inverse_alpha")
     plant = _v.siso_tf(plant, "plant")
     controller = _v.siso_tf(controller, "controller")
     K = sp.Symbol("K") if K is None else _symbol_or_real(K, "K")

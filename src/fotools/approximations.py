@@ -55,10 +55,21 @@ method                   ``order``            degree (zeros = poles)
   are the Pade approximants :math:`[n/n]`; :math:`n = 1` is Carlson's
   first-order form. Only the centre of ``band`` is used.
 
-All five are stable with zeros in the closed left half-plane for
-:math:`0 < |q| < 1` (``tests/test_approximations.py`` checks every method over
-a grid of q and order). High orders come as a well-conditioned state-space
-cascade (degree above 10), lower ones as a transfer function.
+Every approximant :func:`approximation_zpk` returns is stable and minimum
+phase: all its poles and zeros lie in the open left half-plane, with one
+exception of principle, the refined Oustaloup filter's single root at
+:math:`s = 0` (a zero for :math:`q > 0`, a pole for :math:`q < 0`, from the
+published formula; see above). A combination of q, band and order for which
+that cannot be guaranteed is refused with a ValueError that says why
+(``tests/test_approximation_sweep.py`` sweeps q, bands from 0.5 to 12 decades
+and every order of every method). Matsuda's inverse differences lose about
+:math:`2N(1 + \log_{10}(1/\text{decades}))` digits to cancellation (28 digits
+for :math:`N = 12` on half a decade): in double precision they put spurious
+pole-zero pairs in the right half-plane from :math:`N \approx 7`, so they are
+computed in multiple precision, at two working precisions that must agree.
+Bands span at most 30 decades. High orders come as a well-conditioned
+state-space cascade (degree above 10, or expanded coefficients beyond floating
+point), lower ones as a transfer function.
 
 References
 ----------
@@ -80,7 +91,9 @@ Calc. Appl. Anal. 3(3), 2000, 231-248.
 
 from __future__ import annotations
 
+import functools
 import math
+import warnings
 from fractions import Fraction
 from typing import NamedTuple
 
@@ -101,12 +114,15 @@ __all__ = [
     "approximate",
     "approximation_zpk",
     "approximation_error",
+    "approximant",
 ]
 
 #: The five method names :func:`approximate` accepts.
 APPROXIMATION_METHODS = ("carlson", "oustaloup", "refined-oustaloup", "matsuda", "cfe")
 
 _TF_MAX_DEGREE = 10
+_TF_MAX_LOG10 = 250  # expanded coefficients are products of up to ``degree`` roots
+_SYSTEM_RTOL = 1e-3  # largest relative departure of approximate()'s system from the factors
 _MAX_ORDER = {"carlson": 4, "oustaloup": 30, "refined-oustaloup": 40, "matsuda": 12, "cfe": 12}
 
 
@@ -125,10 +141,19 @@ class ApproximationZpk(NamedTuple):
         return int(self.poles.size)
 
     def response(self, omega) -> np.ndarray:
-        """Complex response at ``omega`` (rad/s), from the factored form."""
+        """Complex response at ``omega`` (rad/s), from the factored form.
+
+        Zeros and poles are paired in order of magnitude, so that no partial
+        product leaves floating point (61 roots near 1e6 rad/s would overflow a
+        product of the zeros alone).
+        """
         w = _v.omega(omega)
         jw = 1j * w[:, None]
-        return self.gain * np.prod(jw - self.zeros, axis=1) / np.prod(jw - self.poles, axis=1)
+        z = self.zeros[np.argsort(np.abs(self.zeros), kind="stable")]
+        p = self.poles[np.argsort(np.abs(self.poles), kind="stable")]
+        n = min(z.size, p.size)
+        out = self.gain * np.prod((jw - z[:n]) / (jw - p[:n]), axis=1)
+        return out * np.prod(jw - z[n:], axis=1) / np.prod(jw - p[n:], axis=1)
 
 
 class ApproximationError(NamedTuple):
@@ -157,17 +182,24 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
         ``(w_low, w_high)`` in rad/s, ``0 < w_low < w_high``.
     order : int
         The method's order (module docstring), from 1 to its maximum (Carlson
-        4, Oustaloup 30, refined Oustaloup 40, Matsuda and CFE 12).
+        4, Oustaloup 30, refined Oustaloup 40, Matsuda and CFE 12). Carlson's
+        approximant of :math:`s^{1/p}` must have degree
+        :math:`((p+1)^n - 1)/p \le 40` (its roots are found in 50-digit
+        arithmetic): 4 steps for p = 2, 3 for p = 3 or 4, 2 for p = 5 to 10.
 
     Returns
     -------
     ApproximationZpk
+        Poles and zeros in the open left half-plane (the refined Oustaloup
+        filter adds one root at s = 0; module docstring).
 
     Raises
     ------
     ValueError
-        For an unknown method, q outside (-1, 1) or 0, a bad band, an order out
-        of range, or a q Carlson cannot take.
+        For an unknown method, q outside (-1, 1) or 0, a bad band (edges not
+        > 0, ``w_low >= w_high``, wider than 30 decades; for Carlson a centre
+        outside [1e-100, 1e100] rad/s), an order out of range, or a q Carlson
+        cannot take.
 
     See Also
     --------
@@ -187,11 +219,12 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
     q = _v.order_q(q)
     lo, hi = _band(band)
     order = _v.integer(order, "order", minimum=1, maximum=_MAX_ORDER[method])
-    wc = math.sqrt(lo * hi)
+    wc = math.sqrt(lo) * math.sqrt(hi)  # not sqrt(lo * hi): that underflows below 1e-154
     if method == "carlson":
         frac = Fraction(q_in).limit_denominator(10)
         if abs(float(frac) - q) > 1e-9 * abs(q):
             raise ValueError(f"carlson needs q = m/p with p <= 10, got q={q_in!r}")
+        _carlson_checks(frac, order, wc, band)
         z, p, k = carlson_zpk(float(frac), order, about=wc)
     elif method == "oustaloup":
         h = oustaloup_zpk(q, w_low=lo, w_high=hi, order=order)
@@ -203,7 +236,7 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
     elif method == "matsuda":
         z, p, k = _matsuda(q, lo, hi, order)
     else:
-        z, p, k = _cfe(q, wc, order)
+        z, p, k = _scaled_roots(*_cfe(q, order), wc, q)
     z = np.asarray(z, dtype=complex)
     p = np.asarray(p, dtype=complex)
     return ApproximationZpk(_clean(z), _clean(p), float(np.real(k)), method, order)
@@ -222,7 +255,18 @@ def approximate(q, *, method, band, order):
     control.TransferFunction or control.StateSpace
         A transfer function up to degree 10; above, a cascade of first- and
         second-order sections (expanded polynomials of higher degree lose
-        accuracy in floating point).
+        accuracy in floating point). The cascade too when the band is so far
+        from 1 rad/s that the expanded coefficients would leave floating point
+        (degree times the largest :math:`|\log_{10}|` of a root above 250).
+
+    Raises
+    ------
+    ValueError
+        As :func:`approximation_zpk`; also if the returned system's response
+        departs from the factored form by more than 1e-3 (relative) somewhere
+        on the band, which happens for bands of more than about 12 decades
+        (refined Oustaloup at high q) to 20 decades (the others), or with an
+        edge beyond about 1e14 rad/s.
 
     See Also
     --------
@@ -240,11 +284,30 @@ def approximate(q, *, method, band, order):
     13
     """
     h = approximation_zpk(q, method=method, band=band, order=order)
-    if h.degree <= _TF_MAX_DEGREE:
+    roots = np.abs(np.concatenate([h.zeros, h.poles]))
+    roots = roots[roots > 0]
+    span = h.degree * float(np.max(np.abs(np.log10(roots)), initial=0.0))
+    if h.degree <= _TF_MAX_DEGREE and span <= _TF_MAX_LOG10:
         num = h.gain * np.real(np.poly(h.zeros)) if h.zeros.size else np.array([h.gain])
         den = np.real(np.poly(h.poles)) if h.poles.size else np.array([1.0])
-        return ct.tf(num, den)
-    return zpk_ss(h.zeros, h.poles, h.gain)
+        sys = ct.tf(num, den)
+    else:
+        sys = zpk_ss(h.zeros, h.poles, h.gain)
+    # the system is evaluated by python-control, not from the factors: check it on the band
+    w = np.geomspace(*_band(band), 41)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        got = np.asarray(sys(1j * w), dtype=complex).reshape(-1)
+    dev = np.abs(got / h.response(w) - 1.0)
+    if not np.all(np.isfinite(dev)) or np.max(dev) > _SYSTEM_RTOL:
+        worst = float(np.max(np.where(np.isfinite(dev), dev, np.inf)))
+        raise ValueError(f"band = {band!r}: the {type(sys).__name__} of this approximant "
+                         f"(degree {h.degree}) departs from its factored form by "
+                         f"{_v.show(worst)} (relative) on the band, above {_SYSTEM_RTOL:g}: "
+                         "a band this wide or this far from 1 rad/s is beyond floating point "
+                         "for an expanded system; use approximation_zpk (factored) or a "
+                         "narrower band")
+    return sys
 
 
 def approximation_error(q, approximation, *, band, points=801) -> ApproximationError:
@@ -255,14 +318,23 @@ def approximation_error(q, approximation, *, band, points=801) -> ApproximationE
     q : float
         The order it approximates.
     approximation : ApproximationZpk, control.TransferFunction or control.StateSpace
+        A continuous-time SISO system.
     band : tuple of float
-        ``(w_low, w_high)`` in rad/s.
+        ``(w_low, w_high)`` in rad/s, at most 30 decades wide.
     points : int, optional
         Log-spaced frequencies, >= 2.
 
     Returns
     -------
     ApproximationError
+
+    Raises
+    ------
+    TypeError
+        If ``approximation`` is of another type.
+    ValueError
+        If ``approximation`` is a discrete-time or MIMO system, or ``q``, ``band``
+        or ``points`` is out of range.
 
     See Also
     --------
@@ -282,6 +354,13 @@ def approximation_error(q, approximation, *, band, points=801) -> ApproximationE
     if isinstance(approximation, ApproximationZpk):
         H = approximation.response(w)
     elif isinstance(approximation, ct.TransferFunction | ct.StateSpace):
+        if not approximation.isctime():
+            raise ValueError("approximation must be a continuous-time system (H(s) is "
+                             f"compared with s^q), got a discrete-time one with "
+                             f"dt={approximation.dt!r}")
+        if not approximation.issiso():
+            raise ValueError(f"approximation must be SISO, got {approximation.noutputs} "
+                             f"output(s) and {approximation.ninputs} input(s)")
         H = np.asarray(approximation(1j * w)).reshape(-1)
     else:
         raise TypeError(
@@ -305,7 +384,7 @@ def _band(band):
     hi = _v.positive(hi, "band[1]")
     if lo >= hi:
         raise ValueError(f"band must have w_low < w_high, got {band!r}")
-    return lo, hi
+    return _v.decade_span(lo, hi, "band")
 
 
 def _clean(r):
@@ -316,7 +395,7 @@ def _clean(r):
 def _refined_oustaloup(q, lo, hi, N, b=10.0, d=9.0):
     # The published formula is written for a band centred at 1 rad/s (its constant
     # term d q carries no frequency); build it in s/wc and scale back, s^q = wc^q (s/wc)^q.
-    wc = math.sqrt(lo * hi)
+    wc = math.sqrt(lo) * math.sqrt(hi)
     lo, hi = lo / wc, hi / wc
     k = np.arange(1, N + 1)
     wu = math.sqrt(hi / lo)
@@ -330,25 +409,84 @@ def _refined_oustaloup(q, lo, hi, N, b=10.0, d=9.0):
 
 
 def _matsuda(q, lo, hi, N):
-    """Thiele continued fraction through s_k^q at 2N+1 geometric points, in s/wc."""
-    wc = math.sqrt(lo * hi)
-    x = np.geomspace(lo, hi, 2 * N + 1) / wc
-    v = x**q
-    a = np.empty(x.size)
-    for i in range(x.size):
-        a[i] = v[i]
-        v[i + 1:] = (x[i + 1:] - x[i]) / (v[i + 1:] - v[i])
-    P_prev, P = np.array([1.0]), np.array([a[0]])
-    Q_prev, Q = np.array([0.0]), np.array([1.0])
-    for i in range(1, x.size):
-        lin = np.array([1.0, -x[i - 1]])
-        P_prev, P = P, np.polyadd(a[i] * P, np.polymul(lin, P_prev))
-        Q_prev, Q = Q, np.polyadd(a[i] * Q, np.polymul(lin, Q_prev))
-    return _scaled_roots(P, Q, wc, q)
+    """Thiele continued fraction through s_k^q at 2N+1 geometric points, in s/wc.
+
+    The inverse differences cancel about 2N (1 + log10(1/decades)) digits, so they
+    and the convergent's coefficients are computed in multiple precision, at two
+    working precisions that must agree to double precision; the roots of the
+    rounded coefficients are then accurate to about 1e-13 (their true values are
+    real and negative).
+    """
+    decades = math.log10(hi / lo)
+    dps = 30 + math.ceil(2 * N * (1.0 + max(0.0, math.log10(1.0 / decades))))
+    while True:
+        num, den = _thiele(q, hi / lo, N, dps)
+        num2, den2 = _thiele(q, hi / lo, N, dps + 20)
+        agree = (np.allclose(num, num2, rtol=1e-15, atol=0.0)
+                 and np.allclose(den, den2, rtol=1e-15, atol=0.0))
+        if agree or dps >= _MATSUDA_MAX_DPS:
+            break
+        dps = min(2 * dps, _MATSUDA_MAX_DPS)
+    wc = math.sqrt(lo) * math.sqrt(hi)
+    z, p, k = _scaled_roots(num2, den2, wc, q)
+    if not agree or not (np.all(z.real < 0) and np.all(p.real < 0)) or z.size != N \
+            or p.size != N:
+        raise ValueError(f"matsuda: order {N} on a band of {decades:.3g} decades "
+                         f"({_v.show(lo)} to {_v.show(hi)} rad/s) cannot be computed with "
+                         f"all its {N} zeros and poles in the left half-plane; the largest "
+                         f"order this band supports is {_matsuda_max_order(q, lo, hi, N)}")
+    return z, p, k
 
 
-def _cfe(q, wc, n):
-    """Pade [n/n] of (1 + x)^q at x = 0 (40-digit arithmetic), with x = s/wc - 1."""
+_MATSUDA_MAX_DPS = 1200
+
+
+def _matsuda_max_order(q, lo, hi, N):
+    for n in range(N - 1, 0, -1):
+        try:
+            _matsuda(q, lo, hi, n)
+        except ValueError:
+            continue
+        return n
+    return 0
+
+
+@functools.lru_cache(maxsize=512)
+def _thiele(q, ratio, N, dps):
+    """Coefficients (highest power first, floats) of Matsuda's interpolant of x^q at the
+    2N+1 points ratio^(k/2N - 1/2), k = 0..2N, computed with ``dps`` digits."""
+    with mpmath.workdps(dps):
+        qm = mpmath.mpf(q)
+        r = mpmath.mpf(ratio) ** (mpmath.mpf(1) / (2 * N))
+        x = [r ** (i - N) for i in range(2 * N + 1)]
+        v = [xi**qm for xi in x]
+        a = []
+        for i in range(len(x)):  # Thiele's inverse differences, in place
+            a.append(v[i])
+            for j in range(i + 1, len(x)):
+                v[j] = (x[j] - x[i]) / (v[j] - v[i])
+        # convergents P/Q of a0 + (s - x0)/(a1 + (s - x1)/(a2 + ...)), ascending powers
+        P_prev, P = [mpmath.mpf(1)], [a[0]]
+        Q_prev, Q = [mpmath.mpf(0)], [mpmath.mpf(1)]
+        for i in range(1, len(x)):
+            P_prev, P = P, _mp_next(P, P_prev, a[i], x[i - 1])
+            Q_prev, Q = Q, _mp_next(Q, Q_prev, a[i], x[i - 1])
+        return (tuple(float(c) for c in reversed(P)), tuple(float(c) for c in reversed(Q)))
+
+
+def _mp_next(cur, prev, a, x):
+    """a cur + (s - x) prev, polynomials in ascending powers."""
+    out = [a * c for c in cur] + [mpmath.mpf(0)] * max(0, len(prev) + 1 - len(cur))
+    for k, c in enumerate(prev):
+        out[k] -= x * c
+        out[k + 1] += c
+    return out
+
+
+@functools.lru_cache(maxsize=256)
+def _cfe(q, n):
+    """Pade [n/n] of (1 + x)^q at x = 0 (40-digit arithmetic), with x = s' - 1: the
+    coefficients in s' = s/wc, highest power first (cached: they depend on q and n only)."""
     with mpmath.workdps(40):
         qm = mpmath.mpf(q)
         taylor = [mpmath.binomial(qm, j) for j in range(2 * n + 1)]
@@ -356,7 +494,28 @@ def _cfe(q, wc, n):
         shift = np.poly1d([1.0, -1.0])  # x = s' - 1
         p = np.poly1d([float(c) for c in reversed(p_asc)])(shift)
         r = np.poly1d([float(c) for c in reversed(r_asc)])(shift)
-    return _scaled_roots(p.coeffs, r.coeffs, wc, q)
+    return tuple(p.coeffs), tuple(r.coeffs)
+
+
+def _carlson_checks(frac, order, wc, band):
+    """Refuse, naming ``order`` and ``band``, what carlson_zpk would refuse by its own names."""
+    p = frac.denominator
+    degree = ((p + 1) ** order - 1) // p
+    if degree > _CARLSON_MAX_DEGREE:
+        largest = max(n for n in range(1, order) if ((p + 1) ** n - 1) // p
+                      <= _CARLSON_MAX_DEGREE)
+        raise ValueError(f"order = {order} gives Carlson's approximant of s^(1/{p}) degree "
+                         f"{degree}, above {_CARLSON_MAX_DEGREE} (its roots are found in "
+                         f"50-digit arithmetic); the largest order for q = {frac} is {largest}")
+    if not _CARLSON_MIN_CENTRE <= wc <= 1.0 / _CARLSON_MIN_CENTRE:
+        raise ValueError(f"band must have its centre sqrt(w_low w_high) in "
+                         f"[{_CARLSON_MIN_CENTRE:g}, {1.0 / _CARLSON_MIN_CENTRE:g}] rad/s for "
+                         f"carlson, so that the scaled roots stay within floating point, got "
+                         f"{_v.show(wc)} rad/s from band = {band!r}")
+
+
+_CARLSON_MAX_DEGREE = 40  # as fotools.realise (the 1/p approximant's degree)
+_CARLSON_MIN_CENTRE = 1e-100
 
 
 def _scaled_roots(num, den, wc, q):
@@ -367,3 +526,50 @@ def _scaled_roots(num, den, wc, q):
     p = np.roots(den) * wc
     gain = num[0] / den[0] * wc ** (q - z.size + p.size)
     return z, p, gain
+
+
+def approximant(method, *, order, decades=2.0):
+    r"""The approximation of :math:`s^q` that :meth:`fotools.Loop.approximated` applies.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`APPROXIMATION_METHODS`.
+    order : int
+        The method's order (:func:`approximation_zpk`).
+    decades : float, optional
+        Half-width of each approximant's band, in decades, around the point where it
+        is centred.
+
+    Returns
+    -------
+    callable
+        ``approximant(q, centre) -> (zeros, poles, gain)``. Carlson reads q as the
+        nearest fraction m/p with p <= 10 (0.66 as 2/3, -0.99 as -1), and an integer
+        order exactly; the other methods take q as it is.
+
+    Examples
+    --------
+    >>> z, p, k = approximant("oustaloup", order=2)(0.5, 1.0)
+    >>> len(z), len(p), round(float(abs(k * np.prod(1j - z) / np.prod(1j - p))), 6)  # |H(j)| = 1
+    (5, 5, 1.0)
+    """
+    if not isinstance(method, str) or method not in APPROXIMATION_METHODS:
+        raise ValueError(f"method must be one of {APPROXIMATION_METHODS}, got {method!r}")
+    width = 10.0 ** _v.positive(decades, "decades")
+
+    def approximate_power(q, centre):
+        c = _v.positive(centre, "centre")
+        if method == "carlson":
+            frac = Fraction(q).limit_denominator(10)
+            if frac.denominator == 1:  # an integer order is exact
+                n = abs(frac.numerator)
+                zeros = np.zeros(n if frac > 0 else 0, complex)
+                poles = np.zeros(n if frac < 0 else 0, complex)
+                return zeros, poles, 1.0
+            q = frac
+        h = approximation_zpk(q, method=method, band=(c / width, c * width), order=order)
+        return np.asarray(h.zeros), np.asarray(h.poles), float(h.gain)
+
+    return approximate_power
+

@@ -10,9 +10,29 @@ The closed loop :math:`1/(1 + (s/\omega_c)^\gamma)` has the step response
 with the Mittag-Leffler function :math:`E_\gamma(z) = \sum_k
 z^k/\Gamma(\gamma k + 1)`. Its peak is where :math:`\dot y = \omega_c
 (\omega_c t)^{\gamma - 1} E_{\gamma,\gamma}(-(\omega_c t)^\gamma)` first
-vanishes. This module evaluates both series with ``mpmath`` in 40-digit
-arithmetic (so the alternating series does not cancel), and offers Talbot's
-numerical inverse Laplace transform as an independent check.
+vanishes. The series alternates and cancels (at :math:`\omega_c t = 60` its terms
+reach :math:`10^{26}`), so this module evaluates both functions in double precision
+from the integral representation of Gorenflo and Mainardi,
+
+.. math:: E_\gamma(-x^\gamma) = \frac{\operatorname{sgn}(\sin\gamma\pi)}{\gamma\pi}
+          \int_0^\beta \exp\!\left(-x \left(\frac{\sin\delta}{\sin(\beta - \delta)}
+          \right)^{1/\gamma}\right) d\delta
+          + \frac{2}{\gamma} e^{x\cos(\pi/\gamma)} \cos(x \sin(\pi/\gamma)),
+
+with :math:`\beta = \pi\min(\gamma, 2 - \gamma)` and the last term only for
+:math:`\gamma > 1` (the residues of the two poles :math:`e^{\pm j\pi/\gamma}`). It is
+their Laplace-inversion integral along the branch cut, with :math:`\rho = r^\gamma`
+written as :math:`\sin\delta/\sin(\beta - \delta)`; the integrand lies in [0, 1], so nothing
+cancels. A tanh-sinh rule on two pieces, split where the exponent is 1 and cut where it
+is 45 (the rest is below 3e-20), is exact to rounding at every :math:`x`. Talbot's
+numerical inverse Laplace transform in 30-digit arithmetic (``mpmath``) is the
+independent check.
+
+References
+----------
+R. Gorenflo, F. Mainardi, "Fractional calculus: integral and differential equations
+of fractional order", in *Fractals and Fractional Calculus in Continuum Mechanics*,
+Springer, 1997, 223-276 (the representation of :math:`E_\gamma(-t^\gamma)`).
 """
 
 from __future__ import annotations
@@ -22,9 +42,10 @@ import math
 
 import mpmath
 import numpy as np
+from scipy.optimize import brentq
 
 from . import _validate as _v
-from .fractional import ExactLoop, FractionalFactor
+from .loops import FractionalFactor, Loop
 
 __all__ = [
     "bode_ideal",
@@ -34,10 +55,13 @@ __all__ = [
     "ideal_overshoot_pct",
 ]
 
-_DPS = 40
+#: ideal_step's limits: the closed form costs about 3 us per time point, Talbot's check
+#: in 30-digit arithmetic about 30 ms; below _GAMMA_MIN, 1/gamma leaves floating point.
+_MAX_POINTS = {"series": 100_000, "talbot": 100}
+_GAMMA_MIN = 1e-300
 
 
-def bode_ideal(gamma, wc) -> ExactLoop:
+def bode_ideal(gamma, wc) -> Loop:
     r"""Bode's ideal loop :math:`(\omega_c/s)^\gamma` as an exact loop.
 
     Parameters
@@ -50,7 +74,7 @@ def bode_ideal(gamma, wc) -> ExactLoop:
 
     Returns
     -------
-    ExactLoop
+    Loop
         One factor ``FractionalFactor(-gamma, K=wc**gamma)``.
 
     Raises
@@ -77,7 +101,7 @@ def bode_ideal(gamma, wc) -> ExactLoop:
     if not 0.0 < gain < math.inf:
         raise ValueError(f"wc must keep wc**gamma within floating point, got wc = {_v.show(wc)} "
                          f"with gamma = {_v.show(gamma)}")
-    return ExactLoop(factors=(FractionalFactor(-gamma, K=gain),))
+    return Loop(factors=(FractionalFactor(-gamma, K=gain),))
 
 
 def ideal_phase_margin_deg(gamma) -> float:
@@ -102,18 +126,20 @@ def ideal_step(gamma, t, *, wc=1.0, method="series") -> np.ndarray:
     Parameters
     ----------
     gamma : float
-        In (0, 2).
+        In (0, 2) (and at least 1e-300).
     t : float or array_like
-        Times in s, >= 0.
+        Times in s, >= 0: at most 100,000 for ``"series"``, 100 for ``"talbot"``.
     wc : float, optional
-        Crossover frequency in rad/s.
+        Crossover frequency in rad/s; ``wc * t`` must stay finite.
     method : {"series", "talbot"}, optional
-        Mittag-Leffler series in 40-digit arithmetic, or Talbot's numerical
-        inversion of :math:`1/(s(1 + (s/\omega_c)^\gamma))` (mpmath); the
-        two are independent. For :math:`\gamma > 1` the transform has two
-        poles at :math:`\omega_c e^{\pm j\pi/\gamma}`, which Talbot's
-        contour misses at large :math:`\omega_c t` (it then returned 1.0000029
-        instead of 1.5965 at :math:`\gamma = 1.99`, :math:`\omega_c t = 60`);
+        ``"series"`` (default): the Mittag-Leffler closed form, evaluated in double
+        precision from its integral representation (module docstring), all times at
+        once: accurate to about 1e-15 at any :math:`\omega_c t`. ``"talbot"``:
+        Talbot's numerical inversion of :math:`1/(s(1 + (s/\omega_c)^\gamma))` in
+        30-digit arithmetic (mpmath), an independent check. For :math:`\gamma > 1`
+        the transform has two poles at :math:`\omega_c e^{\pm j\pi/\gamma}`, which
+        Talbot's contour misses at large :math:`\omega_c t` (it then returned
+        1.0000029 instead of 1.5965 at :math:`\gamma = 1.99`, :math:`\omega_c t = 60`);
         their residues are subtracted and added back in closed form, and the
         inversion is repeated at a higher degree: if the two disagree by more
         than 1e-10 a ``ValueError`` says so.
@@ -125,8 +151,8 @@ def ideal_step(gamma, t, *, wc=1.0, method="series") -> np.ndarray:
     Raises
     ------
     ValueError
-        For gamma outside (0, 2), negative t, t beyond 60/wc for the series,
-        or an unknown method.
+        For gamma outside (0, 2) or below 1e-300, negative or non-finite t, more times
+        than the method's limit, ``wc * t`` beyond floating point, or an unknown method.
 
     See Also
     --------
@@ -139,19 +165,37 @@ def ideal_step(gamma, t, *, wc=1.0, method="series") -> np.ndarray:
     >>> y = ideal_step(1.0, [1.0, 2.0])                 # gamma = 1: 1 - exp(-t)
     >>> bool(np.allclose(y, 1 - np.exp([-1.0, -2.0])))
     True
+    >>> [round(float(v), 6) for v in ideal_step(1.5, [2.9534, 200.0])]  # peak, settled
+    [1.300195, 1.0]
     """
     gamma = _gamma(gamma)
+    if gamma < _GAMMA_MIN:
+        raise ValueError(f"gamma must be at least {_GAMMA_MIN:g} for ideal_step (1/gamma must "
+                         f"stay in floating point), got {gamma!r}")
     wc = _v.positive(wc, "wc")
-    t = np.atleast_1d(np.asarray(t, dtype=float))
-    if np.any(~np.isfinite(t)) or np.any(t < 0):
-        raise ValueError(f"t must be finite and >= 0, got {t!r}")
-    if method == "series":
-        if np.any(wc * t > 60):
-            raise ValueError(f"the series is limited to wc*t <= 60, got wc*t = {wc * t.max()}")
-        return np.array([float(1 - _ml(gamma, 1.0, -mpmath.mpf(wc * x) ** gamma)) for x in t])
+    if not isinstance(method, str) or method not in _MAX_POINTS:
+        raise ValueError(f"method must be 'series' or 'talbot', got {method!r}")
+    t = np.atleast_1d(_v.real_array(t, "t", what="times in s")).ravel()
+    bad = ~np.isfinite(t) | (t < 0)
+    if np.any(bad):
+        raise ValueError(f"t must be finite and >= 0, got {_v.show(float(t[bad][0]))}")
+    if t.size > _MAX_POINTS[method]:
+        raise ValueError(f"t must hold at most {_MAX_POINTS[method]} times for "
+                         f"method={method!r}, got {t.size}")
+    with np.errstate(over="ignore"):
+        x = wc * t
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"wc*t must stay within floating point, got wc = {_v.show(wc)} with "
+                         f"t up to {_v.show(float(t.max()))} s")
     if method == "talbot":
-        return np.array([_talbot_step(gamma, wc, x) for x in t])
-    raise ValueError(f"method must be 'series' or 'talbot', got {method!r}")
+        return np.array([_talbot_step(gamma, wc, v) for v in t])
+    y = np.zeros(t.size)
+    pos = x > 0
+    if gamma == 1.0:
+        y[pos] = -np.expm1(-x[pos])
+    elif np.any(pos):
+        y[pos] = 1.0 - _mittag_leffler(gamma, x[pos])[0]
+    return y
 
 
 def ideal_peak(gamma, *, wc=1.0):
@@ -242,36 +286,92 @@ def _talbot_step(gamma: float, wc: float, t: float) -> float:
     return float(y2)
 
 
-def _ml(a, b, z):
-    """Mittag-Leffler E_{a,b}(z) by its power series, in _DPS digits."""
-    with mpmath.workdps(_DPS):
-        a, b, z = mpmath.mpf(a), mpmath.mpf(b), mpmath.mpf(z)
-        total, k = mpmath.mpf(0), 0
-        tiny = mpmath.mpf(10) ** (-(_DPS - 5))
-        while True:
-            term = z**k / mpmath.gamma(a * k + b)
-            total += term
-            if k > 5 and abs(term) < tiny * max(1, abs(total)):
-                return total
-            k += 1
+def _mittag_leffler(gamma: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r""":math:`E_\gamma(-x^\gamma)` and :math:`x^{\gamma-1}E_{\gamma,\gamma}(-x^\gamma)`
+    (its negative derivative in x) at x > 0, gamma in (0, 2) but not 1, in double precision.
+
+    The integral of the module docstring, :math:`\delta \in [0, \beta]`, split where
+    :math:`u = x\rho^{1/\gamma}` is 1 and 45 (beyond, :math:`e^{-u} < 3 \cdot 10^{-20}`):
+    each piece by the tanh-sinh rule, which resolves the power-law ends. Angles are
+    carried together with their complements :math:`\beta - \delta`, so that
+    :math:`\rho` keeps its relative accuracy at both ends.
+    """
+    a1 = min(gamma, 2.0 - gamma)
+    beta = math.pi * a1
+    sin_b = math.sin(math.pi * min(a1, 1.0 - a1))
+    cos_b = math.cos(beta)
+    pi_minus_b = math.pi * (1.0 - a1)
+    log_u0 = -gamma * np.log(x)  # ln rho where u = 1
+
+    def split(log_rho):
+        """delta where rho = exp(log_rho), and beta - delta, the smaller one computed."""
+        big = log_rho > 0
+        r = np.exp(-np.abs(log_rho))
+        lo = np.where(big, np.arctan2(sin_b, r + cos_b), np.arctan2(r * sin_b, 1.0 + r * cos_b))
+        hi = np.where(big, np.arctan2(r * sin_b, 1.0 + r * cos_b), np.arctan2(sin_b, r + cos_b))
+        first = lo <= hi
+        return np.where(first, lo, beta - hi), np.where(first, beta - lo, hi)
+
+    d1, e1 = split(log_u0)
+    d2, e2 = split(log_u0 + gamma * math.log(45.0))
+    w2 = np.where(d1 > 0.5 * beta, e1 - e2, d2 - d1)
+    h = 1 / 64 if a1 < 0.1 else 1 / 32 if a1 < 0.4 or abs(gamma - 1.0) < 0.05 else 1 / 16
+    p, q, w = _tanh_sinh(h)
+    value = np.zeros(x.size)
+    moment = np.zeros(x.size)
+    for lo in range(0, x.size, 2048):
+        part = slice(lo, lo + 2048)
+        a, b, d, wd = (v[part, None] for v in (d1, e1, e2, w2))
+        # piece 1: delta in [0, d1]; piece 2: delta in [d1, d2] (beta - delta = e2 + ...)
+        for delta, comp, length in ((a * p, b + a * q, d1[part]),
+                                    (a + wd * p, d + wd * q, w2[part])):
+            arg = np.where(delta > 0.5 * math.pi, pi_minus_b + comp, delta)  # sin(pi - delta)
+            with np.errstate(divide="ignore", over="ignore"):
+                log_u = (np.log(np.sin(arg) / np.sin(comp)) - log_u0[part, None]) / gamma
+            np.clip(log_u, -745.0, 709.0, out=log_u)
+            u = np.exp(log_u)
+            value[part] += length * (np.exp(-u) @ w)
+            moment[part] += length * (np.exp(log_u - u) @ w)
+    scale = (1.0 if gamma < 1 else -1.0) / (gamma * math.pi)
+    E = scale * value
+    rate = scale * moment / x
+    if gamma > 1:  # the two poles' residues
+        cp, sp = math.cos(math.pi / gamma), math.sin(math.pi / gamma)
+        with np.errstate(under="ignore"):
+            env = (2.0 / gamma) * np.exp(x * cp)
+        E = E + env * np.cos(x * sp)
+        rate = rate - env * (cp * np.cos(x * sp) - sp * np.sin(x * sp))
+    return E, rate
+
+
+@functools.lru_cache(maxsize=8)
+def _tanh_sinh(h: float):
+    """Tanh-sinh nodes on [0, 1] as (p, 1 - p) and weights, for step h (|k h| <= 3.2)."""
+    k = np.arange(-int(3.2 / h), int(3.2 / h) + 1) * h
+    e = np.pi * np.sinh(k)
+    p = 1.0 / (1.0 + np.exp(-e))
+    q = 1.0 / (1.0 + np.exp(e))
+    return p, q, h * np.pi * np.cosh(k) * p * q
 
 
 @functools.lru_cache(maxsize=256)
 def _peak(gamma: float):
+    """First zero of dy/dt (wc = 1): a scan of 0.05 steps to t = 100, then Brent's method."""
     if gamma <= 1.0:
         return math.inf, 1.0
+    for block in range(10):  # 10 s of t per block, stopping at the first fall
+        x = np.arange(200 * block, 200 * block + 201)[1:] * 0.05
+        falls = np.nonzero(_mittag_leffler(gamma, x)[1] <= 0)[0]
+        if falls.size:
+            break
+    if falls.size == 0 or x[falls[0]] == 0.05:  # pragma: no cover - every gamma in (1, 2) peaks
+        raise RuntimeError(f"no peak found for gamma={gamma} in (0.05, 100]/wc")
+    i = falls[0]
+    if i == 0:  # the fall is at the start of a block
+        x, i = np.array([x[0] - 0.05, x[0]]), 1
 
-    def dy(t):  # proportional to dy/dt for t > 0
-        return _ml(gamma, gamma, -mpmath.mpf(t) ** gamma)
+    def rate(v):
+        return float(_mittag_leffler(gamma, np.array([v]))[1][0])
 
-    step, t_prev = 0.05, 0.05
-    d_prev = dy(t_prev)
-    while t_prev < 60:
-        t_next = t_prev + step
-        d_next = dy(t_next)
-        if d_prev * d_next <= 0:
-            with mpmath.workdps(_DPS):
-                tp = mpmath.findroot(dy, (t_prev, t_next), solver="anderson")
-            return float(tp), float(1 - _ml(gamma, 1.0, -mpmath.mpf(tp) ** gamma))
-        t_prev, d_prev = t_next, d_next
-    raise RuntimeError(f"no peak found for gamma={gamma} before t = 60/wc")  # pragma: no cover
+    tp = brentq(rate, x[i - 1], x[i], xtol=1e-15, rtol=4 * np.finfo(float).eps)
+    return float(tp), float(1.0 - _mittag_leffler(gamma, np.array([tp]))[0][0])

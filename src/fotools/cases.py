@@ -39,7 +39,7 @@ shaper :math:`K(s^q + a)` of eq. 9 with :math:`q = 0.66`, :math:`a = 1`,
 * ``"first_order"`` -- with :math:`1/\mathrm{offset\_shaper}(0.66, 1)`, the
   first-order realisation of eq. 9 inverted (the paper's Fig. 3);
 * ``"exact"`` -- with the exact :math:`1/((j\omega)^{0.66} + 1)`
-  (:class:`~fotools.loops.OffsetShapedLoop`);
+  (an :class:`~fotools.OffsetFactor` with ``power=-1``);
 * ``"carlson1"``, ``"carlson2"``, ``"carlson3"`` -- with
   :math:`1/(H_n(s) + 1)`, :math:`H_n` Carlson's n-step approximant of
   :math:`s^{2/3}` at 1 rad/s (:func:`fotools.carlson_polynomials`; 0.66 is
@@ -66,7 +66,7 @@ import numpy as np
 
 from . import _validate as _v
 from .controllers import pid
-from .fractional import ExactLoop, FractionalFactor, exact_loop
+from .fractional import exact_loop
 from .isodamping import (
     PAPER_GAINS,
     WIDE_GAINS,
@@ -79,7 +79,7 @@ from .isodamping import (
     phase_slope,
     simulation_horizon,
 )
-from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop  # the loop classes live in loops
+from .loops import FractionalFactor, Loop, OffsetFactor, ZpkFactor
 from .plants import dc_motor, foptd
 from .realisation import carlson_offset_zpk, model_error, realise
 from .shapers import offset_shaper, shifted_shaper
@@ -121,9 +121,8 @@ class LoopCase:
     name : str
         Variant name (e.g. ``"cascade_exact"``).
     loop : Loop
-        The exact loop at gain 1 (:class:`~fotools.fractional.ExactLoop`,
-        :class:`~fotools.loops.OffsetShapedLoop` or
-        :class:`~fotools.loops.ZpkShapedLoop`); the frequency-domain metrics use it.
+        The exact loop at gain 1 (a :class:`~fotools.Loop`); the frequency-domain
+        metrics use it.
     gain : float
         Nominal loop gain K the metrics refer to.
     model_order : int
@@ -246,7 +245,7 @@ def dc_motor_loop(variant):
 
     Returns
     -------
-    ExactLoop
+    Loop
 
     Raises
     ------
@@ -281,9 +280,10 @@ def foptd_loop(variant):
 
     Returns
     -------
-    ExactLoop, OffsetShapedLoop or ZpkShapedLoop
-        With the exact 1 s dead time; the Carlson variants keep their
-        high-order shaper in zero-pole form (:class:`~fotools.loops.ZpkShapedLoop`).
+    Loop
+        With the exact 1 s dead time; the exact variant holds eq. 24's shaper as an
+        :class:`~fotools.OffsetFactor`, the Carlson variants keep their high-order
+        shaper in zero-pole form (a :class:`~fotools.ZpkFactor`).
 
     Raises
     ------
@@ -302,10 +302,10 @@ def foptd_loop(variant):
     if variant == "first_order":
         return exact_loop(base / offset_shaper(0.66, 1.0), delay=P.delay)
     if variant == "exact":
-        return OffsetShapedLoop(exact_loop(base, delay=P.delay), 0.66, 1.0)
+        return exact_loop(base, OffsetFactor(0.66, 1.0, power=-1), delay=P.delay)
     if variant in ("carlson1", "carlson2", "carlson3"):
         z, p, k = carlson_offset_zpk(Fraction(2, 3), 1.0, int(variant[-1]), about=1.0)
-        return ZpkShapedLoop(exact_loop(base, delay=P.delay), z, p, k)
+        return exact_loop(base, ZpkFactor(z, p, k), delay=P.delay)
     raise ValueError(f"variant must be one of {FOPTD_VARIANTS}, got {variant!r}")
 
 
@@ -379,7 +379,7 @@ def foptd_case(variant) -> LoopCase:
     if variant == "exact":
         model = foptd_loop("carlson3")
         return _measure(variant, loop, 1.0, model=model)
-    if isinstance(loop, ZpkShapedLoop):
+    if variant.startswith("carlson"):  # a rational model of the exact shaper
         return _measure(variant, loop, 1.0, model=loop, reference=foptd_loop("exact"))
     return _measure(variant, loop, 1.0)
 
@@ -406,12 +406,12 @@ def _measure(name, loop: Loop, gain, *, n=None, model=None, reference=None) -> L
         system, delay = model.system, model.delay
         err_db, err_deg = model_error(model, reference if reference is not None else loop,
                                       band=band)
-    elif isinstance(loop, ExactLoop) and loop.factors:
+    elif not loop.is_rational:
         real = realise(loop, n, band=band)
         system, delay = real.system, real.delay
         err_db, err_deg = real.max_gain_error_db, real.max_phase_error_deg
     else:
-        system, delay = loop.rational, loop.delay
+        system, delay = (loop.system if loop.factors else loop.rational), loop.delay
         err_db, err_deg = 0.0, 0.0
     order = system.nstates if isinstance(system, ct.StateSpace) else len(system.den[0][0]) - 1
     t_final = simulation_horizon(wgc, delay)

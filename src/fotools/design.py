@@ -58,9 +58,9 @@ import numpy as np
 from scipy.optimize import brentq, differential_evolution, least_squares, minimize
 
 from . import _validate as _v
-from ._oustaloup import oustaloup_zpk
 from ._ratio import ratio_error
-from .fractional import ExactLoop, FractionalFactor, exact_loop
+from .approximations import approximant
+from .fractional import exact_loop
 from .isodamping import (
     WIDE_GAINS,
     FlatBand,
@@ -72,8 +72,7 @@ from .isodamping import (
     phase_slope,
     simulation_horizon,
 )
-from .loops import Loop, OffsetStagesLoop, ZpkShapedLoop  # OffsetStagesLoop lives in loops
-from .plants import DeadTimePlant
+from .loops import FractionalFactor, Loop, OffsetFactor, as_loop
 
 __all__ = [
     "Q_MAX",
@@ -164,9 +163,9 @@ class FlatPhaseDesign:
     pm_target_deg: float
     """Target phase margin, degrees (nan if none was given)."""
     loop: Loop
-    """The exact shaped loop (ExactLoop or :class:`~fotools.loops.OffsetStagesLoop`), gain K
-    included."""
-    realised: ZpkShapedLoop
+    """The exact shaped loop (its stages as :class:`~fotools.FractionalFactor` or
+    :class:`~fotools.OffsetFactor` factors), gain K included."""
+    realised: Loop
     """Rational loop: each stage replaced by Oustaloup's filter, delay kept exact."""
     shaper_order: int
     """States of the realised shaper (9 per stage)."""
@@ -206,7 +205,7 @@ def shaper_targets(plant, controller, *, wgc, pm_deg=None, delay=None) -> Shaper
 
     Parameters
     ----------
-    plant : control.TransferFunction, DeadTimePlant or ExactLoop
+    plant : control.TransferFunction, DeadTimePlant or Loop
         :math:`G_p` (a :class:`~fotools.DeadTimePlant` brings its delay).
     controller : control.TransferFunction
         :math:`G_c`.
@@ -382,7 +381,7 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
 
     Parameters
     ----------
-    plant : control.TransferFunction, DeadTimePlant or ExactLoop
+    plant : control.TransferFunction, DeadTimePlant or Loop
         :math:`G_p`; a :class:`~fotools.DeadTimePlant` brings its delay.
     controller : control.TransferFunction
         :math:`G_c` (PID).
@@ -417,6 +416,8 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     ValueError
         If wgc <= 0, stages is not in 1..3, pm_deg is outside (0, 180), or
         form is unknown.
+    TypeError
+        If ``spread`` or ``warn`` is not True or False.
 
     Warns
     -----
@@ -463,6 +464,7 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     (False, True)
     """
     warn = _v.flag(warn, "warn")
+    spread = _v.flag(spread, "spread")
     base = _base_loop(plant, controller, delay)
     wgc = _v.in_range(wgc, "wgc", 1e-100, 1e100, why=" rad/s")
     n = _v.integer(stages, "stages", minimum=1, maximum=3)
@@ -482,16 +484,13 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
 # -- private helpers ---------------------------------------------------------
 
 
-def _base_loop(plant, controller, delay) -> ExactLoop:
+def _base_loop(plant, controller, delay) -> Loop:
     extra = 0.0 if delay is None else _v.nonnegative(delay, "delay")
     ctrl = _v.siso_tf(controller, "controller")
-    if isinstance(plant, DeadTimePlant):
-        return exact_loop(ctrl, plant.rational, delay=plant.delay + extra)
-    if isinstance(plant, ExactLoop):
-        if plant.factors:
-            raise ValueError("plant must not carry fractional factors")
-        return exact_loop(ctrl, plant, delay=extra)
-    return exact_loop(ctrl, _v.siso_tf(plant, "plant"), delay=extra)
+    plant = as_loop(plant, "plant")
+    if plant.factors:
+        raise ValueError("plant must not carry fractional factors")
+    return exact_loop(ctrl, plant, delay=extra)
 
 
 def _pm(pm_deg):
@@ -571,12 +570,8 @@ class _Form:
         """Scale of ``a``: the searches use ``a = 10**v * corner_unit`` with v in +-3."""
         raise NotImplementedError
 
-    def shaped(self, base, stages):
-        """The exact loop: ``base`` times the stages (gain 1)."""
-        raise NotImplementedError
-
-    def realise_stage(self, stage, wgc):
-        """Oustaloup realisation of one stage: (zeros, poles, gain factor)."""
+    def factor(self, stage):
+        """The stage as a factor of the loop (:mod:`fotools.loops`)."""
         raise NotImplementedError
 
     def solve(self, pb):
@@ -610,14 +605,8 @@ class _Shifted(_Form):
     def corner_unit(self, q, wgc):
         return wgc
 
-    def shaped(self, base, stages):
-        return base * ExactLoop(factors=tuple(FractionalFactor(s.q, a=s.a) for s in stages))
-
-    def realise_stage(self, stage, wgc):
-        c = abs(1j * wgc + stage.a)
-        H = oustaloup_zpk(stage.q, w_low=c / 10**_OUSTALOUP_DECADES,
-                          w_high=c * 10**_OUSTALOUP_DECADES, order=_OUSTALOUP_ORDER)
-        return H.zeros - stage.a, H.poles - stage.a, H.gain
+    def factor(self, stage):
+        return FractionalFactor(stage.q, a=stage.a)
 
     def solve(self, pb):
         return _solve_shifted(pb)
@@ -652,14 +641,8 @@ class _Offset(_Form):
     def corner_unit(self, q, wgc):
         return wgc ** q
 
-    def shaped(self, base, stages):
-        return OffsetStagesLoop(base, tuple(stages))
-
-    def realise_stage(self, stage, wgc):
-        H = oustaloup_zpk(stage.q, w_low=wgc / 10**_OUSTALOUP_DECADES,
-                          w_high=wgc * 10**_OUSTALOUP_DECADES, order=_OUSTALOUP_ORDER)
-        num = H.gain * np.poly(H.zeros) + stage.a * np.poly(H.poles)  # H + a = (N + aD)/D
-        return np.roots(num), H.poles, num[0]
+    def factor(self, stage):
+        return OffsetFactor(stage.q, stage.a)
 
     def solve(self, pb):
         return _solve_offset(pb)
@@ -842,7 +825,7 @@ def _penalised(pb: _Problem, q, a):
 def _finish(pb: _Problem, stage_list, spread, warn) -> FlatPhaseDesign:
     wgc = pb.wgc
     w = np.array([wgc])
-    unit = pb.form.shaped(pb.base, stage_list)
+    unit = pb.base.times(*(pb.form.factor(st) for st in stage_list))
     K = float(1.0 / unit.magnitude(w)[0])
     loop = unit.scaled(K)
     slope = float(phase_slope(loop, w)[0]) * 180.0 / math.pi * math.log(10.0)
@@ -898,7 +881,7 @@ def _nearest_crossover(loop: Loop, wgc):
 class _Realised(NamedTuple):
     """The realised loop of a design and how far it is from the exact one."""
 
-    loop: ZpkShapedLoop
+    loop: Loop
     order: int
     error_db: float
     error_deg: float
@@ -906,16 +889,10 @@ class _Realised(NamedTuple):
 
 def _realise(pb: _Problem, stage_list, K, loop: Loop) -> _Realised:
     """Oustaloup realisation of every stage, in zero-pole form around the base loop."""
-    zeros, poles, gain = [], [], K
-    for s in stage_list:
-        z, p, g = pb.form.realise_stage(s, pb.wgc)
-        zeros.append(z)
-        poles.append(p)
-        gain *= g
-    base = ExactLoop(rational=pb.base.rational, delay=pb.base.delay)
-    realised = ZpkShapedLoop(base, np.concatenate(zeros), np.concatenate(poles), gain)
+    realised = loop.approximated(approximant("oustaloup", order=_OUSTALOUP_ORDER,
+                                             decades=_OUSTALOUP_DECADES), centre=pb.wgc)
     band = np.geomspace(pb.wgc / 10, pb.wgc * 10, 400)
     ratio = realised.response(band) / loop.response(band)
     err_db, err_deg = ratio_error(ratio)
-    return _Realised(realised, int(sum(len(p) for p in poles)), err_db, err_deg)
+    return _Realised(realised, len(realised.poles()) - (realised.den.size - 1), err_db, err_deg)
 

@@ -17,8 +17,9 @@ system in the gains) and searches the orders :math:`(\lambda, \mu)` on a mesh of
 that meet 4-5 with non-negative gains and a stable loop. An order at 0.01 or
 0.99 means the optimum lies at the edge of the fractional range (an integer
 order would do better there); ``FopidDesign.at_bound`` says so. The loop stays exact
-(:class:`~fotools.loops.FopidLoop`: fractional powers on the principal branch, dead time
-exact); :func:`fotools.fractional_step` simulates it without approximation, and
+(a :class:`~fotools.Loop` holding a :class:`~fotools.FopidFactor`: fractional powers on
+the principal branch, dead time exact); :func:`fotools.fractional_step` simulates it
+without approximation, and
 :func:`fopid_controller` realises the controller with any method of
 :mod:`fotools.approximations` (the same one as the shapers it is compared with).
 
@@ -42,8 +43,7 @@ from scipy.optimize import minimize
 
 from . import _validate as _v
 from .approximations import approximate
-from .fractional import ExactLoop, exact_loop
-from .loops import FopidLoop  # the loop class lives in fotools.loops
+from .loops import FopidFactor, Loop, as_loop
 
 __all__ = ["FopidDesign", "fopid_loop", "monje_tuning", "pid_tuning",
            "fopid_controller"]
@@ -57,13 +57,35 @@ class FopidDesign(NamedTuple):
     lam: float
     Kd: float
     mu: float
-    loop: FopidLoop
+    loop: Loop
     met: bool
     residuals: tuple
     #: largest :math:`|T|` and :math:`|S|` (dB) over Monje's bands; NaN from
     #: :func:`pid_tuning`, which does not evaluate them
     t_max_db: float
     s_max_db: float
+    #: how many orders of the search mesh meet conditions 4 and 5 with non-negative gains
+    #: (conditions 1-3 hold at every one), and the mesh's size; 0 and 0 from
+    #: :func:`pid_tuning`
+    feasible: int = 0
+    mesh_size: int = 0
+    #: on the mesh: orders with non-negative gains, and of those the ones that meet
+    #: condition 4 and condition 5 (``feasible`` meet both); () from :func:`pid_tuning`
+    #: and for fixed ``orders``
+    mesh_counts: tuple = ()
+    #: what picked this design among them: ``"noise"`` or ``"margin"`` (see
+    #: :func:`monje_tuning`), ``""`` from :func:`pid_tuning`
+    objective: str = ""
+
+    @property
+    def fractional_pid(self) -> tuple[float, float, float, float, float]:
+        """``(Kp, Ki, lam, Kd, mu)``."""
+        return (self.Kp, self.Ki, self.lam, self.Kd, self.mu)
+
+    @property
+    def controller(self) -> FopidFactor:
+        r"""The controller :math:`K_p + K_i s^{-\lambda} + K_d s^{\mu}` as a factor."""
+        return FopidFactor(self.Kp, self.Ki, self.lam, self.Kd, self.mu)
 
     @property
     def at_bound(self) -> bool:
@@ -71,8 +93,8 @@ class FopidDesign(NamedTuple):
         return any(abs(x - b) < 1e-4 for x in (self.lam, self.mu) for b in (0.01, 0.99))
 
 
-def fopid_loop(plant, Kp, Ki, lam, Kd, mu) -> FopidLoop:
-    """The loop :math:`C G` for a plant (TransferFunction, DeadTimePlant or ExactLoop).
+def fopid_loop(plant, Kp, Ki, lam, Kd, mu) -> Loop:
+    """The loop :math:`C G` for a plant (TransferFunction, DeadTimePlant or Loop).
 
     See Also
     --------
@@ -85,11 +107,11 @@ def fopid_loop(plant, Kp, Ki, lam, Kd, mu) -> FopidLoop:
     >>> fopid_loop(foptd(), 0.3, 0.2, 0.9, 0.1, 0.5).delay
     1.0
     """
-    return FopidLoop(_plant_loop(plant), Kp, Ki, lam, Kd, mu)
+    return _plant_loop(plant) * FopidFactor(Kp, Ki, lam, Kd, mu)
 
 
 def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0,
-                 grid=41) -> FopidDesign:
+                 grid=41, objective="noise", orders=None) -> FopidDesign:
     r"""Tune :math:`PI^\lambda D^\mu` with Monje's five conditions (module docstring).
 
     For fixed orders :math:`(\lambda, \mu)` conditions 1-3 are *linear* in
@@ -101,11 +123,12 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
     linear solve, and the orders are searched on a ``grid`` x ``grid`` mesh
     of (0, 1)^2, then refined (Nelder-Mead): among the orders whose gains are
     non-negative, whose loop is stable and which meet conditions 4 and 5,
-    the one with the smallest :math:`\max |T|` above :math:`\omega_t`.
+    the one that ``objective`` prefers. Monje's five conditions do not pick one
+    design when many orders meet them; the objective is this library's choice.
 
     Parameters
     ----------
-    plant : control.TransferFunction, DeadTimePlant or ExactLoop
+    plant : control.TransferFunction, DeadTimePlant or Loop
     wgc : float
         Gain crossover, rad/s.
     pm_deg : float
@@ -117,13 +140,24 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
         Bounds on :math:`|T|` above ``wt`` and on :math:`|S|` below ``ws``, dB.
     grid : int, optional
         Mesh size for the orders, 5 to 201.
+    objective : {"noise", "margin"}, optional
+        What picks among the orders that meet all five conditions. ``"noise"``: the
+        smallest :math:`\max |T|` above :math:`\omega_t` (the controller's noise gain;
+        on the dead-time plant it drives :math:`\lambda` to the bound 0.99).
+        ``"margin"``: the largest slack :math:`\min(A - \max|T|, B - \max|S|)` of
+        conditions 4 and 5, the order pair farthest inside them.
+    orders : (float, float), optional
+        Fixed orders :math:`(\lambda, \mu)` in [0.01, 0.99]: no search, the gains of
+        conditions 1-3 at these orders (``met`` then says whether 4, 5, non-negative
+        gains and stability hold there).
 
     Returns
     -------
     FopidDesign
         ``met`` says whether all five conditions hold with non-negative gains
         and a stable loop. If none does, the orders closest to meeting 4 and 5
-        (conditions 1-3 still exact) are returned with ``met=False``.
+        (conditions 1-3 still exact) are returned with ``met=False``. ``feasible`` of
+        its ``mesh_size`` orders met conditions 4 and 5 with non-negative gains.
 
     Raises
     ------
@@ -156,6 +190,8 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
     A_db = _v.real_scalar(A_db, "A_db")
     B_db = _v.real_scalar(B_db, "B_db")
     n = _v.integer(grid, "grid", minimum=5, maximum=201)
+    if not isinstance(objective, str) or objective not in ("noise", "margin"):
+        raise ValueError(f"objective must be 'noise' or 'margin', got {objective!r}")
     _plant_at(loop0, np.array([ws * 1e-3, wgc, 1e3 * wt]), names="wgc, wt and ws")
     # dense enough to resolve the dead-time ripple of |T| (period 2 pi/L rad/s)
     w_hi = np.geomspace(wt, 1e3 * wt, 1500)
@@ -182,16 +218,34 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
         g = gains(lam, mu)
         if g is None or min(g) < 0:
             return math.inf, None
-        L = FopidLoop(loop0, g[0], g[1], lam, g[2], mu)
+        L = loop0 * FopidFactor(g[0], g[1], lam, g[2], mu)
         H = L.response(w_hi)
         t_max = float(np.max(20 * np.log10(np.abs(H / (1 + H)))))
         H = L.response(w_lo)
         s_max = float(np.max(20 * np.log10(np.abs(1 / (1 + H)))))
         excess = max(0.0, t_max - A_db) + max(0.0, s_max - B_db)
-        return 1e3 * excess + t_max, (L, t_max, s_max, excess)
+        prefer = t_max if objective == "noise" else -min(A_db - t_max, B_db - s_max)
+        return 1e3 * excess + prefer, (L, t_max, s_max, excess)
 
+    if orders is not None:
+        lam, mu = _orders(orders)
+        g = gains(lam, mu)
+        if g is None or min(g) < 0:
+            got = "no solution" if g is None else (f"Kp={g[0]:.4g}, Ki={g[1]:.4g}, "
+                                                     f"Kd={g[2]:.4g}")
+            raise ValueError(f"orders: conditions 1-3 at lam={_v.show(lam)}, mu={_v.show(mu)} "
+                             f"need non-negative gains, got {got}")
+        _, (L, t_max, s_max, excess) = score((lam, mu))
+        ok = excess <= 0.01 and _stable_guess(L)
+        return FopidDesign(*L.factors[-1].fractional_pid, L, bool(ok), _residuals(L, wc, pm),
+                           t_max, s_max, feasible=int(ok), mesh_size=1, objective=objective)
     mesh = np.linspace(0.02, 0.98, n)
-    cands = sorted((score((lam, mu))[0], lam, mu) for lam in mesh for mu in mesh)
+    evals = [(score((lam, mu)), lam, mu) for lam in mesh for mu in mesh]
+    live = [info for (sc, info), _, _ in evals if math.isfinite(sc)]
+    feasible = sum(1 for info in live if info[3] <= 0.01)
+    counts = (len(live), sum(1 for i in live if i[1] <= A_db + 0.01),
+              sum(1 for i in live if i[2] <= B_db + 0.01), feasible)
+    cands = sorted((sc, lam, mu) for (sc, _), lam, mu in evals)
     best = None
     for sc, lam, mu in cands[:6]:
         if not math.isfinite(sc):
@@ -209,10 +263,10 @@ def monje_tuning(plant, *, wgc, pm_deg, wt=None, ws=None, A_db=-20.0, B_db=-20.0
         raise ValueError(f"no orders in (0, 1)^2 give non-negative gains and a stable loop for "
                          f"wgc={wgc}, pm_deg={pm}")
     _, (lam, mu), (L, t_max, s_max, excess) = best
-    d = L.log_derivative(wc)[0]
-    res = (float(np.log(L.magnitude(wc)[0])),
-           float(L.phase_rad(wc)[0] + math.pi - math.radians(pm)), float(d.imag))
-    return FopidDesign(L.Kp, L.Ki, L.lam, L.Kd, L.mu, L, bool(excess <= 0.01), res, t_max, s_max)
+    C = L.factors[-1]  # the controller factor score() put last
+    return FopidDesign(*C.fractional_pid, L, bool(excess <= 0.01), _residuals(L, wc, pm),
+                       t_max, s_max, feasible=feasible, mesh_size=n * n, mesh_counts=counts,
+                       objective=objective)
 
 
 def pid_tuning(plant, *, wgc, pm_deg, flat=True) -> FopidDesign:
@@ -225,6 +279,8 @@ def pid_tuning(plant, *, wgc, pm_deg, flat=True) -> FopidDesign:
 
     Raises
     ------
+    TypeError
+        If ``flat`` is not True or False.
     ValueError
         If the gains that meet the conditions are not all non-negative.
 
@@ -240,6 +296,7 @@ def pid_tuning(plant, *, wgc, pm_deg, flat=True) -> FopidDesign:
     >>> round(float(d.loop.log_derivative(0.5)[0].imag), 9), d.lam, d.mu
     (0.0, 1.0, 1.0)
     """
+    flat = _v.flag(flat, "flat")
     loop0 = _plant_loop(plant)
     wgc = _v.positive(wgc, "wgc")
     pm = _pm_deg(pm_deg)
@@ -255,7 +312,7 @@ def pid_tuning(plant, *, wgc, pm_deg, flat=True) -> FopidDesign:
         ki, kd = target.imag / a.imag, 0.0
     kp = target.real - ki * a.real - kd * b.real
     ok = min(kp, ki, kd) >= 0
-    L = FopidLoop(loop0, max(kp, 0.0), max(ki, 0.0), 1.0, max(kd, 0.0), 1.0) if ok else None
+    L = loop0 * FopidFactor(max(kp, 0.0), max(ki, 0.0), 1.0, max(kd, 0.0), 1.0) if ok else None
     if L is None:
         what = "crossover, margin and flat phase" if flat else "crossover and margin"
         raise ValueError(f"no PID with non-negative gains meets {what} at wgc = "
@@ -272,7 +329,7 @@ def fopid_controller(design, *, method="oustaloup", order=3, band) -> ct.Transfe
 
     Parameters
     ----------
-    design : FopidDesign or FopidLoop
+    design : FopidDesign or FopidFactor
         With integer orders (:func:`pid_tuning`: :math:`\lambda = \mu = 1`) the
         terms :math:`1/s` and :math:`s` are kept exact (an ideal derivative).
     method, order : str, int
@@ -295,13 +352,14 @@ def fopid_controller(design, *, method="oustaloup", order=3, band) -> ct.Transfe
     >>> d = monje_tuning(foptd(), wgc=0.5, pm_deg=60.0, A_db=-5.0, B_db=-10.0)
     >>> C = fopid_controller(d, band=(5e-3, 50.0))
     >>> w = np.array([0.5])
-    >>> bool(abs(complex(C(0.5j)) / d.loop.controller(0.5j) - 1) < 0.05)
+    >>> bool(abs(complex(C(0.5j)) / d.controller.at(0.5j) - 1) < 0.05)
     True
     """
-    if not isinstance(design, FopidDesign | FopidLoop):
-        raise TypeError(f"design must be a FopidDesign or FopidLoop, got "
+    gains = getattr(design, "fractional_pid", None)
+    if gains is None:
+        raise TypeError(f"design must be a FopidDesign or FopidFactor, got "
                         f"{type(design).__name__}")
-    Kp, Ki, lam, Kd, mu = (design.Kp, design.Ki, design.lam, design.Kd, design.mu)
+    Kp, Ki, lam, Kd, mu = gains
     C = ct.tf([Kp], [1.0])
     if Ki:
         C = C + Ki * _power(-lam, method=method, band=band, order=order)
@@ -319,6 +377,32 @@ def _power(q, *, method, band, order):
 
 
 # -- private helpers ---------------------------------------------------------
+
+
+def _residuals(L, wc, pm):
+    """Conditions 1-3 at crossover: ln |L|, the phase margin's error, the phase slope."""
+    d = L.log_derivative(wc)[0]
+    return (float(np.log(L.magnitude(wc)[0])),
+            float(L.phase_rad(wc)[0] + math.pi - math.radians(pm)), float(d.imag))
+
+
+def _tails(L, w_hi, w_lo):
+    """The largest |T| over w_hi and |S| over w_lo, dB."""
+    H = L.response(w_hi)
+    t_max = float(np.max(20 * np.log10(np.abs(H / (1 + H)))))
+    H = L.response(w_lo)
+    return t_max, float(np.max(20 * np.log10(np.abs(1 / (1 + H)))))
+
+
+def _orders(orders):
+    try:
+        lam, mu = (float(x) for x in orders)
+    except (TypeError, ValueError):
+        raise ValueError(f"orders must be a pair (lam, mu) of numbers, got {orders!r}") from None
+    for name, x in (("lam", lam), ("mu", mu)):
+        if not 0.01 <= x <= 0.99:
+            raise ValueError(f"orders: {name} must lie in [0.01, 0.99], got {_v.show(x)}")
+    return lam, mu
 
 
 def _pm_deg(pm_deg) -> float:
@@ -346,18 +430,15 @@ def _pos(x):
         min(max(mu, 0.0), 0.999)
 
 
-def _plant_loop(plant) -> ExactLoop:
-    if isinstance(plant, ExactLoop):
-        return plant
-    if hasattr(plant, "rational") and hasattr(plant, "delay"):
-        return exact_loop(plant.rational, delay=plant.delay)
-    if isinstance(plant, ct.TransferFunction | ct.StateSpace):
-        return exact_loop(plant)
-    raise TypeError(f"plant must be a TransferFunction, DeadTimePlant or ExactLoop, "
-                    f"got {type(plant).__name__}")
+def _plant_loop(plant) -> Loop:
+    try:
+        return as_loop(plant, "plant")
+    except TypeError:
+        raise TypeError(f"plant must be a TransferFunction, DeadTimePlant or Loop, "
+                        f"got {type(plant).__name__}") from None
 
 
-def _stable_guess(loop: FopidLoop) -> bool:
+def _stable_guess(loop: Loop) -> bool:
     from .timeresponse import rhp_zero_count
 
     try:

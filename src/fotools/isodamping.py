@@ -32,7 +32,6 @@ from scipy.optimize import brentq
 
 from . import _validate as _v
 from ._statespace import dc_gain
-from .fractional import ExactLoop
 from .loops import Loop, as_loop
 from .realisation import Realisation, realise
 from .simulate import closed_loop_steps
@@ -112,7 +111,7 @@ def phase_slope(L: Loop | ct.TransferFunction | ct.StateSpace, w):
     ----------
     L : Loop, control.TransferFunction or control.StateSpace
         The open loop (any :class:`fotools.loops.Loop`; a rational system is read as
-        an :class:`~fotools.fractional.ExactLoop`).
+        the loop it is).
     w : float or array_like
         Frequencies in rad/s, > 0.
 
@@ -463,17 +462,17 @@ class OvershootSpread:
     realisation: Realisation | None
 
 
-def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.StateSpace, gains, *,
+def overshoot_spread(L: Loop | Realisation | ct.TransferFunction | ct.StateSpace, gains, *,
                      delay=0.0, t_final, dt=None, n=None, band=None,
                      settle_tol=0.02, warn=True) -> OvershootSpread:
     r"""Overshoot, settling and peak time of :math:`KL e^{-s\tau}` for each gain, and their spread.
 
     Parameters
     ----------
-    L : control.TransferFunction, control.StateSpace, ExactLoop or Realisation
-        Open loop. An :class:`~fotools.fractional.ExactLoop` with fractional
-        factors is realised with :func:`~fotools.realisation.realise` (``n`` and ``band`` then
-        required); its own delay is used.
+    L : control.TransferFunction, control.StateSpace, Loop, DeadTimePlant or Realisation
+        Open loop. A :class:`~fotools.Loop` with fractional factors is realised with
+        :func:`~fotools.realise` (``n`` and ``band`` then required); a loop's own delay
+        is used.
     gains : array_like
         Loop gains (e.g. ``np.linspace(0.8, 1.2, 21)`` for the paper's 20 %).
     delay : float, optional
@@ -523,22 +522,23 @@ def overshoot_spread(L: ExactLoop | Realisation | ct.TransferFunction | ct.State
     """
     warn = _v.flag(warn, "warn")
     real = None
+    delay = _v.nonnegative(delay, "delay")
+    system, own = L, 0.0
     if isinstance(L, Realisation):
         real = L
-    elif isinstance(L, ExactLoop) and L.factors:
-        if n is None or band is None:
-            raise ValueError("L has fractional factors: give n (Carlson iterations) and band")
-        real = realise(L, n, band=band)
+    elif not isinstance(L, ct.TransferFunction | ct.StateSpace):
+        loop = as_loop(L, "L")
+        if not loop.is_rational:
+            if n is None or band is None:
+                raise ValueError("L has fractional factors: give n (Carlson iterations) and band")
+            real = realise(loop, n, band=band)
+        else:
+            system, own = (loop.system if loop.factors else loop.rational), loop.delay
     if real is not None:
-        if delay:
-            raise ValueError(f"L already carries its delay ({real.delay} s); got delay={delay}")
-        system, total_delay = real.system, real.delay
-    else:
-        system, total_delay = L, _v.nonnegative(delay, "delay")
-        if isinstance(L, ExactLoop):
-            if delay and L.delay:
-                raise ValueError(f"L already carries its delay ({L.delay} s); got delay={delay}")
-            system, total_delay = L.rational, L.delay + total_delay
+        system, own = real.system, real.delay
+    if delay and own:
+        raise ValueError(f"L already carries its delay ({own} s); got delay={delay}")
+    total_delay = own + delay
     sweep = closed_loop_steps(system, gains, delay=total_delay, t_final=t_final, dt=dt,
                               warn=warn)
     l0 = dc_gain(system)

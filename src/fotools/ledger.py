@@ -35,6 +35,7 @@ import numpy as np
 import sympy as sp
 from scipy.optimize import minimize_scalar
 
+from . import _validate as _v
 from . import cases
 from ._carlson import carlson, carlson_eq3_response, carlson_order, carlson_response
 from .alphasearch import alpha_search, characteristic_polynomial, paper_routh_rows, shaped_loop
@@ -147,8 +148,7 @@ def ledger(*, approximations: bool = True) -> tuple[LedgerRow, ...]:
     >>> all(r.verdict in VERDICTS for r in rows)
     True
     """
-    if not isinstance(approximations, bool):
-        raise TypeError(f"approximations must be True or False, got {approximations!r}")
+    approximations = _v.flag(approximations, "approximations")
     rows = []
     for check in _CHECKS:
         out = check()

@@ -40,7 +40,6 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
-from ._laplace import high_frequency_gain, parts_of
 from .loops import Loop, as_loop
 from .timeresponse import rhp_zero_count
 
@@ -117,7 +116,8 @@ def matignon_stable(coeffs, q) -> MatignonResult:
     -----
     A root :math:`\lambda = 0` (:math:`a_0 = 0`) is a pole at :math:`s = 0`:
     not asymptotically stable, margin :math:`-90q`. For :math:`q = 1` the test
-    is the Hurwitz condition on the roots.
+    is the Hurwitz condition on the roots, and ``poles`` are the roots
+    themselves (negative real ones included).
 
     Examples
     --------
@@ -128,6 +128,11 @@ def matignon_stable(coeffs, q) -> MatignonResult:
     (True, 45.0)
     >>> matignon_stable([1, 1], 1.99).stable, round(matignon_stable([1, 1], 1.99).margin_deg, 6)
     (True, 0.9)
+
+    At :math:`q = 1` it is the integer-order test, :math:`s^2 + 3s + 2 = (s + 1)(s + 2)`:
+
+    >>> sorted(matignon_stable([2, 3, 1], 1.0).poles.real.tolist())
+    [-2.0, -1.0]
     """
     q = _v.real_scalar(q, "q")
     if not 0 < q < 2:
@@ -143,6 +148,8 @@ def matignon_stable(coeffs, q) -> MatignonResult:
     args = np.where(np.abs(lam) == 0, 0.0, args)
     arg_deg = np.degrees(args)
     margin = float(np.min(arg_deg) - 90.0 * q)
+    if q == 1.0:  # s = lambda: every root is a pole, a negative real one included (no cut)
+        return MatignonResult(bool(margin > 0), q, lam, arg_deg, margin, lam.astype(complex))
     sheet = args < q * np.pi
     # a real negative root lambda lies on the cut of s^q: it is reached from both sides,
     # at s = |lambda|^(1/q) exp(+-j pi/q), a conjugate pair of poles
@@ -164,8 +171,7 @@ def loop_stable(loop: Loop | ct.TransferFunction, *, K=1.0) -> LoopStability:
     Parameters
     ----------
     loop : Loop or control.TransferFunction
-        As in :func:`fotools.fractional_step` (an ExactLoop, or an OffsetShapedLoop,
-        ZpkShapedLoop, OffsetStagesLoop or FopidLoop on one).
+        As in :func:`fotools.fractional_step` (anything :func:`fotools.as_loop` takes).
     K : float, optional
         Loop gain, not 0.
 
@@ -192,8 +198,8 @@ def loop_stable(loop: Loop | ct.TransferFunction, *, K=1.0) -> LoopStability:
     >>> loop_stable(c.loop, K=c.gain)
     LoopStability(stable=True, rhp_poles=0, open_loop_rhp_poles=0)
     """
-    parts = parts_of(as_loop(loop, "loop"))
-    high_frequency_gain(parts)  # refuses an improper loop before K is read
+    parts = as_loop(loop, "loop").off_axis("loop")
+    parts.high_frequency_gain()  # refuses an improper loop before K is read
     K = _v.nonzero(K, "K")
     z = rhp_zero_count(loop, K=K)
     p = int(sum(1 for x in parts.poles() if np.real(x) > 1e-12))

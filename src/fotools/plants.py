@@ -10,12 +10,14 @@ r"""The two plants of the paper's case studies, built from their parameters.
 
 from __future__ import annotations
 
+import numbers
 from typing import NamedTuple
 
 import control as ct
+import numpy as np
 
 from . import _validate as _v
-from .fractional import ExactLoop, exact_loop
+from .loops import as_loop
 
 __all__ = ["dc_motor", "foptd", "DeadTimePlant"]
 
@@ -84,13 +86,56 @@ class DeadTimePlant(NamedTuple):
     delay: float
 
     @property
-    def loop(self) -> ExactLoop:
-        """The plant as an :class:`~fotools.fractional.ExactLoop` (exact dead time)."""
-        return exact_loop(self.rational, delay=self.delay)
+    def loop(self):
+        """The plant as a :class:`~fotools.Loop` (exact dead time)."""
+        return as_loop(self)
+
+    #: numpy scalars defer to ``__rmul__`` instead of broadcasting over the tuple's fields
+    __array_ufunc__ = None
+
+    def __mul__(self, other):
+        """``P * C``: the plant in series with a SISO continuous-time python-control system
+        or a real number, as a DeadTimePlant (the product is the rational part, the dead
+        time is kept).
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> L = foptd() * ct.tf([1.0, 1.0], [1.0, 0.0])       # PI controller, same delay
+        >>> L.delay, L.rational.num[0][0].tolist(), L.rational.den[0][0].tolist()
+        (1.0, [5.0, 5.0], [1.5, 1.0, 0.0])
+        >>> (2 * foptd()).rational.num[0][0].tolist()
+        [10.0]
+        """
+        return _series(self, other, self, other)
+
+    def __rmul__(self, other):
+        """``C * P``, as :meth:`__mul__` (SISO: the order does not matter)."""
+        return _series(self, other, other, self)
 
 
 DeadTimePlant.rational.__doc__ = 'The delay-free part (control.TransferFunction).'
 DeadTimePlant.delay.__doc__ = 'Dead time in seconds (float).'
+
+
+def _series(plant, other, left, right) -> DeadTimePlant:
+    """``left * right``, one of them ``plant``: a DeadTimePlant with the product as its
+    rational part, or a TypeError naming both operand types."""
+    name = f"the {type(other).__name__} multiplying the DeadTimePlant"
+    if isinstance(other, ct.TransferFunction | ct.StateSpace):
+        factor = _v.siso_tf(other, name)  # SISO, continuous time, finite real coefficients
+        rational = factor * plant.rational if left is other else plant.rational * factor
+    elif isinstance(other, numbers.Real | np.floating | np.integer) and not isinstance(
+            other, bool | np.bool_):
+        rational = plant.rational * _v.nonzero(other, name)
+    else:
+        hint = (" (for two plants in series, DeadTimePlant(P1.rational * P2.rational, "
+                "P1.delay + P2.delay))" if isinstance(other, DeadTimePlant) else "")
+        raise TypeError(f"unsupported operand types for *: {type(left).__name__!r} and "
+                        f"{type(right).__name__!r}; a DeadTimePlant multiplies a "
+                        "control.TransferFunction, a control.StateSpace or a real number"
+                        f"{hint}")
+    return DeadTimePlant(rational, plant.delay)
 
 
 def foptd(*, K=5.0, T=1.5, delay=1.0) -> DeadTimePlant:
@@ -109,7 +154,7 @@ def foptd(*, K=5.0, T=1.5, delay=1.0) -> DeadTimePlant:
     -------
     DeadTimePlant
         ``.rational`` is :math:`K/(Ts+1)`, ``.delay`` is ``delay`` in seconds and
-        ``.loop`` the exact plant as an :class:`~fotools.fractional.ExactLoop`.
+        ``.loop`` the exact plant as a :class:`~fotools.Loop`.
 
     Raises
     ------

@@ -9,7 +9,7 @@ of several tens stay accurate), and measures the error they make:
   of :math:`s^q` (the iteration itself, eq. 1-3, is :func:`fotools.carlson_polynomials`,
   in exact integer arithmetic);
 * :func:`realise` -- every fractional factor of an
-  :class:`~fotools.fractional.ExactLoop` replaced by that approximant, as a
+  exact :class:`~fotools.Loop` replaced by that approximant, as a
   cascade of first- and second-order sections, with the largest gain and phase
   error against the exact loop over a stated band (:class:`Realisation`);
 * :func:`carlson_offset_zpk`, :func:`carlson_offset_inverse` -- the inverse
@@ -37,7 +37,6 @@ from . import _validate as _v
 from ._carlson import CARLSON_MAX_ORDER, carlson_order, carlson_polynomials
 from ._ratio import ratio_error
 from ._statespace import series, tf_ss, zpk_ss
-from .fractional import ExactLoop, FractionalFactor
 from .loops import Loop, as_loop
 
 __all__ = [
@@ -84,15 +83,16 @@ class Realisation:
     max_phase_error_deg: float
 
 
-def realise(L: ExactLoop | ct.TransferFunction | ct.StateSpace, n, *, band,
+def realise(L: Loop | ct.TransferFunction | ct.StateSpace, n, *, band,
             about=None) -> Realisation:
     r"""Replace each fractional factor :math:`K(s+a)^q` of an exact loop by a Carlson approximant.
 
     Parameters
     ----------
-    L : ExactLoop, control.TransferFunction or control.StateSpace
-        Exact loop. Rational inputs are passed through (order of the
-        rational part, zero error).
+    L : Loop, control.TransferFunction, control.StateSpace or DeadTimePlant
+        Exact loop (anything :func:`fotools.as_loop` takes) whose factors are
+        :class:`~fotools.FractionalFactor` or rational. Rational inputs are passed
+        through (order of the rational part, zero error).
     n : int
         Carlson iterations per factor, 1 to 4, such that the approximant of
         :math:`s^{1/p}` (q rounded to m/p, p <= 10) has order
@@ -147,16 +147,13 @@ def realise(L: ExactLoop | ct.TransferFunction | ct.StateSpace, n, *, band,
     n = _v.integer(n, "n", minimum=1, maximum=4)
     lo, hi = _v.w_range(band, "band")
     centre = math.sqrt(lo * hi) if about is None else _v.positive(about, "about")
-    if isinstance(L, ct.TransferFunction | ct.StateSpace):
-        L = ExactLoop(rational=_v.siso_tf(L, "L"))
-    if not isinstance(L, ExactLoop):
-        raise TypeError(f"L must be an ExactLoop or a rational system, got {type(L).__name__}")
+    L = as_loop(L, "L")
     sections = [tf_ss(L.rational)]
     orders = []
-    for f in L.factors:
-        z, p, k = _factor_zpk(f, n, centre)
-        orders.append(len(p))
-        sections.append(zpk_ss(z, p, k))
+    realised = L.approximated(lambda q, c: _carlson_zpk(q, n, c), centre=centre)
+    for f in realised.factors:  # each factor its own cascade, as realise has always built it
+        orders.append(len(f.poles()))
+        sections.append(f.system)
     system = series(sections)
     w = np.logspace(math.log10(lo), math.log10(hi), 400)
     gain_db, phase_deg = _errors(system, L, w)
@@ -328,8 +325,7 @@ def model_error(model: Loop | ct.TransferFunction | ct.StateSpace,
     ----------
     model, exact : Loop, control.TransferFunction or control.StateSpace
         The rational (or any) model and the loop it stands for (any
-        :class:`fotools.loops.Loop`; a rational system is read as an
-        :class:`~fotools.fractional.ExactLoop`).
+        :class:`fotools.Loop`; a rational system is read as the loop it is).
     band : (float, float)
         ``(w_low, w_high)`` in rad/s, ``0 < w_low < w_high``, at most 30 decades.
     points : int, optional
@@ -420,13 +416,6 @@ def _carlson_roots(p: int, n: int):
     return z, po, zk / pk
 
 
-def _factor_zpk(f: FractionalFactor, n: int, centre: float):
-    """K (s + a)^q ~ K H(s + a) with H centred at |j centre + a|."""
-    about = abs(1j * centre + f.a)
-    z, p, k = _carlson_zpk(f.q, n, about)
-    return z - f.a, p - f.a, f.K * k
-
-
 def _roots(coeffs_ascending):
     """Roots (50-digit precision) and leading coefficient of an exact polynomial."""
     c = list(coeffs_ascending)
@@ -451,7 +440,7 @@ def _ss_response(sys: ct.StateSpace, w):
     return out
 
 
-def _errors(system, loop: ExactLoop, w):
+def _errors(system, loop: Loop, w):
     exact = loop.response(w) * np.exp(1j * w * loop.delay)  # compare the rational parts
     return ratio_error(_ss_response(system, w) / exact)
 

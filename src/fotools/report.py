@@ -15,11 +15,12 @@ every number of the book comes from one place and one definition:
 Which engine steps the loop is decided by the loop, not by the caller: a rational loop
 (with or without an exact delay) is marched by :func:`fotools.closed_loop_steps`, which
 carries both limits at every sample; a loop with fractional factors is inverted exactly by
-:func:`fotools.fractional_step`, evaluated also just before every multiple of the delay
-(its delay series then leaves out the term that starts there, so that value is the left
-limit). An interior peak is then refined between its neighbouring samples (three passes of
-21 points of the exact response, each a tenth as wide as the one before, or a parabola
-through the marched samples).
+:func:`fotools.fractional_step`, evaluated also at every multiple :math:`n\tau` of the
+delay, where its delay series' n-th term starts at :math:`(KL(\infty))^n`: the left limit
+is the value there less that term, exactly (the other terms are continuous there). An
+interior peak is then refined between its neighbouring samples (three passes of 21 points
+of the exact response, each a tenth as wide as the one before, or a parabola through the
+marched samples).
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _validate as _v
-from .fractional import ExactLoop
 from .isodamping import (
     FlatBand,
     flat_band,
@@ -56,8 +56,8 @@ TOL_DEG = 5.0
 _N_FRACTIONAL = 500  # grid points of an exact (fractional) step response (then refined)
 _N_MARCHED = 20000  # steps of a marched (rational) step response
 _ZOOMS, _ZOOM_POINTS = 3, 21  # refining an exact peak: the bracket shrinks 10-fold a pass
-_LEFT = 1e-12  # t = n tau (1 - _LEFT): the left limit, to rounding
 T_MAX_S = 1e6  # the longest horizon, s (fractional_step's)
+_MAX_MULTIPLES = 10_000  # multiples of the delay in the horizon (each is a sample)
 
 
 @dataclass(frozen=True)
@@ -120,6 +120,26 @@ class LoopReport:
         """max - min of the overshoot over the stable gains of the sweep (NaN: none)."""
         good = [x for x in self.overshoots_pct if not math.isnan(x)]
         return float(max(good) - min(good)) if good else math.nan
+
+    def _repr_markdown_(self) -> str:
+        """The report as a table of its numbers (what a notebook shows for a report)."""
+        rows = [("loop gain K", f"{self.K:.4g}"),
+                ("gain crossover (rad/s)", f"{self.wgc:.4g}"),
+                ("phase margin (deg)", f"{self.pm_deg:.2f}"),
+                ("phase slope at crossover (deg/decade)", f"{self.slope_deg_per_decade:.3g}"),
+                (f"flat band (±{self.flat.tol_deg:g} deg)", self.flat.width_text()),
+                ("closed loop", "stable" if self.stable else "unstable")]
+        if self.marginal is not None:
+            rows.append(("marginal gain", f"{self.marginal.K_m:.4g}"))
+        if self.step is not None:
+            rows.append(("step overshoot (%)", f"{self.step.overshoot_pct:.2f} ({self.step.kind})"))
+        if self.gains:
+            rows.append((f"overshoot spread over {min(self.gains):g}x-{max(self.gains):g}x "
+                         "(points)", f"{self.spread_pct:.2f}"))
+            if self.unstable_gains:
+                rows.append(("unstable at", ", ".join(f"{g:g}" for g in self.unstable_gains)))
+        return "\n".join(["| quantity | value |", "| --- | --- |"]
+                         + [f"| {k} | {v} |" for k, v in rows])
 
     def values(self) -> dict[str, float]:
         """The report's numbers by name, each finite (a word where a number is not), for
@@ -311,8 +331,8 @@ def _gains(gains) -> tuple:
 
 
 def _rational(loop: Loop):
-    """``(rational part, delay)`` of a loop without fractional factors, else None."""
-    if isinstance(loop, ExactLoop) and not loop.factors:
+    """``(rational part, delay)`` of a loop without factors, else None."""
+    if not loop.factors:
         return loop.rational, float(loop.delay)
     return None
 
@@ -343,6 +363,10 @@ def _final_value(loop: Loop, K: float) -> float:
 
 def _step_or_none(loop: Loop, K: float, t_final: float) -> StepPeak | None:
     """The supremum at K, or None when the closed loop is unstable."""
+    if loop.delay and t_final / loop.delay > _MAX_MULTIPLES:
+        raise ValueError(f"loop.delay must be at least t_final/{_MAX_MULTIPLES} = "
+                         f"{_v.show(t_final / _MAX_MULTIPLES)} s (the response may change at "
+                         f"every multiple of it), got {_v.show(loop.delay)} s")
     rational = _rational(loop)
     if rational is not None:
         return _marched_peak(loop, K, t_final)
@@ -351,7 +375,7 @@ def _step_or_none(loop: Loop, K: float, t_final: float) -> StepPeak | None:
     return _exact_peak(loop, K, t_final)
 
 
-def _marched_peak(loop: ExactLoop, K, t_final) -> StepPeak | None:
+def _marched_peak(loop: Loop, K, t_final) -> StepPeak | None:
     system, delay = loop.rational, float(loop.delay)
     dt = t_final / _N_MARCHED
     if delay:
@@ -375,11 +399,9 @@ def _exact_peak(loop: Loop, K, t_final) -> StepPeak:
     t = np.unique(np.concatenate([grid, multiples]))
     res = fractional_step(loop, K=K, t=t)
     y, yl, noise = res.y, res.y.copy(), res.error.copy()
-    if multiples.size:
-        left = fractional_step(loop, K=K, t=multiples * (1.0 - _LEFT))
+    if multiples.size:  # at n tau the delay series' n-th term starts at (K L(inf))^n
         where = np.searchsorted(t, multiples)
-        yl[where] = left.y
-        noise[where] += left.error  # a jump must stand out of both estimates
+        yl[where] = y[where] - _jumps(loop, K, multiples)
     at_delay = np.isin(t, multiples)
     yf = _final_value(loop, K)
     sgn = 1.0 if yf > 0 else -1.0
@@ -397,6 +419,20 @@ def _exact_peak(loop: Loop, K, t_final) -> StepPeak:
         return float(x[j]), float(sgn * v[j])
 
     return _classify(t, y, yl, at_delay, yf, res.method, refine=refine, noise=10.0 * noise)
+
+
+def _jumps(loop: Loop, K, multiples) -> np.ndarray:
+    r"""The jump :math:`y(n\tau^+) - y(n\tau^-)` at each multiple of the delay.
+
+    :math:`y = \sum_n (-1)^{n+1} f_n(t - n\tau)` with :math:`f_n` the inverse of
+    :math:`(KL_0)^n/s`, whose value at :math:`0^+` is :math:`D^n`, :math:`D = KL_0(\infty)`;
+    every other term is continuous there. So the jump at :math:`n\tau` is exactly
+    :math:`(-1)^{n+1} D^n` (0 for a strictly proper loop), and the left limit needs no
+    second inversion.
+    """
+    D = K * loop.high_frequency_gain()
+    n = np.round(np.asarray(multiples) / loop.delay)
+    return np.where(n % 2 == 1, 1.0, -1.0) * D ** n
 
 
 def _parabola(t, y, at_delay):

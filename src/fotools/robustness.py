@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import functools
 import math
-from fractions import Fraction
 from typing import NamedTuple
 
 import numpy as np
@@ -36,8 +35,7 @@ import numpy as np
 from . import _validate as _v
 from . import cases
 from ._ratio import ratio_error
-from .approximations import APPROXIMATION_METHODS, approximation_zpk
-from .fractional import ExactLoop, exact_loop
+from .approximations import APPROXIMATION_METHODS, approximant
 from .isodamping import (
     FLAT_SLOPE_DEG_PER_DECADE,
     ISO_SPREAD_PCT,
@@ -49,7 +47,7 @@ from .isodamping import (
     simulation_horizon,
     step_metrics,
 )
-from .loops import Loop, OffsetShapedLoop, ZpkShapedLoop, as_loop
+from .loops import Loop, as_loop
 from .timeresponse import fractional_step
 
 __all__ = [
@@ -110,13 +108,14 @@ class Robustness(NamedTuple):
     iso_robust: bool
 
 
-def realise_loop(loop: ExactLoop | OffsetShapedLoop, *, method, order, wgc) -> ZpkShapedLoop:
+def realise_loop(loop: Loop, *, method, order, wgc) -> Loop:
     r"""Replace every fractional operator of a loop by one approximation.
 
     Parameters
     ----------
-    loop : ExactLoop or OffsetShapedLoop
-        An exact loop: factors :math:`K(s+a)^q` are replaced by
+    loop : Loop
+        An exact loop (anything :func:`fotools.as_loop` takes): factors
+        :math:`K(s+a)^q` are replaced by
         :math:`K H(s + a)`, an offset factor :math:`1/(K(s^q + a))` by
         :math:`1/(K(H(s) + a))`, with :math:`H \approx s^q`.
     method : str
@@ -131,9 +130,9 @@ def realise_loop(loop: ExactLoop | OffsetShapedLoop, *, method, order, wgc) -> Z
 
     Returns
     -------
-    ZpkShapedLoop
-        The exact rational part and delay, times the realised shaper in
-        zero-pole form (``.system`` for simulation).
+    Loop
+        The exact rational part and delay, times the realised factors in
+        zero-pole form (``.system`` for simulation); :meth:`fotools.Loop.approximated`.
 
     See Also
     --------
@@ -144,27 +143,14 @@ def realise_loop(loop: ExactLoop | OffsetShapedLoop, *, method, order, wgc) -> Z
     --------
     >>> from fotools import cases
     >>> L = realise_loop(cases.foptd_loop("exact"), method="oustaloup", order=3, wgc=0.7)
-    >>> L.poles.size, L.delay      # 2N + 1 = 7 poles for 1/(H + 1), and the exact delay
+    >>> len(L.poles()) - 2, L.delay   # 2N + 1 = 7 poles for 1/(H + 1), and the exact delay
     (7, 1.0)
     """
     wgc = _v.positive(wgc, "wgc")
     if not isinstance(method, str) or method not in APPROXIMATION_METHODS:
         raise ValueError(f"method must be one of {APPROXIMATION_METHODS}, got {method!r}")
-    if isinstance(loop, OffsetShapedLoop):
-        base = loop.base
-        z, p, k = _zpk(loop.q, method, order, wgc)
-        # 1/(K (N/D + a)) = D / (K (N + a D)), N = k prod(s - z), D = prod(s - p)
-        poly = k * np.poly(z) + loop.a * np.poly(p)
-        poles = np.roots(poly)
-        inner_z, inner_p, inner_k = _split(base, method, order, wgc)
-        return ZpkShapedLoop(
-            exact_loop(base.rational, delay=base.delay),
-            np.concatenate([p, inner_z]), np.concatenate([poles, inner_p]),
-            inner_k / (loop.K * poly[0]))
-    if not isinstance(loop, ExactLoop):
-        raise TypeError(f"loop must be an ExactLoop or OffsetShapedLoop, got {type(loop).__name__}")
-    z, p, k = _split(loop, method, order, wgc)
-    return ZpkShapedLoop(exact_loop(loop.rational, delay=loop.delay), z, p, k)
+    return as_loop(loop, "loop").approximated(approximant(method, order=order, decades=_DECADES),
+                                              centre=wgc)
 
 
 def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> RealisedMetrics:
@@ -173,11 +159,10 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
     Parameters
     ----------
     loop : Loop
-        With ``method="exact"`` the exact loop (an ExactLoop, OffsetShapedLoop,
-        ZpkShapedLoop or FopidLoop; steps by :func:`fotools.fractional_step`);
-        otherwise a :class:`~fotools.loops.ZpkShapedLoop`, a realisation from
-        :func:`realise_loop` (steps by :func:`fotools.closed_loop_steps` on
-        its rational model, delay exact).
+        With ``method="exact"`` the exact loop (steps by
+        :func:`fotools.fractional_step`); otherwise a rational loop, a realisation
+        from :func:`realise_loop` (steps by :func:`fotools.closed_loop_steps` on its
+        rational model, delay exact).
     gain : float
         Nominal loop gain K; the spreads use 0.8x-1.2x and 0.5x-2x of it.
     method, order : str, int
@@ -210,9 +195,9 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
                          f"got {method!r}")
     order = _v.integer(order, "order", minimum=0)
     n_points = _v.integer(n_points, "n_points", minimum=50, maximum=20000)
-    if method != "exact" and not isinstance(loop, ZpkShapedLoop):
-        raise TypeError(f"loop must be a ZpkShapedLoop (from realise_loop) for method={method!r}, "
-                        f"got {type(loop).__name__}")
+    if method != "exact" and not loop.is_rational:
+        raise TypeError(f"loop must be rational (from realise_loop) for method={method!r}, "
+                        f"got a loop with {len(loop.fractional())} fractional factor(s)")
     scaled = loop.scaled(gain)
     crossings = gain_crossover(scaled, w_range=(1e-6, 1e4))
     if crossings.size == 0:
@@ -231,7 +216,7 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
             res = overshoot_spread(loop.system, gains, delay=delay, t_final=t_final, warn=False)
             stable = stable and bool(np.all(res.stable))
             spreads.append(res.spread_pct if np.all(res.stable) else math.nan)
-    degree = 0 if method == "exact" else int(loop.poles.size)
+    degree = 0 if method == "exact" else int(len(loop.poles()) - (loop.den.size - 1))
     return RealisedMetrics(method, int(order), degree, wgc, slope, spreads[0], spreads[1],
                            0.0, 0.0, stable)
 
@@ -377,30 +362,3 @@ def _exact_spread(loop: Loop, gains, wgc, t_final, n_points):
     return float(np.max(over) - np.min(over))
 
 
-def _zpk(q, method, order, centre):
-    """Zeros, poles, gain of the approximant of s^q over two decades around ``centre``."""
-    if method == "carlson":
-        frac = Fraction(q).limit_denominator(10)
-        if frac.denominator == 1:  # an integer order is exact
-            n = abs(frac.numerator)
-            zeros = np.zeros(n) if frac > 0 else np.zeros(0)
-            poles = np.zeros(n) if frac < 0 else np.zeros(0)
-            return zeros.astype(complex), poles.astype(complex), 1.0
-        q = frac
-    band = (centre / 10**_DECADES, centre * 10**_DECADES)
-    h = approximation_zpk(q, method=method, band=band, order=order)
-    return h.zeros, h.poles, h.gain
-
-
-def _split(loop: ExactLoop, method, order, wgc):
-    """Zero-pole form of the loop's fractional factors, each K H(s + a)."""
-    zs, ps, k = [], [], 1.0
-    for f in loop.factors:
-        centre = abs(1j * wgc + f.a)
-        z, p, g = _zpk(f.q, method, order, centre)
-        zs.append(np.asarray(z) - f.a)
-        ps.append(np.asarray(p) - f.a)
-        k *= f.K * g
-    z = np.concatenate(zs) if zs else np.zeros(0, complex)
-    p = np.concatenate(ps) if ps else np.zeros(0, complex)
-    return z, p, k

@@ -297,9 +297,11 @@ def routh_array(coeffs, *, s=None) -> RouthArray:
     Raises
     ------
     TypeError
-        If a coefficient is not a real number or a sympy expression.
+        If a coefficient is not a real number or a sympy expression, or ``s``
+        is not a sympy Symbol.
     ValueError
-        If the degree is < 1, the leading coefficient is 0, or a coefficient is
+        If ``coeffs`` is not one-dimensional (a 2-D array, a nested list), the
+        degree is < 1, the leading coefficient is 0, or a coefficient is
         complex, infinite or NaN.
 
     See Also
@@ -351,6 +353,7 @@ def routh_array(coeffs, *, s=None) -> RouthArray:
     s^1 | 2 - K/3  0
     s^0 |       K  0
     """
+    s = _symbol(s)
     if isinstance(coeffs, sp.Poly):
         if s is None:
             s = coeffs.gen
@@ -419,7 +422,7 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
     Raises
     ------
     TypeError
-        If ``K`` is not a sympy Symbol.
+        If ``K`` or ``s`` is not a sympy Symbol.
     ValueError
         If ``poly`` is not a polynomial of degree >= 1 in ``s``.
 
@@ -454,6 +457,7 @@ def routh_conditions(poly, K, *, s=None) -> RouthConditions:
     """
     if not isinstance(K, sp.Symbol):
         raise TypeError(f"K must be a sympy Symbol, got {K!r} of type {type(K).__name__}")
+    s = _symbol(s)
     if isinstance(poly, sp.Poly):
         arr = routh_array(poly)
     elif isinstance(poly, sp.Expr):
@@ -514,9 +518,24 @@ def _declared_range(K: sp.Symbol) -> sp.Set:
     return sp.S.Reals
 
 
+def _symbol(s):
+    """``s`` as given: None or a sympy Symbol (a number such as nan is refused)."""
+    if s is not None and not isinstance(s, sp.Symbol):
+        raise TypeError(f"s must be a sympy.Symbol (the polynomial variable) or None, got "
+                        f"{s!r} of type {type(s).__name__}")
+    return s
+
+
 def _coeff_list(coeffs) -> list:
     if isinstance(coeffs, str | bytes) or not hasattr(coeffs, "__iter__"):
         raise TypeError(f"coeffs must be a sequence of coefficients, got {coeffs!r}")
+    if isinstance(coeffs, np.ndarray) and coeffs.ndim != 1:
+        raise ValueError(f"coeffs must be a 1-D sequence of coefficients, highest power "
+                         f"first, got an array of shape {coeffs.shape}")
+    if not isinstance(coeffs, np.ndarray) and any(
+            isinstance(c, list | tuple | np.ndarray) for c in coeffs):
+        raise ValueError(f"coeffs must be a 1-D sequence of coefficients, highest power "
+                         f"first, got a nested sequence {coeffs!r}")
     arr = list(np.asarray(coeffs, dtype=object).ravel()) if isinstance(coeffs, np.ndarray) \
         else list(coeffs)
     out = [_to_sympy(c, i) for i, c in enumerate(arr)]

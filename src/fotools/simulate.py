@@ -110,9 +110,9 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None, warn=True) -> Ste
 
     Parameters
     ----------
-    L : control.TransferFunction, control.StateSpace or ExactLoop
-        Proper rational open loop (controller, plant, realised shaper). An
-        :class:`~fotools.fractional.ExactLoop` is accepted if it has no
+    L : control.TransferFunction, control.StateSpace, Loop or DeadTimePlant
+        Proper rational open loop (controller, plant, realised shaper). A
+        :class:`~fotools.Loop` is accepted if it has no
         fractional factors (realise them first, e.g. with
         :func:`fotools.realisation.realise`); its own delay is added to
         ``delay``.

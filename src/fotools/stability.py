@@ -37,6 +37,7 @@ from scipy.optimize import brentq
 
 from . import _validate as _v
 from .fractional import exact_loop
+from .loops import as_loop
 from .routh import routh_array
 
 __all__ = [
@@ -83,8 +84,9 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
 
     Parameters
     ----------
-    L : control.TransferFunction
-        Proper SISO open loop; the gain K multiplies it.
+    L : control.TransferFunction, control.StateSpace, DeadTimePlant or Loop
+        Proper SISO open loop; the gain K multiplies it. A plant with dead time or a
+        :class:`~fotools.loops.Loop` without factors brings its own delay.
     delay : float, optional
         Dead time :math:`T` in seconds, >= 0. Without ``pade_order`` it is
         treated exactly; a biproper L then gives a loop of neutral type
@@ -169,7 +171,12 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
     >>> m = marginal_gain((s + 1) / (s + 2), delay=1.0)  # biproper: neutral type
     >>> round(m.K_m, 6), m.limit                          # 1/|L(j inf)| = 1
     (1.0, 'neutral')
+    >>> import fotools as fo                              # a plant with its own dead time
+    >>> round(marginal_gain(fo.foptd()).K_m, 4) == round(marginal_gain(
+    ...     fo.foptd().rational, delay=1.0).K_m, 4)
+    True
     """
+    L, delay = _rational_and_delay(L, delay)
     L = _v.proper_tf(L, "L")
     num, den = _v.tf_coefficients(L, "L")
     if den.size < 2:
@@ -312,6 +319,21 @@ def gain_crossover_estimate(L, K, *, delay=None) -> CrossoverEstimate:
 #: lower limit the crossings lie beyond floating point.
 _DELAY_SCALE_MAX = 300.0
 _DELAY_SCALE_MIN = 1e-12
+
+
+def _rational_and_delay(L, delay):
+    """A python-control system as it is; any other loop (:func:`fotools.as_loop`) as its
+    rational part and its own delay, which ``delay`` must then not repeat."""
+    if isinstance(L, ct.TransferFunction | ct.StateSpace):
+        return L, delay
+    loop = as_loop(L, "L")
+    if loop.factors:
+        raise TypeError(f"L must be rational (no factors) for marginal_gain, got "
+                        f"{len(loop.factors)} factor(s); realise it first")
+    if loop.delay and delay is not None:
+        raise ValueError(f"L already carries its delay ({loop.delay:g} s); got "
+                         f"delay={_v.show(delay)}")
+    return loop.rational, (loop.delay if loop.delay else delay)
 
 
 def _check_delay_scale(num, den, T):

@@ -1,6 +1,6 @@
 r"""Exact closed-loop step responses of fractional-order loops, by two independent methods.
 
-The loop is an :class:`~fotools.fractional.ExactLoop`
+The loop is a :class:`~fotools.Loop`, for example
 
 .. math:: L(s) = R(s) \prod_k K_k (s + a_k)^{q_k} e^{-s\tau}
 
@@ -31,6 +31,14 @@ with :math:`\lambda = 2M/(5t)`, in double precision, run at two node counts
   terms alternate and can cancel at long horizons; the estimated error adds
   that cancellation (:math:`10^{-13}\sum_n |f_n|`), and ``auto`` falls back to
   method 2 at the points where it exceeds the tolerance.
+* A point past 200 delays takes instead the small-delay expansion
+  :math:`y_\tau = y_0 - \tau c_1 + \tau^2 c_2/2`: the delay-free response and
+  its corrections, the inverse transforms of :math:`\partial^k_\tau Y` at
+  :math:`\tau = 0` (:math:`-G/(1 + G)^2` and :math:`sG(1 - G)/(1 + G)^3`, with
+  :math:`G = KL_0`), each inverted without delay. Its estimated error is twice
+  the next term. Where that exceeds 1e-8, the series is used again, for at most
+  50,000 (point, term) pairs in all, earliest times first. So a delay far below
+  the time step (1e-12 s, say) is taken in closed form.
 
 **Method 2, product integration ("product-integration").** A Volterra
 equation in the time domain: :math:`y = D\,u + g * u` with
@@ -40,7 +48,16 @@ piecewise linear between samples (left and right limits carried at the
 jumps), and the convolution is integrated *exactly* against it, with weights
 from the open-loop step and ramp responses of :math:`KL_0 - D` (computed by
 Talbot on the open loop, whose singularities are all known). The delay is a
-shift by exactly :math:`\tau/\Delta t` samples. The method is second order in
+shift by exactly :math:`\tau/\Delta t` samples. With the jumps of the
+delayed error known (:math:`(-D)^j` at :math:`t = j\tau`), the scheme is one
+lower-triangular Toeplitz system. It is solved online in
+:math:`O(N \log^2 N)` operations: the first half of a block is solved, its
+effect on the second half is added by one FFT convolution, and blocks of 128
+steps are solved directly (Hairer, Lubich and Schlichte). Each value still
+comes from earlier values only, as in forward substitution. A grid may have
+at most 65,536 steps up to :math:`t_{max}`. The delay must be a whole number
+of steps, so this method refuses a delay shorter than :math:`t_{max}/65536`
+(a ``ValueError`` that names the delay). The method is second order in
 :math:`\Delta t` where the response is smooth (first order in a small
 neighbourhood of the points :math:`t = n\tau` where it has a fractional power
 singularity); it is run at :math:`\Delta t` and :math:`\Delta t/2`, and the
@@ -59,6 +76,9 @@ IMA J. Appl. Math. 23, 1979, 97-120.
 C. Lubich, "Discretized fractional calculus", SIAM J. Math. Anal. 17(3),
 1986, 704-719 (product integration / convolution quadrature for
 fractional kernels).
+E. Hairer, C. Lubich, M. Schlichte, "Fast numerical solution of nonlinear
+Volterra convolution equations", SIAM J. Sci. Stat. Comput. 6(3), 1985,
+532-541 (the online FFT splitting).
 """
 
 from __future__ import annotations
@@ -72,9 +92,7 @@ from scipy.ndimage import maximum_filter1d
 
 from . import _validate as _v
 from ._angles import wrap
-from ._laplace import LaplaceParts, high_frequency_gain, parts_of
-from .fractional import ExactLoop, FractionalFactor
-from .loops import Loop, as_loop
+from .loops import FractionalFactor, Loop, as_loop
 
 __all__ = ["FractionalStep", "fractional_step", "rhp_zero_count", "loop_at"]
 
@@ -113,16 +131,14 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     Parameters
     ----------
     loop : Loop, FractionalFactor or control.TransferFunction
-        Open loop: an :class:`~fotools.fractional.ExactLoop` or an
-        :class:`~fotools.loops.OffsetShapedLoop`, :class:`~fotools.loops.ZpkShapedLoop`,
-        :class:`~fotools.loops.OffsetStagesLoop` or :class:`~fotools.loops.FopidLoop`
-        on one (any loop with ``laplace_parts()``); fractional factors and the delay
-        are kept exact. It must be
+        Open loop (anything :func:`~fotools.as_loop` takes: a :class:`~fotools.Loop`, a
+        factor, a rational system, a plant with dead time); fractional factors and the
+        delay are kept exact. Its offset factors must have orders in (-1, 1). It must be
         proper: relative degree :math:`\deg D - \deg N - \sum_k q_k \ge 0`.
     K : float, optional
         Loop gain, not 0.
     t : array_like
-        Times in s, >= 0, 1-D, increasing, at most 1e6 s.
+        Times in s, >= 0, 1-D, increasing, at most 1e6 s; at most 50,000 points.
     method : {"auto", "talbot", "product-integration"}, optional
         ``"talbot"``: numerical inverse Laplace transform (raises where its
         contour or its error control fails). ``"product-integration"``: the
@@ -134,7 +150,7 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     dt : float, optional
         Step of the product-integration solver (the finer run uses
         ``dt/2``). Default: about ``t_max/4000``, adjusted so that the delay is
-        a whole number of steps.
+        a whole number of steps. At most 65,536 steps up to ``t_max``.
 
     Returns
     -------
@@ -147,7 +163,9 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     ValueError
         For a bad ``t``, ``K``, ``tol``, ``dt`` or ``method``, an improper loop,
         or an ill-posed one (:math:`1 + KL(\infty) = 0`); with
-        ``method="talbot"``, when the contour would miss closed-loop poles.
+        ``method="talbot"``, when the contour would miss closed-loop poles; with
+        ``method="product-integration"``, when ``dt`` or the delay needs more
+        than 65,536 steps.
 
     See Also
     --------
@@ -165,14 +183,20 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     typically 1e-10 to 1e-8; product integration's 1e-7 to 1e-4, largest just
     after :math:`t = n\tau`, where the response has a fractional power singularity.
 
+    A delay far below the time step, such as 1e-12 s, is treated in closed form:
+    Talbot's method takes the delay-free response plus its first- and
+    second-order corrections in the delay (module docstring), with an error
+    estimate. Product integration refuses such a delay by name (``ValueError``),
+    because its step must divide the delay.
+
     Examples
     --------
     Bode's ideal loop :math:`1/s^{1.5}`: the step response is
     :math:`1 - E_{1.5}(-t^{1.5})` (peak 1.3002 at t = 2.9534).
 
     >>> import numpy as np
-    >>> from fotools import FractionalFactor, ExactLoop
-    >>> L = ExactLoop(factors=(FractionalFactor(-1.5),))
+    >>> from fotools import FractionalFactor, Loop
+    >>> L = Loop(factors=(FractionalFactor(-1.5),))
     >>> res = fractional_step(L, t=[1.0, 2.9534])
     >>> res.method, [round(float(v), 4) for v in res.y]
     ('talbot', [0.6034, 1.3002])
@@ -185,7 +209,7 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     t = _times(t)
-    D = K * high_frequency_gain(loop)
+    D = K * loop.high_frequency_gain()
     if np.isclose(1.0 + D, 0.0):
         raise ValueError(f"loop is ill-posed: 1 + K*L(inf) = 0 for K*L(inf) = {D}")
     n = t.size
@@ -238,8 +262,8 @@ def loop_at(loop: Loop | FractionalFactor | ct.TransferFunction, s) -> np.ndarra
     Examples
     --------
     >>> import numpy as np
-    >>> from fotools import FractionalFactor, ExactLoop
-    >>> L = ExactLoop(factors=(FractionalFactor(0.5),))
+    >>> from fotools import FractionalFactor, Loop
+    >>> L = Loop(factors=(FractionalFactor(0.5),))
     >>> complex(np.round(loop_at(L, -4 + 0j), 12))    # principal branch: (-4)^0.5 = 2j
     2j
     """
@@ -260,7 +284,9 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
     on the exact response (fractional factors on their principal branch,
     delay exact): up the imaginary axis, around the origin on a small
     half-circle to its right (integrators and :math:`s^q` factors), and back
-    on a large half-circle where :math:`|KL| < 1`. Then
+    on a large half-circle where :math:`1 + KL` has settled (near 1 for a
+    strictly proper loop or a delay loop, near :math:`1 + KL(\infty)` for a
+    biproper loop without delay). Then
     :math:`Z = P - W`, with :math:`P` the right-half-plane poles of the rational
     part and :math:`W` the counter-clockwise winding of :math:`1 + KL`. The loop
     is stable when ``rhp_zero_count(loop, K=K) == 0`` (and no zero lies on the
@@ -282,9 +308,10 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
     ------
     ValueError
         If the rational part has poles on the imaginary axis other than
-        :math:`s = 0`, if the loop is improper, or if :math:`|KL|` does not
+        :math:`s = 0`, if the loop is improper, if :math:`|KL|` does not
         fall below 1 at high frequency (a neutral delay loop with
-        :math:`|KL(\infty)| \ge 1`).
+        :math:`|KL(\infty)| \ge 1`), or if :math:`1 + KL(\infty) = 0`
+        without a delay (an improper closed loop).
 
     See Also
     --------
@@ -294,13 +321,18 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
     Examples
     --------
     >>> import control as ct
-    >>> L = ExactLoop(ct.tf([1], [1, 0]), delay=1.0)       # e^{-s}/s: stable for K < pi/2
+    >>> L = Loop(ct.tf([1], [1, 0]), delay=1.0)            # e^{-s}/s: stable for K < pi/2
     >>> rhp_zero_count(L, K=1.5), rhp_zero_count(L, K=1.6)
     (0, 2)
+
+    A biproper loop: :math:`1 + (s - 2)/(s + 1) = (2s - 1)/(s + 1)` has its zero at 0.5.
+
+    >>> rhp_zero_count(ct.tf([1, -2], [1, 1]))
+    1
     """
     loop = _as_loop(loop)
     K = _v.nonzero(K, "K")
-    D = K * high_frequency_gain(loop)
+    D = K * loop.high_frequency_gain()
     poles = np.asarray(loop.poles(), dtype=complex)
     on_axis = poles[(np.abs(poles.real) < 1e-12 * max(1, np.abs(poles).max(initial=0)))
                     & (np.abs(poles) > 1e-12)]
@@ -313,13 +345,27 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
     def f(s):
         return 1.0 + K * _eval(loop, s, with_delay=True)
 
-    # highest frequency where |KL| >= 0.9 (rational and fractional parts only)
+    if not loop.delay and np.isclose(1.0 + D, 0.0):
+        raise ValueError(f"K = {_v.show(K)} makes 1 + K L(inf) = 0 (K L(inf) = {_v.show(D)}): "
+                         "the closed loop K L/(1 + K L) is improper, with a pole at infinity")
+    # The large half-circle must lie where 1 + KL has settled: without a delay, at 10x the
+    # highest frequency where |KL - K L(inf)| >= 0.9 |1 + K L(inf)| (a biproper loop settles
+    # at 1 + K L(inf), not at 1); with a delay (|K L(inf)| < 1), where |KL| >= 0.9.
     wgrid = np.logspace(-8, 9, 3401)
-    mag = np.abs(K * _eval(loop, 1j * wgrid, with_delay=False))
-    thr = max(0.9, 0.5 * (1.0 + abs(D)))  # above |K L(inf)|, below 1
+    KL0 = K * _eval(loop, 1j * wgrid, with_delay=False)
+    if loop.delay:
+        mag = np.abs(KL0)
+        thr = max(0.9, 0.5 * (1.0 + abs(D)))  # above |K L(inf)|, below 1
+        settled = 1.0
+    else:
+        mag = np.abs(KL0 - D)
+        thr = 0.9 * abs(1.0 + D)
+        settled = 1.0 + D
     big = np.nonzero(mag >= thr)[0]
     w_hi = 10.0 * wgrid[big[-1]] if big.size else 1.0
-    w_hi = max(w_hi, 1.0)
+    # |KL| is large near a right-half-plane pole, which the axis does not see: the
+    # half-circle passes well outside them (L = -1/(s - 0.8) peaks at 0.64 on the axis)
+    w_hi = max(w_hi, 1.0, 10.0 * float(np.max(np.abs(poles[poles.real > 1e-12]), initial=0.0)))
     eps = 1e-6 * min(1.0, w_hi)
     pts = np.logspace(np.log10(eps), np.log10(w_hi), 20001)
     if loop.delay:
@@ -331,8 +377,9 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
     arc = w_hi * np.exp(1j * np.linspace(np.pi / 2, -np.pi / 2, 4001))
     path = np.concatenate([-1j * pts[::-1], half_circle, 1j * pts, arc])
     vals = f(path)
-    if np.any(np.abs(vals[-arc.size:] - 1.0) >= 0.95):
-        raise ValueError("could not close the contour: |KL| >= 1 on the large half-circle")
+    if np.any(np.abs(vals[-arc.size:] - settled) >= 0.95 * abs(settled)):
+        raise ValueError("could not close the contour: 1 + KL has not settled near "
+                         f"{_v.show(complex(settled))} on the large half-circle")
     dphi = np.diff(np.unwrap(np.angle(vals)))
     if np.max(np.abs(dphi)) > 1.0:
         raise ValueError("the Nyquist contour passes too close to a zero of 1 + KL")
@@ -347,23 +394,24 @@ class _Refused(Exception):
     """The inverse Laplace transform cannot be trusted here."""
 
 
-def _as_loop(loop) -> LaplaceParts:
-    """The loop as a function of complex s: any :class:`~fotools.loops.Loop` that provides
-    ``laplace_parts()`` (a rational system or a fractional factor becomes an exact loop)."""
-    if isinstance(loop, LaplaceParts):
-        return loop
-    if isinstance(loop, FractionalFactor):
-        loop = ExactLoop(factors=(loop,))
-    return parts_of(as_loop(loop, "loop"))
+def _as_loop(loop) -> Loop:
+    """The loop, checked to be evaluable off the imaginary axis (:meth:`Loop.off_axis`)."""
+    return as_loop(loop, "loop").off_axis("loop")
 
 
 _T_MAX_S = 1e6  # the longest horizon fractional_step accepts
+
+
+_T_MAX_POINTS = 50_000  # the most time points fractional_step accepts
 
 
 def _times(t) -> np.ndarray:
     t = np.atleast_1d(_v.real_array(t, "t", what="times in s"))
     if t.ndim != 1 or t.size == 0:
         raise ValueError(f"t must be a non-empty 1-D array of times, got shape {t.shape}")
+    if t.size > _T_MAX_POINTS:
+        raise ValueError(f"t must hold at most {_T_MAX_POINTS} times (each costs 56 evaluations "
+                         f"of the loop), got {t.size}")
     if np.any(~np.isfinite(t)) or np.any(t < 0):
         bad = float(t[~np.isfinite(t) | (t < 0)][0])
         raise ValueError(f"t must be finite and >= 0 s, got {bad!r}")
@@ -374,7 +422,7 @@ def _times(t) -> np.ndarray:
     return t
 
 
-def _eval(loop: LaplaceParts, s, *, with_delay) -> np.ndarray:
+def _eval(loop: Loop, s, *, with_delay) -> np.ndarray:
     return loop(s, with_delay=with_delay)
 
 
@@ -403,7 +451,17 @@ def _inside(p, lam, shift=0.0, margin=0.15):
 
 def _lambda_for(poles, M, t):
     """Contour scale per time: 2M/(5t), enlarged until every pole is inside."""
-    lam = 2.0 * M / (5.0 * t)
+    return np.maximum(2.0 * M / (5.0 * t), _pole_scale(tuple(complex(p) for p in poles)))
+
+
+_POLE_SCALES: dict = {}  # poles -> their scale bound: one bisection per pole and loop
+
+
+def _pole_scale(poles):
+    """The smallest contour scale that puts every pole strictly inside (0 if none needs it)."""
+    if poles in _POLE_SCALES:
+        return _POLE_SCALES[poles]
+    lam = 0.0
     for p in poles:
         lo, hi = 1e-12, 1e12
         if _inside(p, lo):
@@ -414,7 +472,10 @@ def _lambda_for(poles, M, t):
                 hi = mid
             else:
                 lo = mid
-        lam = np.maximum(lam, hi)
+        lam = max(lam, hi)
+    if len(_POLE_SCALES) > 256:
+        _POLE_SCALES.clear()
+    _POLE_SCALES[poles] = lam
     return lam
 
 
@@ -433,69 +494,174 @@ def _open_loop_poles(loop):
     return loop.poles() + [0.0]
 
 
+#: The delay series costs one inversion per time point and term (t/tau terms at t). It is
+#: used where it is short (at most _SERIES_TERMS terms), and where the small-delay
+#: expansion's estimated error exceeds _EXPANSION_TOL, up to _SERIES_MAX_WORK (point,
+#: term) pairs in all, earliest times first.
+_SERIES_TERMS = 200
+_SERIES_MAX_WORK = 50_000
+_EXPANSION_TOL = 1e-8
+
+
 def _inverse_laplace(loop, K, D, t):
     """Method 1 (see the module docstring): values and estimated errors."""
+    if not loop.delay:
+        return _no_delay(loop, K, D, t)
+    tau = loop.delay
+    terms = np.floor(t / tau + 1e-12)
+    y = np.full(t.size, np.nan)
+    err = np.full(t.size, np.inf)
+    long = terms > _SERIES_TERMS
+    refused = None
+    if np.any(long):
+        try:
+            y[long], err[long] = _small_delay(loop, K, D, t[long], tau)
+        except _Refused as why:
+            refused = why
+    want = ~long | ~(err <= _EXPANSION_TOL)
+    series = want & (np.cumsum(np.where(want, terms, 0.0)) <= _SERIES_MAX_WORK)
+    if refused is not None and np.any(long & ~series):
+        raise refused
+    if np.any(series):
+        y[series], err[series] = _delay_series(loop, K, D, t[series], tau)
+    return y, err
+
+
+def _no_delay(loop, K, D, t):
+    """Y(s) = G/(s(1 + G)) inverted directly, closed-loop poles outside the contour removed."""
     y = np.zeros(t.size)
     err = np.zeros(t.size)
     pos = t > 0
     tp = t[pos]
-    if not loop.delay:
-        y[~pos] = D / (1.0 + D)
-        if tp.size == 0:
-            return y, err
-        z_out = _closed_loop_zeros_outside(loop, K, tp.max())
-        zeros = _locate_zeros(loop, K, tp.max(), z_out) if z_out else np.zeros(0, complex)
-        g_of = _g_and_derivative(loop, K)
-        res = np.array([-1.0 / (p * g_of(np.array([p]))[1][0]) for p in zeros], dtype=complex)
-
-        def F(s):
-            G = K * _eval(loop, s, with_delay=False)
-            out = G / (s * (1.0 + G))
-            for p, r in zip(zeros, res, strict=True):  # remove the located poles
-                out = out - r / (s - p)
-            return out
-
-        pole_part = np.zeros(tp.size)
-        for p, r in zip(zeros, res, strict=True):
-            pole_part += np.real(r * np.exp(p * tp))
-        vals, sizes = [], []
-        for M in _M_PAIR:
-            lam = 2.0 * M / (5.0 * tp)
-            v, sz = _talbot(F, tp, lam, M)
-            vals.append(v)
-            sizes.append(sz)
-        y[pos] = vals[1] + pole_part
-        err[pos] = np.abs(vals[1] - vals[0]) + _ROUNDOFF * sizes[1]
+    y[~pos] = D / (1.0 + D)
+    if tp.size == 0:
         return y, err
-    # delay: finite alternating series of shifted open-loop terms
-    tau = loop.delay
-    poles = _open_loop_poles(loop)
-    n_max = int(np.floor(t.max() / tau + 1e-12))
+    z_out = _closed_loop_zeros_outside(loop, K, tp.max())
+    zeros = _locate_zeros(loop, K, tp.max(), z_out) if z_out else np.zeros(0, complex)
+    g_of = _g_and_derivative(loop, K)
+    res = np.array([-1.0 / (p * g_of(np.array([p]))[1][0]) for p in zeros], dtype=complex)
+
+    def F(s):
+        G = K * _eval(loop, s, with_delay=False)
+        out = G / (s * (1.0 + G))
+        for p, r in zip(zeros, res, strict=True):  # remove the located poles
+            out = out - r / (s - p)
+        return out
+
+    pole_part = np.zeros(tp.size)
+    for p, r in zip(zeros, res, strict=True):
+        pole_part += np.real(r * np.exp(p * tp))
+    vals, sizes = [], []
+    for M in _M_PAIR:
+        lam = 2.0 * M / (5.0 * tp)
+        v, sz = _talbot(F, tp, lam, M)
+        vals.append(v)
+        sizes.append(sz)
+    y[pos] = vals[1] + pole_part
+    err[pos] = np.abs(vals[1] - vals[0]) + _ROUNDOFF * sizes[1]
+    return y, err
+
+
+def _delay_series(loop, K, D, t, tau):
+    """The finite alternating series of shifted open-loop terms (module docstring), all
+    (point, term) pairs inverted together."""
+    y = np.zeros(t.size)
+    err = np.zeros(t.size)
     absum = np.zeros(t.size)
-    for n in range(1, n_max + 1):
-        tn = t - n * tau
-        at_jump = np.isclose(tn, 0.0, atol=1e-12 * max(1.0, tau))
-        live = (tn > 0) & ~at_jump
-        sign = 1.0 if n % 2 else -1.0
-        if np.any(at_jump):  # right limit f_n(0+) = D^n
-            y[at_jump] += sign * D**n
-            absum[at_jump] += abs(D) ** n
-        if not np.any(live):
-            continue
-
-        def F(s, n=n):
-            return (K * _eval(loop, s, with_delay=False)) ** n / s
-
+    terms = np.floor(t / tau + 1e-12).astype(np.int64)
+    point = np.repeat(np.arange(t.size), terms)  # pairs in the order (point, n = 1, 2, ...)
+    n = np.arange(point.size) - np.repeat(np.cumsum(terms) - terms, terms) + 1
+    tn = t[point] - n * tau
+    sign = np.where(n % 2 == 1, 1.0, -1.0)
+    at_jump = np.isclose(tn, 0.0, atol=1e-12 * max(1.0, tau))
+    if np.any(at_jump):  # right limit f_n(0+) = D^n
+        jump = at_jump.nonzero()[0]
+        y += np.bincount(point[jump], sign[jump] * float(D) ** n[jump], minlength=t.size)
+        absum += np.bincount(point[jump], abs(D) ** n[jump], minlength=t.size)
+    live = (tn > 0) & ~at_jump
+    point, n, tn, sign = point[live], n[live], tn[live], sign[live]
+    if point.size:
+        poles = _open_loop_poles(loop)
         vals = []
-        for M in _M_PAIR:
-            lam = _lambda_for(poles, M, tn[live])
-            v, sz = _talbot(F, tn[live], lam, M)
-            vals.append(v)
-        y[live] += sign * vals[1]
-        err[live] += np.abs(vals[1] - vals[0]) + _ROUNDOFF * sz
-        absum[live] += np.abs(vals[1])
+        # (KL_0)^n can overflow on the contour at long horizons: the value is then not
+        # finite, and auto mode takes product integration there
+        with np.errstate(over="ignore", invalid="ignore"):
+            for M in _M_PAIR:
+                lam = _lambda_for(poles, M, tn)
+                vals.append(_talbot_of_loop(
+                    loop, K, lambda s, G, rows: (G ** n[rows, None] / s,), tn, lam, M)[0])
+        (v_lo, _), (v, size) = vals
+        y += np.bincount(point, sign * v, minlength=t.size)
+        err += np.bincount(point, np.abs(v - v_lo) + _ROUNDOFF * size, minlength=t.size)
+        absum += np.bincount(point, np.abs(v), minlength=t.size)
     err += _ROUNDOFF * absum
     return y, err
+
+
+def _small_delay(loop, K, D, t, tau):
+    r"""The small-delay expansion :math:`y_\tau = y_0 - \tau c_1 + \tau^2 c_2/2 + O(\tau^3)`
+    at :math:`t \gg \tau`.
+
+    With :math:`G = KL_0` and :math:`X = Ge^{-s\tau}`, :math:`Y = X/(s(1 + X))` has, at
+    :math:`\tau = 0`, the derivatives :math:`\partial_\tau Y = -G/(1 + G)^2`,
+    :math:`\partial^2_\tau Y = sG(1 - G)/(1 + G)^3` and
+    :math:`\partial^3_\tau Y = -s^2 G(G^2 - 4G + 1)/(1 + G)^4`; :math:`c_k` are their
+    inverse transforms, without their polynomial parts at infinity (impulses at t = 0).
+    The error estimate adds :math:`\tau^3|c_3|/3` (twice the next term) and
+    :math:`|D|^{t/\tau}/(1 - |D|)`, the size of the jumps at :math:`n\tau` left out.
+    Refused for :math:`|D| \ge 1` (a neutral loop, whose jumps grow) and when the
+    delay-free closed loop has poles outside the contour.
+    """
+    if abs(D) >= 1.0:
+        raise _Refused(f"a delay loop with |K L(inf)| = {abs(D):.6g} >= 1 is neutral: its "
+                       f"response has growing jumps at multiples of the delay {tau:.6g} s")
+    if _closed_loop_zeros_outside(loop, K, t.max()):
+        raise _Refused(
+            f"the delay {tau:.6g} s takes {t.max() / tau:.3g} terms of the delay series, and its "
+            "small-delay expansion needs the delay-free closed loop's poles inside the contour")
+    S_inf = 1.0 / (1.0 + D)
+    c1_inf = D * S_inf**2
+    c2_inf = D * (1.0 - D) * S_inf**3
+    c3_inf = D * (D * D - 4.0 * D + 1.0) * S_inf**4
+
+    def parts(s, G, rows):
+        S = 1.0 / (1.0 + G)
+        return (G * S / s, G * S * S - c1_inf, s * (G * (1.0 - G) * S**3 - c2_inf),
+                -s * s * (G * (G * G - 4.0 * G + 1.0) * S**4 - c3_inf))
+
+    lo, hi = (_talbot_of_loop(loop, K, parts, t, 2.0 * M / (5.0 * t), M) for M in _M_PAIR)
+    coef = (1.0, -tau, 0.5 * tau**2)
+    y = sum(c * v for c, (v, _) in zip(coef, hi[:3], strict=True))
+    err = sum(abs(c) * (np.abs(v - v_lo) + _ROUNDOFF * size)
+              for c, (v, size), (v_lo, _) in zip(coef, hi[:3], lo[:3], strict=True))
+    # the next term, twice: tau^3 c_3/6, or (should c_3 cross zero) the ratio of the last two
+    t1, t2, t3 = tau * np.abs(hi[1][0]), 0.5 * tau**2 * np.abs(hi[2][0]), tau**3 / 6.0 * np.abs(
+        hi[3][0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(t2 > 0, t2 * t2 / t1, 0.0)
+    err += 2.0 * np.maximum(t3, ratio) + abs(D) ** np.floor(t / tau) / (1.0 - abs(D))
+    return y, err
+
+
+def _talbot_of_loop(loop, K, parts, t, lam, M):
+    """Fixed Talbot of the transforms ``parts(s, G, rows)`` of G = K L_0 (values and
+    roundoff sizes), one evaluation of G, in batches (``rows``) of :data:`_CHUNK` times."""
+    c, sig, w = _talbot_nodes(M)
+    out = None
+    for lo in range(0, t.size, _CHUNK):
+        part = slice(lo, lo + _CHUNK)
+        s = lam[part, None] * c[None, :]
+        G = K * _eval(loop, s, with_delay=False)
+        kernel = w * np.exp(t[part, None] * s) * (1.0 + 1j * sig)
+        scale = lam[part] / M
+        values = parts(s, G, part)
+        if out is None:
+            out = [(np.empty(t.size), np.empty(t.size)) for _ in values]
+        for (val, size), F in zip(out, values, strict=True):
+            terms = kernel * F
+            val[part] = scale * np.real(terms).sum(axis=1)
+            size[part] = scale * np.abs(terms).sum(axis=1)
+    return out
 
 
 def _closed_loop_zeros_outside(loop, K, t_max):
@@ -510,7 +676,7 @@ def _closed_loop_zeros_outside(loop, K, t_max):
         s = lam * _contour(np.pi * np.tanh(np.linspace(-6.0, 6.0, 20001)))
         g = 1.0 + K * _eval(loop, s, with_delay=False)
         ends = g[[0, -1]]
-        g_inf = 1.0 + K * high_frequency_gain(loop)
+        g_inf = 1.0 + K * loop.high_frequency_gain()
         if np.any(np.abs(ends - g_inf) > 0.5 * abs(g_inf)):
             raise _Refused("1 + KL has not settled at the ends of the contour")
         dphi = np.diff(np.unwrap(np.angle(g)))
@@ -533,7 +699,7 @@ def _g_and_derivative(loop, K):
     def g(s):
         s = np.asarray(s, dtype=complex)
         G = K * _eval(loop, s, with_delay=False)
-        return 1.0 + G, G * loop.log_derivative(s)
+        return 1.0 + G, G * loop.dlog_ds(s)
 
     return g
 
@@ -578,29 +744,58 @@ def _locate_zeros(loop, K, t_max, z_out):
     return zeros
 
 
+#: Product integration refuses grids of more steps than this (the finer run has twice as
+#: many): its weights cost 32 evaluations of the loop per step of the finer grid.
+_PI_MAX_STEPS = 2**16
+_LEAF = 128  # block of the Volterra solver solved directly (a dense triangular matrix)
+_DIRECT = 512  # blocks up to this size are convolved directly, larger ones by FFT
+_CHUNK = 4096  # time points per batch of Talbot nodes (bounds the memory)
+
+
 def _grid(t_max, delay, dt):
+    """Step and delay in steps of the coarse grid; refuses grids of more than
+    :data:`_PI_MAX_STEPS` steps (a delay must be a whole number of steps)."""
     if dt is None:
         target = t_max / 4000.0
-        if not delay:
-            return target, 0
-        m = max(int(round(delay / target)), 1)
-        return delay / m, m
-    dt = _v.positive(dt, "dt")
-    if not delay:
-        return dt, 0
-    ratio = delay / dt
-    m = int(round(ratio))
-    if m < 1 or abs(ratio - m) > 1e-9 * max(1.0, ratio):
-        raise ValueError(f"delay/dt must be a positive integer, got delay/dt = {ratio!r}")
-    return delay / m, m
+        m = max(int(round(delay / target)), 1) if delay else 0
+        h = delay / m if delay else target
+    else:
+        dt = _v.positive(dt, "dt")
+        m = 0
+        h = dt
+        if delay:
+            ratio = delay / dt
+            m = int(round(ratio))
+            if m < 1 or abs(ratio - m) > 1e-9 * max(1.0, ratio):
+                raise ValueError(f"delay/dt must be a positive integer, got delay/dt = {ratio!r}")
+            h = delay / m
+    steps = t_max / h
+    if steps > _PI_MAX_STEPS:
+        if dt is None:  # the delay forced the step
+            raise ValueError(
+                f"the loop's delay = {_v.show(delay)} s is too short for product integration "
+                f"up to t = {_v.show(t_max)} s: the step must divide the delay, which takes "
+                f"{_v.show(steps)} steps, above the limit {_PI_MAX_STEPS}; delays from "
+                f"t_max/{_PI_MAX_STEPS} = {_v.show(t_max / _PI_MAX_STEPS)} s up are resolved "
+                "(method='talbot' takes a shorter delay by its small-delay expansion)")
+        raise ValueError(f"dt = {_v.show(dt)} s gives {_v.show(steps)} steps up to "
+                         f"t = {_v.show(t_max)} s, above the limit {_PI_MAX_STEPS}; raise dt "
+                         "or shorten t")
+    return h, m
 
 
 def _product_integration(loop, K, D, t, dt):
     """Method 2 (see the module docstring): run at dt and dt/2, interpolate to t."""
     t_max = max(float(t.max()), 1e-9)
     h, m = _grid(t_max, loop.delay, dt)
-    coarse = _pi_solve(loop, K, D, h, m, t_max)
-    fine = _pi_solve(loop, K, D, h / 2, 2 * m, t_max)
+    n = int(math.ceil(t_max / h - 1e-9)) + 1  # coarse steps; the fine grid has 2n
+    # step and ramp responses of K L_0 - D on the fine grid; the coarse grid is every other
+    s1, s2 = _step_and_ramp(loop, K, D, np.arange(1, 2 * n + 3) * (h / 2))
+    S1 = np.concatenate([[0.0], s1])
+    S2 = np.concatenate([[0.0], s2])
+    coarse = np.arange(n + 1) * h, _pi_solve(*_pi_weights(S1[::2], S2[::2], h), D, m, n)
+    fine = (np.arange(2 * n + 1) * (h / 2),
+            _pi_solve(*_pi_weights(S1, S2, h / 2), D, 2 * m, 2 * n))
     yc = np.interp(t, *coarse)
     yf = np.interp(t, *fine)
     # the step-halving difference on the coarse grid, widened by a running maximum over
@@ -611,66 +806,112 @@ def _product_integration(loop, K, D, t, dt):
     return yf, np.interp(t, tg, diff) + np.abs(yf - yc)
 
 
-def _pi_solve(loop, K, D, h, m, t_max):
-    N = int(math.ceil(t_max / h - 1e-9)) + 1
-    tk = np.arange(1, N + 1) * h
-    poles = _open_loop_poles(loop)
-
-    def G_sp(s):
-        return K * _eval(loop, s, with_delay=False) - D
-
-    S1 = np.zeros(N + 1)
-    S2 = np.zeros(N + 1)
+def _step_and_ramp(loop, K, D, tk):
+    """Step and ramp responses of :math:`KL_0 - D` at the times tk > 0 (fixed Talbot, one
+    evaluation of the loop for both), in batches of :data:`_CHUNK` times."""
     M = _M_PAIR[1]
-    lam = _lambda_for(poles, M, tk)
-    S1[1:], _ = _talbot(lambda s: G_sp(s) / s, tk, lam, M)
-    S2[1:], _ = _talbot(lambda s: G_sp(s) / s**2, tk, lam, M)
-    # weights for the interval k steps back: B on its right end, A on its left end
-    k = np.arange(1, N + 1)
-    B = (S2[k] - S2[k - 1]) / h - S1[k - 1]
-    A = S1[k] - S1[k - 1] - B
-    A = np.concatenate([[0.0], A])  # A[k], B[k] for k >= 1
-    B = np.concatenate([[0.0], B])
-    e_p = np.zeros(N + 1)  # right limits of e at t_n
-    e_m = np.zeros(N + 1)  # left limits
-    y_p = np.zeros(N + 1)
+    c, sig, w = _talbot_nodes(M)
+    lam = _lambda_for(_open_loop_poles(loop), M, tk)
+    step, ramp = np.empty(tk.size), np.empty(tk.size)
+    for lo in range(0, tk.size, _CHUNK):
+        part = slice(lo, lo + _CHUNK)
+        s = lam[part, None] * c[None, :]
+        G = K * _eval(loop, s, with_delay=False) - D
+        terms = w * np.exp(tk[part, None] * s) * (G / s) * (1.0 + 1j * sig)
+        scale = lam[part] / M
+        step[part] = scale * np.real(terms).sum(axis=1)
+        ramp[part] = scale * np.real(terms / s).sum(axis=1)
+    return step, ramp
 
-    def u_p(i):  # delayed error, right limit, at t_i (arrays of indices)
-        j = i - m
-        return np.where(j >= 0, e_p[np.maximum(j, 0)], 0.0)
 
-    def u_m(i):
-        j = i - m
-        return np.where(j >= 0, e_m[np.maximum(j, 0)], 0.0)
+def _pi_weights(S1, S2, h):
+    """Weights of the interval k steps back, B[k] on its right end and A[k] on its left end
+    (index 0 unused), from the step (S1) and ramp (S2) responses at the grid points."""
+    B = np.zeros(S1.size)
+    A = np.zeros(S1.size)
+    B[1:] = (S2[1:] - S2[:-1]) / h - S1[:-1]
+    A[1:] = S1[1:] - S1[:-1] - B[1:]
+    return A, B
 
-    # u on interval i = [t_i, t_{i+1}] runs linearly from u_p(i) to u_m(i+1)
-    up_hist = np.zeros(N + 1)
-    um_hist = np.zeros(N + 1)
-    for n in range(N + 1):
-        if n == 0:
-            rest = 0.0
-        else:
-            ks = np.arange(n, 0, -1)  # interval i = n - k
-            # intervals 0..n-2 are fully known; interval n-1 has right end u_m(n)
-            rest = A[ks] @ up_hist[:n] + B[ks[:-1]] @ um_hist[1:n]
+
+def _pi_solve(A, B, D, m, N):
+    r"""Right limits y(t_n+), n = 0..N, of the product-integration scheme with delay m steps.
+
+    The error e = 1 - y is piecewise linear; its right and left limits differ only at the
+    jumps t = jm\,h, where e(t+) - e(t-) = (-D)^j (all at t = 0 when m = 0, adding up
+    to 1/(1 + D)). With these jumps known, the scheme is one lower-triangular Toeplitz
+    system for the right limits,
+
+    .. math:: \sum_{i \le n} k_{n-i} e_i = 1 + \sum_{i \le n} b_{n-i} d_i,
+
+    with :math:`k = \delta_0 + z^m C`, :math:`C_0 = D + B_1`, :math:`C_j = A_j + B_{j+1}`,
+    :math:`b = z^m \hat B`, :math:`\hat B_j = B_{j+1}` and d the jumps.
+    """
+    C = np.empty(N + 1)
+    C[0] = D + B[1]
+    C[1:] = A[1:N + 1] + B[2:N + 2]
+    k = np.zeros(N + 1)
+    b = np.zeros(N + 1)
+    d = np.zeros(N + 1)
+    k[0] = 1.0
+    k[m:] += C[:N + 1 - m]
+    b[m:] = B[1:N + 2 - m]
+    with np.errstate(over="ignore", invalid="ignore"):
         if m == 0:
-            if n == 0:
-                em = 0.0
-                ep = 1.0 / (1.0 + D)
-            else:
-                b1 = B[1]
-                em = (1.0 - rest) / (1.0 + D + b1)
-                ep = (1.0 - rest - b1 * em) / (1.0 + D)
-            e_m[n], e_p[n] = em, ep
-            um_hist[n], up_hist[n] = em, ep
-            y_p[n] = 1.0 - ep
+            d[0] = 1.0 / (1.0 + D)
         else:
-            um_hist[n] = e_m[n - m] if n - m >= 0 else 0.0
-            up_hist[n] = e_p[n - m] if n - m >= 0 else 0.0
-            conv = rest + (B[1] * um_hist[n] if n >= 1 else 0.0)
-            y_m = D * um_hist[n] + conv
-            y_p[n] = D * up_hist[n] + conv
-            e_m[n] = (1.0 - y_m) if n > 0 else 0.0
-            e_p[n] = 1.0 - y_p[n]
-    del u_p, u_m
-    return np.arange(N + 1) * h, y_p
+            jumps = np.arange(0, N + 1, m)
+            d[jumps] = (-D) ** np.arange(jumps.size)
+        return 1.0 - _toeplitz_volterra(k, b, d)
+
+
+def _toeplitz_volterra(k, b, d):
+    r"""Solve :math:`\sum_{i \le n} k_{n-i} e_i = 1 + \sum_{i \le n} b_{n-i} d_i` for e.
+
+    Online (Hairer-Lubich-Schlichte) splitting: the first half of a block is solved, its
+    contribution to the second half is added by one FFT convolution, then the second half
+    is solved; blocks of :data:`_LEAF` points are solved directly. Each value is computed
+    from earlier values only, as in forward substitution, in O(N log^2 N) operations.
+    """
+    n = k.size
+    size = _LEAF
+    while size < n:
+        size *= 2
+    leaf = min(_LEAF, size)
+    kp, bp, dp = (np.concatenate([x, np.zeros(size - n)]) for x in (k, b, d))
+    # the leaf's matrices: the inverse of the triangular Toeplitz matrix of k is the
+    # Toeplitz matrix of the reciprocal power series of k (forward recursion, once)
+    inv = np.zeros(leaf)
+    inv[0] = 1.0 / kp[0]
+    for j in range(1, leaf):
+        inv[j] = -(kp[1:j + 1] @ inv[j - 1::-1]) / kp[0]
+    lag = np.subtract.outer(np.arange(leaf), np.arange(leaf))
+    lower = lag >= 0
+    k_inv = np.where(lower, inv[np.maximum(lag, 0)], 0.0)
+    b_leaf = np.where(lower, bp[:leaf][np.maximum(lag, 0)], 0.0)
+    spectra = {}
+    e = np.zeros(size)
+    acc = np.zeros(size)  # sum_{i < block start} (k_{n-i} e_i - b_{n-i} d_i)
+
+    def solve(lo, width):
+        if width <= leaf:
+            sl = slice(lo, lo + width)
+            e[sl] = k_inv @ (1.0 - acc[sl] + b_leaf @ dp[sl])
+            return
+        half = width // 2
+        solve(lo, half)
+        first = slice(lo, lo + half)
+        if width <= _DIRECT:
+            add = (np.convolve(e[first], kp[:width])[half:width]
+                   - np.convolve(dp[first], bp[:width])[half:width])
+        else:
+            if width not in spectra:
+                spectra[width] = (np.fft.rfft(kp[:width]), np.fft.rfft(bp[:width]))
+            kf, bf = spectra[width]
+            add = np.fft.irfft(np.fft.rfft(e[first], width) * kf
+                               - np.fft.rfft(dp[first], width) * bf, width)[half:]
+        acc[lo + half:lo + width] += add
+        solve(lo + half, half)
+
+    solve(0, size)
+    return e[:n]

@@ -49,7 +49,7 @@ def _pm_deg(loop) -> float:
 def _pade_pm_deg(order: int) -> float:
     """Phase margin with the delay replaced by a Pade approximant, by python-control.
 
-    (``ExactLoop.phase_deg`` adds 360 degrees for right-half-plane zeros such
+    (``Loop.phase_deg`` adds 360 degrees for right-half-plane zeros such
     as the Pade zero, so the rational loop is measured with ct.stability_margins.)
     """
     fo, P = _fo(), _plant()
