@@ -67,6 +67,7 @@ sphinx:
     fotools_modmap: book/_ext
     fotools_a11y: book/_ext
     fotools_answers: book/_ext
+    fotools_bibliography: book/_ext
   extra_extensions:
     - sphinx_exercise
     - notfound.extension

@@ -69,3 +69,89 @@ def test_every_glued_value_is_stated_on_its_page(site_html):
         if extra := sorted(set(json.loads(path.read_text())) - roles):
             unused[docname] = extra
     assert not unused, f"glued but never stated: {unused}"
+
+
+# ---- what a reader sees on the built pages --------------------------------------------
+
+#: a Python object's repr where the page means math or a table
+REPRS = re.compile(r"<(?:TransferFunction|StateSpace|FrequencyResponseData|LinearIOSystem)\b"
+                   r"|\bobject at 0x[0-9a-f]+|<fotools\.[\w.]+ at 0x")
+#: TeX left as text: a dollar sign, or a control word such as \infty or \frac
+RAW_TEX = re.compile(r"\$|\\[A-Za-z]+")
+
+
+class _PageText:
+    """The text a reader sees on a built page: no scripts, styles or code cells' source,
+    and each math element (``span.math``, ``div.math``) apart, as MathJax typesets it."""
+
+    def __init__(self, html: str):
+        from html.parser import HTMLParser
+
+        text, math, stack = [], [], []
+
+        class Parser(HTMLParser):
+            def handle_starttag(self, tag, attrs):
+                classes = (dict(attrs).get("class") or "").split()
+                if tag in ("script", "style"):
+                    kind = "skip"
+                elif tag in ("span", "div") and "math" in classes:
+                    kind = "math"
+                elif "cell_input" in classes or "highlight" in classes:
+                    kind = "skip"
+                else:
+                    kind = stack[-1] if stack else "text"
+                if tag not in ("br", "img", "meta", "link", "input", "hr", "source", "wbr"):
+                    stack.append(kind)
+
+            def handle_endtag(self, tag):
+                if tag not in ("br", "img", "meta", "link", "input", "hr", "source", "wbr") \
+                        and stack:
+                    stack.pop()
+
+            def handle_data(self, data):
+                kind = stack[-1] if stack else "text"
+                (math if kind == "math" else text if kind == "text" else []).append(data)
+
+        Parser().feed(html)
+        self.text, self.math = " ".join(" ".join(text).split()), math
+
+
+def _pages(site_html):
+    pages = sorted(site_html.rglob("*.html"))
+    assert len(pages) >= 15, f"only {len(pages)} pages built"
+    return pages
+
+
+def test_no_page_shows_a_python_repr(site_html):
+    """No cell output shows an object's repr (``<TransferFunction sys[0]: ...>``) where the
+    reader should see a formula or a table (issue 30)."""
+    found = {}
+    for page in _pages(site_html):
+        hits = REPRS.findall(_PageText(page.read_text(encoding="utf-8")).text)
+        if hits:
+            found[page.relative_to(site_html).as_posix()] = hits[:3]
+    assert not found, found
+
+
+def test_the_bibliography_typesets_its_math(site_html):
+    """pybtex writes a title's $...$ as text and drops its braces; the page must show no
+    dollar sign or TeX command as text, and the math as the .bib file writes it."""
+    page = _PageText((site_html / "book" / "bibliography.html").read_text(encoding="utf-8"))
+    body = page.text[page.text.find("References"):]
+    assert "Carlson" in body and "Newton process" in body  # the entries are there
+    assert not RAW_TEX.findall(body), RAW_TEX.findall(body)[:5]
+    math = [" ".join(m.split()) for m in page.math]
+    assert r"\((1/s)^{1/n}\)" in math and r"\(H_\infty\)" in math, math
+
+
+def test_the_page_checks_see_what_they_check():
+    """The page checks above would pass vacuously on a parser that finds nothing."""
+    page = _PageText('<p>Formula <span class="math">\\(x^{1/n}\\)</span> and $y$</p>'
+                     '<div class="cell_input"><pre>G = ct.tf(1, 2)</pre></div>'
+                     '<div class="output text_html">&lt;TransferFunction sys[0]: [] -&gt; []&gt;'
+                     '</div><script>var a = "$b$ object at 0x1";</script>')
+    assert page.math == ["\\(x^{1/n}\\)"]
+    assert RAW_TEX.findall(page.text) == ["$", "$"]
+    assert REPRS.findall(page.text) == ["<TransferFunction"]
+    assert "ct.tf" not in page.text and "0x1" not in page.text
+    assert REPRS.findall("<fotools.report.LoopReport object at 0x7f00>") == ["object at 0x7f00"]

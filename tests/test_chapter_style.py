@@ -9,6 +9,10 @@
 * Captions carry no hand-typed degrees, percentages or decibels: those are computed
   and glued like the prose's numbers.
 * No paragraph is a wall of glued numbers: at most ``MAX_ROLES_PER_PARAGRAPH`` roles.
+* Code that teaches: across the book at most ``MAX_GLUE_SHARE`` of the code lines a
+  reader sees are ``glue(...)`` calls; the glue lives in cells hidden from the page
+  (``remove-input``), which the downloaded notebook keeps, collapsed.
+* The index's map of the book lists every chapter of the table of contents.
 """
 
 from __future__ import annotations
@@ -24,6 +28,9 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTERS = sorted((ROOT / "book").glob("*.md"))
 MAX_ROLES_PER_PARAGRAPH = 8
+MAX_GLUE_SHARE = 0.05
+#: tags that keep a cell's code off the page (hide-*: folded behind a button)
+HIDDEN_INPUT = {"remove-input", "remove-cell", "hide-input", "hide-cell"}
 
 _ROLE = re.compile(r"\{[\w:.+-]+\}`[^`]*`")
 _GLUE_ROLE = re.compile(r"\{glue(?::\w*)?\}`[^`]*`")
@@ -196,3 +203,89 @@ def test_the_parsers_see_what_they_check():
     assert redisplay("e = {}\ne[1] = 2.0\nglue('e1', e[1])\ne") == "e"
     assert redisplay("glue('n', len(t))\nt") is None  # a table the reader needs
     assert redisplay("print(x)") is None                # glues nothing
+
+
+def visible_code(cell: CodeCell) -> bool:
+    """Whether the page shows a cell's code (no ``remove-input``, ``hide-input``, ...)."""
+    return not HIDDEN_INPUT & set(_options(cell).get("tags") or [])
+
+
+def code_and_glue_lines(code: str) -> tuple[int, int]:
+    """(code lines, of which lines of ``glue(...)`` calls): blank and comment lines out."""
+    lines = [ln for ln in code.split("\n") if ln.strip() and not ln.strip().startswith("#")]
+    spans = {n for call in _glue_calls(ast.parse(code))
+             for n in range(call.lineno, call.end_lineno + 1)}
+    glue = sum(1 for n in spans if code.split("\n")[n - 1].strip()
+               and not code.split("\n")[n - 1].strip().startswith("#"))
+    return len(lines), glue
+
+
+def test_the_code_a_reader_sees_teaches():
+    """Across the book at most MAX_GLUE_SHARE of the visible code lines glue (issue 30:
+    272 of 975 lines did); a cell that only hands numbers to the prose is hidden."""
+    seen = glue = 0
+    worst = []
+    for path in CHAPTERS:
+        counts = [code_and_glue_lines(c.code) for c in code_cells(path.read_text())
+                  if visible_code(c)]
+        lines, glued = sum(n for n, _ in counts), sum(g for _, g in counts)
+        seen, glue = seen + lines, glue + glued
+        if glued:
+            worst.append(f"{path.name}: {glued} of {lines}")
+    assert seen > 500, f"only {seen} visible code lines: the parser lost the chapters"
+    assert glue <= MAX_GLUE_SHARE * seen, \
+        f"{glue} of {seen} visible code lines are glue calls ({', '.join(worst)}); " \
+        "move them into a `:tags: [remove-input]` cell"
+
+
+def test_the_map_of_the_book_lists_every_chapter():
+    """index.md's "Map of the book" table names every page of _toc.yml (issue 30: it left
+    out the approximation and alternatives chapters)."""
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    pages = [c["file"].removeprefix("book/") for part in toc["parts"] for c in part["chapters"]]
+    index = (ROOT / "book" / "index.md").read_text()
+    section = index.split("## Map of the book", 1)[1].split("\n## ", 1)[0]
+    rows = [ln for ln in section.splitlines() if ln.startswith("| {doc}")]
+    mapped = [re.match(r"\| \{doc\}`([^`<]+)`", ln).group(1) for ln in rows]
+    assert len(pages) >= 10 and mapped, "the table of contents or the map was not found"
+    assert sorted(set(pages) - set(mapped)) == [], f"the map leaves out {set(pages) - set(mapped)}"
+    assert mapped == [p for p in pages if p in mapped], "the map is not in reading order"
+
+
+def test_the_line_counts_see_what_they_check():
+    """The glue share above would pass vacuously if nothing counted as visible or as glue."""
+    text = ("```{code-cell} ipython3\nx = 1  # a value\n# a comment\n\nglue('a',\n     x)\n```\n\n"
+            "```{code-cell} ipython3\n:tags: [remove-input]\nglue('b', 2)\n```\n\n"
+            "```{code-cell} ipython3\n---\ntags: [hide-input]\nmystnb:\n  figure:\n"
+            "    name: f\n---\nglue('c', 3)\n```\n")
+    cells = code_cells(text)
+    assert [visible_code(c) for c in cells] == [True, False, False]
+    assert code_and_glue_lines(cells[0].code) == (3, 2)
+
+
+#: the chapters written as lessons (issue 30): the rest (the API, the bibliography, the
+#: preface, the lecturer's notes and "What would you use instead?", whose FO-PID study is
+#: being re-decided) are not held to it yet
+LESSONS = ("fractional", "carlson", "shaping", "routh", "dc_motor", "dead_time", "explorers",
+           "single_stage", "comparison", "approximation", "ledger")
+MAX_NUMBERS_PER_PARAGRAPH = 3
+
+
+@pytest.mark.parametrize("name", LESSONS)
+def test_a_chapter_is_a_lesson(name):
+    """It opens with the question it answers and what the reader will be able to do, ends
+    with what was learned before its exercises, and no paragraph carries more than
+    MAX_NUMBERS_PER_PARAGRAPH computed numbers (a table carries the rest)."""
+    text = (ROOT / "book" / f"{name}.md").read_text()
+    overview = text.split("## Overview", 1)[1].split("\n## ", 1)[0]
+    assert "**The question.**" in overview, f"{name}: the overview does not ask its question"
+    assert "**What you will be able to do.**" in overview, \
+        f"{name}: the overview does not say what the reader will be able to do"
+    headings = re.findall(r"^## (.+)$", text, re.M)
+    if "Exercises" in headings:
+        before = headings[:headings.index("Exercises")]
+        assert before and before[-1] in ("Summary", "Conclusion"), \
+            f"{name}: the last section before the exercises is {before[-1]!r}, not a summary"
+    densest = max((len(_GLUE_ROLE.findall(p)), line) for line, p in markdown_paragraphs(text))
+    assert densest[0] <= MAX_NUMBERS_PER_PARAGRAPH, \
+        f"{name}.md:{densest[1]}: {densest[0]} computed numbers in one paragraph; make a table"

@@ -84,3 +84,13 @@ def test_closed_loop_modes_pole_at_origin_has_nan_damping():
     m = closed_loop_modes(ct.tf([1.0, 0.0], [1.0, 1.0, 0.0]))
     np.testing.assert_allclose(m.poles, [0.0, -2.0], atol=1e-12)
     assert np.isnan(m.zeta[0]) and m.zeta[1] == 1.0
+
+
+def test_closed_loop_modes_show_as_a_table_of_their_values():
+    # a notebook shows the modes as a table, not as a tuple of arrays; s^2 + 4.8 s + 9 has
+    # the pair -2.4 -/+ 1.8j (wn = 3, zeta = 0.8), and the pole at 0 of s (s + 2) no damping
+    rows = closed_loop_modes(ct.tf([9.0], [1.0, 4.8, 0.0]))._repr_markdown_().splitlines()
+    assert rows[0] == "| pole | natural frequency (rad/s) | damping ratio |"
+    assert rows[2:] == ["| -2.4 - 1.8j | 3 | 0.8 |", "| -2.4 + 1.8j | 3 | 0.8 |"]
+    at_origin = closed_loop_modes(ct.tf([1.0, 0.0], [1.0, 1.0, 0.0]))._repr_markdown_()
+    assert at_origin.splitlines()[2:] == ["| 0 | 0 | - |", "| -2 | 2 | 1 |"]

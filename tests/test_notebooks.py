@@ -105,3 +105,26 @@ def _worked_checks_pass(nb):
         shown = [o["data"].get("text/plain", "") for o in c.outputs
                  if o.output_type == "execute_result"]
         assert shown and ": correct." in shown[0], f"worked solution fails its check: {shown}"
+
+
+@pytest.mark.parametrize("md", PAGES, ids=lambda p: p.stem)
+def test_the_cells_hidden_on_the_page_stay_in_the_download_collapsed(site_html, md):
+    """A cell tagged remove-input (the glue that hands numbers to the prose, a table's
+    formatting) is off the page, but the downloaded notebook keeps it, folded
+    (JupyterLab's ``source_hidden``), with its outputs: it runs, and a reader can open it."""
+    import nbformat
+
+    hidden = [c for c in _code(jupytext.read(md)) if "remove-input" in c.metadata.get("tags", [])]
+    if not hidden:
+        pytest.skip(f"{md.name} hides no cell")
+    downloaded = nbformat.read(site_html / f"{_name(md)}.ipynb", as_version=4)
+    by_source = {c.source.strip(): c for c in _code(downloaded)}
+    for cell in hidden:
+        got = by_source.get(cell.source.strip())
+        assert got is not None, f"{md.name}: a hidden cell is missing from the download"
+        assert got.metadata.get("jupyter", {}).get("source_hidden") is True, cell.source[:80]
+        assert "remove-input" in got.metadata.get("tags", [])
+        displays = [o for o in got.outputs if o.output_type in ("display_data", "execute_result")
+                    and not any(k.startswith("application/papermill.record/") for k in o.data)]
+        if cell.source.strip().splitlines()[-1].startswith(("Markdown(", "tf_math(", "Math(")):
+            assert displays, f"{md.name}: the hidden cell's table or formula was dropped"

@@ -16,15 +16,23 @@ made where the markup is written, not by excluding axe rules:
   myst-nb's hidden-input cells open with ``<summary aria-label="Toggle hidden
   content">`` around the visible words "Show code cell source". The summary is
   written without the aria-label, so its name is what a reader sees.
+* **The sidebar's section toggles** (``summary-name``, serious): a chapter with
+  sections in ``_toc.yml`` (the API reference's pages) gets a ``<summary>`` that
+  holds only a chevron marked ``role="presentation"``, so the toggle has no name.
+  The sidebar (pydata-sphinx-theme's ``generate_toctree_html``) is handed back with
+  each such summary named after its chapter (:func:`name_nav_toggles`).
 * **The bibliography** (``aria-required-children``, critical): docutils wraps
   citations in ``role="list"`` and gives each the deprecated DPUB role
   ``doc-biblioentry``, which is not a list item. Each citation is written as
   ``role="listitem"``.
 
 * **Figures** (WCAG 1.1.1): Sphinx gives an image without alt text its file
-  path as alt ("../_images/a6ae….png"). Every image inside a figure gets its
-  caption as alt text (``doctree-resolved``); an image with neither caption nor
-  alt is marked decorative (``alt=""``) and logged.
+  path as alt ("../_images/a6ae….png"). Every figure cell of a chapter gives its image a
+  short plain-language description of its own (``mystnb: image: alt:``), which a
+  screen reader reads before the caption, so it must not repeat it. A figure image
+  without one is a build warning (the build runs with ``-W``, so it fails); it
+  gets its caption meanwhile. An image with neither caption nor alt is marked
+  decorative (``alt=""``) and logged.
 * **Sharp figures**: the chapters' kernels draw matplotlib figures at twice
   their pixel size (IPython's ``InlineBackend.figure_formats = {"retina"}``),
   shown at their normal size, so they are sharp on a 2x screen. The setting
@@ -74,7 +82,7 @@ def _retina_kernels(app, config):
 
 
 def figure_alt_texts(doctree) -> int:
-    """Give every image in a figure its caption as alt text; return how many changed.
+    """Give every image in a figure without alt text its caption; return how many changed.
 
     An image whose alt is missing or is its own path (Sphinx's fallback) counts as
     having none. Images outside figures with no alt are marked decorative.
@@ -96,6 +104,12 @@ def figure_alt_texts(doctree) -> int:
 
 
 def _alt_texts(app, doctree, docname):
+    for fig in doctree.findall(nodes.figure):
+        for img in fig.findall(nodes.image):
+            if not img.get("alt") or img.get("alt") == img.get("uri"):
+                _log.warning(f"{docname}: the figure {fig.get('ids')} has no alt text of its own; "
+                             "give its cell `mystnb: image: alt:` a short description that "
+                             "does not repeat the caption", location=fig)
     figure_alt_texts(doctree)
     for img in doctree.findall(nodes.image):
         if "fo-decorative" in img["classes"]:
@@ -129,12 +143,48 @@ def depart_citation(self, node):
         self.body.append("</div>\n")
 
 
+def name_nav_toggles(soup):
+    """Give every section toggle of the sidebar (a ``<summary>`` with no text, after its
+    chapter's link) the name ``"<chapter>: its pages"``; ``soup`` is the theme's
+    BeautifulSoup of the sidebar, changed in place and returned.
+
+    >>> from bs4 import BeautifulSoup
+    >>> str(name_nav_toggles(BeautifulSoup(
+    ...     '<li class="has-children"><a class="reference internal" href="api.html">API '
+    ...     '<em>ref</em></a><details><summary><span class="toctree-toggle" '
+    ...     'role="presentation"></span></summary><ul></ul></details></li>',
+    ...     "html.parser")))  # doctest: +ELLIPSIS
+    '...<summary aria-label="API ref: its pages"><span...'
+    """
+    for summary in soup.find_all("summary"):
+        link = summary.find_parent("li")
+        link = link and link.find("a", class_="reference", recursive=False)
+        if not summary.get_text(strip=True) and not summary.get("aria-label") and link:
+            summary["aria-label"] = f"{' '.join(link.get_text().split())}: its pages"
+    return soup
+
+
+def _named_toctree(app, pagename, templatename, context, doctree):
+    generate = context.get("generate_toctree_html")
+    if generate is None or getattr(generate, "fotools_named", False):
+        return
+
+    def named(kind, *args, **kwargs):
+        out = generate(kind, *args, **kwargs)
+        return name_nav_toggles(out) if hasattr(out, "find_all") else out
+
+    named.fotools_named = True
+    context["generate_toctree_html"] = named
+
+
 def setup(app):
     from myst_nb.sphinx_ import HideCodeCellNode
 
     app.connect("config-inited", _add_templates)
     app.connect("config-inited", _retina_kernels)
     app.connect("doctree-resolved", _alt_texts)
+    # after pydata-sphinx-theme puts generate_toctree_html into the context (priority 500)
+    app.connect("html-page-context", _named_toctree, priority=900)
     app.add_node(HideCodeCellNode, override=True,
                  html=(visit_hide_cell_input, depart_hide_cell_input))
     app.add_node(nodes.citation, override=True, html=(visit_citation, depart_citation))

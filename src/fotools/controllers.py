@@ -109,6 +109,25 @@ class ClosedLoopModes(NamedTuple):
     wn: np.ndarray
     zeta: np.ndarray
 
+    def _repr_markdown_(self) -> str:
+        """The modes as a Markdown table, one row per pole (what a notebook shows).
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> print(closed_loop_modes(ct.tf([4.0], [1.0, 2.0, 0.0]))._repr_markdown_())
+        | pole | natural frequency (rad/s) | damping ratio |
+        | --- | --- | --- |
+        | -1 - 1.732j | 2 | 0.5 |
+        | -1 + 1.732j | 2 | 0.5 |
+        """
+        rows = ["| pole | natural frequency (rad/s) | damping ratio |", "| --- | --- | --- |"]
+        for p, w, z in zip(self.poles, self.wn, self.zeta, strict=True):
+            pole = (f"{p.real:.4g} {'-' if p.imag < 0 else '+'} {abs(p.imag):.4g}j"
+                    if p.imag != 0 else f"{p.real:.4g}")
+            rows.append(f"| {pole} | {w:.4g} | {'-' if np.isnan(z) else f'{z:.4g}'} |")
+        return "\n".join(rows)
+
 
 ClosedLoopModes.poles.__doc__ = 'Complex poles, sorted by natural frequency (numpy.ndarray).'
 ClosedLoopModes.wn.__doc__ = 'Natural frequencies :math:`|p|` in rad/s (numpy.ndarray).'
