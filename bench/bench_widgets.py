@@ -10,6 +10,13 @@ Figures:
   built static site (``_build/html``, or ``FOTOOLS_SITE_HTML``) when it exists;
   otherwise on a bare page that loads the same ``_esm`` from a Blob URL, as
   anywidget does, with a minimal model (said in the report);
+* for every explorer of the step-response kind (GainExplorer: dead-time and
+  DC-motor chapters, and the comparison chapter), the time from a gain-slider
+  input to the screen: the input is dispatched at the start of an animation
+  frame, as Chromium delivers a drag, and the clock stops in a task queued from
+  that frame, which runs once the frame's style, layout and paint are done.
+  The LoopExplorer's figure is measured the same way, for comparison. Target:
+  a median under 16 ms, one frame at 60 Hz;
 * the kernel-side update time in JupyterLab: the Python observer that
   recomputes the live numbers with fotools after each slider event
   (``LoopExplorer.numbers``), timed in Python; and the whole round trip in a
@@ -79,6 +86,62 @@ _LAB_ROUND_TRIP = """async ([index, events]) => {
   }
   return out;
 }"""
+
+
+# Slider input to screen: the input event at the start of a frame (requestAnimationFrame),
+# the clock stopped by a task queued in that frame (it runs after the frame is painted).
+_TO_SCREEN = """async ([index, name, events]) => {
+  const box = document.querySelectorAll(".fo-explorer")[index];
+  const el = box.querySelector(`input[type=range][data-name='${name}']`);
+  const lo = +el.min, hi = +el.max;
+  const handler = [], screen = [];
+  for (let i = 0; i < events; i++) {
+    const v = lo + ((hi - lo) * (i % 20)) / 19;
+    const [h, s] = await new Promise((resolve) => requestAnimationFrame(() => {
+      const t0 = performance.now();
+      el.value = String(v);
+      el.dispatchEvent(new Event("input", {bubbles: true}));
+      const t1 = performance.now();
+      setTimeout(() => resolve([t1 - t0, performance.now() - t0]), 0);
+    }));
+    handler.push(h);
+    screen.push(s);
+  }
+  return {handler, screen};
+}"""
+
+#: The step-response explorers of the book: page and the explorer's title.
+STEP_PAGES = {"dead-time chapter (PID, PID + Carlson n = 3 shaper)": "book/dead_time.html",
+              "DC-motor chapter (PI, PI + eq. 21 cascade)": "book/dc_motor.html",
+              "comparison chapter (paper's shaper, designer's 3 stages)": "book/comparison.html"}
+_STEP_TITLE = "step responses of the unshaped and the shaped"
+
+
+def _to_screen(cf, site: Path) -> dict:
+    """Input-to-screen times of each page's GainExplorer, and of the LoopExplorer of
+    book/explorers.html (explorer 3), for comparison."""
+    out = {}
+    with offline_browser(cf, site) as (ctx, local):
+        targets = [(label, path, None, "K") for label, path in STEP_PAGES.items()]
+        targets.append(("LoopExplorer, book/explorers.html (frequency response)",
+                        "book/explorers.html", 2, "K"))
+        for label, path, index, name in targets:
+            if not (site / path).exists():
+                continue
+            page = ctx.new_page()
+            page.goto(local + path)
+            page.wait_for_function(
+                "(t) => [...document.querySelectorAll('.fo-explorer')].some("
+                "e => e.textContent.includes(t) && e.querySelector('path.fo-line'))",
+                arg="Loop gain" if index is None else "Open loop", timeout=60000)
+            if index is None:
+                index = page.evaluate(
+                    "(t) => [...document.querySelectorAll('.fo-explorer')].findIndex("
+                    "e => e.textContent.includes(t))", _STEP_TITLE)
+            page.evaluate(_TO_SCREEN, [index, name, 20])  # warm up the JIT
+            out[label] = page.evaluate(_TO_SCREEN, [index, name, EVENTS // 2])
+            page.close()
+    return out
 
 
 def _lab_round_trip_ms(cf) -> list[float] | None:
@@ -184,6 +247,22 @@ def run() -> list[str]:
             lines.append(f"| JupyterLab round trip: K slider event to the kernel's numbers shown "
                          f"({LAB_EVENTS} events) | {med:.1f} ms | {p95:.1f} ms | {mx:.1f} ms "
                          f"| (none; the curve redraws in the browser first) | info |")
+    site = _site() if have_chromium else None
+    if site is not None:
+        screen = _to_screen(cf, site)
+        lines += ["", f"Slider input to screen, {EVENTS // 2} gain-slider events per explorer on "
+                  f"the built site: the input at the start of an animation frame, the clock "
+                  f"stopped after that frame's style, layout and paint. Load average "
+                  f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores.", "",
+                  "| explorer | handler (median) | input to screen (median) | 95th pct "
+                  "| max | target | result |",
+                  "|---|---|---|---|---|---|---|"]
+        for label, res in screen.items():
+            hmed = stats(res["handler"])[0]
+            med, p95, mx = stats(res["screen"])
+            ok = "pass" if med < TARGET_MS else "FAIL"
+            lines.append(f"| {label} | {hmed:.2f} ms | {med:.2f} ms | {p95:.2f} ms "
+                         f"| {mx:.2f} ms | < {TARGET_MS:g} ms (median) | {ok} |")
     return lines
 
 

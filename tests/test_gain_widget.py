@@ -24,8 +24,10 @@ from conftest import assert_close_tree, run_node_tests
 
 import fotools as fo
 from fotools.cases import dc_motor_case, foptd_case
+from fotools.isodamping import step_metrics
 from fotools.widgets import GAIN_LIMITS, GainExplorer
 from fotools.widgets._esm import bundle
+from fotools.widgets.gain import _plot_horizon
 
 ROOT = Path(__file__).resolve().parents[1]
 VECTORS = ROOT / "tests" / "data" / "gain_vectors.json"
@@ -240,7 +242,7 @@ def test_rejects_an_improper_loop():
 
 
 def test_an_exact_loop_brings_its_dead_time():
-    # ExactLoop without fractional factors: its delay is the simulated dead time
+    # a Loop without fractional factors: its delay is the simulated dead time
     L = fo.exact_loop(ct.tf([1], [1, 1, 0]), delay=0.5)
     w = GainExplorer(L, fo.exact_loop(ct.tf([1], [1, 2, 0]), delay=0.5), t_final=20.0)
     assert w.delay == 0.5 and w.delay_steps * w.dt == pytest.approx(0.5)
@@ -259,6 +261,30 @@ def test_rejects_an_ill_posed_gain_in_range():
 def test_from_cases_needs_one_dead_time():
     with pytest.raises(ValueError, match="dead time"):
         GainExplorer.from_cases(dc_motor_case("pi"), foptd_case("pid"))
+
+
+@pytest.mark.parametrize("settling, t_final, end", [
+    ([3.92], 100.0, 6.0),      # 1.1 x 3.92 = 4.31, steps of 2 s: 3 steps
+    ([12.03, 25.93], 100.0, 30.0),  # the comparison chapter's slowest trace: 28.5 s, steps of 10
+    ([15.16], 60.0, 20.0),     # 16.7 s, steps of 5
+    ([254.0], 300.0, 300.0),   # 279 s in steps of 100: 300 s, all of the simulation
+    ([15.16], 16.0, 16.0),
+    ([4.0, math.nan], 60.0, 60.0)])  # a response that never settles: the whole simulation
+def test_plot_horizon_is_the_settling_time_with_a_margin_in_whole_tick_steps(settling, t_final,
+                                                                             end):
+    assert _plot_horizon(settling, t_final) == end
+
+
+def test_static_plot_shows_every_drawn_response_settled_and_little_more():
+    w = explorers()["foptd"]
+    ax = w.plot()
+    drawn = [ln for ln in ax.get_lines() if len(ln.get_xdata())]
+    settle = max(step_metrics(ln.get_xdata(), ln.get_ydata(), 1.0).settling_time for ln in drawn)
+    end = ax.get_xlim()[1]
+    # the axis holds 10 % beyond the slowest settling; a tick step (at most 2.5 times a
+    # quarter of that) is the most it rounds up by
+    assert 1.1 * settle <= end <= 1.1 * settle * (1 + 2.5 / 4)
+    assert end < w.t_final / 2
 
 
 def test_plot_leaves_out_unstable_responses():

@@ -24,7 +24,7 @@ from scipy.optimize import brentq
 
 import fotools as fo
 from fotools import carlson_response
-from fotools.fractional import ExactLoop, fractional_response
+from fotools.fractional import fractional_response
 from fotools.widgets import CarlsonExplorer, LoopExplorer, ShaperExplorer, Stage
 from fotools.widgets._esm import bundle
 
@@ -42,7 +42,7 @@ def _c(z) -> list[float]:
 def _peak(tf: ct.TransferFunction, sign: float) -> dict:
     """Phase extremum of a first-order section: root of d(phase)/d ln w (independent
     of the closed forms of eq. 10, 12, 13)."""
-    loop = ExactLoop(rational=tf)
+    loop = fo.Loop(rational=tf)
     slope = lambda x: float(np.imag(loop.log_derivative(math.exp(x)))[0])  # noqa: E731
     x = brentq(slope, math.log(1e-6), math.log(1e6), xtol=1e-15, rtol=1e-15)
     w = math.exp(x)
@@ -213,6 +213,15 @@ def test_carlson_clamps_n():
     assert w.n == 4 and "n = 9" in w.message
 
 
+def test_carlson_refuses_a_q_that_is_not_a_number_by_name():
+    # what an emptied number box sends is refused, not snapped to the end of the grid
+    w = CarlsonExplorer(q=0.5, n=2)
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ValueError, match="q must be finite"):
+            w.q = bad
+    assert w.q == 0.5 and w.message == ""
+
+
 @pytest.mark.parametrize("kw, match", [({"q": 1.2}, "q"), ({"q": 0.0}, "q"), ({"n": 0}, "n"),
                                        ({"n": 5}, "n"), ({"omega": (10, 1)}, "omega"),
                                        ({"tol_deg": -1}, "tol_deg")])
@@ -364,6 +373,17 @@ def test_loop_clamps_stages():
     w = LoopExplorer(**LOOPS["dc_motor_eq21"])
     w.stages = [{**w.stages[0], "q": 1.5}, {**w.stages[1], "a": -2.0}, w.stages[2]]
     assert w.stages[0]["q"] == 0.99 and w.stages[1]["a"] == 0.0 and w.message
+
+
+def test_loop_clamps_the_stage_count_with_a_message_that_a_valid_count_clears():
+    w = LoopExplorer(**LOOPS["dc_motor_eq21"])  # three stages
+    w.n_stages = 7
+    assert w.n_stages == 3 and w.message == "n_stages = 7 is outside [1, 3]; clamped to 3"
+    w.n_stages = 0
+    assert w.n_stages == 1 and w.message == "n_stages = 0 is outside [1, 3]; clamped to 1"
+    w.n_stages = 2
+    assert w.n_stages == 2 and w.message == ""
+    assert w.kernel["state"]["n_stages"] == 2  # the kernel's numbers follow the valid count
 
 
 @pytest.mark.parametrize("kw, match", [

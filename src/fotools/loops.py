@@ -7,15 +7,11 @@ loops, a realised shaper kept in zero-pole form) is one :class:`Loop`. What diff
 from loop to loop is only its factors, and every factor says the same things about
 itself:
 
-========================  =============================================================
-factor                    :math:`F(s)`
-========================  =============================================================
-:class:`FractionalFactor` :math:`K (s + a)^q`: Carlson's :math:`s^q`, the shifted shaper
-:class:`OffsetFactor`     :math:`\bigl(K (s^q + a)\bigr)^{p}`, :math:`p = \pm 1`: eq. 9's
-                          stages, eq. 24's :math:`1/(s^{0.66} + 1)`
-:class:`ZpkFactor`        :math:`k \prod (s - z_i)/\prod (s - p_j)`: a realised shaper
-:class:`FopidFactor`      :math:`K_p + K_i s^{-\lambda} + K_d s^{\mu}`: Podlubny's FO-PID
-========================  =============================================================
+* :class:`FractionalFactor`, :math:`K (s + a)^q`: Carlson's :math:`s^q`, the shifted shaper;
+* :class:`OffsetFactor`, :math:`\bigl(K (s^q + a)\bigr)^{p}` with :math:`p = \pm 1`: eq. 9's
+  stages, eq. 24's :math:`1/(s^{0.66} + 1)`;
+* :class:`ZpkFactor`, :math:`k \prod (s - z_i)/\prod (s - p_j)`: a realised shaper;
+* :class:`FopidFactor`, :math:`K_p + K_i s^{-\lambda} + K_d s^{\mu}`: Podlubny's FO-PID.
 
 Each factor gives its value at a complex :math:`s` (principal branch), its logarithmic
 derivative :math:`s\,F'(s)/F(s)`, its continuous phase on :math:`s = j\omega`, its

@@ -179,3 +179,54 @@ test("y tick labels stay clear of the rotated axis title, however large the valu
   assert.equal(ui.tickLabel(-20000), "-2e4");
   assert.equal(ui.tickLabel(-800), "-800");
 });
+
+// ---- the Carlson explorer's phase axis and its q box (issue 30) ----------------------
+
+test("Carlson's phase axis: fixed for q, so the flattening shows as n grows", () => {
+  const omega = fm.logspace(1e-3, 1e3, 400);
+  const [lo, hi] = carlsonUi.phaseScale(1, 2, 1, 4, omega);
+  const curve = (n) => Array.from(omega, (w) => fm.deg(fm.carlsonAt(1, 2, n, w).phaseRad));
+  for (let n = 1; n <= 4; n++) {  // every curve of the slider fits, and 0 and q*90
+    const ys = curve(n);
+    assert.ok(lo <= Math.min(0, ...ys) && Math.max(45, ...ys) <= hi, `n = ${n}: [${lo}, ${hi}]`);
+  }
+  // the ends are whole degrees, at most 3 % of the span plus a degree beyond the curves
+  assert.ok(Number.isInteger(lo) && Number.isInteger(hi), `[${lo}, ${hi}]`);
+  const all = [1, 2, 3, 4].flatMap(curve);
+  const span = Math.max(45, ...all) - Math.min(0, ...all);
+  assert.ok(Math.min(0, ...all) - lo <= 0.03 * span + 1 && hi - Math.max(45, ...all) <= 0.03 * span + 1);
+  // one step leaves 1 rad/s at 2 atan(1/2) = 53.13 deg (see the band test), so the axis
+  // reaches above it; on it, four steps vary by a few per cent of the axis, one step by
+  // more than half of it: what the old autoscaled axis (45 to 46.6 deg at n = 4) hid
+  assert.ok(hi >= 53.13);
+  const spread = (ys) => Math.max(...ys) - Math.min(...ys);
+  assert.ok(spread(curve(4)) / (hi - lo) < 0.05, `n = 4 spreads ${spread(curve(4))} deg`);
+  assert.ok(spread(curve(1)) / (hi - lo) > 0.5, `n = 1 spreads ${spread(curve(1))} deg`);
+  // a negative order: the axis lies below zero
+  const [nlo, nhi] = carlsonUi.phaseScale(2, 3, -1, 4, omega);
+  assert.ok(nlo <= -60 && nhi >= 0 && nhi < 10, `[${nlo}, ${nhi}]`);
+});
+
+test("Carlson's q box: off-grid values are snapped with a message, its own displayed value is not", () => {
+  const grid = [[-1, 5, 6], [-1, 1, 2], [1, 1, 2], [1, 4, 5], [1, 5, 6]];
+  const q = (i) => (grid[i][0] * grid[i][1]) / grid[i][2];
+  // 0.833333 is what the box shows for 5/6: it is 5/6, nothing to say
+  assert.deepEqual(carlsonUi.typedQ(grid, 0.833333, 0.833333, 6), { index: 4, message: "" });
+  assert.equal(q(4), 5 / 6);
+  // 0.83 is not: snapped to the nearest fraction, and said so with the fraction
+  assert.deepEqual(carlsonUi.typedQ(grid, 0.83, 0.83, 6), { index: 4,
+    message: "q = 0.83 is not on the grid of fractions m/p (p <= 6); using the nearest, 5/6 = 0.8333" });
+  assert.match(carlsonUi.typedQ(grid, -0.4, -0.4, 6).message, /using the nearest, -1\/2 = -0\.5$/);
+  // a slider move (no typed value) and an exact grid value say nothing
+  assert.equal(carlsonUi.typedQ(grid, 0.8, undefined, 6).message, "");
+  assert.equal(carlsonUi.typedQ(grid, 0.5, 0.5, 6).message, "");
+});
+
+test("the loop explorer's printed note states the values its static figure is drawn at", () => {
+  const stages = [{ q: 0.33, a: 0 }, { q: -0.8, a: 5.8 }, { q: -0.99, a: 58 }];
+  assert.equal(loopUi.drawnAt({ K: 352.61728, n_stages: 3, stages, realisation: "exact" }),
+    "K = 352.6, 3 stages (q1 = 0.33, a1 = 0; q2 = -0.8, a2 = 5.8; q3 = -0.99, a3 = 58), exact fractional shaper");
+  // only the stages in use, in the singular for one
+  assert.equal(loopUi.drawnAt({ K: 1, n_stages: 1, stages, realisation: "first-order" }),
+    "K = 1, 1 stage (q1 = 0.33, a1 = 0), first-order shaper");
+});

@@ -85,3 +85,70 @@ test("messages: the line shows the model's message from the start and follows it
   say("q = 0.01 is too close to 0");
   assert.equal(line.textContent, "q = 0.01 is too close to 0");
 });
+
+// ---- number boxes: empty or unparsable input, the box's own value, rounding (issue 30) ----
+
+function box(opts, onChange = () => {}) {
+  const root = new FakeNode("div");
+  const say = ui.messages(root, { get: () => "", on: () => {} });
+  const line = root.children[0];
+  const s = ui.slider(root, { step: 0.01, ...opts }, onChange, say);
+  return { s, line };
+}
+
+test("an empty or unparsable box keeps the value and says why; it never sets the lower bound", () => {
+  const got = [];
+  const { s, line } = box({ name: "K", label: "loop gain K", min: 0.001, max: 1e5, value: 300, ...ui.LOG },
+    (v) => got.push(v));
+  s.box.value = "";                         // cleared
+  s.box.fire("change");
+  assert.equal(line.textContent, "K: the box is empty; kept K = 300");
+  assert.equal(s.box.value, "300");
+  assert.deepEqual(got, []);                // the model is not touched: K stays 300, not 0.001
+  s.box.value = "";                         // a number box reports "abc" as "" with badInput
+  s.box.validity = { badInput: true };
+  s.box.fire("change");
+  assert.equal(line.textContent, "K: not a number; kept K = 300");
+  s.box.validity = { badInput: false };
+  s.box.value = "12 rad";
+  s.box.fire("change");
+  assert.equal(line.textContent, "K: not a number; kept K = 300");
+  assert.deepEqual(got, []);
+  s.box.value = "250";                      // a valid value clears the message
+  s.box.fire("change");
+  assert.equal(line.textContent, "");
+  assert.deepEqual(got, [250]);
+});
+
+test("the box's own displayed value is the exact value; other values are taken as typed", () => {
+  const got = [];
+  const { s, line } = box({ name: "q", label: "q", min: -0.99, max: 0.99, value: 5 / 6 }, (v) => got.push(v));
+  assert.equal(s.box.value, "0.833333");
+  s.box.fire("change");                     // typed what it shows
+  assert.deepEqual(got, [5 / 6]);
+  assert.equal(line.textContent, "");
+  s.box.value = "0.83";
+  s.box.fire("change");
+  assert.deepEqual(got, [5 / 6, 0.83]);
+});
+
+test("a whole-number box reports its rounding; the slider's text agrees in number", () => {
+  const got = [];
+  const { s, line } = box({ name: "n", label: "n steps", min: 1, max: 4, step: 1, value: 1, digits: 1,
+    unit: ["step", "steps"], whole: true }, (v) => got.push(v));
+  assert.equal(s.range.attrs["aria-valuetext"], "1 step");
+  s.box.value = "2.5";
+  s.box.fire("change");
+  assert.equal(line.textContent, "n = 2.5 is not a whole number; using 3");
+  assert.deepEqual(got, [3]);
+  assert.equal(s.range.attrs["aria-valuetext"], "3 steps");
+  s.box.value = "7.4";                      // rounded, then clamped: both said
+  s.box.fire("change");
+  assert.equal(line.textContent, "n = 7.4 is not a whole number; using 7; n = 7 is above 4; clamped to 4");
+  assert.deepEqual(got, [3, 4]);
+  s.range.value = "1";
+  s.range.fire("input");
+  assert.equal(s.range.attrs["aria-valuetext"], "1 step");
+  assert.equal(ui.valueText(1, ["stage", "stages"]), "1 stage");
+  assert.equal(ui.valueText(2, ["stage", "stages"]), "2 stages");
+});

@@ -61,15 +61,21 @@ test("fitWidth: a plot never draws wider than its container, nor narrower than 3
   assert.equal(ui.fitWidth({ clientWidth: 200 }, 560), 300);
 });
 
-test("plotHorizon: 1.5 times the settling time (2 %), rounded up, at most the simulation", () => {
+test("plotHorizon: the settling time (2 %) plus 10 %, rounded up to whole tick steps, at most the simulation", () => {
   const dt = 0.01;
   const n = 10000;  // 100 s
-  // a first-order lag y = 1 - exp(-t): |y - 1| <= 0.02 from t = ln 50 = 3.912 s
+  // a first-order lag y = 1 - exp(-t): |y - 1| <= 0.02 from t = ln 50 = 3.912 s; its last
+  // sample outside the band is at 3.91 s: 1.1 * 3.91 = 4.30, a quarter of it 1.08 -> tick
+  // step 2, so 6 s (three steps)
   const y = Array.from({ length: n + 1 }, (_, k) => 1 - Math.exp(-k * dt));
   const h = gain.plotHorizon([y], dt, n * dt);
-  assert.equal(h, 10);  // 1.5 * 3.91 = 5.87 -> 10 (nice steps 1, 2, 2.5, 5, 10)
-  const slow = Array.from({ length: n + 1 }, (_, k) => 1 - Math.exp(-k * dt / 6));  // settles at 23.5 s
-  assert.equal(gain.plotHorizon([y, slow], dt, n * dt), 50);
+  assert.equal(h, 6);
+  // the slowest response sets the axis: 1 - exp(-t/6) settles at 6 ln 50 = 23.47 s;
+  // 1.1 * 23.47 = 25.8, step 10, so 30 s (the rule used to give 50 s here: 1.5 * 23.47
+  // rounded up to a nice number)
+  const slow = Array.from({ length: n + 1 }, (_, k) => 1 - Math.exp(-k * dt / 6));
+  assert.equal(gain.plotHorizon([y, slow], dt, n * dt), 30);
+  assert.equal(gain.plotHorizon([y, slow], dt, 28), 28);  // never beyond the simulation
   const never = Array.from({ length: n + 1 }, (_, k) => Math.sin(k * dt));
   assert.equal(gain.plotHorizon([y, never], dt, n * dt), n * dt);
   assert.equal(gain.plotHorizon([null], dt, 7), 7);
@@ -145,7 +151,11 @@ test("makePlot on a linear time axis: the shown range fills the axes, fixed y-li
   assert.ok(p0.attrs.d.startsWith(`M${L.toFixed(2)},${B.toFixed(2)}L`));
   const at10 = `L${X(10).toFixed(2)},${Y(1 - Math.exp(-10)).toFixed(2)}`;  // t = 10 s, the right edge
   assert.ok(p0.attrs.d.includes(at10), at10);
-  assert.equal(p0.attrs.d.split(/[ML]/).length - 1, 3001);  // every sample, the clip hides t > 10
+  // the samples up to t = 10 s and the one after it (the clip hides its part), none later;
+  // 1002 samples on a 482-unit axis: a few points per unit column, not every sample
+  const pts = p0.attrs.d.split(/[ML]/).length - 1;
+  assert.ok(pts >= 482 && pts <= 4 * 483, `${pts} points`);
+  assert.ok(p0.attrs.d.endsWith(`L${X(10.01).toFixed(2)},${Y(1 - Math.exp(-10.01)).toFixed(2)}`));
   assert.equal(p1.attrs.d, "");
   assert.equal(p1.attrs.class, "fo-line fo-line-main-1");
   assert.deepEqual([p2.attrs.class, p2.attrs["stroke-width"], p2.attrs.opacity], ["fo-line fo-line-2", "1", "0.3"]);
@@ -195,4 +205,67 @@ test("save: sets the trait, then sends it to the kernel", () => {
   const model = { set: (k, v) => calls.push(["set", k, v]), save_changes: () => calls.push(["save"]) };
   ui.save(model, "K", 1.25);
   assert.deepEqual(calls, [["set", "K", 1.25], ["save"]]);
+});
+
+test("makePlot keeps a path whose data and y-limits did not change, and redraws it when they do", () => {
+  const parent = new FakeNode("div");
+  parent.clientWidth = 900;
+  const t = Array.from({ length: 101 }, (_, k) => k * 0.1);
+  const faint = t.map((v) => 1 - Math.exp(-v / 2));
+  const plot = ui.makePlot(parent, { x: t, xscale: "linear", ylim: [0, 1.5], ylabel: "y", xlabel: "t" });
+  const draw = (main, ylim) => plot.draw({ series: [{ y: faint, width: 1 }, { y: main }], ylim });
+  draw(t.map((v) => 1 - Math.exp(-v)));
+  const [pFaint, pMain] = layer(plot.svg, "lines").children;
+  const first = pFaint.attrs.d;
+  pFaint.attrs.d = "kept";                 // a redraw with the same array must not touch it
+  pMain.attrs.d = "kept";
+  draw(t.map((v) => 1 - Math.exp(-2 * v)));
+  assert.equal(pFaint.attrs.d, "kept");
+  assert.notEqual(pMain.attrs.d, "kept");  // a new array is drawn
+  draw(t.map((v) => 1 - Math.exp(-2 * v)), [0, 3]);  // new y-limits: every path is redrawn
+  assert.notEqual(pFaint.attrs.d, "kept");
+  assert.notEqual(pFaint.attrs.d, first);
+  draw(t.map((v) => 1 - Math.exp(-2 * v)));
+  assert.equal(pFaint.attrs.d, first);
+});
+
+test("vlines: dashed by default, or with the dash pattern they give (the Carlson corners are dotted)", () => {
+  const parent = new FakeNode("div");
+  parent.clientWidth = 900;
+  const plot = ui.makePlot(parent, { x: [0.1, 1, 10], xlabel: "w", ylabel: "phase" });
+  plot.draw({ series: [{ y: [0, 1, 2] }], vlines: [[0.5, "#555"], [2, "#666", "1.5 3"]] });
+  const marks = layer(plot.svg, "marks").children;
+  assert.deepEqual(marks.map((m) => m.attrs["stroke-dasharray"]), ["3 3", "1.5 3"]);
+});
+
+test("pathData: dense samples keep each column's first, lowest, highest and last point", () => {
+  // 20,001 samples of a fast oscillation on a 100-unit axis: 200 samples per column
+  const n = 20001;
+  const x = Array.from({ length: n }, (_, i) => i / (n - 1));
+  const y = x.map((v) => Math.sin(2 * Math.PI * 317 * v) + (v > 0.5 ? 3 : 0));
+  y[7000] = NaN;  // a gap breaks the line
+  const sx = (v) => 100 * v;
+  const sy = (v) => 50 - 10 * v;
+  const d = ui.pathData(x, y, sx, sy);
+  const pts = [...d.matchAll(/([ML])(-?[\d.]+),(-?[\d.]+)/g)].map((m) => [m[1], +m[2], +m[3]]);
+  assert.ok(pts.length <= 4 * 101 + 4, `${pts.length} points`);
+  assert.equal(pts.filter((p) => p[0] === "M").length, 2);  // one break, at the gap
+  // every column's lowest and highest sample (the first of equals) is a point of the path
+  const drawn = new Set(pts.map((p) => `${p[1].toFixed(2)},${p[2].toFixed(2)}`));
+  const at = (i) => `${sx(x[i]).toFixed(2)},${sy(y[i]).toFixed(2)}`;
+  const cols = new Map();
+  for (let i = 0; i < n; i++) {
+    if (!Number.isFinite(y[i])) continue;
+    const c = Math.floor(sx(x[i]));
+    const e = cols.get(c) || { lo: i, hi: i };
+    if (y[i] < y[e.lo]) e.lo = i;
+    if (y[i] > y[e.hi]) e.hi = i;
+    cols.set(c, e);
+  }
+  assert.equal(cols.size, 101);
+  for (const [c, e] of cols) assert.ok(drawn.has(at(e.lo)) && drawn.has(at(e.hi)), `column ${c}`);
+  assert.deepEqual(pts[0].slice(1), [0, 50]);
+  assert.deepEqual(pts[pts.length - 1].slice(1), [100, +sy(y[n - 1]).toFixed(2)]);
+  // sparse samples are drawn one by one
+  assert.equal(ui.pathData([0, 1, 2], [1, 2, 3], (v) => 10 * v, (v) => v), "M0.00,1.00L10.00,2.00L20.00,3.00");
 });

@@ -14,6 +14,21 @@ export function nearestFraction(grid, q) {
   return best;
 }
 
+/** The grid entry for a value v of the q control, and what to say about it: typed is what
+ * the reader typed into the box (undefined for a slider move). A typed value off the grid
+ * is snapped to the nearest fraction, and the message says so, unless the box would show
+ * it for that fraction (0.833333 is 5/6). */
+export function typedQ(grid, v, typed, pMax) {
+  const index = nearestFraction(grid, v);
+  const [sign, m, p] = grid[index];
+  const q = (sign * m) / p;
+  if (typed === undefined || v !== typed || Math.abs(q - v) <= 1e-12 || ui.sameShown(v, q)) {
+    return { index, message: "" };
+  }
+  return { index, message: `q = ${ui.short(typed)} is not on the grid of fractions m/p (p <= ${pMax}); `
+    + `using the nearest, ${sign < 0 ? "-" : ""}${m}/${p} = ${ui.short(q)}` };
+}
+
 /** Everything the explorer shows, from its state: a pure function (tested in node). */
 export function compute(state) {
   const [sign, m, p] = state.grid[nearestFraction(state.grid, state.q)];
@@ -40,6 +55,28 @@ export function compute(state) {
   };
 }
 
+/** The fixed phase axis for q = sign m/p: from 0 and q*90 deg, and every curve for n =
+ * 1..nMax over omega, padded by 3 % and rounded out to whole degrees. The same axis
+ * for every n, so the flattening of the phase shows as n grows. */
+export function phaseScale(m, p, sign, nMax, omega) {
+  let lo = Math.min(0, (sign * m * 90) / p);
+  let hi = Math.max(0, (sign * m * 90) / p);
+  for (let n = 1; n <= nMax; n++) {
+    for (const w of omega) {
+      const v = fm.deg(fm.carlsonAt(m, p, n, w, sign).phaseRad);
+      lo = Math.min(lo, v);
+      hi = Math.max(hi, v);
+    }
+  }
+  const pad = 0.03 * (hi - lo);
+  return [Math.floor(lo - pad), Math.ceil(hi + pad)];
+}
+
+/** "q = 1/2 and n = 2 steps" (the printed note). */
+function stateText(r) {
+  return `q = ${r.sign < 0 ? "-" : ""}${r.m}/${r.p} and n = ${r.n} ${r.n === 1 ? "step" : "steps"}`;
+}
+
 function render({ model, el }) {
   const root = ui.frame(el, "Carlson's approximant of s^q");
   const grid = model.get("grid");
@@ -47,7 +84,13 @@ function render({ model, el }) {
     grid, q: model.get("q"), n: model.get("n"), omega_range: model.get("omega_range"),
     n_freq: model.get("n_freq"), tol_deg: model.get("tol_deg"),
   });
-  const say = ui.messages(root, model);
+  const pin = ui.pinned(root);
+  const say = ui.messages(pin, model);
+  const omega = fm.logspace(...model.get("omega_range"), model.get("n_freq"));
+  const magBox = ui.div(root, "fo-mag-box");  // moved below the controls at the end of render
+  const [phasePlot, magPlot] = ui.bodePlots(pin, omega, magBox);
+  ui.legend(pin, [["Carlson, n steps", ui.COLORS[0]], ["exact s^q", ui.COLORS[1], true],
+    ["band: phase error < tol", ui.BAND_EDGE], ["first-order corners alpha, 1/alpha (dotted)", "#666", "dotted"]]);
   const qs = grid.map((g) => (g[0] * g[1]) / g[2]);
   const qSlider = ui.slider(root, {
     name: "q", label: "q = m/p", min: qs[0], max: qs[qs.length - 1], step: 1, value: model.get("q"),
@@ -57,22 +100,30 @@ function render({ model, el }) {
       return `${sign < 0 ? "minus " : ""}${m}/${p}`;
     },
   }, (v, typed) => {
-    const i = nearestFraction(grid, v);
-    if (typed !== undefined && Math.abs(qs[i] - v) > 1e-12 && v === typed) {
-      say(`q = ${ui.short(typed)} is not on the grid of fractions m/p (p <= ${model.get("p_max")}); using ${qs[i].toFixed(4)}`);
-    }
-    ui.save(model, "q", qs[i]);
+    const { index, message } = typedQ(grid, v, typed, model.get("p_max"));
+    if (message) say(message);
+    ui.save(model, "q", qs[index]);
   }, say);
   qSlider.range.min = "0";
   qSlider.range.max = String(grid.length - 1);
   const nSlider = ui.slider(root, {
     name: "n", label: "n steps", min: 1, max: model.get("n_max"), step: 1, value: model.get("n"), digits: 1,
-    unit: "steps",
+    unit: ["step", "steps"], whole: true,
   }, (v) => ui.save(model, "n", Math.round(v)), say);
+  // the phase axis stays fixed for each q (every n fits it); the switch zooms it to the curve
+  let zoom = false;
+  ui.toggle(root, { name: "zoom", label: "zoom the phase axis to the curve", value: zoom },
+    (v) => { zoom = v; redraw(); });
+  const scales = new Map();
+  const scaleFor = (r) => {
+    const key = `${r.sign},${r.m},${r.p}`;
+    if (!scales.has(key)) scales.set(key, phaseScale(r.m, r.p, r.sign, model.get("n_max"), r.omega));
+    return scales.get(key);
+  };
   const out = ui.readout(root);
-  const [phasePlot, magPlot] = ui.bodePlots(root, fm.logspace(...model.get("omega_range"), model.get("n_freq")));
-  ui.legend(root, [["Carlson, n steps", ui.COLORS[0]], ["exact s^q", ui.COLORS[1], true],
-    [`band: phase error < tol`, ui.BAND_EDGE]]);
+  root.appendChild(magBox);
+  const first = compute(state());
+  ui.printNote(root, `${stateText(first)} (the phase error tolerance of the shaded band: ${model.get("tol_deg")} deg)`);
 
   function redraw() {
     const t0 = performance.now();
@@ -81,9 +132,10 @@ function render({ model, el }) {
     nSlider.set(r.n);
     const bands = [[r.band[0], r.band[1], "#bdd"]];
     const [lo, hi] = fm.validBand(r.q);
+    const corners = "1.5 3";  // dotted, as the chapter's text calls them
     phasePlot.draw({
       series: [{ y: r.phaseDeg }, { y: Array.from(r.omega, () => r.exactPhase), dash: "6 4" }],
-      bands, vlines: [[lo, "#666"], [hi, "#666"]],
+      bands, vlines: [[lo, "#666", corners], [hi, "#666", corners]], ylim: zoom ? undefined : scaleFor(r),
     });
     magPlot.draw({ series: [{ y: r.magDb }, { y: r.exactMag, dash: "6 4" }], bands });
     const rows = {
@@ -93,7 +145,7 @@ function render({ model, el }) {
       band: [`band |phase error| < ${model.get("tol_deg")} deg (rad/s)`, Number.isFinite(r.band[0])
         ? `[${ui.fmt(r.band[0])}, ${ui.fmt(r.band[1])}], ${ui.fmt(r.bandDecades, 3)} decades`
         : "none: the error exceeds the tolerance even at 1 rad/s"],
-      firstorder: ["first-order band [alpha, 1/alpha] (dashed)", `[${ui.fmt(lo)}, ${ui.fmt(hi)}]`],
+      firstorder: ["first-order band [alpha, 1/alpha] (dotted)", `[${ui.fmt(lo)}, ${ui.fmt(hi)}]`],
     };
     const k = ui.kernelFor(model, { q: r.q, n: r.n });
     if (k && Number.isFinite(k.phase_at_1_deg)) {

@@ -115,7 +115,7 @@ class CarlsonExplorer(Explorer):
 
     @t.validate("q")
     def _valid_q(self, proposal):
-        q = float(proposal["value"])
+        q = _v.real_scalar(proposal["value"], "q")  # NaN is refused, not snapped to the grid
         grid = fraction_grid(self.p_max)
         lo, hi = float(grid[0]), float(grid[-1])
         value, message = self._snap(min(max(q, lo), hi), grid, self.p_max)

@@ -32,10 +32,12 @@ export function unstableText(loop, lo, hi) {
 
 // ---- drawing --------------------------------------------------------------------
 
-/** The time axis a step plot needs: 1.5 times the latest time at which any of the
- * responses ys (sampled every dt s from t = 0) is still more than tol from its final
- * value 1, rounded up to a nice number and at most tEnd. A response that never settles
- * (or none at all) gives tEnd. */
+/** The time axis a step plot needs: the latest 2 % settling time of the responses ys
+ * (sampled every dt s from t = 0; the first sample after which each stays within tol of
+ * its final value 1, as fotools.step_metrics measures it), plus 10 %,
+ * rounded up to a whole number of tick steps (a nice step of about a quarter of it), at
+ * most tEnd. A response that never settles (or none at all) gives tEnd. The static figure
+ * (GainExplorer.plot) ends its axis by the same rule. */
 export function plotHorizon(ys, dt, tEnd, tol = 0.02) {
   let last = 0;
   for (const y of ys) {
@@ -43,10 +45,12 @@ export function plotHorizon(ys, dt, tEnd, tol = 0.02) {
     let k = y.length - 1;
     while (k > 0 && Number.isFinite(y[k]) && Math.abs(y[k] - 1) <= tol) k--;
     if (k === y.length - 1) return tEnd;
-    last = Math.max(last, k * dt);
+    last = Math.max(last, (k + 1) * dt);  // the first sample after which y stays in the band
   }
   if (!(last > 0)) return tEnd;
-  return Math.min(ui.niceAbove(1.5 * last, [1, 2, 2.5, 5, 10]), tEnd);
+  const need = 1.1 * last;
+  const step = ui.niceAbove(need / 4);
+  return Math.min(Math.ceil(need / step - 1e-9) * step, tEnd);
 }
 
 /** A strip under the slider, on a log axis of K/K_n: each loop's stable gains in its
@@ -76,7 +80,8 @@ function stabilityStrip(parent, loops, lo, hi) {
 function render({ model, el }) {
   const root = ui.frame(el, "Loop gain: step responses of the unshaped and the shaped loop");
   const lim = model.get("limits");
-  const say = ui.messages(root, model);
+  const pin = ui.pinned(root);  // the step plot and its legend: in view while K moves
+  const say = ui.messages(pin, model);
   const sim = { dt: model.get("dt"), n_steps: model.get("n_steps"), delay_steps: model.get("delay_steps") };
   const loops = model.get("loops").map(prepare);
   const tEnd = sim.n_steps * sim.dt;
@@ -99,7 +104,7 @@ function render({ model, el }) {
   // the time axis fits the responses (the simulation runs longer, for the overshoot)
   const tShow = plotHorizon([...ends, compute(sim, loops, 1)].flatMap((e) => e.map((r) => (r.stable ? r.y : null))),
     sim.dt, tEnd);
-  const plot = ui.makePlot(root, {
+  const plot = ui.makePlot(pin, {
     x: Array.from({ length: sim.n_steps + 1 }, (_, k) => k * (tEnd / sim.n_steps)),  // the sample times
     xscale: "linear", xlim: [0, tShow], ylim: [0, top], height: 260, cls: "fo-steps",
     xlabel: "t (s)", ylabel: "output y(t), unit step", label: "closed-loop step responses",
@@ -113,8 +118,9 @@ function render({ model, el }) {
     return [good.length ? `faint: ${good.join(" and ")} K_n` : "",
       bad.length ? `unstable at ${bad.join(" and ")} K_n, not drawn` : ""].filter(Boolean).join("; ");
   };
-  ui.legend(root, loops.map((l, i) => [`${l.label} (${endNote(i)})`, LOOP_COLORS[i]]));
+  ui.legend(pin, loops.map((l, i) => [`${l.label} (${endNote(i)})`, LOOP_COLORS[i]]));
   const out = ui.readout(root);
+  ui.printNote(root, `K = ${ui.short(model.get("K"))} K_n, faint at ${lim.K_min} and ${lim.K_max} K_n`);
   const spreadGains = model.get("spread_gains");
 
   function redraw() {

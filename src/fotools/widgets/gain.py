@@ -150,7 +150,7 @@ class GainExplorer(Explorer):
         for L, name in ((unshaped, "unshaped"), (shaped, "shaped")):
             if isinstance(L, ct.TransferFunction):
                 L = _v.proper_tf(L, name)
-            A, B, C, D, total = rational_ss(L, delay)  # an ExactLoop brings its own delay
+            A, B, C, D, total = rational_ss(L, delay)  # a Loop brings its own delay
             parts.append((A, B, C, D))
             delays.append(total)
         if not math.isclose(delays[0], delays[1], rel_tol=1e-12, abs_tol=1e-15):
@@ -257,9 +257,10 @@ class GainExplorer(Explorer):
         """Static view: both step responses at the current gain, faint at the ends of the range.
 
         For readers without JavaScript; unstable responses are not drawn (the
-        legend says so). The time axis ends at 1.5 times the slowest drawn
-        response's 2 % settling time, rounded up to a whole second (at most
-        ``t_final``). Returns the matplotlib Axes.
+        legend says so). The time axis ends as the page's does (gain.js's
+        ``plotHorizon``): the slowest drawn response's 2 % settling time plus
+        10 %, rounded up to a whole number of tick steps, at most ``t_final``.
+        Returns the matplotlib Axes.
         """
         import matplotlib.pyplot as plt
 
@@ -287,7 +288,7 @@ class GainExplorer(Explorer):
                         alpha=1.0 if j == 1 else 0.35, label=labels[j])
                 settled.append(step_metrics(sweep.t, sweep.y[j], 1.0).settling_time)
         if settled:
-            ax.set_xlim(0.0, min(math.ceil(1.5 * max(settled)), self._t_final))
+            ax.set_xlim(0.0, _plot_horizon(settled, self._t_final))
         ax.set_xlabel("t (s)")
         ax.set_ylabel("output y")
         ax.set_ylim(0, 2)
@@ -297,6 +298,34 @@ class GainExplorer(Explorer):
 
 
 # -- private helpers ---------------------------------------------------------
+
+
+def _plot_horizon(settling_times, t_final: float) -> float:
+    """Where a step plot's time axis ends: the slowest 2 % settling time plus 10 %, rounded
+    up to a whole number of tick steps (a step of 1, 2 or 5 times a power of ten, about a
+    quarter of it), at most ``t_final``; ``t_final`` if a response never settles (NaN).
+
+    The front end's ``plotHorizon`` (gain.js) applies the same rule to the sampled
+    responses, so the live plot and the static figure end at the same time.
+
+    Examples
+    --------
+    >>> _plot_horizon([12.03, 25.93], 100.0)   # 28.5 s, steps of 10 s
+    30.0
+    >>> _plot_horizon([3.92], 100.0), _plot_horizon([15.16], 16.0)   # 4.3 s in steps of 2
+    (6.0, 16.0)
+    >>> _plot_horizon([float("nan")], 60.0)                        # one never settles
+    60.0
+    """
+    times = [float(x) for x in settling_times]
+    if not times or not all(math.isfinite(x) for x in times):
+        return float(t_final)
+    need = 1.1 * max(times)
+    if need <= 0:
+        return float(t_final)
+    mag = 10.0 ** math.floor(math.log10(need / 4))
+    step = next(f * mag for f in (1, 2, 5, 10) if f * mag >= need / 4 * (1 - 1e-12))
+    return float(min(math.ceil(need / step - 1e-9) * step, t_final))
 
 
 def _loop_state(A, B, C, D, nominal, label, dt, m, n_steps, delay) -> dict:

@@ -46,11 +46,25 @@ function stageLabel(st) {
   return st.form === "offset" ? (st.power < 0 ? "1/(s^q + a)" : "s^q + a") : "(s + a)^q";
 }
 
+/** The state in words, for the printed note: "K = 352.6, 3 stages (q1 = 0.33, a1 = 0; ...),
+ * exact fractional shaper". */
+export function drawnAt(st) {
+  const stages = st.stages.slice(0, st.n_stages)
+    .map((s, i) => `q${i + 1} = ${ui.short(s.q)}, a${i + 1} = ${ui.short(s.a)}`).join("; ");
+  const n = st.n_stages === 1 ? "1 stage" : `${st.n_stages} stages`;
+  return `K = ${ui.short(st.K)}, ${n} (${stages}), ${st.realisation === "exact" ? "exact fractional" : "first-order"} shaper`;
+}
+
 function render({ model, el }) {
   const root = ui.frame(el, "Open loop: plant x controller x phase shaper");
   const lim = model.get("limits");
-  const say = ui.messages(root, model);
+  const pin = ui.pinned(root);
+  const say = ui.messages(pin, model);
   const omega = fm.logspace(...model.get("omega_range"), model.get("n_freq"));
+  const magBox = ui.div(root, "fo-mag-box");  // moved below the controls further down
+  const [phasePlot, magPlot] = ui.bodePlots(pin, omega, magBox);
+  ui.legend(pin, [["open loop K L(jw)", ui.COLORS[0]], ["gain crossover", "#555", true],
+    [`flat band (phase within ±${model.get("tol_deg")} deg of its value at crossover)`, ui.BAND_EDGE]]);
   const state = () => ({
     plant_num: model.get("plant_num"), plant_den: model.get("plant_den"),
     ctrl_num: model.get("ctrl_num"), ctrl_den: model.get("ctrl_den"),
@@ -63,7 +77,7 @@ function render({ model, el }) {
   }, (v) => ui.save(model, "realisation", v));
   const nS = ui.slider(root, {
     name: "n_stages", label: "stages", min: 1, max: model.get("stages").length, step: 1,
-    value: model.get("n_stages"), digits: 1, unit: "stages",
+    value: model.get("n_stages"), digits: 1, unit: ["stage", "stages"], whole: true,
   }, (v) => ui.save(model, "n_stages", Math.round(v)), say);
   const KS = ui.slider(root, {
     name: "K", label: "loop gain K", min: lim.K_min, max: lim.K_max, step: 0.001, value: model.get("K"),
@@ -93,9 +107,8 @@ function render({ model, el }) {
     return { box, q, a };
   });
   const out = ui.readout(root);
-  const [phasePlot, magPlot] = ui.bodePlots(root, omega);
-  ui.legend(root, [["open loop K L(jw)", ui.COLORS[0]], ["gain crossover", "#555", true],
-    [`flat band (phase within ±${model.get("tol_deg")} deg of its value at crossover)`, ui.BAND_EDGE]]);
+  root.appendChild(magBox);
+  ui.printNote(root, drawnAt(state()));
 
   let magLim = null;
   function redraw() {

@@ -11,14 +11,13 @@ import traitlets as t
 
 from .. import _validate as _v
 from .. import shapers
-from ..fractional import ExactLoop, FractionalFactor
 from ..isodamping import (
     flat_band,
     gain_crossover,
     phase_margin_deg,
     phase_slope_deg_per_decade,
 )
-from ..loops import Loop, OffsetStagesLoop
+from ..loops import FractionalFactor, Loop, OffsetFactor
 from ._base import Explorer, FiniteFloat, within
 from ._esm import bundle
 
@@ -171,13 +170,23 @@ class LoopExplorer(Explorer):
     def _valid_K(self, proposal):
         return self._clamped(proposal["value"], LOOP_LIMITS["K_min"], LOOP_LIMITS["K_max"], "K")
 
+    @t.validate("n_stages")
+    def _valid_n_stages(self, proposal):
+        n, top = proposal["value"], len(self.stages)
+        value = min(max(n, 1), top)
+        if value != n:
+            self.message = f"n_stages = {n} is outside [1, {top}]; clamped to {value}"
+        elif self.message.startswith("n_stages = "):  # a valid value clears the clamping note
+            self.message = ""
+        return value
+
     @t.validate("delay")
     def _valid_delay(self, proposal):
         return _v.nonnegative(proposal["value"], "delay")
 
     # -- fotools side ---------------------------------------------------------
-    def exact_parts(self) -> tuple[ExactLoop, list[dict]]:
-        """The current loop as an :class:`ExactLoop` plus the exact offset stages."""
+    def exact_parts(self) -> tuple[Loop, list[dict]]:
+        """The current loop without its offset stages, and those stages."""
         s_plant = ct.tf(self.plant_num, self.plant_den)
         s_ctrl = ct.tf(self.ctrl_num, self.ctrl_den)
         rational = self.K * s_plant * s_ctrl
@@ -190,18 +199,13 @@ class LoopExplorer(Explorer):
                 offsets.append(st)
             else:
                 factors.append(FractionalFactor(st["q"] * st["power"], a=st["a"]))
-        return ExactLoop(rational=rational, factors=tuple(factors), delay=self.delay), offsets
+        return Loop(rational=rational, factors=tuple(factors), delay=self.delay), offsets
 
     def loop(self) -> Loop:
-        """The current loop as a :class:`fotools.loops.Loop`: the :class:`ExactLoop` of
-        :meth:`exact_parts`, times its offset stages (:class:`fotools.loops.OffsetStagesLoop`)
-        when there are any."""
+        """The current loop as a :class:`fotools.Loop`: the loop of :meth:`exact_parts`
+        times its offset stages (:class:`fotools.OffsetFactor`)."""
         base, offsets = self.exact_parts()
-        if not offsets:
-            return base
-        return OffsetStagesLoop(base, tuple(Stage(o["q"], o["a"], "offset", o["power"])
-                                            for o in offsets),
-                                tuple(o["power"] for o in offsets))
+        return base.times(*(OffsetFactor(o["q"], o["a"], power=o["power"]) for o in offsets))
 
     def response(self, omega) -> np.ndarray:
         """Complex open-loop response at ``omega`` (rad/s), from :meth:`loop`."""

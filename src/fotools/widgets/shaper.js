@@ -45,7 +45,13 @@ export function compute(state) {
 function render({ model, el }) {
   const root = ui.frame(el, "Shifting the phase peak: K(s^q + a) and K(s + a)^q");
   const lim = model.get("limits");
-  const say = ui.messages(root, model);
+  const pin = ui.pinned(root);
+  const say = ui.messages(pin, model);
+  const omega = fm.logspace(...model.get("omega_range"), model.get("n_freq"));
+  const magBox = ui.div(root, "fo-mag-box");  // moved below the controls further down
+  const [phasePlot, magPlot] = ui.bodePlots(pin, omega, magBox);
+  ui.legend(pin, [["first-order realisation", ui.COLORS[0]], ["exact fractional form", ui.COLORS[1], true],
+    ["closed-form peak", "#000"]]);
   const form = ui.choice(root, {
     name: "form", label: "shaper", value: model.get("form"),
     options: [["offset", "K(s^q + a), paper's eq. 9"], ["shifted", "K(s + a)^q, paper's eq. 11"]],
@@ -80,9 +86,10 @@ function render({ model, el }) {
     ...ui.LOG, text: (v) => `K = ${ui.fmt(v)}`,
   }, (v) => ui.save(model, "K", v), say);
   const out = ui.readout(root);
-  const [phasePlot, magPlot] = ui.bodePlots(root, fm.logspace(...model.get("omega_range"), model.get("n_freq")));
-  ui.legend(root, [["first-order realisation", ui.COLORS[0]], ["exact fractional form", ui.COLORS[1], true],
-    ["closed-form peak", "#000"]]);
+  root.appendChild(magBox);
+  const formText = model.get("form") === "offset" ? "K(s^q + a)" : "K(s + a)^q";
+  ui.printNote(root, `q = ${ui.short(model.get("q"))}, a = ${ui.short(model.get("a"))} and `
+    + `K = ${ui.short(model.get("K"))}, form ${formText}`);
 
   let magLim = null;
   function redraw() {

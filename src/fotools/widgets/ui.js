@@ -105,18 +105,57 @@ export function linTicks(lo, hi, count = 5) {
   return out;
 }
 
-/** SVG path data for a polyline through (sx(x[i]), sy(y[i])); non-finite points break the line. */
-export function pathData(x, y, sx, sy) {
+/** SVG path data for a polyline through (sx(x[i]), sy(y[i])), i in [from, to); non-finite
+ * points break the line. Where the samples are denser than two per unit of x (a pixel),
+ * each unit's column keeps its first, lowest, highest and last sample, in order: the
+ * drawn line covers the same pixels with a few points per column instead of every
+ * sample (a 3,000-step response on a 500 px axis). */
+export function pathData(x, y, sx, sy, from = 0, to = x.length) {
   let d = "";
   let pen = false;
-  for (let i = 0; i < x.length; i++) {
+  const put = (i) => {
+    d += (pen ? "L" : "M") + sx(x[i]).toFixed(2) + "," + sy(y[i]).toFixed(2);
+    pen = true;
+  };
+  const span = to - from > 1 ? Math.abs(sx(x[to - 1]) - sx(x[from])) : 0;
+  if (!(to - from > 2 * span + 4)) {
+    for (let i = from; i < to; i++) {
+      if (Number.isFinite(y[i])) put(i);
+      else pen = false;
+    }
+    return d;
+  }
+  let col = NaN;
+  let first = -1;
+  let lo = -1;
+  let hi = -1;
+  let last = -1;
+  const flush = () => {
+    if (first < 0) return;
+    let prev = -1;
+    for (const i of [first, lo, hi, last].sort((a, b) => a - b)) {
+      if (i !== prev) put(i);
+      prev = i;
+    }
+    first = -1;
+  };
+  for (let i = from; i < to; i++) {
     if (!Number.isFinite(y[i])) {
+      flush();
       pen = false;
       continue;
     }
-    d += (pen ? "L" : "M") + sx(x[i]).toFixed(2) + "," + sy(y[i]).toFixed(2);
-    pen = true;
+    const c = Math.floor(sx(x[i]));
+    if (c !== col || first < 0) {
+      flush();
+      col = c;
+      first = lo = hi = i;
+    }
+    if (y[i] < y[lo]) lo = i;
+    if (y[i] > y[hi]) hi = i;
+    last = i;
   }
+  flush();
   return d;
 }
 
@@ -127,7 +166,11 @@ export function pathData(x, y, sx, sy) {
  * accessible name (default: ylabel); note: {cls, color} adds a status text in the top
  * right corner of the axes. plot.draw({series: [{y, color, dash, width, opacity, key}],
  * bands: [[lo, hi, color]], vlines: [[x, color]], hlines: [[y, color, dash]],
- * points: [[x, y, color]], ylim, note}) redraws it; a series with y null is not drawn.
+ * points: [[x, y, color]], ylim, note}) redraws it; a series with y null is not drawn, and
+ * a vline [x, color, dash] is dashed "3 3" unless dash says otherwise. Only the samples
+ * inside xlim (and one beyond each end) are drawn, and a series whose y array and
+ * y-limits are those of the previous draw keeps its path (the faint traces of a step
+ * plot are drawn once).
  */
 export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220, cls, xscale = "log", xlim,
   ylim: fixedYlim, label = ylabel, note }) {
@@ -167,7 +210,13 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
   const noteText = note && svg.appendChild(svgEl("text", { x: R - 6, y: T + 16, "text-anchor": "end",
     "font-size": AXIS.titleFont, fill: note.color, class: note.cls }));
   const paths = [];
+  const drawn = [];  // per path: the y array and y-limits its "d" was made from
   const inX = (X) => Number.isFinite(X) && X >= x0 && X <= x1;
+  // the samples drawn: those inside [x0, x1], and one beyond each end
+  let i0 = 0;
+  while (i0 + 1 < x.length && x[i0 + 1] < x0) i0++;
+  let i1 = x.length;
+  while (i1 - 1 > i0 + 1 && x[i1 - 2] > x1) i1--;
 
   function draw({ series = [], bands = [], vlines = [], hlines = [], points = [], ylim = fixedYlim, note: text = "" }) {
     let lo = Infinity;
@@ -206,16 +255,21 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
     while (paths.length < series.length) paths.push(add("lines", "path", { fill: "none", "stroke-width": 2 }));
     paths.forEach((p, i) => {
       const s = series[i];
-      if (!s) return p.setAttribute("d", "");
-      p.setAttribute("d", s.y ? pathData(x, s.y, sx, sy) : "");
+      const y = s ? s.y : null;
+      const last = drawn[i];
+      if (!(last && last.y === y && y && last.lo === lo && last.hi === hi)) {
+        p.setAttribute("d", y ? pathData(x, y, sx, sy, i0, i1) : "");
+        drawn[i] = { y, lo, hi };
+      }
+      if (!s) return;
       p.setAttribute("stroke", s.color || COLORS[i % COLORS.length]);
       p.setAttribute("stroke-width", s.width || 2);
       if (s.opacity !== undefined) p.setAttribute("opacity", s.opacity);
       p.setAttribute("stroke-dasharray", s.dash || "");
       p.setAttribute("class", `fo-line fo-line-${s.key ?? i}`);
     });
-    for (const [X, color] of vlines) {
-      if (inX(X)) add("marks", "line", { x1: sx(X), x2: sx(X), y1: T, y2: B, stroke: color || "#555", "stroke-dasharray": "3 3" });
+    for (const [X, color, dash] of vlines) {
+      if (inX(X)) add("marks", "line", { x1: sx(X), x2: sx(X), y1: T, y2: B, stroke: color || "#555", "stroke-dasharray": dash || "3 3" });
     }
     for (const [X, Y, color] of points) {
       if (inX(X) && Number.isFinite(Y)) add("marks", "circle", { cx: sx(X), cy: sy(Y), r: 4, fill: color || "#000" });
@@ -225,10 +279,11 @@ export function makePlot(parent, { x, xlabel, ylabel, width = 560, height = 220,
   return { svg, draw };
 }
 
-/** The phase and magnitude plots of a Bode diagram over the frequencies x (rad/s). */
-export function bodePlots(parent, x) {
+/** The phase and magnitude plots of a Bode diagram over the frequencies x (rad/s), the
+ * magnitude plot in magParent (default: the same parent). */
+export function bodePlots(parent, x, magParent = parent) {
   return [makePlot(parent, { x, xlabel: "omega (rad/s)", ylabel: "phase (deg)", cls: "fo-phase" }),
-    makePlot(parent, { x, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 })];
+    makePlot(magParent, { x, xlabel: "omega (rad/s)", ylabel: "magnitude (dB)", cls: "fo-mag", height: 180 })];
 }
 
 /** Fixed y-limits around the first data drawn, padded by pad (dB): a gain slider then
@@ -242,14 +297,14 @@ export function paddedLimits(ys, pad) {
 }
 
 /** A legend line under a plot: for each item a short line in its colour (dashed when
- * dash is set) and its name in the text colour of the page. */
+ * dash is true, dotted when it is "dotted") and its name in the text colour of the page. */
 export function legend(parent, items) {
   const d = el("div", { class: "fo-legend" }, "", { fontSize: "0.85em" });
   for (const [name, color, dash] of items) {
     const s = el("span", { class: "fo-legend-item" }, "", { marginRight: "1em", whiteSpace: "normal" });
     const sw = el("span", { class: "fo-swatch", "aria-hidden": "true", "data-color": color }, "", {
       display: "inline-block", width: "1.6em", marginRight: "0.3em", verticalAlign: "middle",
-      borderTop: `3px ${dash ? "dashed" : "solid"} ${color}` });
+      borderTop: `3px ${dash === "dotted" ? "dotted" : dash ? "dashed" : "solid"} ${color}` });
     s.append(sw, document.createTextNode(name));
     d.appendChild(s);
   }
@@ -268,9 +323,18 @@ export function fitWidth(parent, width, minWidth = 300) {
 /** A log slider's position mapping (spread it into slider's options). */
 export const LOG = { toSlider: Math.log10, fromSlider: (x) => Math.pow(10, x) };
 
-/** Text for a slider's aria-valuetext: the value (not the slider position) and its unit. */
+/** Text for a slider's aria-valuetext: the value (not the slider position) and its unit.
+ * A unit given as [singular, plural] agrees with the value: "1 step", "3 steps". */
 export function valueText(v, unit = "", digits = 4) {
-  return `${fmt(v, digits)}${unit ? ` ${unit}` : ""}`;
+  const text = Number.isInteger(v) ? String(v) : fmt(v, digits);
+  const name = Array.isArray(unit) ? unit[v === 1 ? 0 : 1] : unit;
+  return `${text}${name ? ` ${name}` : ""}`;
+}
+
+/** Whether a number box showing b (digits + 2 significant digits, as slider boxes show
+ * their values) would show a: the box's own displayed value stands for the value. */
+export function sameShown(a, b, digits = 4) {
+  return Number.isFinite(a) && Number.isFinite(b) && +a.toPrecision(digits + 2) === +b.toPrecision(digits + 2);
 }
 
 /** The value of a slider position: fromSlider(position), except that a position within
@@ -286,22 +350,28 @@ export function positionValue(pos, { min, max, step, toSlider, fromSlider }) {
   return fromSlider(pos);
 }
 
+/** Minimum height (CSS px) of every pointer target of the explorers (WCAG 2.2, 2.5.8). */
+export const TARGET_PX = 24;
+
 /**
  * A labelled slider with a number box. Typed values outside [min, max] are clamped
  * and onMessage(text) is called with the reason. toSlider/fromSlider map a value to
- * the slider position (e.g. log10 for a log slider).
+ * the slider position (e.g. log10 for a log slider). whole: the value is a whole number
+ * (a typed 2.5 is rounded, and the message says so); unit may be [singular, plural].
+ * An empty or unparsable box keeps the previous value and says why; typing the value
+ * the box shows (rounded to digits + 2 significant digits) keeps the exact value.
  */
 export function slider(parent, { name, label, min, max, step, value, toSlider = (v) => v, fromSlider = (v) => v, digits = 4,
-  unit = "", text = (v) => valueText(v, unit, digits) },
+  unit = "", whole = false, text = (v) => valueText(v, unit, digits) },
   onChange, onMessage) {
   const row = el("div", { class: "fo-control", "data-name": name }, "", {
     display: "flex", flexWrap: "wrap", alignItems: "center", gap: "0.5em", margin: "0.2em 0" });
   const lab = el("label", {}, label, { minWidth: "5.5em" });
   const range = el("input", {
     type: "range", min: toSlider(min), max: toSlider(max), step: step, "aria-label": label, "data-name": name,
-  }, "", { flex: "1 1 10em" });
+  }, "", { flex: "1 1 6em", height: `${TARGET_PX}px`, margin: "0" });  // label, slider, box: one line at 390 px
   const box = el("input", { type: "number", step: "any", "aria-label": `${label} value`, "data-name": name }, "",
-    { width: "6.5em" });
+    { width: "6.5em", minHeight: `${TARGET_PX}px`, boxSizing: "border-box" });
   const note = el("span", { class: "fo-note" }, "", { fontSize: "0.85em", color: "#555" });
   row.append(lab, range, box, note);
   parent.appendChild(row);
@@ -316,7 +386,9 @@ export function slider(parent, { name, label, min, max, step, value, toSlider = 
     row.insertBefore(why, note);
   }
   const ends = { min, max, step, toSlider, fromSlider };
+  let current = value;
   const set = (v, note_ = "") => {
+    current = v;
     range.value = String(toSlider(v));
     range.setAttribute("aria-valuetext", text(v));
     box.value = String(+v.toPrecision(digits + 2));
@@ -333,9 +405,23 @@ export function slider(parent, { name, label, min, max, step, value, toSlider = 
     onChange(v);
   });
   box.addEventListener("change", () => {
-    const raw = parseFloat(box.value);
-    const c = clamp(raw, min, max, name);
-    onMessage(c.message);
+    const typed = String(box.value).trim();
+    const raw = typed === "" ? NaN : Number(typed);
+    if (!Number.isFinite(raw)) {  // keep the value; say why (a number box gives "" for "abc")
+      const bad = (box.validity && box.validity.badInput) || typed !== "";
+      const kept = current;
+      set(kept, note.textContent);
+      onMessage(`${name}: ${bad ? "not a number" : "the box is empty"}; kept ${name} = ${short(kept)}`);
+      return;
+    }
+    let v = sameShown(raw, current, digits) ? current : raw;
+    let rounded = "";
+    if (whole && !Number.isInteger(v)) {
+      rounded = `${name} = ${short(v)} is not a whole number; using ${Math.round(v)}`;
+      v = Math.round(v);
+    }
+    const c = clamp(v, min, max, name);
+    onMessage([rounded, c.message].filter(Boolean).join("; "));
     set(c.value);
     onChange(c.value, raw);
   });
@@ -350,8 +436,9 @@ export function choice(parent, { name, label, options, value }, onChange) {
   row.appendChild(el("span", { id: `${group}-label` }, `${label} `));
   const inputs = {};
   for (const [key, text] of options) {
-    const lab = el("label", {}, "", { marginRight: "1em" });
-    const r = el("input", { type: "radio", name: group, value: key, "data-name": name });
+    const lab = el("label", {}, "", { marginRight: "1em", display: "inline-flex", alignItems: "center",
+      minHeight: `${TARGET_PX}px` });
+    const r = el("input", { type: "radio", name: group, value: key, "data-name": name }, "", { margin: "0 0.3em 0 0" });
     if (key === value) r.checked = true;
     r.addEventListener("change", () => r.checked && onChange(key));
     lab.append(r, document.createTextNode(` ${text}`));
@@ -360,6 +447,45 @@ export function choice(parent, { name, label, options, value }, onChange) {
   }
   parent.appendChild(row);
   return { row, set: (key) => { if (inputs[key]) inputs[key].checked = true; } };
+}
+
+/** A checkbox with its label (the whole label is the target, at least TARGET_PX high):
+ * onChange(checked) on every change; returns {row, input, set(checked)}. */
+export function toggle(parent, { name, label, value = false }, onChange) {
+  const row = el("div", { class: "fo-control", "data-name": name }, "", { margin: "0.2em 0" });
+  const lab = el("label", {}, "", { display: "inline-flex", alignItems: "center", minHeight: `${TARGET_PX}px`,
+    cursor: "pointer" });
+  const input = el("input", { type: "checkbox", "data-name": name }, "", { margin: "0 0.4em 0 0", width: "1.1em",
+    height: "1.1em" });
+  input.checked = Boolean(value);
+  input.addEventListener("change", () => onChange(input.checked));
+  lab.append(input, document.createTextNode(label));
+  row.appendChild(lab);
+  parent.appendChild(row);
+  return { row, input, set: (v) => { input.checked = Boolean(v); } };
+}
+
+/** The block that stays in view while the reader scrolls through an explorer's controls
+ * (position: sticky, below the page's own sticky header): the message line and the plot
+ * the controls drive go in it. Controls scroll into view below it when focused
+ * (scroll-margin-top, from its height). */
+export function pinned(root) {
+  const pin = el("div", { class: "fo-pin" });
+  root.appendChild(pin);
+  const fit = () => root.style.setProperty("--fo-pin-height", `${pin.offsetHeight || 0}px`);
+  const Observer = globalThis.ResizeObserver;
+  if (Observer) new Observer(fit).observe(pin);
+  fit();
+  return pin;
+}
+
+/** A line that only a printed page shows, in place of the live explorer (whose sliders
+ * are for the screen): the values the static figure below it is drawn at. */
+export function printNote(root, values) {
+  const p = el("p", { class: "fo-print" },
+    `On paper the live explorer is left out: the static figure below shows it at ${values}.`);
+  root.appendChild(p);
+  return p;
 }
 
 /** The live-number table: readout.set({key: [label, text]}). A polite live region: a
@@ -398,7 +524,8 @@ export function readout(parent) {
  * model's "message" trait from the start: returns say(text), which shows text (the
  * front end's own messages). */
 export function messages(parent, model) {
-  const line = el("div", { class: "fo-message", role: "status" }, "", { color: "#a00", minHeight: "1.2em", fontSize: "0.9em" });
+  const line = el("div", { class: "fo-message", role: "status", "aria-live": "polite" }, "",
+    { color: "#a00", minHeight: "1.2em", fontSize: "0.9em" });
   parent.appendChild(line);
   const say = (text) => { line.textContent = text; };
   model.on("change:message", () => say(model.get("message")));
@@ -419,8 +546,30 @@ export function kernelFor(model, state) {
   return k && same(k.state, state) ? k : null;
 }
 
+/** The explorers' style sheet, added to the page once: the pinned block (sticky, on the
+ * background the explorer sits on: --fo-bg, which the site sets for its colour modes),
+ * pointer targets, and the printed view (the static figure's values, not the controls). */
+export const STYLE = `
+.fo-explorer .fo-pin { position: sticky; top: var(--fo-pin-top, 0px); z-index: 2;
+  background: var(--fo-bg, var(--jp-layout-color0, #fff)); padding-bottom: 0.2em; }
+.fo-explorer .fo-control { scroll-margin-top: calc(var(--fo-pin-top, 0px) + var(--fo-pin-height, 0px) + 0.5em); }
+.fo-explorer .fo-print { display: none; }
+@media print {
+  .fo-explorer > :not(.fo-title):not(.fo-print) { display: none !important; }
+  .fo-explorer .fo-print { display: block !important; margin: 0.2em 0 0; }
+}`;
+
+function addStyle(doc) {
+  if (!doc || !doc.head || doc.getElementById("fo-explorer-style")) return;
+  const style = doc.createElement("style");
+  style.id = "fo-explorer-style";
+  style.textContent = STYLE;
+  doc.head.appendChild(style);
+}
+
 /** Outer container with a title. */
 export function frame(elRoot, title) {
+  addStyle(typeof document !== "undefined" ? document : null);
   const root = el("div", { class: "fo-explorer" }, "", { maxWidth: "600px", fontFamily: "system-ui, sans-serif" });
   root.appendChild(el("div", { class: "fo-title" }, title, { fontWeight: "bold" }));
   elRoot.appendChild(root);
