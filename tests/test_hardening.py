@@ -513,3 +513,18 @@ def test_a_delay_far_below_the_horizon_is_refused_by_name_not_run_out_of_memory(
         fo.step_peak(loop, t_final=30.0)
     with pytest.raises(ValueError, match=r"loop\.delay must be at least"):
         fo.measure(loop * fo.FractionalFactor(0.1), t_final=30.0)
+
+
+def test_no_docstring_holds_a_control_character():
+    # a backslash in a non-raw docstring ("\approx" is BEL + "pprox") breaks the page's math
+    import ast
+    from pathlib import Path
+
+    bad = []
+    for path in sorted(Path(fo.__file__).parent.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef):
+                doc = ast.get_docstring(node, clean=False) or ""
+                if any(c in doc for c in "\a\b\f\v"):
+                    bad.append(f"{path.name}:{getattr(node, 'name', 'module')}")
+    assert not bad, bad

@@ -14,10 +14,14 @@ vanishes. The series alternates and cancels (at :math:`\omega_c t = 60` its term
 reach :math:`10^{26}`), so this module evaluates both functions in double precision
 from the integral representation of Gorenflo and Mainardi,
 
-.. math:: E_\gamma(-x^\gamma) = \frac{\operatorname{sgn}(\sin\gamma\pi)}{\gamma\pi}
-          \int_0^\beta \exp\!\left(-x \left(\frac{\sin\delta}{\sin(\beta - \delta)}
-          \right)^{1/\gamma}\right) d\delta
-          + \frac{2}{\gamma} e^{x\cos(\pi/\gamma)} \cos(x \sin(\pi/\gamma)),
+.. math::
+
+   \begin{aligned}
+   E_\gamma(-x^\gamma) ={}& \frac{\operatorname{sgn}(\sin\gamma\pi)}{\gamma\pi}
+   \int_0^\beta \exp\!\left(-x \left(\frac{\sin\delta}{\sin(\beta - \delta)}
+   \right)^{1/\gamma}\right) d\delta \\
+   &+ \frac{2}{\gamma} e^{x\cos(\pi/\gamma)} \cos(x \sin(\pi/\gamma)),
+   \end{aligned}
 
 with :math:`\beta = \pi\min(\gamma, 2 - \gamma)` and the last term only for
 :math:`\gamma > 1` (the residues of the two poles :math:`e^{\pm j\pi/\gamma}`). It is

@@ -269,7 +269,7 @@ class OffsetFactor(Factor):
         return inner if self.power > 0 else 1.0 / inner
 
     def approximated(self, approximant, *, centre) -> ZpkFactor:
-        """:math:`(K(H + a))^p` with :math:`H = N/D \approx s^q` centred at ``centre``:
+        r""":math:`(K(H + a))^p` with :math:`H = N/D \approx s^q` centred at ``centre``:
         :math:`K(N + aD)/D`, or its inverse."""
         z, p, k = approximant(self.q, centre)
         poly = k * np.poly(z) + self.a * np.poly(p)  # N + a D
