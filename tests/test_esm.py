@@ -112,10 +112,11 @@ def test_the_gain_bundle_loads_and_runs_under_node(node, tmp_path):
     assert GainExplorer._esm == js
     vectors = json.loads((ROOT / "tests" / "data" / "gain_vectors.json").read_text())
     pid = vectors["explorers"]["foptd"]["state"]["loops"][0]
-    # a first-order lag 1 - exp(-t), sampled every 0.01 s for 100 s, settles (2 %) at 3.91 s
+    # a first-order lag 1 - exp(-t), sampled every 0.01 s for 100 s, settles (2 %) at 3.91 s:
+    # the axis ends at 1.1 x 3.91 = 4.30 s rounded up to whole steps of niceAbove(4.30/4) = 2
     lag = "Array.from({length: 10001}, (_, k) => 1 - Math.exp(-k / 100))"
     got = _run_module(node, js, tmp_path,
                       f"[typeof m.default.render, m.LOOP_COLORS, "
                       f"m.unstableText({json.dumps(pid)}, 0.5, 2), "
                       f"m.plotHorizon([{lag}], 0.01, 100)]")
-    assert got == ["function", ["#1f5f99", "#1a651a"], "unstable for K/K_n in (1.679, 2]", 10]
+    assert got == ["function", ["#1f5f99", "#1a651a"], "unstable for K/K_n in (1.679, 2]", 6]
