@@ -31,4 +31,35 @@ parts:
   - caption: Reference
     chapters:
       - file: book/api
+        # one page per module, generated from the package: `python book/_ext/fotools_modmap.py`
+        # writes them; the build and tests/test_api.py check that this list has them all
+        sections:
+          - file: book/api/loops
+          - file: book/api/report
+          - file: book/api/response
+          - file: book/api/fractional
+          - file: book/api/bodeideal
+          - file: book/api/approximations
+          - file: book/api/carlson
+          - file: book/api/firstorder
+          - file: book/api/oustaloup
+          - file: book/api/realisation
+          - file: book/api/routh
+          - file: book/api/stability
+          - file: book/api/matignon
+          - file: book/api/timeresponse
+          - file: book/api/simulate
+          - file: book/api/isodamping
+          - file: book/api/shapers
+          - file: book/api/alphasearch
+          - file: book/api/design
+          - file: book/api/fopid
+          - file: book/api/plants
+          - file: book/api/controllers
+          - file: book/api/cases
+          - file: book/api/robustness
+          - file: book/api/ledger
+          - file: book/api/exercises
+          - file: book/api/widgets
+          - file: book/api/book
       - file: book/bibliography

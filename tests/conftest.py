@@ -854,16 +854,54 @@ class PageLog:
         return self
 
 
+#: How long a page may take to load and become ready, and any wait on a page: generous,
+#: because the browser tests must pass on a busy machine (a 1 MB page under load took
+#: more than Playwright's default 30 s). Nothing waits for a fixed time: a page is
+#: ready when its own ready signal fires (:func:`wait_for_ready`).
+PAGE_TIMEOUT_MS = 120_000
+
+
+def wait_for_ready(page):
+    """Wait for the page's ready signal (``_static/fotools-ready.js``): ``<html>`` gets
+    ``data-fo-ready`` once the page has loaded, its fonts and math are done and every
+    explorer has drawn. Fails with what the page still awaited (``data-fo-pending``) if
+    the signal does not come, and with the reason if it says ``error``."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        page.wait_for_function("() => document.documentElement.dataset.foReady",
+                               timeout=PAGE_TIMEOUT_MS)
+    except PlaywrightTimeout:
+        pending = (page.evaluate("document.documentElement.dataset.foPending")
+                   or "the load event, or the page has no ready script")
+        pytest.fail(f"{page.url} gave no ready signal in {PAGE_TIMEOUT_MS // 1000} s "
+                    f"(still awaiting: {pending})")
+    ready, pending = page.evaluate(
+        "[document.documentElement.dataset.foReady, document.documentElement.dataset.foPending]")
+    assert ready == "true", f"{page.url}: {pending}"
+
+
+def goto_ready(page, url: str):
+    """Load ``url`` in ``page`` and wait for its ready signal, every wait on the page
+    allowed :data:`PAGE_TIMEOUT_MS`."""
+    page.set_default_timeout(PAGE_TIMEOUT_MS)
+    response = page.goto(url, wait_until="load", timeout=PAGE_TIMEOUT_MS)
+    assert response is not None and response.ok, f"{url}: HTTP {response and response.status}"
+    wait_for_ready(page)
+
+
 def goto_settled(page, url: str, *, mode: str):
-    """Load ``url`` in ``page`` and wait until it is still: the network idle, every
-    explorer drawn (a page with widget state), 300 ms more; then check that the theme
-    is in colour mode ``mode``."""
-    page.goto(url, wait_until="load")
-    page.wait_for_load_state("networkidle")
-    if page.locator("script[type='application/vnd.jupyter.widget-state+json']").count():
-        page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
-    page.wait_for_timeout(300)
+    """Load ``url`` in ``page`` and wait for its ready signal (:func:`goto_ready`); then
+    check that the theme is in colour mode ``mode``."""
+    goto_ready(page, url)
     assert page.evaluate("document.documentElement.dataset.theme") == mode, url
+
+
+def wait_for_transitions(page):
+    """Wait until no CSS transition runs on the page (after a change of colour mode,
+    before colours are read)."""
+    page.wait_for_function("() => !document.getAnimations().some(a => a instanceof CSSTransition"
+                           " && a.playState === 'running')")
 
 
 @pytest.fixture
@@ -872,14 +910,16 @@ def open_page(chromium, site_url):
     contexts = []
     local = site_url + "/"
 
-    def _open(path: str, *, width: int = 1280, settle_ms: int = 300):
+    def _open(path: str, *, width: int = 1280, settle_ms: int = 0):
+        """The page is returned once its ready signal fires (:func:`goto_ready`);
+        ``settle_ms`` adds a fixed wait, for the callers that still ask for one."""
         ctx = chromium.new_context(viewport={"width": width, "height": 900})
         contexts.append(ctx)
         page = ctx.new_page()
         log = PageLog().watch(page, local)
-        page.goto(local + path, wait_until="load")
-        page.wait_for_load_state("networkidle")
-        page.wait_for_timeout(settle_ms)
+        goto_ready(page, local + path)
+        if settle_ms:
+            page.wait_for_timeout(settle_ms)
         return page, log
 
     yield _open

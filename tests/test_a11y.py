@@ -6,8 +6,9 @@ readers of every kind.
   width: tests/test_pages.py, which loads each page once per view for all its checks.
   No axe rule is excluded; the theme's own markup is fixed where it is written
   (``book/_ext/fotools_a11y.py``, ``_static/fotools.css``).
-* Every ``<img>`` has a text alternative (a figure's caption), never its file path,
-  unless it is marked decorative; figures are drawn at 2x and stay sharp in a
+* Every ``<img>`` has a text alternative, never its file path, unless it is marked
+  decorative; a figure's is a short plain-language description of its own, not its
+  caption again and free of TeX; figures are drawn at 2x and stay sharp in a
   screenshot at device scale factor 2.
 * The explorers: every slider says its value (and unit) to a screen reader, readouts
   are polite live regions, radio groups are named, colours have their contrast in both
@@ -108,19 +109,48 @@ def test_every_image_has_a_text_alternative(site_html, path):
     assert not bad, f"{path}: " + "; ".join(bad)
 
 
-def test_figure_alt_texts_are_their_captions(site_html):
-    checked = 0
+#: what an alt text must not carry: TeX, an equation or figure number, a MyST role
+ALT_MARKUP = re.compile(r"[\\$^_{}]|\beq\.\s*\d|\(\d+\.\d+\)|\bFig\.\s*\d")
+ALT_MAX_CHARS = 250
+
+
+def _plain_caption(caption: str) -> str:
+    """A figcaption's words, without its "Fig. N.M" label and its trailing anchor sign."""
+    return " ".join(re.sub(r"^Fig\.\s*[\d.]+\s*", "", caption).rstrip("#").split())
+
+
+def test_figure_alt_texts_describe_and_differ_from_captions(site_html):
+    # a screen reader reads the alt text, then the caption: the alt says in plain words
+    # what the figure shows, and does not read the caption twice
+    checked, bad = 0, []
     for path in PAGES:
         parsed = _parse(site_html, path)
-        figs = [i for i in parsed.imgs if "_images/" in i.get("src", "")]
-        for img in figs:
-            alt_words = set(re.findall(r"[a-z]{4,}", img["alt"].lower()))
-            best = max((len(alt_words & set(re.findall(r"[a-z]{4,}", c.lower())))
-                        for c in parsed.captions), default=0)
-            # the caption's words (the figcaption also carries "Fig. N")
-            assert alt_words and best >= 0.8 * len(alt_words), (path, img["alt"])
+        captions = [_plain_caption(c) for c in parsed.captions]
+        for img in (i for i in parsed.imgs if "_images/" in i.get("src", "")):
+            alt = " ".join(img.get("alt", "").split())
             checked += 1
+            if not alt or len(alt) > ALT_MAX_CHARS:
+                bad.append(f"{path}: alt of {len(alt)} characters: {alt[:60]!r}")
+            elif ALT_MARKUP.search(alt):
+                bad.append(f"{path}: markup {ALT_MARKUP.search(alt).group(0)!r} in {alt[:60]!r}")
+            elif any(alt.lower() in c.lower() or c.lower().startswith(alt.lower()[:40])
+                     for c in captions if c):
+                bad.append(f"{path}: alt repeats a caption: {alt[:60]!r}")
     assert checked >= 30, f"only {checked} figures found"
+    assert not bad, "\n".join(bad)
+
+
+def test_the_alt_text_check_sees_what_it_checks():
+    """The page check above would pass vacuously on a parser or pattern that finds nothing."""
+    parsed = _Images()
+    parsed.feed('<figure><img src="../_images/a.png" alt="A rising line."><figcaption>'
+                '<span>Fig. 2.4 </span>Phase of \\(s^q\\) after <em>n</em> steps.#'
+                '</figcaption></figure>')
+    assert parsed.imgs[0]["alt"] == "A rising line."
+    assert _plain_caption(parsed.captions[0]) == "Phase of \\(s^q\\) after n steps."
+    for raw in ("q\\cdot 90", "$x$", "the paper's eq. 21", "see (2.1)", "as in Fig. 3"):
+        assert ALT_MARKUP.search(raw), raw
+    assert not ALT_MARKUP.search("Phase against frequency for four orders, flat at 45 degrees.")
 
 
 def _png_size(path: Path) -> tuple[int, int]:
@@ -230,8 +260,8 @@ def test_carlson_q_says_the_fraction(explorers):
     assert abs((-1 if "minus" in text else 1) * num / den - value) < 1e-9
     q.focus()
     q.press("ArrowRight")
-    explorers.wait_for_timeout(100)
-    assert q.get_attribute("aria-valuetext") != text
+    explorers.wait_for_function("([el, text]) => el.getAttribute('aria-valuetext') !== text",
+                                arg=[q.element_handle(), text])  # the slider's own update
 
 
 @pytest.mark.browser
@@ -247,10 +277,14 @@ def test_readouts_are_polite_live_regions_and_radio_groups_are_named(explorers):
     # a slider step changes the value in place: the live region keeps its nodes
     box = explorers.locator(".fo-explorer").nth(0)
     node = box.locator(".fo-value[data-key='order']").element_handle()
+    before = node.inner_text()
     n = box.locator("input[type=range][data-name='n']")
     n.focus()
     n.press("ArrowRight")
-    explorers.wait_for_timeout(100)
+    # the readout has redrawn: the order now shown (wherever its node is) has changed
+    explorers.wait_for_function(
+        "([box, before]) => box.querySelector(\".fo-value[data-key='order']\")"
+        ".innerText !== before", arg=[box.element_handle(), before])
     assert node.evaluate("e => e.isConnected")
 
 
@@ -286,8 +320,12 @@ def test_log_sliders_reach_their_round_ends(explorers):
                 bound = num.input_value()
                 r.focus()
                 r.press("ArrowLeft" if key == "End" else "ArrowRight")
+                # the step away has reached the number box before the key goes back
+                explorers.wait_for_function("([el, bound]) => el.value !== bound",
+                                            arg=[num.element_handle(), bound])
                 r.press(key)
-                explorers.wait_for_timeout(50)
+                explorers.wait_for_function("([el, bound]) => el.value === bound",
+                                            arg=[num.element_handle(), bound])
                 assert num.input_value() == bound, (i, name, key)
                 checked += 1
     assert checked >= 8

@@ -10,6 +10,7 @@ Where Chromium is missing the tests skip with the reason; under CI=true they fai
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from fractions import Fraction
@@ -19,7 +20,7 @@ from urllib.parse import unquote, urldefrag
 
 import numpy as np
 import pytest
-from conftest import line_paths, numbers_in
+from conftest import PAGE_TIMEOUT_MS, line_paths, numbers_in
 
 import fotools as fo
 from fotools import carlson_response
@@ -83,11 +84,54 @@ def test_internal_links_resolve(site_html):
     assert not bad, "broken internal links:\n" + "\n".join(bad[:40])
 
 
+def _wait_for_search(page):
+    """Wait for the search's own signal (Sphinx's searchtools.js): its status says it
+    has finished listing the results, and every result has its snippet (fetched, one
+    page after another) or its description."""
+    page.wait_for_function("""() => {
+        const status = document.querySelector('#search-results .search-summary');
+        return status && /^Search finished|did not match/.test(status.textContent)
+          && [...document.querySelectorAll('#search-results li')]
+            .every((li) => li.querySelector('p.context') || li.querySelector(':scope > span'));
+    }""")
+
+
 @pytest.mark.parametrize("word", ["Routh", "Carlson"])
 def test_search_finds(open_page, word):
     page, log = open_page(f"search.html?q={word}")
-    page.wait_for_selector("#search-results li", timeout=15000)
+    _wait_for_search(page)
     assert page.locator("#search-results li").count() > 0
+    assert not log.problems()
+
+
+#: what the article's toolbar, its navigation and a code cell put into a page's text
+TOOLBAR_TEXT = re.compile(r"\.ipynb|\.pdf\b|Fullscreen|Print to PDF|Show code cell|Previous\s*$"
+                          r"|\bContents(?:\s+\d+\.\d+\.|\.\.\.|\s*$)|glue\(|import fotools")
+
+
+def test_search_snippets_start_with_the_sections_text(open_page):
+    """A result's snippet is the page's prose around the word (_static/fotools-search.js),
+    not the toolbar's button labels or a cell's code (issue 30)."""
+    page, log = open_page("search.html?q=Newton")
+    _wait_for_search(page)  # every snippet: each page is fetched in turn
+    snippets = page.locator("#search-results li p.context").all_inner_texts()
+    assert len(snippets) >= 3, snippets
+    bad = [s for s in snippets if TOOLBAR_TEXT.search(s)]
+    assert not bad, bad[:3]
+    assert any("Newton" in s for s in snippets), snippets[:3]
+    assert not log.problems()
+
+
+def test_search_ranks_a_chapter_above_a_private_module(open_page):
+    """`fotools._carlson` exports its functions under public names; a search for "Carlson"
+    opens with the chapter, and every result from a private module comes after the rest."""
+    page, log = open_page("search.html?q=Carlson")
+    _wait_for_search(page)  # the list is complete, so its order is final
+    titles = page.locator("#search-results li > a").all_inner_texts()
+    private = [i for i, t in enumerate(titles) if re.search(r"\b\w+\._[A-Za-z]", t)]
+    assert titles and not re.search(r"\._", titles[0]), titles[:5]
+    assert "Carlson" in titles[0], titles[:5]
+    assert private == list(range(len(titles) - len(private), len(titles))), titles
     assert not log.problems()
 
 
@@ -95,8 +139,8 @@ def test_search_finds(open_page, word):
 def test_every_font_the_page_declares_is_served(open_page, path):
     """The widgets' icon fonts (declared by the html-manager's CSS) are fetched only when an
     icon shows, e.g. the spinner of a slow render; so fetch every @font-face source."""
-    page, _ = open_page(path)
-    page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+    page, _ = open_page(path)  # ready: every explorer has drawn
+    assert page.locator(".fo-explorer svg path.fo-line").count()
     results = page.evaluate("""async () => {
         const urls = new Set();
         const walk = (rules, base) => { for (const r of rules) {
@@ -119,14 +163,70 @@ def test_every_font_the_page_declares_is_served(open_page, path):
 
 
 def test_explorers_fit_a_phone_screen(open_page):
-    page, _ = open_page(EXPLORERS, width=390)
-    page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+    page, _ = open_page(EXPLORERS, width=390)  # ready: every explorer has drawn
     overflow = page.evaluate(
         "() => [...document.querySelectorAll('.fo-explorer')]"
         ".map(e => e.scrollWidth - e.clientWidth)")
     assert len(overflow) == 4 and max(overflow) <= 1
     wide = page.evaluate("() => document.documentElement.scrollWidth - window.innerWidth")
     assert wide <= 1, f"the page scrolls sideways by {wide}px on a 390px screen"
+
+
+# ---- the ready signal (_static/fotools-ready.js) -------------------------------------
+
+_RECORD_READY = """document.addEventListener('fotools:ready', (e) => {
+    const all = (sel) => [...document.querySelectorAll(sel)];
+    window.foReadyAt = {detail: e.detail,
+      views: all('script[type="application/vnd.jupyter.widget-view+json"]').length,
+      drawn: all('.fo-explorer[data-update-ms]').filter((x) => x.querySelector('svg path'))
+        .length,
+      math: all('.math').length, typeset: all('.math mjx-container').length};
+});"""
+
+
+@pytest.mark.parametrize("path, explorers", [(EXPLORERS, 4), ("book/dead_time.html", 2),
+                                             ("book/routh.html", 0)])
+def test_the_ready_signal_comes_after_every_explorer_and_formula(chromium, site_url, path,
+                                                                 explorers):
+    """What the page tests wait for: the "fotools:ready" event fires once, when every
+    explorer has drawn and MathJax has typeset every formula, as it was at that moment."""
+    from conftest import goto_ready
+
+    ctx = chromium.new_context()
+    try:
+        page = ctx.new_page()
+        page.add_init_script(_RECORD_READY)
+        goto_ready(page, f"{site_url}/{path}")
+        at = page.evaluate("window.foReadyAt")
+        assert at["detail"] == {"explorers": explorers, "failed": 0}
+        assert at["views"] == at["drawn"] == explorers
+        assert at["typeset"] == at["math"], at
+        assert at["math"] > 0 or path == EXPLORERS, at  # the chapters have formulas
+        assert page.evaluate("document.documentElement.dataset.foPending") is None
+    finally:
+        ctx.close()
+
+
+def test_the_ready_signal_says_error_when_the_explorers_cannot_load(chromium, site_url):
+    """With anywidget's front end refused, no explorer can draw: the signal comes at
+    once as an error that says why, instead of never (a test would wait its full
+    timeout)."""
+    ctx = chromium.new_context()
+    try:
+        ctx.route("**/fotools-vendor/anywidget/**", lambda route: route.abort())
+        page = ctx.new_page()
+        page.add_init_script(_RECORD_READY)
+        page.set_default_timeout(PAGE_TIMEOUT_MS)
+        page.goto(f"{site_url}/{EXPLORERS}", wait_until="load")
+        page.wait_for_function("() => document.documentElement.dataset.foReady")
+        ready, pending = page.evaluate("[document.documentElement.dataset.foReady,"
+                                       " document.documentElement.dataset.foPending]")
+        assert ready == "error"
+        assert pending.startswith("4 of 4 explorers not displayed"), pending
+        assert "anywidget" in pending, pending
+        assert page.evaluate("window.foReadyAt.detail") == {"explorers": 4, "failed": 4}
+    finally:
+        ctx.close()
 
 
 # ---- the explorers -----------------------------------------------------------------
@@ -152,8 +252,8 @@ def _choose(box, name, value):
 
 @pytest.fixture
 def explorers(open_page):
-    page, log = open_page(EXPLORERS, settle_ms=500)
-    page.wait_for_selector(".fo-explorer svg path.fo-line", timeout=20000)
+    page, log = open_page(EXPLORERS)  # ready: every explorer has drawn
+    assert page.locator(".fo-explorer svg path.fo-line").count()
     assert page.locator(".fo-explorer").count() == 4
     return page, log
 
@@ -172,13 +272,26 @@ def test_every_slider_redraws(explorers, index):
             continue
         before = line_paths(box)
         s.evaluate(_MOVE)
-        page.wait_for_timeout(50)
-        assert line_paths(box) != before, f"explorer {index}: slider {s.get_attribute('data-name')}"
+        _wait_for_redraw(box, before, f"explorer {index}: slider {s.get_attribute('data-name')}")
+        assert line_paths(box) != before
         moved += 1
         if s.get_attribute("data-name") == "n_stages":  # switch every stage back on
             s.evaluate("el => { el.value = el.max; el.dispatchEvent(new Event('input')); }")
     assert moved >= 2
     assert not log.problems(), "\n".join(log.problems())
+
+
+def _wait_for_redraw(box, before: list[str], what: str):
+    """Wait until the explorer's curves differ from ``before`` (its redraw, not a time)."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        box.page.wait_for_function(
+            """([el, before]) => JSON.stringify([...el.querySelectorAll('path.fo-line')]
+                .map(e => e.getAttribute('d'))) !== before""",
+            arg=[box.element_handle(), json.dumps(before)], timeout=PAGE_TIMEOUT_MS)
+    except PlaywrightTimeout:
+        pytest.fail(f"{what}: the curves did not change")
 
 
 # Move a range input to another value inside its bounds, as dragging it would.

@@ -3,7 +3,9 @@ renders, it does not scroll sideways, and axe-core finds no serious violation, i
 light and the dark colour mode.
 
 A page is loaded once per width, in the light mode, and every check at that width
-reads the same load:
+reads the same load, once the page's own ready signal has fired (``_static/fotools-ready.js``:
+loaded, fonts in, math typeset, every explorer drawn; conftest.wait_for_ready), never
+after a fixed time:
 
 * desktop (1280 px): the page loads with no failed or blocked request and no console
   error, its math is typeset by the site's own MathJax with no raw TeX left, and no
@@ -19,10 +21,10 @@ reads the same load:
   loads in dark (tests/test_a11y.py). No axe rule is excluded.
 
 The view is a module fixture with the page and width as its parameter, so pytest runs
-all the checks of one view together: 32 page loads for 16 pages (each check opening
-its own page took 128). The checks only read the page, except the dark audit, which
-runs last. Where Chromium is missing the tests skip with the reason; under CI=true
-they fail.
+all the checks of one view together: two page loads per page (each check opening its
+own page took eight). The pages include the API reference's, one per module. The
+checks only read the page, except the dark audit, which runs last. Where Chromium is
+missing the tests skip with the reason; under CI=true they fail.
 """
 
 from __future__ import annotations
@@ -30,7 +32,14 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import PageLog, goto_settled, toc_pages
+from conftest import (
+    PAGE_TIMEOUT_MS,
+    PageLog,
+    goto_ready,
+    goto_settled,
+    toc_pages,
+    wait_for_transitions,
+)
 
 pytestmark = pytest.mark.browser
 
@@ -81,10 +90,10 @@ def test_math_renders(view):
     n_math = page.locator(".math").count()
     if n_math == 0:
         pytest.skip(f"{path} has no math")
-    page.wait_for_selector("mjx-container", state="attached", timeout=15000)
-    page.wait_for_function(
-        "() => [...document.querySelectorAll('.math')]"
-        ".every(e => e.querySelector('mjx-container'))", timeout=15000)
+    # the page is ready (goto_settled): MathJax has typeset it, so every formula is done
+    done = page.evaluate("() => [...document.querySelectorAll('.math')]"
+                         ".filter(e => !e.querySelector('mjx-container')).length")
+    assert done == 0, f"{path}: {done} of {n_math} formulas not typeset"
     raw = page.evaluate("""() => [...document.querySelectorAll('article p, article li, article td')]
         .filter(e => !e.closest('pre, code, .highlight, .cell_output'))
         .map(e => e.innerText).filter(t => t.includes('$$') || /\\\\\\(|\\\\\\[/.test(t))""")
@@ -149,8 +158,8 @@ def test_axe_finds_no_serious_violation_in_dark(view):
     (its ``prefers-color-scheme`` listener) and axe's colour rules audit the page."""
     page, _, path, name = view
     page.emulate_media(color_scheme="dark")
-    page.wait_for_function("document.documentElement.dataset.theme === 'dark'", timeout=5000)
-    page.wait_for_timeout(300)
+    page.wait_for_function("document.documentElement.dataset.theme === 'dark'")
+    wait_for_transitions(page)
     r, g, b = page.evaluate("""() => getComputedStyle(document.body).backgroundColor
         .match(/[\\d.]+/g).slice(0, 3).map(Number)""")
     assert max(r, g, b) < 80, f"{path}: the body is still light ({r}, {g}, {b}) in dark"
@@ -160,20 +169,31 @@ def test_axe_finds_no_serious_violation_in_dark(view):
 def test_a_request_off_the_local_server_fails_and_is_logged(chromium, site_url):
     """What the offline check rests on: a script or an image from a CDN cannot load, and
     the page's log says so (conftest.OFFLINE, PageLog.watch)."""
+    image, script = "https://cdn.jsdelivr.net/npm/x/logo.png", "https://unpkg.com/axe-core/axe.min.js"
     ctx = chromium.new_context()
     try:
         page = ctx.new_page()
         log = PageLog().watch(page, site_url + "/")
-        page.goto(f"{site_url}/{PAGES[0]}", wait_until="load")
-        loaded = page.evaluate("""async () => {
-            const img = new Image(); img.src = 'https://cdn.jsdelivr.net/npm/x/logo.png';
-            document.body.append(img);
-            try { await fetch('https://unpkg.com/axe-core/axe.min.js'); return true; }
-            catch (e) { return false; } }""")
-        page.wait_for_load_state("networkidle")
-        assert loaded is False
-        assert set(log.blocked) == {"https://cdn.jsdelivr.net/npm/x/logo.png",
-                                    "https://unpkg.com/axe-core/axe.min.js"}, log.blocked
+        goto_ready(page, f"{site_url}/{PAGES[0]}")
+        # the page's own events, awaited: the image's error, the fetch's rejection; and the
+        # two failed requests reaching the log (its listener runs before these, as it was
+        # registered first), so nothing depends on when the network goes quiet
+        with page.expect_event("requestfailed", lambda r: r.url == image,
+                               timeout=PAGE_TIMEOUT_MS), \
+                page.expect_event("requestfailed", lambda r: r.url == script,
+                                  timeout=PAGE_TIMEOUT_MS):
+            outcome = page.evaluate("""async ([image, script]) => {
+                const img = new Image();
+                const loaded = new Promise((resolve) => {
+                    img.addEventListener("error", () => resolve("error"));
+                    img.addEventListener("load", () => resolve("load")); });
+                img.src = image;
+                document.body.append(img);
+                let fetched;
+                try { await fetch(script); fetched = "fetched"; } catch (e) { fetched = "failed"; }
+                return [await loaded, fetched]; }""", [image, script])
+        assert outcome == ["error", "failed"]
+        assert set(log.blocked) == {image, script}, log.blocked
         assert not log.failed
     finally:
         ctx.close()

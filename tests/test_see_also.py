@@ -1,7 +1,8 @@
 """numpydoc "See Also" sections: every public function links its neighbours, and every link works.
 
-The API page (``book/api.md``) documents each module with ``automodule :members:``,
-so Sphinx knows an object as ``fotools.<module>.<name>``, in the module that defines it.
+The API reference documents each module on its own page (``book/api/<module>.md``) with
+``automodule :members:``, so Sphinx knows an object as ``fotools.<module>.<name>``, in the
+module that defines it, wherever its page is.
 napoleon turns each "See Also" entry into ``:obj:`entry``` inside that module; the link
 resolves only when the entry is a name of the same module or the full dotted name of an
 object documented in another one. This test asks exactly that, for the modules listed
@@ -19,7 +20,8 @@ import fotools as fo
 
 MODULES = ("alphasearch", "bodeideal", "controllers", "design", "firstorder", "fopid",
            "fractional", "ledger", "plants", "robustness", "routh", "shapers", "stability")
-API_PAGE = Path(__file__).resolve().parents[1] / "book" / "api.md"
+BOOK = Path(__file__).resolve().parents[1] / "book"
+API_PAGES = [BOOK / "api.md", *sorted((BOOK / "api").glob("*.md"))]
 _NAME = re.compile(r"^(?::\w+:`~?)?([A-Za-z_][\w.]*)`?$")  # name, or :role:`name`
 
 
@@ -74,7 +76,9 @@ def see_also(doc: str) -> list[str]:
 
 
 def _documented_modules() -> set[str]:
-    return set(re.findall(r"^\.\. automodule:: (fotools\.\w+)", API_PAGE.read_text(), re.M))
+    """The modules an ``automodule`` directive documents, on any page of the reference."""
+    return {m for page in API_PAGES
+            for m in re.findall(r"^\.\. automodule:: (fotools[\w.]*)$", page.read_text(), re.M)}
 
 
 def _link_target(entry: str, home: str):
@@ -88,7 +92,7 @@ def _link_target(entry: str, home: str):
     else:
         mod_name, _, attr = name.rpartition(".")
     if mod_name not in _documented_modules():
-        return None, f"{name!r}: {mod_name} is not documented in book/api.md"
+        return None, f"{name!r}: {mod_name} is not documented in the API pages (book/api/)"
     mod = importlib.import_module(mod_name)
     if attr not in getattr(mod, "__all__", ()):
         return None, f"{name!r}: {mod_name} does not export {attr!r}"
@@ -132,6 +136,9 @@ def test_the_checker_rejects_broken_links():
     assert "not a name" in _link_target("flat_phase()", "design")[1]
     assert "not a name" in _link_target(see_also("See Also\n--------\nf, g : x")[0], "design")[1]
     assert see_also("No sections.") == []
+    # the modules are read off their own pages: the landing page documents none
+    assert {f"fotools.{m}" for m in MODULES} <= _documented_modules()
+    assert "automodule" not in (BOOK / "api.md").read_text()
 
 
 def test_every_public_function_links_its_relatives():

@@ -89,3 +89,19 @@ def test_make_serve_prints_its_port_and_stops_cleanly(html):
     assert proc.returncode == 0, err
     assert "stopped" in out
     assert "Traceback" not in err
+
+
+#: The largest HTML page the site may serve. The API reference on one page (1.15 MB, 865
+#: entries) made Chromium miss Playwright's 30 s load timeout on a busy 2-core machine;
+#: it is one page per module now (book/api/), and no page may grow back past this.
+MAX_PAGE_BYTES = 300_000
+
+
+def test_no_html_page_exceeds_300_kb(site_html):
+    sizes = {p.relative_to(site_html).as_posix(): p.stat().st_size
+             for p in site_html.rglob("*.html") if "_static" not in p.parts}
+    for page in toc_pages():  # every page of the book is among them, the API's included
+        assert f"{page}.html" in sizes, page
+    big = {page: size for page, size in sizes.items() if size > MAX_PAGE_BYTES}
+    assert not big, "pages over 300 kB: " + ", ".join(
+        f"{page} ({size / 1000:.0f} kB)" for page, size in sorted(big.items()))

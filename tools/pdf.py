@@ -33,12 +33,18 @@ CHROMIUM_ARGS = [
 
 
 def toc_pages(toc_file: Path = ROOT / "_toc.yml") -> list[str]:
-    """Page names of the book (``book/index``, ...) in reading order."""
+    """Page names of the book (``book/index``, ...) in reading order, each chapter's
+    sections after it (the API reference's pages, one per module)."""
     toc = yaml.safe_load(toc_file.read_text())
+
+    def with_sections(entries):
+        return [page for entry in entries
+                for page in [entry["file"], *with_sections(entry.get("sections", []))]]
+
     pages = [toc["root"]]
     for part in toc.get("parts", []):
-        pages += [ch["file"] for ch in part.get("chapters", [])]
-    pages += [ch["file"] for ch in toc.get("chapters", [])]
+        pages += with_sections(part.get("chapters", []))
+    pages += with_sections(toc.get("chapters", []))
     return pages
 
 
