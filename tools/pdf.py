@@ -48,6 +48,32 @@ def toc_pages(toc_file: Path = ROOT / "_toc.yml") -> list[str]:
     return pages
 
 
+def _without_blank_tail(pdf: Path, work: Path) -> Path:
+    """The printed page without a blank last sheet: Chromium adds one when the content ends
+    at a sheet's foot (its bottom margin spills over), and a blank sheet in a book is a
+    fault. A sheet is blank when its rendering has no dark pixel at all."""
+    info = subprocess.run(["pdfinfo", str(pdf)], capture_output=True, text=True, check=True)
+    n = int(next(ln.split()[-1] for ln in info.stdout.splitlines() if ln.startswith("Pages:")))
+    if n < 2:
+        return pdf
+    png = work / f"{pdf.stem}-last"
+    subprocess.run(["pdftoppm", "-r", "30", "-gray", "-f", str(n), "-l", str(n), "-singlefile",
+                    str(pdf), str(png)], check=True)
+    data = (png.with_suffix(".pgm")).read_bytes()
+    pixels = data.split(b"\n", 3)[3]  # P5 header: magic, size, maxval, then the pixels
+    if min(pixels) < 200:
+        return pdf
+    trimmed = pdf.with_name(pdf.stem + "-trimmed.pdf")
+    pages = []
+    for k in range(1, n):
+        one = work / f"{pdf.stem}-p{k}.pdf"
+        subprocess.run(["pdfseparate", "-f", str(k), "-l", str(k), str(pdf), str(one)],
+                       check=True)
+        pages.append(one)
+    subprocess.run(["pdfunite", *map(str, pages), str(trimmed)], check=True)
+    return trimmed
+
+
 def find_chromium() -> str:
     """Path of the Chromium binary, or a clear error."""
     for name in ("chromium", "chromium-browser", "google-chrome"):
@@ -96,7 +122,7 @@ def main() -> int:
             if proc.returncode != 0 or not pdf.exists():
                 sys.stderr.write(proc.stderr[-2000:])
                 raise SystemExit(f"printing {page} failed")
-            parts.append(pdf)
+            parts.append(_without_blank_tail(pdf, work))
             print(f"printed {page}", flush=True)
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
