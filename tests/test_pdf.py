@@ -52,7 +52,9 @@ def test_pages_are_not_blank(book_pdf, tmp_path):
     for page in pages:
         grey = np.asarray(Image.open(page).convert("L"), dtype=float)
         dark = np.mean(grey < 200)  # share of pixels with ink on them
-        assert dark > 0.002, f"{page.name} looks blank ({dark:.4%} ink)"
+        # blank is no ink at all (0 %): a sheet with the last two lines of a doctest that
+        # ran over from the sheet before has 0.11 % at 30 dpi, and is not blank
+        assert dark > 0.0002, f"{page.name} looks blank ({dark:.4%} ink)"
 
 
 def test_equations_are_typeset(book_pdf):
