@@ -386,14 +386,6 @@ def _residuals(L, wc, pm):
             float(L.phase_rad(wc)[0] + math.pi - math.radians(pm)), float(d.imag))
 
 
-def _tails(L, w_hi, w_lo):
-    """The largest |T| over w_hi and |S| over w_lo, dB."""
-    H = L.response(w_hi)
-    t_max = float(np.max(20 * np.log10(np.abs(H / (1 + H)))))
-    H = L.response(w_lo)
-    return t_max, float(np.max(20 * np.log10(np.abs(1 / (1 + H)))))
-
-
 def _orders(orders):
     try:
         lam, mu = (float(x) for x in orders)

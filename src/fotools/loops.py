@@ -674,6 +674,19 @@ class Loop:
                              f"degree {rho:.6g}")
         return 0.0 if rho > 1e-12 else self.leading_gain()
 
+    def delay_jumps(self, K, n) -> np.ndarray:
+        r"""The jump :math:`y(n\tau^+) - y(n\tau^-)` of the closed-loop step response of
+        :math:`KL` at the multiples ``n`` (1, 2, ...) of the delay :math:`\tau`.
+
+        :math:`y = \sum_n (-1)^{n+1} f_n(t - n\tau)` with :math:`f_n` the inverse of
+        :math:`(KL_0)^n/s`, whose value at :math:`0^+` is :math:`D^n`,
+        :math:`D = KL_0(\infty)`; every other term is continuous there. So the jump is
+        exactly :math:`(-1)^{n+1} D^n`, 0 for a strictly proper loop.
+        """
+        D = K * self.high_frequency_gain()
+        n = np.asarray(n, dtype=float)
+        return np.where(n % 2 == 1, 1.0, -1.0) * D ** n
+
     def off_axis(self, name: str = "loop") -> Loop:
         """The loop itself, once checked to be evaluable off the imaginary axis.
 

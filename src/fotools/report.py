@@ -401,7 +401,7 @@ def _exact_peak(loop: Loop, K, t_final) -> StepPeak:
     y, yl, noise = res.y, res.y.copy(), res.error.copy()
     if multiples.size:  # at n tau the delay series' n-th term starts at (K L(inf))^n
         where = np.searchsorted(t, multiples)
-        yl[where] = y[where] - _jumps(loop, K, multiples)
+        yl[where] = y[where] - loop.delay_jumps(K, np.round(multiples / tau))
     at_delay = np.isin(t, multiples)
     yf = _final_value(loop, K)
     sgn = 1.0 if yf > 0 else -1.0
@@ -419,20 +419,6 @@ def _exact_peak(loop: Loop, K, t_final) -> StepPeak:
         return float(x[j]), float(sgn * v[j])
 
     return _classify(t, y, yl, at_delay, yf, res.method, refine=refine, noise=10.0 * noise)
-
-
-def _jumps(loop: Loop, K, multiples) -> np.ndarray:
-    r"""The jump :math:`y(n\tau^+) - y(n\tau^-)` at each multiple of the delay.
-
-    :math:`y = \sum_n (-1)^{n+1} f_n(t - n\tau)` with :math:`f_n` the inverse of
-    :math:`(KL_0)^n/s`, whose value at :math:`0^+` is :math:`D^n`, :math:`D = KL_0(\infty)`;
-    every other term is continuous there. So the jump at :math:`n\tau` is exactly
-    :math:`(-1)^{n+1} D^n` (0 for a strictly proper loop), and the left limit needs no
-    second inversion.
-    """
-    D = K * loop.high_frequency_gain()
-    n = np.round(np.asarray(multiples) / loop.delay)
-    return np.where(n % 2 == 1, 1.0, -1.0) * D ** n
 
 
 def _parabola(t, y, at_delay):

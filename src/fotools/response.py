@@ -143,9 +143,7 @@ def step(loop, *, K=1.0, t, method="auto") -> StepResponse:
         n = t / lp.delay
         at = np.nonzero((t > 0) & (np.abs(n - np.round(n)) <= 1e-12 * np.maximum(1.0, n)))[0]
         if at.size:
-            k = np.round(n[at])
-            D = K * lp.high_frequency_gain()
-            y_left[at] = res.y[at] - np.where(k % 2 == 1, 1.0, -1.0) * D ** k
+            y_left[at] = res.y[at] - lp.delay_jumps(K, np.round(n[at]))
     used = "+".join(m for m in ("talbot", "product-integration") if m in set(res.methods))
     return StepResponse(t, res.y, y_left=y_left, error=res.error, method=used, K=K)
 
