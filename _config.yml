@@ -12,7 +12,7 @@ exclude_patterns: [".venv", "_build", "node_modules", "README.md", "tests", "src
 # cache is executed by myst-nb itself.
 execute:
   execute_notebooks: cache
-  timeout: 120
+  timeout: 600  # s per cell (nbclient); a loaded 2-core machine runs several times slower than idle
   allow_errors: false
   stderr_output: show
 

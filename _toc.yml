@@ -56,10 +56,11 @@ parts:
           - file: book/api/fopid
           - file: book/api/plants
           - file: book/api/controllers
-          - file: book/api/cases
-          - file: book/api/robustness
-          - file: book/api/ledger
-          - file: book/api/exercises
           - file: book/api/widgets
-          - file: book/api/book
+          - file: book/api/paper
+          - file: book/api/paper_cases
+          - file: book/api/paper_robustness
+          - file: book/api/paper_ledger
+          - file: book/api/paper_exercises
+          - file: book/api/paper_book
       - file: book/bibliography

@@ -16,6 +16,10 @@
  * It also ranks a result from a private module of the package (``fotools._carlson``,
  * whose functions the package exports under public names) below every other result,
  * so that a search for "Carlson" opens with the chapter, not with a module's page.
+ * Such a result is an entry of the module (its title is a dotted name with a private
+ * part, ``fotools._carlson.carlson``) or its API page, a section of it or a word in it
+ * (the title is, or starts with, the module's name inside the package, ``_carlson``:
+ * book/_ext/fotools_modmap.py's ApiPage.title).
  */
 (function () {
   "use strict";
@@ -27,6 +31,8 @@
   ].join(", ");
   // a dotted name with a part that starts with an underscore: fotools._carlson.carlson
   const PRIVATE = /\b[A-Za-z]\w*\._[A-Za-z]/;
+  // the title of a private module's API page, alone or before a section ("_carlson > ...")
+  const PRIVATE_PAGE = /^_[A-Za-z]/;
   const PRIVATE_PENALTY = 1000;
 
   function install() {
@@ -45,8 +51,9 @@
       const own = Scorer.score;
       Scorer.score = (result) => {
         const score = own ? own(result) : result[4];
-        const [docname, title] = result;
-        return PRIVATE.test(title) || PRIVATE.test(docname) ? score - PRIVATE_PENALTY : score;
+        const title = String(result[1]);
+        const hidden = PRIVATE.test(title) || PRIVATE_PAGE.test(title.trim());
+        return hidden ? score - PRIVATE_PENALTY : score;
       };
     }
   }

@@ -24,7 +24,7 @@ import numpy as np
 from _timing import best_of
 
 import fotools as fo
-from fotools import cases
+from fotools.paper import cases
 
 TARGET_S = 1.0  # each case, on this 2-core machine
 
@@ -35,30 +35,31 @@ def run() -> list[str]:
     t10 = np.linspace(0.0, 10.0, 201)
 
     def short_delay(tau):
-        return fo.exact_loop(5 / (1.5 * S + 1), fo.FractionalFactor(-0.5, K=0.1), delay=tau)
+        return fo.fractional.exact_loop(5 / (1.5 * S + 1), fo.FractionalFactor(-0.5, K=0.1),
+                                        delay=tau)
 
     def refused():
         try:
-            fo.carlson_eq3_response(1, 10**6, 10**400, [1.0])
+            fo.approximations.carlson_eq3_response(1, 10**6, 10**400, [1.0])
         except ValueError:
             return
         raise AssertionError("carlson_eq3_response(1, 10**6, 10**400) was not refused")
 
     timed = [
         ("product integration, dt = 0.0025 s (4,000 + 8,000 steps)", "0.9",
-         lambda: fo.fractional_step(dead_time, t=t10, method="product-integration",
+         lambda: fo.timeresponse.fractional_step(dead_time, t=t10, method="product-integration",
                                     dt=0.0025)),
         ("product integration, dt = 0.00125 s (8,000 + 16,000 steps)", "10",
-         lambda: fo.fractional_step(dead_time, t=t10, method="product-integration",
+         lambda: fo.timeresponse.fractional_step(dead_time, t=t10, method="product-integration",
                                     dt=0.00125)),
         ("fractional_step, delay 1e-12 s", "> 30 (never returned)",
-         lambda: fo.fractional_step(short_delay(1e-12), t=t10)),
+         lambda: fo.timeresponse.fractional_step(short_delay(1e-12), t=t10)),
         ("fractional_step, delay 0.003 s", "6",
-         lambda: fo.fractional_step(short_delay(0.003), t=t10)),
+         lambda: fo.timeresponse.fractional_step(short_delay(0.003), t=t10)),
         ("ideal_step, 10,000 points", "about 10 (1 ms a point)",
-         lambda: fo.ideal_step(1.5, np.linspace(0.0, 60.0, 10_000))),
+         lambda: fo.bodeideal.ideal_step(1.5, np.linspace(0.0, 60.0, 10_000))),
         ("carlson_eq3_response(1, 3, 10**400, [1.0])", "never returned",
-         lambda: fo.carlson_eq3_response(1, 3, 10**400, [1.0])),
+         lambda: fo.approximations.carlson_eq3_response(1, 3, 10**400, [1.0])),
         ("carlson_eq3_response(1, 10**6, 10**400, [1.0]): refused", "never returned",
          refused),
     ]
@@ -77,9 +78,9 @@ def run() -> list[str]:
               "|---|---|---|",
               f"| about 11 | {ratio:.2f} | 2 |", ""]
     # the accuracy the faster runs keep: the step-halving estimates of the two runs
-    pi = [fo.fractional_step(dead_time, t=t10, method="product-integration", dt=dt)
+    pi = [fo.timeresponse.fractional_step(dead_time, t=t10, method="product-integration", dt=dt)
           for dt in (0.0025, 0.00125)]
-    auto = fo.fractional_step(dead_time, t=t10)
+    auto = fo.timeresponse.fractional_step(dead_time, t=t10)
     lines += ["### Accuracy kept", "",
               "| run | max est. error | max difference from Talbot |", "|---|---|---|"]
     for dt, res in zip((0.0025, 0.00125), pi, strict=True):

@@ -49,7 +49,7 @@ def _naive_sympy(p=2, n=4):
 
 
 def _max_phase_error_deg(q, n, w):
-    if fo.carlson_order(q, n) <= fo.CARLSON_MAX_ORDER:
+    if fo.approximations.carlson_order(q, n) <= fo.approximations.CARLSON_MAX_ORDER:
         H = fo.carlson(q, n)(1j * w)
     else:
         H = fo.carlson_response(q, n, w)
@@ -83,7 +83,7 @@ def run() -> list[str]:
     t_frd = _best(lambda: ct.frequency_response(H_fast, w), 20)
     t_iter = _best(lambda: fo.carlson_response(q, 4, w), 50)
 
-    band = fo.valid_band(q)
+    band = fo.firstorder.valid_band(q)
     w_band = np.logspace(np.log10(band.w_low), np.log10(band.w_high), 2001)
     errs = {n: _max_phase_error_deg(q, n, w_band) for n in (1, 2, 3, 4)}
 
@@ -94,7 +94,7 @@ def run() -> list[str]:
             f = Fraction(m, p)
             if f.denominator != p:
                 continue
-            b = fo.valid_band(f)
+            b = fo.firstorder.valid_band(f)
             e = _max_phase_error_deg(f, 3, np.logspace(np.log10(b.w_low), np.log10(b.w_high), 801))
             if e > worst:
                 worst_q, worst = f, e
@@ -124,7 +124,7 @@ def run() -> list[str]:
         target = "< 0.01 deg" if n == 3 else "(information)"
         res = ok(e < 0.01) if n == 3 else ""
         lines.append(
-            f"| max phase error, q = 1/2, n = {n} (order {fo.carlson_order(q, n)}), "
+            f"| max phase error, q = 1/2, n = {n} (order {fo.approximations.carlson_order(q, n)}), "
             f"valid band [{band.w_low:.3g}, {band.w_high:.3g}] rad/s | {e:.2e} deg | {target} "
             f"| {res} |"
         )
@@ -141,7 +141,7 @@ def run() -> list[str]:
         "",
         "The valid band is Section II-B's [min(alpha, 1/alpha), max(alpha, 1/alpha)], "
         "alpha = (1-q)/(1+q), held fixed for every n. Orders above "
-        f"{fo.CARLSON_MAX_ORDER} are evaluated with `carlson_response`.",
+        f"{fo.approximations.CARLSON_MAX_ORDER} are evaluated with `carlson_response`.",
     ]
     return lines
 

@@ -30,11 +30,11 @@ def _best(fn, repeats):
 
 
 def _cases():
-    dc = fo.cases.dc_motor_case("cascade_exact")
-    ft = fo.cases.foptd_case("exact")
+    dc = fo.paper.cases.dc_motor_case("cascade_exact")
+    ft = fo.paper.cases.foptd_case("exact")
     return [
-        ("DC motor", fo.dc_motor(), fo.cases.dc_motor_controller(), dc.wgc, dc.pm_deg),
-        ("dead-time plant", fo.foptd(), fo.cases.foptd_controller(), ft.wgc, ft.pm_deg),
+        ("DC motor", fo.dc_motor(), fo.paper.cases.dc_motor_controller(), dc.wgc, dc.pm_deg),
+        ("dead-time plant", fo.foptd(), fo.paper.cases.foptd_controller(), ft.wgc, ft.pm_deg),
     ]
 
 

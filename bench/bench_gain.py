@@ -69,7 +69,7 @@ def _measure(cf, folder: Path, paths: dict[str, str]) -> dict:
 
 
 def _harness_results(cf) -> dict:
-    from fotools.cases import dc_motor_case, foptd_case
+    from fotools.paper.cases import dc_motor_case, foptd_case
     from fotools.widgets import GainExplorer
 
     widgets = {

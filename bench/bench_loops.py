@@ -19,7 +19,7 @@ import numpy as np
 from _timing import best_of
 
 import fotools as fo
-from fotools import cases
+from fotools.paper import cases
 
 TARGET_SWEEP_S = 2.0
 
@@ -42,8 +42,9 @@ def _sweep_section():
     shaped = cases.foptd_loop("carlson3")
     for name, system in (("PID eq. 23 + plant eq. 22", pid.rational),
                          ("with Carlson n=3 shaper (eq. 24)", shaped.system)):
-        sweep = fo.closed_loop_steps(system, gains, delay=1.0, t_final=60.0, dt=0.01)
-        t = best_of(lambda s=system: fo.closed_loop_steps(s, gains, delay=1.0, t_final=60.0,
+        sweep = fo.simulate.closed_loop_steps(system, gains, delay=1.0, t_final=60.0, dt=0.01)
+        t = best_of(lambda s=system: fo.simulate.closed_loop_steps(s, gains, delay=1.0,
+                                                                   t_final=60.0,
                                                              dt=0.01))
         states = ct.ss(system).nstates
         rows.append(f"| {name} | {states} | {sweep.t.size - 1} | {sweep.delay_steps} | "
@@ -62,12 +63,12 @@ def _pade_section():
     dt = 0.01
     integ = ct.tf([1.0], [1.0, 0.0])
     # case A: integrator with delay, closed form
-    exact_a = fo.closed_loop_step(integ, delay=1.0, t_final=10.0, dt=dt)
+    exact_a = fo.simulate.closed_loop_step(integ, delay=1.0, t_final=10.0, dt=dt)
     ref_a = _method_of_steps(exact_a.t, 1.0, 1.0)
     # case B: dead-time loop with the first-order eq. 24 shaper, reference at dt/10
     L_b = cases.foptd_loop("first_order").rational
-    exact_b = fo.closed_loop_step(L_b, delay=1.0, t_final=60.0, dt=dt)
-    ref_b = fo.closed_loop_step(L_b, delay=1.0, t_final=60.0, dt=dt / 10).y[::10]
+    exact_b = fo.simulate.closed_loop_step(L_b, delay=1.0, t_final=60.0, dt=dt)
+    ref_b = fo.simulate.closed_loop_step(L_b, delay=1.0, t_final=60.0, dt=dt / 10).y[::10]
     rows = [
         "| model | max error, 1/s e^{-s} | RMS error, 1/s e^{-s} | max error, eq. 22-24 loop "
         "| RMS error, eq. 22-24 loop |",
@@ -75,10 +76,10 @@ def _pade_section():
         _row("exact delay (this module)", exact_a.y - ref_a, exact_b.y - ref_b),
     ]
     for n in range(1, 11):
-        ya = fo.closed_loop_step_pade(integ, delay=1.0, order=n, t_final=10.0, dt=dt).y
-        yb = fo.closed_loop_step_pade(L_b, delay=1.0, order=n, t_final=60.0, dt=dt).y
+        ya = fo.simulate.closed_loop_step_pade(integ, delay=1.0, order=n, t_final=10.0, dt=dt).y
+        yb = fo.simulate.closed_loop_step_pade(L_b, delay=1.0, order=n, t_final=60.0, dt=dt).y
         rows.append(_row(f"Pade order {n}", ya - ref_a, yb - ref_b))
-    best_pade = min(abs(fo.closed_loop_step_pade(integ, delay=1.0, order=n, t_final=10.0,
+    best_pade = min(abs(fo.simulate.closed_loop_step_pade(integ, delay=1.0, order=n, t_final=10.0,
                                                  dt=dt).y - ref_a).max() for n in range(1, 11))
     ratio = best_pade / abs(exact_a.y - ref_a).max()
     return [f"### Step-response error at equal step size dt = {dt} s", "",

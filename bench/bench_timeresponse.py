@@ -1,4 +1,4 @@
-"""Benchmark: exact step responses of fractional loops (``fotools.fractional_step``).
+"""Benchmark: exact step responses of fractional loops (``fotools.timeresponse.fractional_step``).
 
 1. Time for 1,000 time points of the dead-time loop with the exact shaper of
    eq. 24 (``cases.foptd_loop("exact")``, exact 1 s delay, t = 0..30 s) and of
@@ -15,7 +15,7 @@ import numpy as np
 from _timing import best_of
 
 import fotools as fo
-from fotools import cases
+from fotools.paper import cases
 
 TARGET_S = 1.0
 
@@ -34,9 +34,9 @@ def run() -> list[str]:
         t = np.linspace(0.0, t_max, 1000)
         results = {}
         for method in ("auto", "talbot", "product-integration"):
-            res = fo.fractional_step(loop, K=K, t=t, method=method)
+            res = fo.timeresponse.fractional_step(loop, K=K, t=t, method=method)
             results[method] = res
-            sec = best_of(lambda m=method, L=loop, k=K, tt=t: fo.fractional_step(
+            sec = best_of(lambda m=method, L=loop, k=K, tt=t: fo.timeresponse.fractional_step(
                 L, K=k, t=tt, method=m), repeats=3)
             target = TARGET_S if (targeted and method == "auto") else None
             verdict = "-" if target is None else ("pass" if sec < target else "FAIL")
@@ -45,6 +45,7 @@ def run() -> list[str]:
                         f"{res.error_max:.1e} |")
         diff = float(np.max(np.abs(results["talbot"].y - results["product-integration"].y)))
         agree.append(f"| {name} | {diff:.1e} |")
-    return (["## Exact step responses of fractional loops (`fotools.fractional_step`)", "",
+    return (["## Exact step responses of fractional loops "
+             "(`fotools.timeresponse.fractional_step`)", "",
              "### Time for 1,000 points", ""] + rows
             + ["", "### Agreement of the two methods", ""] + agree)

@@ -16,6 +16,20 @@ def _close_figures():
     plt.close("all")
 
 
+def public_names() -> dict[str, object]:
+    """Every public name of fotools with its object: the core (``fotools.__all__``) and the
+    names that left it for their home module (``fotools.<module>.<name>``)."""
+    import importlib
+
+    import fotools
+    from fotools._retired import MOVED
+
+    found = {name: getattr(fotools, name) for name in fotools.__all__}
+    found.update({name: getattr(importlib.import_module(home), name)
+                  for name, home in MOVED.items()})
+    return found
+
+
 def load_script(path):
     """Import a script that is not in a package (tools/, book/_ext/) from its file path."""
     import importlib.util
@@ -92,7 +106,7 @@ def once_per_run(tmp_path_factory, name: str, compute):
 
 @pytest.fixture(scope="session", autouse=True)
 def _verdicts_once_per_run(tmp_path_factory):
-    """fotools.verdict_robustness once per run, not once per process.
+    """fotools.paper.robustness.verdict_robustness once per run, not once per process.
 
     A claim's verdict re-runs every approximation of its loop (about 6 s) and depends on
     the claim alone. Its doctest, test_robustness, test_ledger (through the ledger) and
@@ -102,7 +116,7 @@ def _verdicts_once_per_run(tmp_path_factory):
     """
     import functools
 
-    from fotools import robustness
+    from fotools.paper import robustness
 
     original = robustness._verdict_robustness
 
@@ -897,6 +911,20 @@ def goto_settled(page, url: str, *, mode: str):
     assert page.evaluate("document.documentElement.dataset.theme") == mode, url
 
 
+def redrawn(box, action):
+    """Run ``action()``, a change to the explorer ``box`` (its ``.fo-explorer`` root), and
+    return once the explorer has redrawn: every explorer sets ``data-update-ms`` on its
+    root after each drawing (the ready signal reads it too), so the attribute is removed
+    first and awaited again. No fixed wait."""
+    import re
+
+    from playwright.sync_api import expect
+
+    box.evaluate("el => { delete el.dataset.updateMs; }")
+    action()
+    expect(box).to_have_attribute("data-update-ms", re.compile(r"\d"), timeout=PAGE_TIMEOUT_MS)
+
+
 def wait_for_transitions(page):
     """Wait until no CSS transition runs on the page (after a change of colour mode,
     before colours are read)."""
@@ -910,16 +938,13 @@ def open_page(chromium, site_url):
     contexts = []
     local = site_url + "/"
 
-    def _open(path: str, *, width: int = 1280, settle_ms: int = 0):
-        """The page is returned once its ready signal fires (:func:`goto_ready`);
-        ``settle_ms`` adds a fixed wait, for the callers that still ask for one."""
+    def _open(path: str, *, width: int = 1280):
+        """The page is returned once its ready signal fires (:func:`goto_ready`)."""
         ctx = chromium.new_context(viewport={"width": width, "height": 900})
         contexts.append(ctx)
         page = ctx.new_page()
         log = PageLog().watch(page, local)
         goto_ready(page, local + path)
-        if settle_ms:
-            page.wait_for_timeout(settle_ms)
         return page, log
 
     yield _open

@@ -23,7 +23,7 @@ ALPHA_STAR = (_C + math.sqrt(_C**2 + 4)) / 2  # about 10.485
 
 
 def _paper_array():
-    poly = fo.characteristic_polynomial(PLANT, PI, include_inverse_alpha=False)
+    poly = fo.alphasearch.characteristic_polynomial(PLANT, PI, include_inverse_alpha=False)
     return fo.routh_array(poly)
 
 
@@ -32,7 +32,7 @@ def _paper_array():
 def test_paper_table_rows_match(power, j):
     # Section III-A table, s^4 and s^3 rows, transcribed in paper_routh_rows
     computed = _paper_array().row(power)[j]
-    printed = fo.paper_routh_rows()[power][j]
+    printed = fo.alphasearch.paper_routh_rows()[power][j]
     assert sp.simplify(computed - printed) == 0
 
 
@@ -44,8 +44,10 @@ def test_paper_table_s0_is_B():
 
 
 def test_inverse_alpha_polynomial_is_rescaled_gain():
-    with_f = fo.characteristic_polynomial(PLANT, PI, include_inverse_alpha=True).as_expr()
-    without = fo.characteristic_polynomial(PLANT, PI, include_inverse_alpha=False).as_expr()
+    with_f = fo.alphasearch.characteristic_polynomial(PLANT, PI,
+                                                      include_inverse_alpha=True).as_expr()
+    without = fo.alphasearch.characteristic_polynomial(PLANT, PI,
+                                                       include_inverse_alpha=False).as_expr()
     # alpha * (without, with K -> K/alpha) == with
     assert sp.expand(ALPHA * without.subs(K, K / ALPHA) - with_f) == 0
 
@@ -57,7 +59,7 @@ def test_dc_motor_stable_for_every_gain_below_threshold(alpha):
         r = fo.alpha_search(PLANT, PI, [alpha], include_inverse_alpha=inc)
         assert math.isinf(r.K_m[0]) and math.isnan(r.w_pc[0])
     # independent: Routh conditions at that alpha allow every K > 0
-    poly = fo.characteristic_polynomial(PLANT, PI, include_inverse_alpha=False)
+    poly = fo.alphasearch.characteristic_polynomial(PLANT, PI, include_inverse_alpha=False)
     c = fo.routh_conditions(poly.as_expr().subs(ALPHA, sp.nsimplify(alpha)), K,
                             s=sp.Symbol("s"))
     assert c.interval == sp.Interval.open(0, sp.oo)
@@ -71,11 +73,11 @@ def test_threshold_from_asymptote_centroid():
 @pytest.mark.parametrize("alpha", [15.0, 20.0, 50.0, 200.0])
 def test_finite_K_m_against_routh_conditions_and_margins(alpha):
     r = fo.alpha_search(PLANT, PI, [alpha], include_inverse_alpha=False)
-    poly = fo.characteristic_polynomial(PLANT, PI, include_inverse_alpha=False)
+    poly = fo.alphasearch.characteristic_polynomial(PLANT, PI, include_inverse_alpha=False)
     c = fo.routh_conditions(poly.as_expr().subs(ALPHA, sp.nsimplify(alpha)), K,
                             s=sp.Symbol("s"))
     assert float(c.interval.sup) == pytest.approx(r.K_m[0], rel=1e-9)  # s^1 row test function
-    L = fo.shaped_loop(PLANT, PI, alpha, include_inverse_alpha=False)
+    L = fo.alphasearch.shaped_loop(PLANT, PI, alpha, include_inverse_alpha=False)
     gm, _, _, wpc, _, _ = ct.stability_margins(L)
     assert gm == pytest.approx(r.K_m[0], rel=1e-8)
     assert wpc == pytest.approx(r.w_pc[0], rel=1e-6)
@@ -124,8 +126,8 @@ def test_bad_alphas(alphas, match):
 
 def test_bad_shaped_loop_input():
     with pytest.raises(ValueError, match="alpha must be > 0"):
-        fo.shaped_loop(PLANT, PI, 0.0)
+        fo.alphasearch.shaped_loop(PLANT, PI, 0.0)
     with pytest.raises(TypeError, match="plant"):
-        fo.shaped_loop("P", PI, 0.5)
+        fo.alphasearch.shaped_loop("P", PI, 0.5)
     with pytest.raises(TypeError, match="controller"):
-        fo.characteristic_polynomial(PLANT, 3)
+        fo.alphasearch.characteristic_polynomial(PLANT, 3)

@@ -1,8 +1,8 @@
-"""The book's answer boxes agree with fotools.exercises.check (no browser, no build).
+"""The book's answer boxes agree with fotools.paper.exercises.check (no browser, no build).
 
 The site has no Python: an exercise whose answer is a number or an array gets an answer
 box checked by ``_static/fotools-answers.js`` from the records that
-``fotools.exercises._web`` exports (book/_ext/fotools_answers.py embeds them). Here, for
+``fotools.paper.exercises._web`` exports (book/_ext/fotools_answers.py embeds them). Here, for
 every boxed exercise, one set of answers (the worked answer, in full and to 4
 significant figures, each mistake's wrong value or a point of its band and the band's
 ends, the worked answer scaled by 1.3 and 0.6, an array of the wrong length, junk,
@@ -26,14 +26,15 @@ import numpy as np
 import pytest
 from conftest import load_script, run_node_tests
 
-from fotools import exercises as E
-from fotools.exercises._core import Band
-from fotools.exercises._web import answer_boxes, answer_record
+from fotools.paper import exercises as E
+from fotools.paper.exercises._core import Band
+from fotools.paper.exercises._web import answer_boxes, answer_record
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNNER = ROOT / "tests" / "js" / "answers_node.mjs"
 EXT = load_script(ROOT / "book" / "_ext" / "fotools_answers.py")
-NOTEBOOK_NOTE = "Check this one in the notebook: <code>fo.exercises.check(\"{}\", answer)</code>"
+NOTEBOOK_NOTE = ("Check this one in the notebook: "
+                 "<code>fo.paper.exercises.check(\"{}\", answer)</code>")
 
 #: answers that the predicate mistakes (``Mistake.test``, not exported) recognise, so
 #: that the test sees a hint the page leaves to the notebook

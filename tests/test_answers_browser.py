@@ -3,7 +3,7 @@
 book/_ext/fotools_answers.py writes a box after each exercise whose answer is numeric
 (a note pointing to the notebook after every other one), before the folded solution;
 _static/fotools-answers.js checks what is typed. tests/test_answers.py compares that
-checker with fotools.exercises.check on every boxed exercise; here the real page:
+checker with fotools.paper.exercises.check on every boxed exercise; here the real page:
 
 * the built HTML: every exercise of every chapter is followed by its box or its note,
   then by its solution, and the page embeds the records of exactly its boxes;
@@ -25,7 +25,7 @@ from bs4 import BeautifulSoup
 from conftest import toc_pages
 from test_pages import COLOUR_RULES, _axe, _no_serious
 
-from fotools import exercises as E
+from fotools.paper import exercises as E
 
 pytestmark = pytest.mark.browser
 
@@ -85,7 +85,7 @@ def test_every_exercise_has_its_box_or_note_before_its_solution(site_html, path)
             assert after.name == "noscript", path
         else:
             assert "fo-answer-note" in after.get("class", []), f"{path}: {label} has neither"
-            assert f'fo.exercises.check("{label}", answer)' in after.get_text()
+            assert f'fo.paper.exercises.check("{label}", answer)' in after.get_text()
         assert "solution" in after.find_next_sibling()["class"], f"{path}: {label}"
         kind = E.exercise(label).kind
         assert (label in boxed) == (kind in ("number", "array")), f"{label} ({kind})"
@@ -126,7 +126,8 @@ def test_typing_the_answer_a_mistake_and_junk(open_page):
     assert "toggle-hidden" in solution.get_attribute("class").split()
     assert not solution.locator("section#solution-content").is_visible()
     note = page.locator('.fo-answer-note[data-label="ex-routh-3"]')
-    assert note.is_visible() and 'fo.exercises.check("ex-routh-3", answer)' in note.inner_text()
+    assert note.is_visible()
+    assert 'fo.paper.exercises.check("ex-routh-3", answer)' in note.inner_text()
     assert not log.problems(), "\n".join(log.problems())
 
 
@@ -182,6 +183,6 @@ def test_on_paper_and_without_javascript(chromium, site_url):
         assert not _box(page).is_visible()
         note = page.locator(f'.fo-answer[data-label="{LABEL}"] + noscript .fo-answer-note')
         assert note.is_visible()
-        assert f'fo.exercises.check("{LABEL}", answer)' in note.inner_text()
+        assert f'fo.paper.exercises.check("{LABEL}", answer)' in note.inner_text()
     finally:
         ctx.close()

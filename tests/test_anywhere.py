@@ -27,7 +27,7 @@ from urllib.parse import parse_qs, unquote, urldefrag, urlsplit
 import nbformat
 import pytest
 import yaml
-from conftest import line_paths, load_script, numbers_in, run_python
+from conftest import line_paths, load_script, numbers_in, redrawn, run_python
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/notebooks.py, as tools/student.py imports it
@@ -79,7 +79,7 @@ def _chapter(*cells):
 
 
 def _glue_cell():
-    cell = nbformat.v4.new_code_cell("from fotools.book import glue\nglue('q', 1/3)")
+    cell = nbformat.v4.new_code_cell("from fotools.paper.book import glue\nglue('q', 1/3)")
     cell.outputs = [_record("q", repr(1 / 3)),
                     _record("roots", "<Markdown>", **{"text/markdown": "{math}`\\pm 2 j`"})]
     return cell
@@ -114,9 +114,9 @@ def test_inline_roles_become_values_and_links():
 @pytest.mark.parametrize("line", ["from myst_nb import glue", "import myst_nb",
                                   "  from myst_nb.ext.glue import glue"])
 def test_a_cell_importing_myst_nb_is_refused(line):
-    """A downloaded notebook has no myst-nb: a chapter must glue with fotools.book.glue."""
+    """A downloaded notebook has no myst-nb: a chapter must glue with fotools.paper.book.glue."""
     nb = _chapter(nbformat.v4.new_code_cell(f"x = 1\n{line}"))
-    with pytest.raises(nbconv.ConversionError, match="myst_nb.*fotools.book.glue"):
+    with pytest.raises(nbconv.ConversionError, match="myst_nb.*fotools.paper.book.glue"):
         nbconv.convert(nb, links=_links())
     nb = _chapter(nbformat.v4.new_code_cell("import myst_nbx  # not myst_nb"))
     assert nbconv.convert(nb, links=_links()).cells[0].source == nb.cells[0].source
@@ -129,7 +129,7 @@ def test_links_are_absolute_when_the_site_is_known():
 
 
 def test_blocks_admonitions_equations_exercises_and_folded_solutions():
-    solution_code = nbformat.v4.new_code_cell("fo.exercises.check('ex-carlson-1', a)")
+    solution_code = nbformat.v4.new_code_cell("fo.paper.exercises.check('ex-carlson-1', a)")
     solution_code.outputs = [nbformat.v4.new_output("stream", text="right\n")]
     nb = _chapter(
         nbformat.v4.new_markdown_cell(
@@ -329,7 +329,7 @@ def test_pyproject_declares_what_fotools_imports():
             elif isinstance(node, ast.ImportFrom) and node.level == 0:
                 imported.add(node.module.split(".")[0])
     third_party = imported - set(sys.stdlib_module_names) - {"fotools", "__future__"}
-    # fotools.book.glue imports IPython inside the function, which runs in a kernel (and so
+    # fotools.paper.book.glue imports IPython inside the function, which runs in a kernel (and so
     # with IPython); no module imports it at import time
     for path in (ROOT / "src" / "fotools").rglob("*.py"):
         top = [n for n in ast.parse(path.read_text()).body
@@ -637,7 +637,7 @@ def test_the_student_zip_runs_after_its_one_install_step(student_venv, student_r
             if c.cell_type != "code":
                 continue
             errors = [o.ename for o in c.outputs if o.output_type == "error"]
-            expected = ["NotAnsweredError"] if "fo.exercises.check(" in c.source else []
+            expected = ["NotAnsweredError"] if "fo.paper.exercises.check(" in c.source else []
             assert errors == expected, (name, c.source[:200], errors)
     nb, _, error = student_runs["book/explorers"]
     assert nb is not None and not error, error
@@ -760,9 +760,8 @@ def test_explorers_render_and_respond_in_jupyterlab_from_the_generated_notebook(
             box.scroll_into_view_if_needed()
             before = line_paths(box)
             slider = box.locator("input[type=range]").first
-            slider.evaluate("el => { el.value = String(Number(el.max)); "
-                            "el.dispatchEvent(new Event('input')); }")
-            page.wait_for_timeout(200)
+            redrawn(box, lambda: slider.evaluate("el => { el.value = String(Number(el.max)); "
+                                                 "el.dispatchEvent(new Event('input')); }"))
             assert line_paths(box) != before
             # the cell the reader saw unrun said how to get the explorer
             assert page.locator(".jp-Notebook").inner_text().count("live explorer") == 0
@@ -773,8 +772,8 @@ def test_explorers_render_and_respond_in_jupyterlab_from_the_generated_notebook(
             before = line_paths(box)
             slider = box.locator("input[type=range][data-name='K']")
             # log slider: position 3 is K = 1e3, where the loop has a gain crossover
-            slider.evaluate("el => { el.value = '3'; el.dispatchEvent(new Event('input')); }")
-            page.wait_for_timeout(100)
+            redrawn(box, lambda: slider.evaluate(
+                "el => { el.value = '3'; el.dispatchEvent(new Event('input')); }"))
             assert line_paths(box) != before
             # the Python observer recomputes the numbers with fotools; they come back for
             # the new state and are shown beside the browser's own

@@ -1,4 +1,5 @@
-"""The public API: every name in ``fotools.__all__`` is what it says it is.
+"""The public API: every public name (the core, ``fotools.__all__``, and the names that live
+in their modules) is what it says it is.
 
 Modules whose names would clash with a function they define (``carlson``,
 ``oustaloup``) are private (``fotools._carlson``) and re-exported from
@@ -14,17 +15,18 @@ import types
 from pathlib import Path
 
 import pytest
-from conftest import load_script
+from conftest import load_script, public_names
 
 import fotools as fo
 
-MODULES = {"exercises", "widgets", "cases", "design", "ledger"}
+MODULES = {"exercises", "widgets", "cases", "ledger", "paper"}
 SUBMODULES = {m.name for m in pkgutil.iter_modules(fo.__path__)}
+PUBLIC = public_names()
 
 
-@pytest.mark.parametrize("name", sorted(fo.__all__))
+@pytest.mark.parametrize("name", sorted(PUBLIC))
 def test_exported_name_resolves(name):
-    obj = getattr(fo, name)
+    obj = PUBLIC[name]
     if name in MODULES:
         assert isinstance(obj, types.ModuleType), name
     else:
@@ -33,8 +35,7 @@ def test_exported_name_resolves(name):
 
 def test_no_public_function_or_class_shares_a_submodule_name():
     assert {"_carlson", "_oustaloup", "realisation", "isodamping"} <= SUBMODULES  # the probe works
-    objects = {n for n in fo.__all__ if inspect.isfunction(getattr(fo, n))
-               or inspect.isclass(getattr(fo, n))}
+    objects = {n for n, obj in PUBLIC.items() if inspect.isfunction(obj) or inspect.isclass(obj)}
     assert {"carlson", "oustaloup", "realise", "Realisation"} <= objects
     assert not objects & SUBMODULES, sorted(objects & SUBMODULES)
 
@@ -42,8 +43,8 @@ def test_no_public_function_or_class_shares_a_submodule_name():
 def test_public_functions_have_examples():
     # numpydoc house style: every public function documents an example that runs as a doctest
     missing = [
-        name for name in fo.__all__
-        if inspect.isfunction(getattr(fo, name)) and ">>>" not in (getattr(fo, name).__doc__ or "")
+        name for name, obj in PUBLIC.items()
+        if inspect.isfunction(obj) and ">>>" not in (obj.__doc__ or "")
     ]
     assert not missing, f"public functions without a doctested example: {missing}"
 
@@ -67,8 +68,8 @@ def _documented(sources: dict[str, str]) -> dict[str, list[tuple[str, str, str]]
     documents is what autodoc does with ``:members:``: the module's ``__all__``, or the
     names the option lists; a module is documented by its own directive."""
     top = {}
-    for name in fo.__all__:
-        top.setdefault(id(getattr(fo, name)), []).append(name)
+    for name, obj in PUBLIC.items():
+        top.setdefault(id(obj), []).append(name)
     found = {}
     for doc, text in sources.items():
         for module_name, options in _AUTOMODULE.findall(text):
@@ -80,6 +81,8 @@ def _documented(sources: dict[str, str]) -> dict[str, list[tuple[str, str, str]]
             names = ([m.strip() for m in members.group(1).split(",") if m.strip()]
                      or list(module.__all__))
             for name in names:
+                if isinstance(getattr(module, name), types.ModuleType):
+                    continue  # autodoc does not document a submodule as a member
                 for n in top.get(id(getattr(module, name)), []):
                     if n == name:
                         found.setdefault(n, []).append((doc, module_name, name))
@@ -90,7 +93,7 @@ def _expected_module(name: str) -> str:
     """The module whose page must document ``fo.<name>``: the module itself, where a
     function or class is defined (a private module of a subpackage counts as the
     subpackage), or the module whose source assigns a constant."""
-    obj = getattr(fo, name)
+    obj = PUBLIC[name]
     if isinstance(obj, types.ModuleType):
         return obj.__name__
     if inspect.isclass(obj) or inspect.isroutine(obj):
@@ -108,7 +111,7 @@ def _expected_module(name: str) -> str:
 SRC = Path(fo.__file__).parent
 
 
-@pytest.mark.parametrize("name", sorted(fo.__all__))
+@pytest.mark.parametrize("name", sorted(PUBLIC))
 def test_every_exported_name_is_documented_on_exactly_its_modules_page(name):
     found = _documented(_api_sources()).get(name, [])
     assert len(found) == 1, f"fo.{name} is documented on {len(found)} pages: {found}"
@@ -290,17 +293,15 @@ WORD_RULES = {
 }
 #: (callable, parameter) -> why its docstring does not yet say what the glossary says; a
 #: test below fails when an entry has been fixed, so the list can only shrink
-KNOWN_GAPS = {
-    ("fopid_controller", "band"): "'tuple of float', 'rad/s': not said to be a pair",
-}
+KNOWN_GAPS: dict = {}
 
 
 def _word_uses():
     """(callable name, parameter) for each public function, and each class whose
     docstring documents the parameter, that has a parameter named by WORD_RULES."""
     uses = []
-    for name in sorted(fo.__all__):
-        obj = getattr(fo, name)
+    for name in sorted(PUBLIC):
+        obj = PUBLIC[name]
         if not (inspect.isfunction(obj) or inspect.isclass(obj)):
             continue
         try:
@@ -324,7 +325,7 @@ WORD_USES = _word_uses()
 
 @pytest.mark.parametrize(("name", "param"), WORD_USES, ids=[f"{n}.{p}" for n, p in WORD_USES])
 def test_a_glossary_word_means_the_same_in_every_docstring(name, param):
-    obj = getattr(fo, name)
+    obj = PUBLIC[name]
     meaning, check, _ = WORD_RULES[param]
     entry = described(obj, param)
     if (name, param) in KNOWN_GAPS:
@@ -349,7 +350,7 @@ def test_every_glossary_rule_is_exercised_and_can_fail():
     # dc_motor's K and L are the motor's own: no loop, so its K is not checked
     assert "dc_motor" not in {n for n, p in WORD_USES if p == "K"}
     # "As in :func:`f`" is followed to f's entry
-    typ, desc = described(fo.closed_loop_steps, "delay")
+    typ, desc = described(fo.simulate.closed_loop_steps, "delay")
     assert "Dead time in s" in desc and desc.endswith("As in :func:`closed_loop_step`.")
 
 
@@ -360,3 +361,77 @@ def test_the_order_table_covers_every_approximation_method():
     doc = importlib.import_module("fotools.approximations").__doc__
     rows = re.findall(r'^``"([\w-]+)"``\s+\S', doc, re.M)
     assert sorted(rows) == sorted(fo.APPROXIMATION_METHODS), rows
+
+
+# ---- the core and the book apart (issue: one loop, one measure, item 5) ---------------
+
+
+def test_the_core_has_at_most_50_names_and_the_api_page_lists_exactly_them():
+    assert 30 <= len(fo.__all__) <= 50 and len(set(fo.__all__)) == len(fo.__all__)
+    text = (ROOT / "book" / "api.md").read_text()
+    table = text[text.index("## The core"):text.index("## Words the library uses")]
+    listed = re.findall(r"\{(?:func|class|data|mod)\}`~?fotools\.(\w+)`", table)
+    assert sorted(listed) == sorted(fo.__all__)
+
+
+def test_every_name_that_left_the_core_warns_and_names_its_home():
+    from fotools._retired import MOVED
+
+    assert len(MOVED) >= 80
+    for name, home in MOVED.items():
+        assert name not in fo.__all__, name
+        # (a moved module is an attribute once imported by its old path, as any submodule)
+        assert name in ("cases", "ledger", "exercises") or name not in dir(fo), name
+        with pytest.warns(DeprecationWarning, match=rf"use {re.escape(home)}\.{name}\b"):
+            obj = getattr(fo, name)
+        assert obj is PUBLIC[name], name
+    # a core replacement is named where there is one
+    with pytest.warns(DeprecationWarning, match=r"fotools\.step\(loop, K=K, t=t\)"):
+        fo.closed_loop_step  # noqa: B018
+    with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+        fo.not_a_name  # noqa: B018
+
+
+def test_a_module_that_moved_to_the_paper_subpackage_still_imports_with_a_warning():
+    import subprocess
+    import sys
+
+    code = ("import warnings; warnings.simplefilter('error', DeprecationWarning)\n"
+            "try:\n    import fotools.cases\nexcept DeprecationWarning as w:\n    print(w)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert "fotools.cases moved to fotools.paper.cases" in out
+    code = ("import warnings; warnings.simplefilter('ignore')\nimport fotools.cases, "
+            "fotools.paper.cases\nprint(fotools.cases is fotools.paper.cases)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "True"
+
+
+def _imports_of(path: Path) -> set[str]:
+    """The absolute modules a source file of the package imports (relative ones resolved)."""
+    import ast
+
+    parts = path.relative_to(SRC.parent).with_suffix("").parts
+    package = parts[:-1] if parts[-1] != "__init__" else parts[:-1]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = list(package[:len(package) - node.level + 1]) if node.level else []
+            mod = ".".join(base + ([node.module] if node.module else []))
+            found.add(mod)
+            found |= {f"{mod}.{a.name}" for a in node.names}
+    return found
+
+
+def test_the_core_never_imports_the_paper_subpackage():
+    core = [p for p in SRC.rglob("*.py") if "paper" not in p.relative_to(SRC).parts]
+    assert len(core) >= 25
+    offenders = {p.relative_to(SRC).as_posix(): sorted(m for m in _imports_of(p)
+                                                         if m.startswith("fotools.paper"))
+                 for p in core}
+    assert not {k: v for k, v in offenders.items() if v}, offenders
+    # the probe sees an import of the paper subpackage where there is one
+    assert "fotools.paper.cases" in _imports_of(SRC / "paper" / "robustness.py")

@@ -45,11 +45,9 @@ def _band(i):
 
 
 def _carlson_refused(q, order):
-    """The documented rule: q = m/p with p <= 10 (to 1e-9), degree of 1/p's approximant <= 40."""
-    frac = Fraction(q).limit_denominator(10)
-    if abs(float(frac) - q) > 1e-9 * abs(q):
-        return True
-    p = frac.denominator
+    """The documented rule: q is read as the nearest m/p with p <= 10 (0.66 as 2/3, never
+    refused for that), and the degree of 1/p's approximant is at most 40."""
+    p = Fraction(q).limit_denominator(10).denominator
     return ((p + 1) ** order - 1) // p > 40
 
 

@@ -9,6 +9,8 @@ existing carlson/oustaloup modules.
 from __future__ import annotations
 
 import math
+import re
+from fractions import Fraction
 
 import control as ct
 import numpy as np
@@ -121,7 +123,7 @@ def test_same_as_existing_modules():
     assert np.allclose(np.asarray(c(1j * w)).reshape(-1), fo.carlson_response(0.5, 2, w),
                        rtol=1e-9)
     o = approximate(0.5, method="oustaloup", band=BAND, order=3)
-    ref = fo.oustaloup(0.5, w_low=BAND[0], w_high=BAND[1], order=3)
+    ref = fo.approximations.oustaloup(0.5, w_low=BAND[0], w_high=BAND[1], order=3)
     assert np.allclose(np.asarray(o(1j * w)).reshape(-1), np.asarray(ref(1j * w)).reshape(-1))
 
 
@@ -144,8 +146,8 @@ def test_bad_input():
         approximation_zpk(0.5, method="matsuda", band=(1e-20, 1e20), order=2)
     with pytest.raises(ValueError, match="order"):
         approximate(0.5, method="matsuda", band=BAND, order=13)
-    with pytest.raises(ValueError, match="carlson needs"):
-        approximate(0.66, method="carlson", band=BAND, order=1)
+    with pytest.raises(ValueError, match=r"p <= 10 for Carlson's approximant here"):
+        approximate(Fraction(33, 50), method="carlson", band=BAND, order=1)
     with pytest.raises(TypeError, match="approximation"):
         approximation_error(0.5, "H", band=BAND)
     assert math.isfinite(approximation_error(0.5, approximate(0.5, method="cfe", band=BAND,
@@ -196,3 +198,22 @@ def test_refined_oustaloup_printed_formula_is_tied_to_one_rad_per_s():
     assert abs(np.degrees(np.angle(printed)) - 90 * r) == pytest.approx(21.3, abs=0.1)
     h = approximation_zpk(r, method="refined-oustaloup", band=(wb, wh), order=2 * M + 1)
     assert abs(np.degrees(np.angle(h.response(wc / 10)[0])) - 90 * r) < 1.0
+
+
+def test_one_order_limit_per_method_stated_in_one_table():
+    # the module docstring's table holds each method's limits; every route obeys them
+    import fotools.approximations as A
+
+    table = re.findall(r'^``"([\w-]+)"``\s+.*?\s(\d+) to (\d+)', A.__doc__, re.M)
+    rows = {method: (int(lo), int(hi)) for method, lo, hi in table}
+    assert sorted(rows) == sorted(fo.APPROXIMATION_METHODS)
+    loop = fo.Loop(factors=(fo.FractionalFactor(0.5),))
+    for method, (lo, hi) in rows.items():
+        band = (0.01, 100.0) if method != "matsuda" else (1e-3, 1e3)
+        for bad in (lo - 1, hi + 1):
+            with pytest.raises(ValueError, match=rf"order must be an integer in \[{lo}, {hi}\]"):
+                approximation_zpk(0.5, method=method, band=band, order=bad)
+            with pytest.raises(ValueError, match=rf"order must be an integer in \[{lo}, {hi}\]"):
+                fo.realise(loop, bad, band=band, method=method)
+        assert approximation_zpk(0.5, method=method, band=band, order=lo).degree >= 1
+        assert fo.realise(loop, lo, band=band, method=method).factor_orders[0] >= 1

@@ -62,11 +62,11 @@ def _scheme_by_forward_substitution(K, D, delay, h, t_max):
 @pytest.mark.parametrize("K, D, delay", [(1.5, 0.0, 0.0), (1.5, 0.0, 0.5), (0.3, 0.3, 0.5)])
 def test_product_integration_is_the_scheme_by_forward_substitution(K, D, delay):
     # G = D + K/(s + 1): strictly proper and biproper (jumps of (-D)^j at t = j delay)
-    loop = fo.exact_loop((D * S + D + K) / (S + 1), delay=delay)
+    loop = fo.fractional.exact_loop((D * S + D + K) / (S + 1), delay=delay)
     h, t_max = 0.01, 3.0
     tg, ref = _scheme_by_forward_substitution(K, D, delay, h / 2, t_max)  # the finer run
     keep = tg <= t_max
-    res = fo.fractional_step(loop, t=tg[keep], method="product-integration", dt=h)
+    res = fo.timeresponse.fractional_step(loop, t=tg[keep], method="product-integration", dt=h)
     # the weights differ only by Talbot's error on the step and ramp responses (~1e-13)
     assert np.max(np.abs(res.y - ref[keep])) < 1e-11
 
@@ -93,7 +93,7 @@ def test_product_integration_at_the_issue_steps_converges_to_mittag_leffler():
     ref = np.array([_ideal_reference(1.5, wc * x) for x in t])
     errors = []
     for dt in (0.0025, 0.00125):
-        res = fo.fractional_step(loop, t=t, method="product-integration", dt=dt)
+        res = fo.timeresponse.fractional_step(loop, t=t, method="product-integration", dt=dt)
         err = np.abs(res.y - ref)
         assert np.all(err <= 2 * res.error + 1e-12)  # the estimate is honest
         errors.append(float(np.max(err)))
@@ -116,17 +116,17 @@ def _delay_series_exact(K, tau, t):
 def test_delay_of_a_picosecond_is_the_delay_free_limit_plus_first_order():
     # K e^{-s tau}/s: y = 1 - e^{-Kt} - tau K e^{-Kt}(1 - Kt) + O(tau^2) (c_1 = L^-1 G/(1+G)^2)
     K, tau = 2.0, 1e-12
-    loop = fo.exact_loop(K / S, delay=tau)
+    loop = fo.fractional.exact_loop(K / S, delay=tau)
     t = np.array([0.0, 0.5, 1.0, 2.0, 4.0])
     ref = 1 - np.exp(-K * t) - tau * K * np.exp(-K * t) * (1 - K * t)
     ref[0] = 0.0  # y = 0 before the delay has passed
     for method in ("auto", "talbot"):
-        res = fo.fractional_step(loop, t=t, method=method)
+        res = fo.timeresponse.fractional_step(loop, t=t, method=method)
         assert res.method == "talbot"
         assert np.max(np.abs(res.y - ref)) < 1e-10
         assert res.error_max < 1e-9
     with pytest.raises(ValueError, match=r"delay = 1e-12 s is too short for product integ"):
-        fo.fractional_step(loop, t=t, method="product-integration")
+        fo.timeresponse.fractional_step(loop, t=t, method="product-integration")
 
 
 def test_short_delay_expansion_against_the_exact_delay_series():
@@ -134,7 +134,8 @@ def test_short_delay_expansion_against_the_exact_delay_series():
     # 2.5e5 terms) the expansion; its first-order term (~1e-6) is needed to agree to 1e-9
     K, tau = 1.0, 1e-5
     t = np.array([0.3, 1.5, 2.5])
-    res = fo.fractional_step(fo.exact_loop(K / S, delay=tau), t=t, method="talbot")
+    res = fo.timeresponse.fractional_step(fo.fractional.exact_loop(K / S, delay=tau), t=t,
+                                          method="talbot")
     ref = np.array([_delay_series_exact(K, tau, x) for x in t])
     assert np.max(np.abs(res.y - ref)) < 1e-9
     assert np.all(np.abs(res.y - ref) <= res.error + 1e-12)
@@ -144,9 +145,10 @@ def test_short_delay_expansion_against_the_exact_delay_series():
 def test_delay_of_3_ms_on_a_fractional_loop_against_de_hoog():
     # the issue's second case: 5/(1.5 s + 1) 0.1 s^-0.5 e^{-0.003 s}, t up to 30 s
     # (10,000 delays); reference: mpmath's de Hoog inversion in 30 digits
-    loop = fo.exact_loop(5 / (1.5 * S + 1), fo.FractionalFactor(-0.5, K=0.1), delay=0.003)
+    loop = fo.fractional.exact_loop(5 / (1.5 * S + 1), fo.FractionalFactor(-0.5, K=0.1),
+                                    delay=0.003)
     t = np.linspace(0.0, 30.0, 61)
-    res = fo.fractional_step(loop, t=t)
+    res = fo.timeresponse.fractional_step(loop, t=t)
 
     def F(s):
         G = 5 / (1.5 * s + 1) * 0.1 * s**-0.5 * mpmath.exp(-0.003 * s)
@@ -164,17 +166,17 @@ def test_delay_of_3_ms_on_a_fractional_loop_against_de_hoog():
 
 def test_ideal_step_ten_thousand_points_against_the_series():
     t = np.linspace(0.0, 30.0, 10_000)
-    y = fo.ideal_step(1.5, t, wc=2.0)
+    y = fo.bodeideal.ideal_step(1.5, t, wc=2.0)
     for i in range(0, 10_000, 1111):
         assert y[i] == pytest.approx(_ideal_reference(1.5, 2.0 * t[i]), abs=1e-13)
-    peak = fo.ideal_peak(1.5, wc=2.0)
+    peak = fo.bodeideal.ideal_peak(1.5, wc=2.0)
     assert y.max() <= peak[1] + 1e-12 and y.max() > peak[1] - 1e-6
 
 
 @pytest.mark.parametrize("gamma", [0.01, 0.3, 0.999999, 1.000001, 1.7, 1.99])
 def test_ideal_step_edge_orders_against_the_series(gamma):
     x = np.array([1e-6, 0.1, 1.0, 4.0, 20.0])
-    y = fo.ideal_step(gamma, x)
+    y = fo.bodeideal.ideal_step(gamma, x)
     ref = np.array([_ideal_reference(gamma, v) for v in x])
     assert np.max(np.abs(y - ref)) < 1e-13
 
@@ -195,31 +197,31 @@ def _asymptotic(gamma, x, terms=12):
 def test_ideal_step_beyond_the_old_series_limit(gamma):
     # wc t up to 1e6 (the 40-digit series stopped at 60): the asymptotic expansion there
     t = np.array([1e3, 1e4, 1e6])
-    y = fo.ideal_step(gamma, t)
+    y = fo.bodeideal.ideal_step(gamma, t)
     assert np.max(np.abs(y - [_asymptotic(gamma, x) for x in t])) < 1e-14
 
 
 def test_ideal_step_extreme_gamma_and_refusals():
     # gamma -> 0: E_gamma(-x^gamma) -> E_0(-1) = 1/(1 + 1) for x > 0; it never returned
-    np.testing.assert_allclose(fo.ideal_step(1e-300, [0.0, 1.0, 1e5]), [0.0, 0.5, 0.5],
+    np.testing.assert_allclose(fo.bodeideal.ideal_step(1e-300, [0.0, 1.0, 1e5]), [0.0, 0.5, 0.5],
                                rtol=0, atol=1e-15)
     with pytest.raises(ValueError, match=r"gamma must be at least 1e-300"):
-        fo.ideal_step(1e-320, [1.0])
+        fo.bodeideal.ideal_step(1e-320, [1.0])
     with pytest.raises(ValueError, match=r"wc\*t must stay within floating point"):
-        fo.ideal_step(1.5, [1e300], wc=1e10)
+        fo.bodeideal.ideal_step(1.5, [1e300], wc=1e10)
     with pytest.raises(ValueError, match=r"at most 100 times for method='talbot', got 101"):
-        fo.ideal_step(1.5, np.linspace(0.0, 1.0, 101), method="talbot")
+        fo.bodeideal.ideal_step(1.5, np.linspace(0.0, 1.0, 101), method="talbot")
     with pytest.raises(ValueError, match=r"at most 100000 times"):
-        fo.ideal_step(1.5, np.zeros(100_001))
+        fo.bodeideal.ideal_step(1.5, np.zeros(100_001))
     with pytest.raises(ValueError, match=r"^t must be finite and >= 0, got nan$"):
-        fo.ideal_step(1.5, [0.0, np.nan])
+        fo.bodeideal.ideal_step(1.5, [0.0, np.nan])
 
 
 def test_ideal_peak_near_gamma_one_against_the_series_root():
     # gamma = 1.0001 peaks late (t ~ 14), where the 40-digit scan took seconds; reference:
     # the first zero of E_{g,g}(-t^g) (dy/dt) found by mpmath in 60 digits
     g = 1.0001
-    tp, yp = fo.ideal_peak(g)
+    tp, yp = fo.bodeideal.ideal_peak(g)
     with mpmath.workdps(60):
         gm = mpmath.mpf(g)
 
@@ -244,9 +246,9 @@ def test_ideal_peak_near_gamma_one_against_the_series_root():
 def test_carlson_eq3_response_huge_n_is_the_fixed_point(m, p):
     # eq. 3's fixed point is H^2 = s (principal root); n = 10**400 never returned before
     w = np.array([1e-3, 1.0, 7.0, 1e3])
-    H = fo.carlson_eq3_response(m, p, 10**400, w)
+    H = fo.approximations.carlson_eq3_response(m, p, 10**400, w)
     np.testing.assert_allclose(H, np.sqrt(1j * w), rtol=1e-13)
-    np.testing.assert_allclose(H, fo.carlson_eq3_response(m, p, 400, w), rtol=1e-13)
+    np.testing.assert_allclose(H, fo.approximations.carlson_eq3_response(m, p, 400, w), rtol=1e-13)
 
 
 @pytest.mark.parametrize("m, p", [(1, 10**6), (1, 10**400), (10**400 - 1, 10**400)])
@@ -254,7 +256,7 @@ def test_carlson_eq3_response_refuses_what_cannot_converge(m, p):
     # |1 - 2m/p| within 2e-6 of 1: 100,000 steps cannot bring it within 1e-8 of sqrt(s)
     with pytest.raises(ValueError, match=r"^n must be at most 100000 here unless eq\. 3 "
                                          r"converges first, got an integer of 401 digits"):
-        fo.carlson_eq3_response(m, p, 10**400, [1.0])
+        fo.approximations.carlson_eq3_response(m, p, 10**400, [1.0])
 
 
 # ---- 5. the other time-domain entries: bounded or refused -------------------------------
@@ -263,13 +265,13 @@ def test_carlson_eq3_response_refuses_what_cannot_converge(m, p):
 def test_time_domain_sizes_are_bounded():
     loop = fo.bode_ideal(1.5, 1.0)
     with pytest.raises(ValueError, match=r"^t must hold at most 50000 times"):
-        fo.fractional_step(loop, t=np.arange(50_001) * 1e-3)
+        fo.timeresponse.fractional_step(loop, t=np.arange(50_001) * 1e-3)
     with pytest.raises(ValueError, match=r"^dt = 1e-05 s gives 1e\+06 steps up to t = 10 s"):
-        fo.fractional_step(loop, t=[10.0], method="product-integration", dt=1e-5)
+        fo.timeresponse.fractional_step(loop, t=[10.0], method="product-integration", dt=1e-5)
     with pytest.raises(ValueError, match=r"t_final/dt"):
-        fo.closed_loop_step(1 / (S + 1), t_final=10.0, dt=1e-5)
+        fo.simulate.closed_loop_step(1 / (S + 1), t_final=10.0, dt=1e-5)
     # the largest grid product integration accepts still agrees with the closed form
-    res = fo.fractional_step(loop, t=[1.0, 6.0], method="product-integration",
+    res = fo.timeresponse.fractional_step(loop, t=[1.0, 6.0], method="product-integration",
                              dt=6.0 / 65_000)
     ref = [_ideal_reference(1.5, 1.0), _ideal_reference(1.5, 6.0)]
     assert np.max(np.abs(res.y - ref)) < 1e-8

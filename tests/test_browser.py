@@ -128,7 +128,8 @@ def test_search_ranks_a_chapter_above_a_private_module(open_page):
     page, log = open_page("search.html?q=Carlson")
     _wait_for_search(page)  # the list is complete, so its order is final
     titles = page.locator("#search-results li > a").all_inner_texts()
-    private = [i for i, t in enumerate(titles) if re.search(r"\b\w+\._[A-Za-z]", t)]
+    # an entry (fotools._carlson.carlson) or the module's own page (_carlson, tests/test_search.py)
+    private = [i for i, t in enumerate(titles) if re.search(r"^_[A-Za-z]|\b\w+\._[A-Za-z]", t)]
     assert titles and not re.search(r"\._", titles[0]), titles[:5]
     assert "Carlson" in titles[0], titles[:5]
     assert private == list(range(len(titles) - len(private), len(titles))), titles
@@ -314,7 +315,8 @@ def test_carlson_numbers_match_fotools(explorers, q, n):
     H = carlson_response(Fraction(q).limit_denominator(6), n, 1.0)
     got = numbers_in(_value(box, "phase1"))[0]
     assert got == pytest.approx(math.degrees(np.angle(H[0])), rel=1e-5)
-    assert int(_value(box, "order")) == fo.carlson_order(Fraction(q).limit_denominator(6), n)
+    order = fo.approximations.carlson_order(Fraction(q).limit_denominator(6), n)
+    assert int(_value(box, "order")) == order
     assert not log.problems()
 
 

@@ -17,6 +17,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import fotools as fo
+from fotools import approximations
 
 # every q = m/p in (0, 1) in lowest terms with p <= 10, both signs
 ORDERS = sorted(
@@ -78,7 +79,8 @@ def test_order_of_the_root_approximant(p, n):
     for _ in range(n):  # each step: H * (degree p d + 1) / (degree p d + 1)
         d = (p + 1) * d + 1
     poly = fo.carlson_polynomials(Fraction(1, p), n)
-    assert len(poly.num) - 1 == len(poly.den) - 1 == d == fo.carlson_order(Fraction(1, p), n)
+    order = approximations.carlson_order(Fraction(1, p), n)
+    assert len(poly.num) - 1 == len(poly.den) - 1 == d == order
 
 
 def test_orders_for_square_root_from_notes():
@@ -89,8 +91,8 @@ def test_orders_for_square_root_from_notes():
 @pytest.mark.parametrize("q, n", [(Fraction(2, 3), 2), (Fraction(-3, 4), 1), (Fraction(3, 10), 2)])
 def test_m_over_p_multiplies_order_by_m(q, n):
     m, p = abs(q.numerator), q.denominator
-    assert fo.carlson_order(q, n) == m * fo.carlson_order(Fraction(1, p), n)
-    assert len(fo.carlson_polynomials(q, n).den) - 1 == fo.carlson_order(q, n)
+    assert approximations.carlson_order(q, n) == m * approximations.carlson_order(Fraction(1, p), n)
+    assert len(fo.carlson_polynomials(q, n).den) - 1 == approximations.carlson_order(q, n)
 
 
 @pytest.mark.parametrize("q, n", [(Fraction(1, 2), 3), (Fraction(1, 3), 2), (Fraction(2, 3), 2),
@@ -199,7 +201,7 @@ fractions_p10 = st.builds(
 #: larger ones are left out)
 SMALL_APPROXIMANTS = [(Fraction(m, p), n) for p in range(2, 11) for m in range(1, p)
                       if math.gcd(m, p) == 1 for n in (1, 2, 3)
-                      if fo.carlson_order(Fraction(m, p), n) <= 80]
+                      if approximations.carlson_order(Fraction(m, p), n) <= 80]
 
 
 @pytest.mark.parametrize("q, n", SMALL_APPROXIMANTS, ids=str)
@@ -210,7 +212,7 @@ def test_stable_and_minimum_phase(q, n):
     assert _hurwitz(poly.den) and _hurwitz(poly.num)
     inverse = fo.carlson_polynomials(-q, n)
     assert (inverse.num, inverse.den) == (poly.den, poly.num)
-    if fo.carlson_order(q, n) <= 20:  # float poles of the returned TF agree
+    if approximations.carlson_order(q, n) <= 20:  # float poles of the returned TF agree
         H = fo.carlson(q, n)
         assert np.all(H.poles().real < 0) and np.all(H.zeros().real < 0)
 
@@ -227,7 +229,7 @@ def test_the_exact_routh_test_rejects_what_it_should():
        r=st.floats(0.05, 20.0), theta=st.floats(-3.0, 3.0).filter(lambda x: abs(x) > 1e-6))
 def test_inverse_symmetry(q, n, r, theta):
     # H(1/s) = 1/H(s) for approximants centred at 1 rad/s, at any complex s
-    assume(fo.carlson_order(q, n) <= 20)
+    assume(approximations.carlson_order(q, n) <= 20)
     H = fo.carlson(q, n)
     s = r * np.exp(1j * theta)
     with np.errstate(under="ignore"):  # tiny terms of high powers are harmless
@@ -255,7 +257,7 @@ def test_about_moves_the_centre(q, n, about):
 @pytest.mark.parametrize("m, p", [(1, 2), (1, 3), (2, 3), (3, 10), (9, 10)])
 def test_eq3_first_step_is_right(m, p):
     w = np.logspace(-3, 3, 61)
-    np.testing.assert_allclose(fo.carlson_eq3(m, p, 1)(1j * w),
+    np.testing.assert_allclose(approximations.carlson_eq3(m, p, 1)(1j * w),
                                fo.carlson_first_order(Fraction(m, p))(1j * w), rtol=1e-13)
 
 
@@ -263,8 +265,8 @@ def test_eq3_first_step_is_right(m, p):
 def test_eq3_is_carlson_for_one_half(n):
     # for q = 1/2: p - m = 1 = p - 1, p + m = 3 = p + 1, H^2 = H^p, so eq. 3 is correct
     w = np.logspace(-3, 3, 61)
-    np.testing.assert_allclose(fo.carlson_eq3(1, 2, n)(1j * w), fo.carlson(0.5, n)(1j * w),
-                               rtol=1e-9)
+    np.testing.assert_allclose(approximations.carlson_eq3(1, 2, n)(1j * w),
+                               fo.carlson(0.5, n)(1j * w), rtol=1e-9)
 
 
 @pytest.mark.parametrize("m, p", [(1, 10), (1, 3), (2, 3), (3, 10), (9, 10), (4, 5)])
@@ -272,10 +274,10 @@ def test_eq3_tends_to_square_root(m, p):
     q = m / p
     w = np.logspace(-1, 1, 21)
     # TF and pointwise recurrence agree for n <= 4
-    np.testing.assert_allclose(fo.carlson_eq3(m, p, 4)(1j * w),
-                               fo.carlson_eq3_response(m, p, 4, w), rtol=1e-9)
+    np.testing.assert_allclose(approximations.carlson_eq3(m, p, 4)(1j * w),
+                               approximations.carlson_eq3_response(m, p, 4, w), rtol=1e-9)
     # at 1 rad/s: error to 45 deg shrinks like |1 - 2q|^n (derivative of the map at H^2 = G)
-    err = [abs(np.degrees(np.angle(fo.carlson_eq3_response(m, p, n, 1.0)[0])) - 45)
+    err = [abs(np.degrees(np.angle(approximations.carlson_eq3_response(m, p, n, 1.0)[0])) - 45)
            for n in (6, 12, 80)]
     assert err[-1] < 1e-3
     assert err[-1] < 1e-3 * abs(q * 90 - 45)  # nowhere near the intended q*90 deg
@@ -285,11 +287,12 @@ def test_eq3_tends_to_square_root(m, p):
 
 def test_square_root_is_the_fixed_point_of_eq3():
     m, p = 1, 5
-    H = fo.fractional_response(0.5, np.logspace(-2, 2, 21))
+    H = fo.fractional.fractional_response(0.5, np.logspace(-2, 2, 21))
     G = H**2
     step = H * ((p - m) * H**2 + (p + m) * G) / ((p + m) * H**2 + (p - m) * G)
     np.testing.assert_allclose(step, H, rtol=1e-13)
-    Hq = fo.fractional_response(m / p, np.logspace(-2, 2, 21))  # the intended root is not
+    Hq = fo.fractional.fractional_response(m / p, np.logspace(-2, 2,
+                                                              21))  # the intended root is not
     step_q = Hq * ((p - m) * Hq**2 + (p + m) * G) / ((p + m) * Hq**2 + (p - m) * G)
     assert np.max(np.abs(step_q - Hq)) > 0.1
 
@@ -302,14 +305,24 @@ def test_square_root_is_the_fixed_point_of_eq3():
 def test_float_rule(q, expected):
     if expected is None:  # 1/8 is m/p with p <= 10
         expected = Fraction(1, 8)
-    assert fo.order_fraction(q) == expected
+    assert approximations.order_fraction(q) == expected
 
 
-def test_float_far_from_small_fraction_is_refused():
-    with pytest.raises(ValueError, match="q = 0.66 is not m/p"):
-        fo.carlson(0.66, 2)
-    assert fo.order_fraction(0.66, max_denominator=50) == Fraction(33, 50)
-    assert fo.carlson_order(Fraction(33, 50), 1) == 33
+def test_a_float_is_read_as_the_nearest_small_fraction_by_every_carlson_route():
+    # one rule: 0.66 is 2/3 for carlson, approximation_zpk and realise alike
+    w = np.logspace(-1, 1, 7)
+    expected = fo.carlson(Fraction(2, 3), 2)(1j * w)
+    np.testing.assert_allclose(fo.carlson(0.66, 2)(1j * w), expected, rtol=1e-12)
+    h = fo.approximation_zpk(0.66, method="carlson", band=(0.1, 10.0), order=2)
+    np.testing.assert_allclose(h.gain * np.prod(1j * w[:, None] - h.zeros, axis=1)
+                               / np.prod(1j * w[:, None] - h.poles, axis=1), expected,
+                               rtol=1e-9)
+    r = fo.realise(fo.Loop(factors=(fo.FractionalFactor(0.66),)), 2, band=(0.1, 10.0))
+    np.testing.assert_allclose(r.system(1j * w).ravel(), expected, rtol=1e-9)
+    assert approximations.order_fraction(0.66, max_denominator=50) == Fraction(33, 50)
+    with pytest.raises(ValueError, match="rounds to 0"):
+        approximations.order_fraction(0.04)
+    assert approximations.carlson_order(Fraction(33, 50), 1) == 33
 
 
 def test_order_limit():
@@ -323,7 +336,7 @@ def test_order_limit():
 @pytest.mark.parametrize("bad", [1.0, -1.0, 0.0, 1.2, float("nan"), float("inf"), Fraction(3, 2)])
 @pytest.mark.parametrize("func", [
     lambda q: fo.carlson(q, 2), lambda q: fo.carlson_polynomials(q, 2),
-    lambda q: fo.carlson_response(q, 2, 1.0), lambda q: fo.carlson_order(q, 2),
+    lambda q: fo.carlson_response(q, 2, 1.0), lambda q: approximations.carlson_order(q, 2),
 ])
 def test_bad_q(func, bad):
     with pytest.raises(ValueError, match="q"):
@@ -360,4 +373,29 @@ def test_bad_omega():
                                            (1, 3, 0, "n"), (1, 3, 5, "n")])
 def test_bad_eq3_input(m, p, n, name):
     with pytest.raises(ValueError, match=name):
-        fo.carlson_eq3(m, p, n)
+        approximations.carlson_eq3(m, p, n)
+
+
+def test_the_one_degree_band_of_the_first_step_is_the_first_order_forms_closed_form():
+    # n = 1 is (s + alpha)/(alpha s + 1), alpha = 1/3 for q = 1/2: its phase is
+    # atan(w / alpha) - atan(alpha w), 8.13 deg above 45 at 1 rad/s, so within 10 deg each band
+    # edge solves |phase - 45 deg| = 10 deg
+    from scipy.optimize import brentq
+
+    alpha = 1 / 3
+
+    def excess(w):
+        return abs(math.degrees(math.atan(w / alpha) - math.atan(alpha * w)) - 45.0) - 10.0
+
+    lo = brentq(excess, 1e-3, 1.0, xtol=1e-15)
+    hi = brentq(excess, 1.0, 1e3, xtol=1e-15)
+    assert math.isclose(lo * hi, 1.0, rel_tol=1e-9)  # symmetric about 1 rad/s on a log scale
+    band = approximations.carlson_band(0.5, 1, tol_deg=10.0, omega=(1e-3, 1e3))
+    assert band == pytest.approx((lo, hi), rel=1e-9)
+    assert all(map(math.isnan, approximations.carlson_band(0.5, 1, tol_deg=1.0)))  # 8.13 > 1
+    # the explorer shades the same band
+    assert fo.widgets.CarlsonExplorer(q=0.5, n=1, tol_deg=10.0).band() == pytest.approx(band)
+    with pytest.raises(ValueError, match="omega must contain 1 rad/s"):
+        approximations.carlson_band(0.5, 1, omega=(2.0, 10.0))
+    with pytest.raises(ValueError, match="tol_deg"):
+        approximations.carlson_band(0.5, 1, tol_deg=0.0)

@@ -1,4 +1,4 @@
-"""Tests for fotools.cases: the two case studies, with their measured figures pinned.
+"""Tests for fotools.paper.cases: the two case studies, with their measured figures pinned.
 
 The pinned numbers are MEASURED results (whatever they came out as), each with a tolerance
 that covers the simulation step and root-finding noise, not the paper's hopes. Independent
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import fotools as fo
-from fotools import cases
+from fotools.paper import cases
 
 
 def test_shapers_are_the_paper_objects():
@@ -162,7 +162,8 @@ def test_bad_variants():
 def test_case_steps_reproduce_the_measurement(variant):
     c = cases.foptd_case(variant)
     sweep = c.steps()
-    over = [fo.step_metrics(sweep.t, y, 1.0, y_left=yl).overshoot_pct  # integrator: y -> 1
+    over = [fo.isodamping.step_metrics(sweep.t, y, 1.0,
+                                       y_left=yl).overshoot_pct  # integrator: y -> 1
             for y, yl in zip(sweep.y, sweep.y_left, strict=True)]
     np.testing.assert_allclose(over, c.spread_paper.overshoot_pct, atol=1e-12)
     assert ct.ss(c.model).nstates == c.model_order
@@ -171,7 +172,7 @@ def test_case_steps_reproduce_the_measurement(variant):
 def test_pid_peak_is_the_left_limit_and_step_independent():
     # the PID loop's peak is y(2-), exact at any step: same overshoot at dt and dt/4
     c = cases.foptd_case("pid")
-    a = fo.overshoot_spread(c.model, [1.0], delay=1.0, t_final=10.0, dt=0.02)
-    b = fo.overshoot_spread(c.model, [1.0], delay=1.0, t_final=10.0, dt=0.005)
+    a = fo.isodamping.overshoot_spread(c.model, [1.0], delay=1.0, t_final=10.0, dt=0.02)
+    b = fo.isodamping.overshoot_spread(c.model, [1.0], delay=1.0, t_final=10.0, dt=0.005)
     assert a.overshoot_pct[0] == pytest.approx(b.overshoot_pct[0], abs=1e-9)
     assert a.peak_time[0] == pytest.approx(2.0)

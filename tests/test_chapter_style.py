@@ -1,6 +1,6 @@
 """The chapters' house style, read from the sources (book/*.md) without building.
 
-* Every number a chapter glues goes through :func:`fotools.book.glue` (no myst-nb
+* Every number a chapter glues goes through :func:`fotools.paper.book.glue` (no myst-nb
   import, no ``display=`` plumbing), so a downloaded notebook runs without myst-nb.
 * One syntax for code-cell options: ``:tags: [...]`` when a cell has only tags, else
   one ``---`` YAML block.
@@ -27,7 +27,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTERS = sorted((ROOT / "book").glob("*.md"))
-MAX_ROLES_PER_PARAGRAPH = 8
+MAX_ROLES_PER_PARAGRAPH = 3
 MAX_GLUE_SHARE = 0.05
 #: tags that keep a cell's code off the page (hide-*: folded behind a button)
 HIDDEN_INPUT = {"remove-input", "remove-cell", "hide-input", "hide-cell"}
@@ -112,10 +112,10 @@ def test_glue_goes_through_the_one_helper(chapter):
     name, text = chapter
     cells = code_cells(text)
     assert "myst_nb" not in "\n".join(c.code for c in cells), \
-        f"{name}: import glue from fotools.book, not myst_nb"
+        f"{name}: import glue from fotools.paper.book, not myst_nb"
     calls = [call for c in cells for call in _glue_calls(ast.parse(c.code))]
     if calls:
-        assert any("from fotools.book import glue" in c.code for c in cells), name
+        assert any("from fotools.paper.book import glue" in c.code for c in cells), name
     for call in calls:
         assert not call.keywords and len(call.args) == 2, \
             f"{name}: glue(key, value) takes no options, got {ast.unparse(call)[:80]}"
@@ -264,10 +264,9 @@ def test_the_line_counts_see_what_they_check():
 
 
 #: the chapters written as lessons (issue 30): the rest (the API, the bibliography, the
-#: preface, the lecturer's notes and "What would you use instead?", whose FO-PID study is
-#: being re-decided) are not held to it yet
+#: preface and the lecturer's notes) are reference pages, not lessons
 LESSONS = ("fractional", "carlson", "shaping", "routh", "dc_motor", "dead_time", "explorers",
-           "single_stage", "comparison", "approximation", "ledger")
+           "single_stage", "comparison", "approximation", "alternatives", "ledger")
 MAX_NUMBERS_PER_PARAGRAPH = 3
 
 

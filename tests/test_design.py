@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 
 import fotools as fo
 
-DC = (fo.dc_motor(), fo.cases.dc_motor_controller())
-FOPTD = (fo.foptd(), fo.cases.foptd_controller())
+DC = (fo.dc_motor(), fo.paper.cases.dc_motor_controller())
+FOPTD = (fo.foptd(), fo.paper.cases.foptd_controller())
 
 
 def _independent(d):
@@ -83,9 +83,9 @@ def test_more_stages_never_narrower(case, wgc, pm):
 def test_infeasible_single_stage_states_the_miss():
     # FOPTD + PID at 0.662 rad/s: slope -0.32 rad/neper needs a lead stage, PM 39.3 deg needs
     # a lag of 25 deg: sign mismatch, so no single stage exists (module docstring)
-    t = fo.shaper_targets(*FOPTD, wgc=0.662, pm_deg=39.285)
+    t = fo.design.shaper_targets(*FOPTD, wgc=0.662, pm_deg=39.285)
     assert t.base_slope < 0 and t.phase_change_rad < 0
-    assert not fo.shaper_reachable(t.base_slope, t.phase_change_rad, stages=1)[()]
+    assert not fo.design.shaper_reachable(t.base_slope, t.phase_change_rad, stages=1)[()]
     with pytest.warns(fo.DesignWarning, match="cannot reach"):
         d = fo.flat_phase(*FOPTD, wgc=0.662, pm_deg=39.285, stages=1, spread=False)
     assert not d.met
@@ -123,7 +123,7 @@ def test_biproper_loop_without_roll_off_is_not_met():
 @pytest.mark.parametrize("sigma, delta", [(-0.2, 0.5), (-0.3, 0.4), (0.1, -0.6), (-0.01, 1.2)])
 def test_single_stage_closed_form(sigma, delta):
     # q atan(1/u) = delta and q u/(1+u^2) = -sigma, checked directly
-    s = fo.single_stage_shaper(sigma, delta)
+    s = fo.design.single_stage_shaper(sigma, delta)
     assert s is not None
     assert s.q * math.atan(1 / s.a) == pytest.approx(delta, abs=1e-12)
     assert s.q * s.a / (1 + s.a**2) == pytest.approx(-sigma, abs=1e-12)
@@ -146,7 +146,7 @@ def test_single_stage_matches_mpmath_to_the_last_digits(sigma, delta):
             lo, hi = (mid, hi) if 2 * mid / mp.sin(2 * mid) < ratio else (lo, mid)
         t = (lo + hi) / 2
         q_ref, u_ref = float(mp.mpf(delta) / t), float(1 / mp.tan(t))
-    s = fo.single_stage_shaper(sigma, delta)
+    s = fo.design.single_stage_shaper(sigma, delta)
     assert s.q == pytest.approx(q_ref, rel=1e-14, abs=0)
     assert s.a == pytest.approx(u_ref, rel=1e-13, abs=0)
 
@@ -155,11 +155,11 @@ def test_single_stage_matches_mpmath_to_the_last_digits(sigma, delta):
 @given(sigma=st.floats(-0.6, 0.6), delta=st.floats(-1.6, 1.6))
 def test_reachable_one_stage_matches_closed_form(sigma, delta):
     # the support-function test and the closed form agree away from the boundary
-    s = fo.single_stage_shaper(sigma, delta)
+    s = fo.design.single_stage_shaper(sigma, delta)
     bound = 0.5 * fo.design.Q_MAX * math.sin(2 * min(abs(delta) / fo.design.Q_MAX, math.pi / 2))
     near = abs(abs(sigma) - bound) < 1e-3 or abs(abs(delta) - fo.design.Q_MAX * math.pi / 2) < 1e-3
     if not near and abs(sigma) > 1e-3:
-        assert fo.shaper_reachable(sigma, delta, stages=1)[()] == (s is not None)
+        assert fo.design.shaper_reachable(sigma, delta, stages=1)[()] == (s is not None)
 
 
 @settings(max_examples=30, deadline=None)
@@ -171,7 +171,7 @@ def test_reachable_contains_every_actual_cascade(q, u):
     a = 10.0 ** np.array(u[:n])
     phase = sum(qi * math.atan(1 / ai) for qi, ai in zip(q, a, strict=True))
     slope = sum(qi * ai / (1 + ai**2) for qi, ai in zip(q, a, strict=True))
-    assert fo.shaper_reachable(-slope, phase, stages=n)[()]
+    assert fo.design.shaper_reachable(-slope, phase, stages=n)[()]
 
 
 def test_offset_form_meets_targets():

@@ -145,7 +145,7 @@ The probe constant is {glue:text}`probe:.3f`.
 
 ```{code-cell} ipython3
 import fotools as fo
-from fotools.book import glue
+from fotools.paper.book import glue
 
 glue("probe", fo._PROBE)
 ```

@@ -1,4 +1,4 @@
-"""fotools.exercises: worked solutions pass, typical mistakes get their specific hint.
+"""fotools.paper.exercises: worked solutions pass, typical mistakes get their specific hint.
 
 The worked answers are computed by the registries with fotools; the tests
 below also pin them against independent closed forms (sources in comments),
@@ -20,7 +20,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import fotools as fo
-from fotools import exercises as E
+from fotools.paper import exercises as E
 
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = sorted((ROOT / "book").glob("*.md"))
@@ -112,7 +112,7 @@ def test_shaping_references_match_eq10_eq12_eq13():
     assert ph == pytest.approx(_eq12_deg(al, 10.0), rel=1e-6)
     # eq. 10 for large a tends to 1/alpha: compare with fotools' closed form at a = 1e8
     lim = E.exercise("ex-shaping-2").solution()
-    numeric = fo.offset_peak_frequency(1 / 3, 1e8)  # alpha(1/3) = 0.5
+    numeric = fo.shapers.offset_peak_frequency(1 / 3, 1e8)  # alpha(1/3) = 0.5
     assert float(lim.subs({x: 0.5 for x in lim.free_symbols})) == pytest.approx(numeric, rel=1e-6)
     # G_ph3: peak at sqrt((alpha + a)(1 + alpha a)/alpha) (eq. 13), exact phase q atan(w/a)
     al3, a3 = _alpha(-0.99), 58.0
@@ -151,7 +151,7 @@ def test_routh_references_match_a_root_sweep():
     assert E.exercise("ex-routh-1").solution() == pytest.approx(k_m / 20.0, rel=1e-6)
     roots = np.roots(char)
     w_pc = np.max(np.abs(roots[np.abs(roots.real) < 1e-4 * np.abs(roots)].imag))
-    assert fo.marginal_gain(fo.shaped_loop(fo.dc_motor(), fo.pid(1.64, 2.64, 0), 20.0,
+    assert fo.marginal_gain(fo.alphasearch.shaped_loop(fo.dc_motor(), fo.pid(1.64, 2.64, 0), 20.0,
                                            include_inverse_alpha=False)).w_pc == \
         pytest.approx(w_pc, rel=1e-4)
     # the paper's alpha = 0.5: no K up to 1e7 destabilises the loop
@@ -165,7 +165,7 @@ def test_routh_references_match_a_root_sweep():
 
 def test_dc_pi_gains_place_the_pair():
     # ex-dc-3's loop: the PI gains put a pole pair at zeta = 0.8, wn = 3 (roots of den + num)
-    from fotools.exercises._dc_motor import pi_for_pair
+    from fotools.paper.exercises._dc_motor import pi_for_pair
 
     L = fo.pid(*pi_for_pair(0.8, 3.0), 0.0) * fo.dc_motor()
     roots = np.roots(np.polyadd(L.den[0][0], L.num[0][0]))
@@ -181,7 +181,7 @@ def test_single_stage_and_comparison_references():
     assert np.allclose(E.exercise("ex-single-stage-2").solution(), [1.0, math.pi / 4])
     # the smallest single-stage margin: fotools.flat_phase meets it just above, not below
     pm_min = E.exercise("ex-single-stage-1").solution()
-    P, C = fo.dc_motor(), fo.cases.dc_motor_controller()
+    P, C = fo.dc_motor(), fo.paper.cases.dc_motor_controller()
     assert fo.flat_phase(P, C, wgc=3.0, pm_deg=pm_min + 0.5, spread=False).met
     assert not fo.flat_phase(P, C, wgc=3.0, pm_deg=pm_min - 0.5, spread=False, warn=False).met
     # Oustaloup: 2N + 1 pairs, odd; N - 1 misses the 1 degree tolerance on [0.1, 10]
@@ -189,12 +189,12 @@ def test_single_stage_and_comparison_references():
     n = int((pairs - 1) / 2)
     assert pairs == 2 * n + 1
     w = np.geomspace(0.1, 10.0, 801)
-    h = fo.oustaloup_zpk(-0.8, w_low=1e-3, w_high=1e3, order=n - 1)
+    h = fo.approximations.oustaloup_zpk(-0.8, w_low=1e-3, w_high=1e3, order=n - 1)
     assert np.max(np.abs(np.degrees(np.angle(h.response(w))) + 72.0)) >= 1.0
     # Bode's ideal overshoot at gamma = (180 - PM)/90 (fotools.bodeideal, Mittag-Leffler)
-    pm = fo.cases.foptd_case("exact").pm_deg
+    pm = fo.paper.cases.foptd_case("exact").pm_deg
     ideal = E.exercise("ex-comparison-3").solution()[0]
-    assert ideal == pytest.approx(fo.ideal_overshoot_pct((180 - pm) / 90), rel=1e-12)
+    assert ideal == pytest.approx(fo.bodeideal.ideal_overshoot_pct((180 - pm) / 90), rel=1e-12)
 
 
 def test_dead_time_references_match_sampled_phase():
@@ -461,11 +461,11 @@ def test_no_wrong_answer_is_told_the_worked_answer(label):
 @pytest.mark.parametrize("md", BOOK, ids=lambda p: p.stem)
 def test_every_worked_solution_with_code_checks_its_own_answer(md):
     # tests/test_notebooks.py runs each chapter and asserts that a cell ending in
-    # fo.exercises.check(...) shows a pass: this makes sure such a call is there
+    # fo.paper.exercises.check(...) shows a pass: this makes sure such a call is there
     blocks = _student.solution_blocks(md.read_text())
     assert [lab for lab, _ in blocks] == _printed_labels(md)  # the parser saw every solution
     missing = [lab for lab, body in blocks
-               if "{code-cell}" in body and f'fo.exercises.check("{lab}"' not in body]
+               if "{code-cell}" in body and f'fo.paper.exercises.check("{lab}"' not in body]
     assert not missing, f"{md.name}: solutions with code but no check of their answer: {missing}"
 
 

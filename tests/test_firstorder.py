@@ -71,7 +71,7 @@ def test_first_order_is_one_step_of_eq3(q):
 def test_valid_band_is_zero_and_pole_corners(q):
     H = fo.carlson_first_order(q)
     corners = sorted(np.abs(np.concatenate([H.zeros(), H.poles()])))
-    band = fo.valid_band(q)
+    band = fo.firstorder.valid_band(q)
     assert band.w_low == pytest.approx(corners[0], rel=1e-12)
     assert band.w_high == pytest.approx(corners[1], rel=1e-12)
     assert band.w_low * band.w_high == pytest.approx(1.0, rel=1e-12)  # centred at 1 rad/s
@@ -87,7 +87,8 @@ def test_phase_largest_at_one_rad_per_s(q):
 
 
 @pytest.mark.parametrize("bad", [1.0, -1.0, 0.0, 1.5, float("nan"), float("inf")])
-@pytest.mark.parametrize("func", [fo.alpha_from_q, fo.carlson_first_order, fo.valid_band])
+@pytest.mark.parametrize("func", [fo.alpha_from_q, fo.carlson_first_order,
+                                  fo.firstorder.valid_band])
 def test_bad_q(func, bad):
     with pytest.raises(ValueError, match="q"):
         func(bad)

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import fotools as fo
-from fotools import cases
 from fotools.fopid import fopid_controller, monje_tuning, pid_tuning
+from fotools.paper import cases
 
 S = ct.tf("s")
 
@@ -39,7 +39,7 @@ def test_monje_conditions_hold(name):
     ws = np.geomspace(case.wgc * 1e-4, case.wgc / 10, 400)                            # 5
     H = d.loop.response(ws)
     assert np.max(20 * np.log10(np.abs(1 / (1 + H)))) <= -10.0 + 0.02
-    assert fo.loop_stable(d.loop).stable
+    assert fo.matignon.loop_stable(d.loop).stable
     assert 0 < d.lam < 1 and 0 < d.mu < 1 and min(d.Kp, d.Ki, d.Kd) >= 0
 
 
@@ -47,11 +47,12 @@ def test_monje_conditions_hold(name):
 def test_fo_pi_with_lambda_one_is_pi(delay):
     # FOMCON's open issue: an FO-PI with lambda = 1 must give the PI's response
     G = 5 / (1.5 * S + 1)
-    base = fo.exact_loop(G, delay=delay)
+    base = fo.fractional.exact_loop(G, delay=delay)
     t = np.arange(0, 301) * 0.05
-    ref = fo.closed_loop_step((0.2 + 0.1 / S) * G, delay=delay, t_final=15.0, dt=0.001).y[::50]
+    ref = fo.simulate.closed_loop_step((0.2 + 0.1 / S) * G, delay=delay, t_final=15.0,
+                                       dt=0.001).y[::50]
     for lam in (1.0, 1.0 - 1e-7):
-        y = fo.fractional_step(base * fo.FopidFactor(0.2, 0.1, lam, 0.0, 0.5), t=t).y
+        y = fo.timeresponse.fractional_step(base * fo.FopidFactor(0.2, 0.1, lam, 0.0, 0.5), t=t).y
         assert np.max(np.abs(y - ref)) < 1e-6
 
 

@@ -36,10 +36,13 @@ import numpy as np
 import pytest
 import sympy as sp
 import traitlets
+from conftest import public_names
 from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
 import fotools as fo
+
+PUBLIC = public_names()  # every public name: the core and the names in their modules
 
 LIMIT_S = 20
 MAX_EXAMPLES = 12
@@ -51,7 +54,7 @@ _CTRL = fo.pid(1.64, 2.64, 0.0)
 _T = np.linspace(0.0, 10.0, 201)
 _Y = 1 - np.exp(-_T) * np.cos(2 * _T)
 _K, _X = sp.symbols("K x")
-_FLOOP = fo.exact_loop(_LAG, fo.FractionalFactor(-0.5))  # 1/((s+1) s^0.5)
+_FLOOP = fo.fractional.exact_loop(_LAG, fo.FractionalFactor(-0.5))  # 1/((s+1) s^0.5)
 _PLANT2 = 1 / (_S * (_S + 1))
 
 #: name -> (positional arguments, keyword arguments) of a call that succeeds.
@@ -104,7 +107,7 @@ CALLS = {
     "phase_margin_deg": ((_L3, 0.5), {}),
     "phase_slope": ((_L3, [0.5, 1.0]), {}),
     "phase_slope_deg_per_decade": ((_L3, [0.5, 1.0]), {}),
-    "realise": ((fo.exact_loop(fo.FractionalFactor(0.5)), 2), {"band": (0.1, 10.0)}),
+    "realise": ((fo.fractional.exact_loop(fo.FractionalFactor(0.5)), 2), {"band": (0.1, 10.0)}),
     "carlson_zpk": ((0.5, 2), {"about": 1.0}),
     "carlson_offset_zpk": ((Fraction(2, 3), 1.0, 2), {"about": 1.0}),
     "carlson_offset_inverse": ((Fraction(2, 3), 1.0, 2), {"about": 1.0}),
@@ -123,10 +126,10 @@ CALLS = {
     "shaped_loop": ((fo.dc_motor(), _CTRL, 2.0), {"include_inverse_alpha": True}),
     "oustaloup": ((0.5,), {"w_low": 0.01, "w_high": 100.0, "order": 2}),
     "oustaloup_zpk": ((0.5,), {"w_low": 0.01, "w_high": 100.0, "order": 2}),
-    "flat_phase": ((fo.dc_motor(), fo.cases.dc_motor_controller()),
+    "flat_phase": ((fo.dc_motor(), fo.paper.cases.dc_motor_controller()),
                    {"wgc": 0.265, "spread": False}),
     "shaper_reachable": ((-0.2, 0.5), {"stages": 1, "q_max": 0.99}),
-    "shaper_targets": ((fo.dc_motor(), fo.cases.dc_motor_controller()), {"wgc": 0.265}),
+    "shaper_targets": ((fo.dc_motor(), fo.paper.cases.dc_motor_controller()), {"wgc": 0.265}),
     "single_stage_shaper": ((-0.2, 0.5), {"q_max": 0.99}),
     # ground truth and the alternatives (issue 18)
     "approximate": ((0.5,), {"method": "oustaloup", "band": (0.01, 100.0), "order": 2}),
@@ -158,7 +161,7 @@ CALLS = {
 #: (NamedTuples and dataclasses the functions above return), not entry points.
 NOT_ENTRY_POINTS = {
     "DeadTimePlant",  # a NamedTuple (rational, delay) returned by foptd, which validates
-    "cases", "design", "exercises", "ledger", "widgets", "CARLSON_MAX_ORDER",
+    "cases", "exercises", "ledger", "widgets", "paper", "CARLSON_MAX_ORDER",
     "OUSTALOUP_MAX_TF_ORDER", "UnstableLoopWarning", "UndecidableSignError", "DesignWarning",
     "CarlsonPolynomials", "Band", "PhasePeak", "ClosedLoopModes", "StepResult", "StepSweep",
     "FlatBand", "OvershootSpread", "Realisation", "StepMetrics", "RouthArray",
@@ -267,7 +270,7 @@ def _substitute(name, which, value):
 
 def _params(name):
     args, kwargs = CALLS[name]
-    sig = inspect.signature(getattr(fo, name))
+    sig = inspect.signature(PUBLIC[name])
     positional = [p for p in sig.parameters.values()
                   if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD, p.VAR_POSITIONAL)]
     names = [positional[min(i, len(positional) - 1)].name for i in range(len(args))]
@@ -292,7 +295,7 @@ def _judge(name, pname, call):
 
 
 def test_every_public_name_is_covered():
-    missing = set(fo.__all__) - set(CALLS) - NOT_ENTRY_POINTS
+    missing = set(PUBLIC) - set(CALLS) - NOT_ENTRY_POINTS
     assert not missing, f"add these entry points to CALLS: {sorted(missing)}"
 
 
@@ -305,10 +308,10 @@ CACHED_SLOW = {"robustness_note", "verdict_robustness"}
 def test_template_call_succeeds(name):
     args, kwargs = CALLS[name]
     if name in CACHED_SLOW:
-        getattr(fo, name)(*args, **kwargs)
+        PUBLIC[name](*args, **kwargs)
     with time_limit(), warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        out = getattr(fo, name)(*args, **kwargs)
+        out = PUBLIC[name](*args, **kwargs)
     if name not in NONFINITE_OK:
         assert all(_finite(v) for v in _numbers(out))
 
@@ -323,7 +326,7 @@ def test_bad_values_answer_or_refuse_by_name(name):
     @given(which=st.integers(0, n_params - 1), value=BAD)
     def run(which, value):
         args, kwargs, pname = _substitute(name, which, value)
-        _judge(name, pname, lambda: getattr(fo, name)(*args, **kwargs))
+        _judge(name, pname, lambda: PUBLIC[name](*args, **kwargs))
 
     run()
 
@@ -332,7 +335,7 @@ def test_bad_values_answer_or_refuse_by_name(name):
 
 
 def _labels():
-    return list(fo.exercises.labels())
+    return list(fo.paper.exercises.labels())
 
 
 @pytest.mark.parametrize("label", _labels())
@@ -342,7 +345,7 @@ def test_exercise_checker_answers_every_bad_value(label):
     # them up outside the hang detector, which is for the checks themselves
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        fo.exercises.check(label, 12345.678)
+        fo.paper.exercises.check(label, 12345.678)
 
     @settings(PROFILE, max_examples=6)
     @given(value=BAD)
@@ -351,10 +354,10 @@ def test_exercise_checker_answers_every_bad_value(label):
             return  # None means "not answered yet": NotAnsweredError, by design
         with time_limit(), warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            result = fo.exercises.check(label, value)
+            result = fo.paper.exercises.check(label, value)
         # a verdict with a message, never an exception (a bad value may still happen to
         # be right: Fraction(1, 3) is within the tolerance of a spread near 0.3 points)
-        assert isinstance(result, fo.exercises.CheckResult) and result.message
+        assert isinstance(result, fo.paper.exercises.CheckResult) and result.message
 
     run()
 
@@ -496,7 +499,7 @@ def invariant(*names, examples=INV_EXAMPLES):
 NOTHING_TO_CHECK = {
     **{n: "a submodule used as a namespace; its functions are checked through fotools "
           "(exercises: test_exercise_checker_answers_every_bad_value; widgets: the setters)"
-       for n in ("cases", "design", "exercises", "ledger", "widgets")},
+       for n in ("cases", "exercises", "ledger", "widgets", "paper")},
     **{n: "a constant (its use is checked through the functions that enforce it)"
        for n in ("CARLSON_MAX_ORDER", "OUSTALOUP_MAX_TF_ORDER", "APPROXIMATION_METHODS")},
     "Factor": "the base class of the loop's factors, abstract: every factor is checked "
@@ -520,7 +523,7 @@ NOTHING_TO_CHECK = {
 def _carlson_case(draw):
     q = draw(_QFRAC)
     n = draw(st.integers(1, 3))
-    if fo.carlson_order(q, n) > 13:
+    if fo.approximations.carlson_order(q, n) > 13:
         n = 1 if abs(q.denominator) > 3 else 2
     return q, n
 
@@ -536,7 +539,7 @@ def _inv_carlson(draw, name):
     H = _run(fo.carlson, q, n, about=about)
     r = _run(fo.carlson_response, q, n, w, about=about)
     poles, zeros = _poles_zeros(H)
-    assert len(poles) == len(zeros) == fo.carlson_order(q, n)
+    assert len(poles) == len(zeros) == fo.approximations.carlson_order(q, n)
     assert np.all(poles.real < 0) and np.all(zeros.real < 0), (poles, zeros)
     num, den = (np.asarray(x[0][0], dtype=float) for x in (H.num, H.den))
     assert np.polyval(num, about) / np.polyval(den, about) == pytest.approx(1.0, rel=1e-9)
@@ -559,8 +562,8 @@ def _inv_carlson_zpk(draw, name):
     q, n = _carlson_case(draw)
     about = draw(_logu(1e-3, 1e3))
     w = about * np.array([0.1, 1.0, 10.0])
-    z, p, k = _run(fo.carlson_zpk, q, n, about=about)
-    assert len(z) == len(p) == fo.carlson_order(q, n)
+    z, p, k = _run(fo.realisation.carlson_zpk, q, n, about=about)
+    assert len(z) == len(p) == fo.approximations.carlson_order(q, n)
     assert np.all(p.real < 0) and np.all(z.real < 0), (p, z)
     ref = _tf_at(fo.carlson(q, n, about=about), w) * about ** float(q)
     np.testing.assert_allclose(_zpk_at(z, p, k, w), ref, rtol=1e-7)
@@ -577,12 +580,12 @@ def _inv_carlson_offset(draw, name):
     w = about * np.array([0.1, 1.0, 10.0])
     ref = 1.0 / (fo.carlson_response(q, n, w, about=about) * about ** float(q) + a)
     if name == "carlson_offset_zpk":
-        z, p, k = _run(fo.carlson_offset_zpk, q, a, n, about=about)
+        z, p, k = _run(fo.realisation.carlson_offset_zpk, q, a, n, about=about)
         got, poles = _zpk_at(z, p, k, w), p
     else:
-        S = _run(fo.carlson_offset_inverse, q, a, n, about=about)
+        S = _run(fo.realisation.carlson_offset_inverse, q, a, n, about=about)
         got, poles = _ss_at(S, w), np.linalg.eigvals(np.asarray(S.A, dtype=float))
-    assert len(poles) == fo.carlson_order(q, n)
+    assert len(poles) == fo.approximations.carlson_order(q, n)
     assert np.all(poles.real < 0), poles
     np.testing.assert_allclose(got, ref, rtol=1e-7)
 
@@ -597,10 +600,11 @@ def _inv_model_error(draw, name):
     hi = lo * draw(_logu(1.5, 1e4))
     lead = draw(st.booleans())
     extra = ct.tf([1 / p, 1], [1]) if lead else ct.tf([1], [1 / p, 1])
-    exact = fo.exact_loop(_LAG, fo.FractionalFactor(-0.5), delay=0.3)
-    model = fo.exact_loop(_LAG * extra, fo.FractionalFactor(-0.5), delay=0.3)
+    exact = fo.fractional.exact_loop(_LAG, fo.FractionalFactor(-0.5), delay=0.3)
+    model = fo.fractional.exact_loop(_LAG * extra, fo.FractionalFactor(-0.5), delay=0.3)
     points = draw(st.integers(2, 300))
-    gain_db, phase_deg = _run(fo.model_error, model, exact, band=(lo, hi), points=points)
+    gain_db, phase_deg = _run(fo.realisation.model_error, model, exact, band=(lo, hi),
+                              points=points)
     x = hi / p
     assert gain_db == pytest.approx(10 * math.log10(1 + x * x), rel=1e-9, abs=1e-12)
     assert phase_deg == pytest.approx(math.degrees(math.atan(x)), rel=1e-9, abs=1e-12)
@@ -612,7 +616,7 @@ def _inv_carlson_orders(draw, name):
     maxd = draw(st.integers(1, 10))
     ref = Fraction(q).limit_denominator(maxd)  # the best ratio with p <= max_denominator
     if name == "order_fraction":
-        got = _run(fo.order_fraction, q, max_denominator=maxd)
+        got = _run(fo.approximations.order_fraction, q, max_denominator=maxd)
         assert got.denominator <= maxd and abs(q - got) <= abs(q - ref) + 1e-15, (got, ref)
         return
     if ref == 0:
@@ -620,10 +624,10 @@ def _inv_carlson_orders(draw, name):
     n = draw(st.integers(1, 3))
     m, p = abs(ref.numerator), ref.denominator
     order = m * ((p + 1) ** n - 1) // p
-    if order > fo.CARLSON_MAX_ORDER:
+    if order > fo.approximations.CARLSON_MAX_ORDER:
         reject()
     if name == "carlson_order":
-        assert _run(fo.carlson_order, q, n, max_denominator=maxd) == order
+        assert _run(fo.approximations.carlson_order, q, n, max_denominator=maxd) == order
         return
     P = _run(fo.carlson_polynomials, q, n, max_denominator=maxd)
     assert len(P.num) == len(P.den) == order + 1
@@ -638,9 +642,9 @@ def _inv_carlson_eq3(draw, name):
     m = draw(st.integers(1, p - 1))
     n = draw(st.integers(1, 2))
     w = np.array(draw(st.lists(_logu(1e-3, 1e3), min_size=1, max_size=4)))
-    r = _run(fo.carlson_eq3_response, m, p, n, w)
+    r = _run(fo.approximations.carlson_eq3_response, m, p, n, w)
     assert r.shape == w.shape and np.all(np.isfinite(r))
-    H = _run(fo.carlson_eq3, m, p, n)
+    H = _run(fo.approximations.carlson_eq3, m, p, n)
     assert np.allclose(_tf_at(H, w), r, rtol=1e-6, atol=1e-12)
 
 
@@ -685,7 +689,7 @@ def _inv_first_order(draw, name):
     q = draw(_Q)
     a = (1 - q) / (1 + q)
     if name == "valid_band":
-        b = _run(fo.valid_band, q)
+        b = _run(fo.firstorder.valid_band, q)
         assert b.w_low <= 1 <= b.w_high and b.w_low * b.w_high == pytest.approx(1.0)
         assert (b.w_low, b.w_high) == pytest.approx((min(a, 1 / a), max(a, 1 / a)))
         return
@@ -707,7 +711,7 @@ def _peak_check(sys, omega, phase_deg):
 def _inv_bilinear(draw, name):
     b1, b0, a1, a0 = (draw(_logu(1e-4, 1e4)) for _ in range(4))
     sys = ct.tf([b1, b0], [a1, a0])
-    pk = _run(fo.bilinear_phase_peak, sys)
+    pk = _run(fo.shapers.bilinear_phase_peak, sys)
     assert pk.omega == pytest.approx(math.sqrt(b0 * a0 / (b1 * a1)), rel=1e-9)
     _peak_check(sys, pk.omega, pk.phase_deg)
 
@@ -723,19 +727,19 @@ def _inv_shapers(draw, name):
     K = draw(_logu(1e-3, 1e3))
     al = (1 - q) / (1 + q)
     form = "offset" if name.startswith("offset") else "shifted"
-    sys = _run(getattr(fo, f"{form}_shaper"), q, a, K=K)
+    sys = _run(PUBLIC[f"{form}_shaper"], q, a, K=K)
     h0 = _tf_at(sys, 0.0)[0].real
     assert h0 == pytest.approx(K * (a + al) if form == "offset" else
                                K * (al + a) / (1 + al * a), rel=1e-9)
     poles, zeros = _poles_zeros(sys)
     assert np.all(poles.real < 0) and np.all(zeros.real <= 0)
-    w = _run(getattr(fo, f"{form}_peak_frequency"), q, a)
-    ph = _run(getattr(fo, f"{form}_peak_phase_deg"), q, a)
+    w = _run(PUBLIC[f"{form}_peak_frequency"], q, a)
+    ph = _run(PUBLIC[f"{form}_peak_phase_deg"], q, a)
     assert math.isfinite(w) and math.isfinite(ph)
     if form == "offset":
         lo_hi = sorted([1.0, 1 / al])
         assert lo_hi[0] * (1 - 1e-9) <= w <= lo_hi[1] * (1 + 1e-9)
-        b = _run(fo.offset_band, q, a)
+        b = _run(fo.shapers.offset_band, q, a)
         assert b.w_low <= b.w_high and math.sqrt(b.w_low * b.w_high) == pytest.approx(w)
     else:
         assert w >= 1 - 1e-12
@@ -753,9 +757,10 @@ def _inv_a_for_peak(draw, name):
     al = (1 - q) / (1 + q)
     t = draw(st.floats(0.001, 0.999))
     wr = (1 / al) ** t if name.startswith("offset") else 1 + draw(_logu(1e-3, 1e3))
-    a = _run(getattr(fo, name), q, wr)
+    a = _run(PUBLIC[name], q, wr)
     assert a >= 0
-    partner = fo.offset_peak_frequency if name.startswith("offset") else fo.shifted_peak_frequency
+    partner = (fo.shapers.offset_peak_frequency if name.startswith("offset")
+               else fo.shapers.shifted_peak_frequency)
     assert partner(q, a) == pytest.approx(wr, rel=1e-7)
 
 
@@ -768,7 +773,7 @@ def _inv_fractional(draw, name):
     K = draw(_logu(1e-3, 1e3))
     w = np.array(draw(st.lists(_logu(1e-4, 1e4), min_size=1, max_size=4)))
     h = (_run(fo.FractionalFactor, q, a=a, K=K).response(w) if name == "FractionalFactor"
-         else _run(fo.fractional_response, q, w, a=a, K=K))
+         else _run(fo.fractional.fractional_response, q, w, a=a, K=K))
     # |.| = K |jw + a|^q, phase q atan2(w, a) on the principal branch
     assert np.allclose(np.abs(h), K * np.hypot(w, a) ** q, rtol=1e-9)
     assert np.allclose(np.angle(h / np.abs(h) * np.exp(-1j * q * np.arctan2(w, a))), 0,
@@ -796,11 +801,13 @@ def _inv_exact_loop(draw, name):
     w = np.sort(draw(st.lists(_logu(1e-3, 1e3), min_size=1, max_size=4, unique=True)))
     ref = _loop_ref(rational, factor, delay, w)
     if name == "exact_frd":
-        got = np.squeeze(_run(fo.exact_frd, rational, factor, omega=w, delay=delay).complex)
+        got = np.squeeze(_run(fo.fractional.exact_frd, rational, factor, omega=w,
+                              delay=delay).complex)
     elif name == "loop_at":
-        got = _run(fo.loop_at, fo.exact_loop(rational, factor, delay=delay), 1j * w)
+        got = _run(fo.timeresponse.loop_at, fo.fractional.exact_loop(rational, factor,
+                                                                     delay=delay), 1j * w)
     else:
-        f = fo.Loop if name == "Loop" else fo.exact_loop
+        f = fo.Loop if name == "Loop" else fo.fractional.exact_loop
         loop = (_run(f, rational, factors=(factor,), delay=delay) if name == "Loop"
                 else _run(f, rational, factor, delay=delay))
         got = loop.response(w)
@@ -825,7 +832,7 @@ def _inv_modes(draw, name):
     # the poles are the roots of den + K num (numpy); wn = |p|, zeta = -Re p / |p|
     K = draw(_logu(1e-3, 1e3))
     L = _L3 * draw(_logu(1e-2, 1e2))
-    m = _run(fo.closed_loop_modes, L, K=K)
+    m = _run(fo.controllers.closed_loop_modes, L, K=K)
     ref = _closed_loop_roots(L, K)
     assert np.allclose(np.sort_complex(np.asarray(m.poles)), np.sort_complex(ref), rtol=1e-6)
     assert np.allclose(m.wn, np.abs(m.poles)) and np.all(np.abs(m.zeta) <= 1 + 1e-12)
@@ -866,17 +873,18 @@ def _inv_closed_loop_step(draw, name):
     t_final = max(3 * delay, draw(_logu(0.1, 20.0)))
     dt = (delay / 200 if delay else t_final / 2000)
     if name == "closed_loop_steps":
-        sw = _run(fo.closed_loop_steps, _LAG, [K, 2 * K], delay=delay, t_final=t_final, dt=dt)
+        sw = _run(fo.simulate.closed_loop_steps, _LAG, [K, 2 * K], delay=delay, t_final=t_final,
+                  dt=dt)
         t, y = sw.t, sw.y[0]
     elif name == "closed_loop_step":
-        r = _run(fo.closed_loop_step, _LAG, K=K, delay=delay, t_final=t_final, dt=dt)
+        r = _run(fo.simulate.closed_loop_step, _LAG, K=K, delay=delay, t_final=t_final, dt=dt)
         t, y = r.t, r.y
         assert r.y_left.shape == y.shape
         if K < 1:  # |K L| < 1 at every frequency: stable for every delay
             assert r.stable
     else:
         order = draw(st.integers(2, 6))
-        r = _run(fo.closed_loop_step_pade, _LAG, K=K, delay=delay, order=order,
+        r = _run(fo.simulate.closed_loop_step_pade, _LAG, K=K, delay=delay, order=order,
                  t_final=t_final, dt=dt)
         t, y = r.t, r.y
     assert t[0] == 0 and np.all(np.diff(t) > 0)
@@ -915,7 +923,7 @@ def _inv_bode_ideal(draw, name):
     loop = _run(fo.bode_ideal, gamma, wc)
     h = loop.response(np.array([wc]))[0]
     assert abs(h) == pytest.approx(1.0, rel=1e-9) and _deg(h) == pytest.approx(-90 * gamma)
-    pm = _run(fo.ideal_phase_margin_deg, gamma)
+    pm = _run(fo.bodeideal.ideal_phase_margin_deg, gamma)
     assert pm == pytest.approx(180 - 90 * gamma) == fo.phase_margin_deg(loop, wc)
 
 
@@ -928,14 +936,14 @@ def _inv_ideal_step(draw, name):
     t = np.concatenate([[0.0], x / wc])
     if name == "ideal_step":
         method = draw(st.sampled_from(["series", "talbot"]))
-        y = _run(fo.ideal_step, gamma, t, wc=wc, method=method)
+        y = _run(fo.bodeideal.ideal_step, gamma, t, wc=wc, method=method)
         tol = 1e-6
     elif name == "step":
         res = _run(fo.step, fo.bode_ideal(gamma, wc), t=t)
         y, tol = res.outputs, max(1e-5, 10 * float(np.max(res.error)))
         assert res.method == "talbot" and np.all(np.isfinite(res.error))
     else:
-        res = _run(fo.fractional_step, fo.bode_ideal(gamma, wc), t=t)
+        res = _run(fo.timeresponse.fractional_step, fo.bode_ideal(gamma, wc), t=t)
         y, tol = res.y, max(1e-5, 10 * res.error_max)
         assert np.all(np.isfinite(res.error))
     assert np.all(np.isfinite(y)) and y[0] == pytest.approx(0.0, abs=1e-9)
@@ -949,17 +957,17 @@ def _inv_ideal_peak(draw, name):
     # peak for gamma <= 1; the peak time scales as 1/wc, the value does not
     gamma = draw(st.floats(0.2, 1.95))
     wc = draw(_logu(1e-3, 1e3))
-    over = _run(fo.ideal_overshoot_pct, gamma)
+    over = _run(fo.bodeideal.ideal_overshoot_pct, gamma)
     assert 0 <= over < 100
     if gamma <= 1:
         assert over == 0
         return
-    tp, yp = _run(fo.ideal_peak, gamma, wc=wc)
+    tp, yp = _run(fo.bodeideal.ideal_peak, gamma, wc=wc)
     assert yp == pytest.approx(1 + over / 100, rel=1e-6)
-    tp1, _ = fo.ideal_peak(gamma, wc=1.0)
+    tp1, _ = fo.bodeideal.ideal_peak(gamma, wc=1.0)
     assert tp * wc == pytest.approx(tp1, rel=1e-6)
     grid = tp1 * np.linspace(0.9, 1.1, 21)
-    y = fo.ideal_step(gamma, grid, wc=1.0)
+    y = fo.bodeideal.ideal_step(gamma, grid, wc=1.0)
     assert yp >= np.max(y) - 1e-7 and yp - np.max(y) < 1e-3 * yp
 
 
@@ -984,7 +992,7 @@ def _inv_phase(draw, name):
     elif name == "phase_slope":
         assert np.allclose(_run(fo.phase_slope, L, w), slope_ref, rtol=1e-9, atol=1e-15)
     else:
-        assert np.allclose(_run(fo.phase_slope_deg_per_decade, L, w),
+        assert np.allclose(_run(fo.isodamping.phase_slope_deg_per_decade, L, w),
                            slope_ref * 180 * math.log(10) / math.pi, rtol=1e-9, atol=1e-13)
 
 
@@ -999,7 +1007,7 @@ def _inv_report(draw, name):
     ref = 100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)) if zeta < 1 else 0.0
     t_final = min(60.0 / (zeta * math.sqrt(K)), 1e4)
     if name == "step_peak":
-        p = _run(fo.step_peak, L, K=K, t_final=t_final)
+        p = _run(fo.report.step_peak, L, K=K, t_final=t_final)
         assert p.overshoot_pct == pytest.approx(ref, abs=1e-4)
         assert (p.kind == "none") == (ref < 1e-9)
         return
@@ -1045,14 +1053,14 @@ def _inv_step_metrics(draw, name):
     wd = wn * math.sqrt(1 - zeta**2)
     t = np.linspace(0, 40 / (zeta * wn), 20001)
     y = final * (1 - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta * wn / wd * np.sin(wd * t)))
-    m = _run(fo.step_metrics, t, y, final, settle_tol=0.02)
+    m = _run(fo.isodamping.step_metrics, t, y, final, settle_tol=0.02)
     assert m.overshoot_pct >= 0 and 0 <= m.peak_time <= t[-1] and 0 <= m.settling_time <= t[-1]
     # the sampled maximum lies below the true one by at most about (wd dt)^2/2 of the swing
     assert m.overshoot_pct == pytest.approx(100 * math.exp(-math.pi * zeta / math.sqrt(
         1 - zeta**2)), abs=100 * (wd * (t[1] - t[0])) ** 2)
     assert m.peak_time == pytest.approx(math.pi / wd, abs=2 * (t[1] - t[0]))
     # measured in the step's direction: the mirrored response has the same metrics
-    assert _run(fo.step_metrics, t, -y, -final, settle_tol=0.02)[:3] == pytest.approx(
+    assert _run(fo.isodamping.step_metrics, t, -y, -final, settle_tol=0.02)[:3] == pytest.approx(
         tuple(m)[:3], nan_ok=True)
     outside = np.abs(y - final) > 0.02 * abs(final)
     last = t[np.nonzero(outside)[0][-1] + 1] if outside.any() else t[0]
@@ -1131,14 +1139,14 @@ def _inv_marginal_gain(draw, name):
 def _inv_crossover_estimate(draw, name):
     L, delay = _delay_loop(draw)
     K = draw(_logu(1e-3, 1.0)) * fo.marginal_gain(L, delay=delay).K_m
-    est = _run(fo.gain_crossover_estimate, L, K, delay=delay)
+    est = _run(fo.stability.gain_crossover_estimate, L, K, delay=delay)
     assert abs(K * _tf_at(L, est.w_gc)[0]) == pytest.approx(1.0, rel=1e-6)
     assert est.w_gc_eq15 == pytest.approx(est.w_pc * math.sqrt(K / est.K_m))
 
 
 # ---- the alpha search of eq. 16 ----
 
-_MOTOR, _PI = fo.dc_motor(), fo.cases.dc_motor_controller()
+_MOTOR, _PI = fo.dc_motor(), fo.paper.cases.dc_motor_controller()
 
 
 def _shaped_ref(alpha, w, inverse=True):
@@ -1154,14 +1162,15 @@ def _inv_alpha_search(draw, name):
     inverse = draw(st.booleans())
     if name == "shaped_loop":
         w = np.array([1e-3, 1.0, 1e3])
-        L = _run(fo.shaped_loop, _MOTOR, _PI, alpha, include_inverse_alpha=inverse)
+        L = _run(fo.alphasearch.shaped_loop, _MOTOR, _PI, alpha, include_inverse_alpha=inverse)
         assert np.allclose(_tf_at(L, w), _shaped_ref(alpha, w, inverse), rtol=1e-9)
     elif name == "characteristic_polynomial":
         # its roots are the closed-loop poles of K L (numpy roots of den + K num)
         K = draw(_logu(1e-2, 1e3))
-        P = _run(fo.characteristic_polynomial, _MOTOR, _PI, include_inverse_alpha=inverse,
+        P = _run(fo.alphasearch.characteristic_polynomial, _MOTOR, _PI,
+                 include_inverse_alpha=inverse,
                  K=K, alpha=alpha)
-        L = fo.shaped_loop(_MOTOR, _PI, alpha, include_inverse_alpha=inverse)
+        L = fo.alphasearch.shaped_loop(_MOTOR, _PI, alpha, include_inverse_alpha=inverse)
         got = np.array([float(c) for c in P.all_coeffs()])
         num, den = (np.asarray(x[0][0], dtype=float) for x in (L.num, L.den))
         ref = np.polyadd(den, K * num)
@@ -1170,16 +1179,17 @@ def _inv_alpha_search(draw, name):
             np.abs(ref / ref[0])))
     elif name == "alpha_search":
         res = _run(fo.alpha_search, _MOTOR, _PI, [alpha], include_inverse_alpha=inverse)
-        ref = fo.marginal_gain(fo.shaped_loop(_MOTOR, _PI, alpha, include_inverse_alpha=inverse))
+        ref = fo.marginal_gain(fo.alphasearch.shaped_loop(_MOTOR, _PI, alpha,
+                                                          include_inverse_alpha=inverse))
         assert res.K_m[0] == pytest.approx(ref.K_m, rel=1e-6, nan_ok=True)
         if 0 < ref.K_m < math.inf:
-            L = fo.shaped_loop(_MOTOR, _PI, alpha, include_inverse_alpha=inverse)
+            L = fo.alphasearch.shaped_loop(_MOTOR, _PI, alpha, include_inverse_alpha=inverse)
             assert _stable_at(L, 0, 0.99 * res.K_m[0]) != _stable_at(L, 0, 1.01 * res.K_m[0])
     else:
         # the printed s^4 and s^3 rows are the even and odd coefficients of eq. 16's
         # polynomial (up to one common factor)
-        rows = _run(fo.paper_routh_rows, K=_K, alpha=_X)
-        P = fo.characteristic_polynomial(_MOTOR, _PI, include_inverse_alpha=False, K=_K,
+        rows = _run(fo.alphasearch.paper_routh_rows, K=_K, alpha=_X)
+        P = fo.alphasearch.characteristic_polynomial(_MOTOR, _PI, include_inverse_alpha=False, K=_K,
                                          alpha=_X)
         c = P.all_coeffs()
         assert P.degree() == 4
@@ -1230,7 +1240,7 @@ def _inv_approximations(draw, name):
                                             rel=1e-6, abs=1e-9)
         return
     if oust:
-        f = fo.oustaloup if name == "oustaloup" else fo.oustaloup_zpk
+        f = fo.approximations.oustaloup if name == "oustaloup" else fo.approximations.oustaloup_zpk
         out = _run(f, q, w_low=band[0], w_high=band[1], order=order)
     else:
         f = fo.approximate if name == "approximate" else fo.approximation_zpk
@@ -1275,9 +1285,9 @@ def _inv_single_stage(draw, name):
     # single_stage_shaper (a stage with q != 0) calls None
     delta = draw(st.floats(-3.0, 3.0).filter(lambda d: abs(d) > 1e-9))
     q_max = draw(st.floats(0.05, 1.0))
-    stage = _run(fo.single_stage_shaper, sigma, delta, q_max=q_max)
+    stage = _run(fo.design.single_stage_shaper, sigma, delta, q_max=q_max)
     if name == "shaper_reachable":
-        reach = _run(fo.shaper_reachable, sigma, delta, stages=1, q_max=q_max)
+        reach = _run(fo.design.shaper_reachable, sigma, delta, stages=1, q_max=q_max)
         assert np.asarray(reach).dtype == bool
         assert bool(np.all(reach)) == (stage is not None), (sigma, delta, stage, reach)
         return
@@ -1285,7 +1295,7 @@ def _inv_single_stage(draw, name):
         reject()
     q, u = stage.q, stage.a
     assert abs(q) <= q_max * (1 + 1e-12) and u >= 0
-    h = fo.fractional_response(q, [1.0], a=u)[0]
+    h = fo.fractional.fractional_response(q, [1.0], a=u)[0]
     assert np.angle(h) == pytest.approx(delta, abs=1e-9)
     assert q * u / (1 + u * u) == pytest.approx(-sigma, abs=1e-9)
 
@@ -1296,7 +1306,7 @@ def _inv_flat_phase(draw, name):
     pm = draw(st.floats(30.0, 80.0))
     base = _tf_at(_PI, [wgc])[0] * _tf_at(_MOTOR, [wgc])[0]
     if name == "shaper_targets":
-        t = _run(fo.shaper_targets, _MOTOR, _PI, wgc=wgc, pm_deg=pm)
+        t = _run(fo.design.shaper_targets, _MOTOR, _PI, wgc=wgc, pm_deg=pm)
         # independent: central difference of the numpy phase in ln w
         h = 1e-5
         ph = np.unwrap(np.angle(_tf_at(_PI, wgc * np.exp([-h, h])) *
@@ -1329,8 +1339,8 @@ def _inv_fopid_loop(draw, name):
     Kp, Ki, Kd = (draw(_logu(1e-3, 1e3)) for _ in range(3))
     lam, mu = draw(st.floats(0.01, 1.99)), draw(st.floats(0.01, 1.99))
     w = np.array(draw(st.lists(_logu(1e-3, 1e3), min_size=1, max_size=3)))
-    loop = (fo.exact_loop(_PLANT2) * _run(fo.FopidFactor, Kp, Ki, lam, Kd, mu)
-            if name == "FopidFactor" else _run(fo.fopid_loop, _PLANT2, Kp, Ki, lam, Kd, mu))
+    loop = (fo.fractional.exact_loop(_PLANT2) * _run(fo.FopidFactor, Kp, Ki, lam, Kd, mu)
+            if name == "FopidFactor" else _run(fo.fopid.fopid_loop, _PLANT2, Kp, Ki, lam, Kd, mu))
     assert np.allclose(loop.response(w), _fopid_ref(Kp, Ki, lam, Kd, mu, w), rtol=1e-9)
 
 
@@ -1379,7 +1389,7 @@ def _inv_tuning(draw, name):
         return
     # the rational realisation is stable and close to the exact controller at wgc
     order = draw(st.integers(3, 4))
-    C = _run(fo.fopid_controller, d, order=order, band=(wgc / 100, wgc * 100))
+    C = _run(fo.fopid.fopid_controller, d, order=order, band=(wgc / 100, wgc * 100))
     assert np.all(_poles_zeros(C)[0].real < 0)
     exact = d.Kp + d.Ki * (1j * wgc) ** (-d.lam) + d.Kd * (1j * wgc) ** d.mu
     assert _at(C, wgc)[0] == pytest.approx(exact, rel=0.05)
@@ -1397,13 +1407,13 @@ def _inv_loop_stable(draw, name):
         reject()
     n_rhp = int(np.sum(roots.real > 0))
     if name == "loop_stable":
-        r = _run(fo.loop_stable, fo.exact_loop(L), K=K)
+        r = _run(fo.matignon.loop_stable, fo.fractional.exact_loop(L), K=K)
         assert r.stable == (n_rhp == 0) and r.rhp_poles == n_rhp and r.open_loop_rhp_poles == 0
     elif name == "stable":  # the Routh array, and the argument principle with a tiny delay
         r = _run(fo.stable, L, K=K)
         assert r == fo.Stability(n_rhp == 0, n_rhp, "routh")
     else:
-        assert _run(fo.rhp_zero_count, fo.exact_loop(L), K=K) == n_rhp
+        assert _run(fo.timeresponse.rhp_zero_count, fo.fractional.exact_loop(L), K=K) == n_rhp
 
 
 @invariant("matignon_stable")
@@ -1416,7 +1426,7 @@ def _inv_matignon(draw, name):
     args = np.abs(np.angle(lam))
     if np.any(np.abs(args - q * np.pi / 2) < 1e-6):
         reject()
-    r = _run(fo.matignon_stable, coeffs, q)
+    r = _run(fo.matignon.matignon_stable, coeffs, q)
     assert r.stable == bool(np.all(args > q * np.pi / 2))
     if q == 1.0:  # s = lambda: every root is a pole (the real ones were dropped)
         assert r.stable == (_n_rhp(coeffs[::-1]) == 0 and np.all(np.abs(lam.real) > 0))
@@ -1435,7 +1445,7 @@ def _inv_realise(draw, name):
     q = float(draw(st.sampled_from([Fraction(1, 2), Fraction(-1, 2), Fraction(1, 3),
                                     Fraction(-2, 3)])))
     wc = draw(_logu(1e-2, 1e2))
-    loop = fo.exact_loop(_LAG, fo.FractionalFactor(q))
+    loop = fo.fractional.exact_loop(_LAG, fo.FractionalFactor(q))
     if name == "realise":
         n = draw(st.integers(1, 2))
         r = _run(fo.realise, loop, n, band=(wc / 10, wc * 10))
@@ -1452,7 +1462,7 @@ def _inv_realise(draw, name):
             float(np.max(np.abs(20 * np.log10(np.abs(ratio))))), abs=1e-6)
     else:
         method = draw(st.sampled_from(["oustaloup", "cfe", "matsuda"]))
-        rl = _run(fo.realise_loop, loop, method=method, order=3, wgc=wc)
+        rl = _run(fo.paper.robustness.realise_loop, loop, method=method, order=3, wgc=wc)
         sys = rl.system
         err = _CENTRE_TOL[method] * abs(q) + 1.0
     assert np.all(_poles_zeros(sys)[0].real < 0)
@@ -1467,21 +1477,21 @@ def _inv_overshoot_spread(draw, name):
     # step_metrics of closed_loop_step at that gain
     g = sorted(draw(st.lists(_logu(0.2, 0.9), min_size=2, max_size=3)))
     delay = draw(_logu(0.05, 1.0))
-    r = _run(fo.overshoot_spread, _LAG, g, delay=delay, t_final=30.0, dt=delay / 20)
+    r = _run(fo.isodamping.overshoot_spread, _LAG, g, delay=delay, t_final=30.0, dt=delay / 20)
     o = np.asarray(r.overshoot_pct)
     assert np.all(o >= 0) and r.spread_pct == pytest.approx(np.max(o) - np.min(o))
-    s = fo.closed_loop_step(_LAG, K=g[0], delay=delay, t_final=30.0, dt=delay / 20)
-    m = fo.step_metrics(s.t, s.y, g[0] / (1 + g[0]), y_left=s.y_left)
+    s = fo.simulate.closed_loop_step(_LAG, K=g[0], delay=delay, t_final=30.0, dt=delay / 20)
+    m = fo.isodamping.step_metrics(s.t, s.y, g[0] / (1 + g[0]), y_left=s.y_left)
     assert o[0] == pytest.approx(m.overshoot_pct, abs=1e-6)
 
 
 @invariant("loop_metrics", examples=1)
 def _inv_loop_metrics(draw, name):
     gain = draw(_logu(0.1, 10.0))
-    r = _run(fo.loop_metrics, _FLOOP, gain=gain, n_points=200)
+    r = _run(fo.paper.robustness.loop_metrics, _FLOOP, gain=gain, n_points=200)
     assert abs(gain * _FLOOP.response(np.array([r.wgc]))[0]) == pytest.approx(1.0, rel=1e-6)
     assert r.slope_deg_per_decade == pytest.approx(
-        fo.phase_slope_deg_per_decade(_FLOOP, [r.wgc])[0], rel=1e-6)
+        fo.isodamping.phase_slope_deg_per_decade(_FLOOP, [r.wgc])[0], rel=1e-6)
     # each spread is max - min of the overshoots over its gain range (0.8x-1.2x, 0.5x-2x),
     # read as loop_metrics reads them: finite, and at least the difference between the
     # overshoots at the two ends of the range
@@ -1494,7 +1504,8 @@ def _inv_loop_metrics(draw, name):
         T = min(t_final, 20.0 / r.wgc)
         while True:
             t = np.linspace(0.0, T, 200)
-            m = fo.step_metrics(t, fo.fractional_step(_FLOOP, K=k, t=t).y, 1.0)
+            m = fo.isodamping.step_metrics(t, fo.timeresponse.fractional_step(_FLOOP, K=k, t=t).y,
+                                           1.0)
             if m.peak_time < 0.75 * T or T >= t_final:
                 return m.overshoot_pct
             T = t_final
@@ -1508,22 +1519,23 @@ def _inv_loop_metrics(draw, name):
 @invariant("verdict_robustness", "robustness_note", examples=1)
 def _inv_robustness(draw, name):
     # eq24 only: eq21 takes another 6 s (verdict_robustness is cached per claim)
-    fo.verdict_robustness("eq24")  # about 6 s once, then cached: outside the hang detector
-    r = _run(fo.verdict_robustness, "eq24")
+    # about 6 s once, then cached: outside the hang detector
+    fo.paper.robustness.verdict_robustness("eq24")
+    r = _run(fo.paper.robustness.verdict_robustness, "eq24")
     assert len(r.realisations) == 10
     assert all(math.isfinite(m.phase_error_deg) and math.isfinite(m.gain_error_db)
                for m in r.realisations)
     # the exact loop is its own reference: zero error (loop_metrics' documented value)
     assert (r.exact.phase_error_deg, r.exact.gain_error_db) == (0.0, 0.0)
     assert r.flat_robust in (True, False) and r.iso_robust in (True, False)
-    note = _run(fo.robustness_note, "eq24")
+    note = _run(fo.paper.robustness.robustness_note, "eq24")
     assert ("robust" in note) and (("depends" in note) != (r.flat_robust and r.iso_robust))
 
 
 # ---- the table is complete, and every invariant holds ----
 
 def test_every_public_name_has_an_invariant_or_a_reason():
-    names = set(fo.__all__)
+    names = set(PUBLIC)
     both = set(INVARIANTS) & set(NOTHING_TO_CHECK)
     assert not both, f"listed both with an invariant and with nothing to check: {sorted(both)}"
     missing = names - set(INVARIANTS) - set(NOTHING_TO_CHECK)
@@ -1532,7 +1544,7 @@ def test_every_public_name_has_an_invariant_or_a_reason():
     assert not stale, f"not public names: {sorted(stale)}"
     assert all(len(reason) > 10 for reason in NOTHING_TO_CHECK.values())
     for name in NOTHING_TO_CHECK:  # only modules, constants and classes
-        obj = getattr(fo, name)
+        obj = PUBLIC[name]
         assert inspect.ismodule(obj) or isinstance(obj, type | str | int | tuple), name
 
 

@@ -15,8 +15,9 @@ import re
 from functools import cache
 
 import pytest
+from conftest import redrawn
 
-from fotools.cases import dc_motor_case, foptd_case
+from fotools.paper.cases import dc_motor_case, foptd_case
 from fotools.widgets import GainExplorer
 
 pytestmark = pytest.mark.browser
@@ -52,11 +53,11 @@ def _percent(text: str) -> float:
 
 
 def _set_gain(page, box, value: float):
-    """Type a gain into the number box, as a reader would, and commit it."""
+    """Type a gain into the number box, as a reader would, commit it, and wait for the
+    explorer's redraw."""
     inp = box.locator("input[type=number][data-name='K']")
     inp.fill(str(value))
-    inp.dispatch_event("change")
-    page.wait_for_timeout(50)
+    redrawn(box, lambda: inp.dispatch_event("change"))
 
 
 def _main_path(box, i: int) -> str:
@@ -65,7 +66,7 @@ def _main_path(box, i: int) -> str:
 
 @pytest.mark.parametrize("name", list(PAGES))
 def test_renders_offline_without_errors(open_page, name):
-    page, log = open_page(PAGES[name], settle_ms=500)
+    page, log = open_page(PAGES[name])
     box = _box(page)
     assert "order" in _value(box, "model") and "3000 steps" in _value(box, "model")
     assert _main_path(box, 0) and _main_path(box, 1)
@@ -73,13 +74,13 @@ def test_renders_offline_without_errors(open_page, name):
 
 
 def test_moving_K_changes_the_unshaped_overshoot(open_page):
-    page, log = open_page(PAGES["dead_time"], settle_ms=500)
+    page, log = open_page(PAGES["dead_time"])
     box = _box(page)
     before, path = _value(box, "os0"), _main_path(box, 0)
     slider = box.locator("input[type=range][data-name='K']")
-    slider.evaluate("el => { el.value = String(Math.log10(1.4)); "
-                    "el.dispatchEvent(new Event('input', {bubbles: true})); }")
-    page.wait_for_timeout(50)
+    redrawn(box, lambda: slider.evaluate("el => { el.value = String(Math.log10(1.4)); "
+                                         "el.dispatchEvent(new Event('input', {bubbles: true}));"
+                                         " }"))
     assert _percent(_value(box, "os0")) > _percent(before) + 1.0
     assert _main_path(box, 0) != path
     assert not log.problems(), "\n".join(log.problems())
@@ -88,7 +89,7 @@ def test_moving_K_changes_the_unshaped_overshoot(open_page):
 @pytest.mark.parametrize("name, gains", [("dead_time", [0.6, 1.3, 1.6]),
                                          ("dc_motor", [0.5, 1.2, 2.0])])
 def test_live_overshoot_matches_fotools(open_page, name, gains):
-    page, log = open_page(PAGES[name], settle_ms=500)
+    page, log = open_page(PAGES[name])
     box = _box(page)
     ref = _reference(name)
     for K in gains:
@@ -102,7 +103,7 @@ def test_live_overshoot_matches_fotools(open_page, name, gains):
 
 
 def test_unstable_gain_is_marked_not_drawn(open_page):
-    page, log = open_page(PAGES["dead_time"], settle_ms=500)
+    page, log = open_page(PAGES["dead_time"])
     box = _box(page)
     ref = _reference("dead_time")
     assert not ref.spread(0, [1.9]).stable[0] and ref.spread(1, [1.9]).stable[0]
@@ -116,7 +117,7 @@ def test_unstable_gain_is_marked_not_drawn(open_page):
 
 
 def test_typed_gain_outside_the_range_is_clamped(open_page):
-    page, _ = open_page(PAGES["dead_time"], settle_ms=500)
+    page, _ = open_page(PAGES["dead_time"])
     box = _box(page)
     _set_gain(page, box, 5)
     assert "clamped to 2" in box.locator(".fo-message").inner_text()
@@ -134,7 +135,7 @@ kernelspec:
 
 ```{code-cell} ipython3
 import fotools as fo
-from fotools.cases import foptd_case
+from fotools.paper.cases import foptd_case
 fo.widgets.GainExplorer.from_cases(foptd_case("pid"), foptd_case("first_order"))
 ```
 """
@@ -162,9 +163,8 @@ def test_jupyterlab_runs_the_explorer_and_the_kernel_follows_the_slider(chromium
         run_in_lab(page, gain_lab, "gain.ipynb", ".fo-explorer", 1)
         box = _box(page)
         before = _value(box, "os0")
-        box.locator("input[type=range][data-name='K']").evaluate(
-            "el => { el.value = String(Math.log10(1.3)); el.dispatchEvent(new Event('input')); }")
-        page.wait_for_timeout(100)
+        redrawn(box, lambda: box.locator("input[type=range][data-name='K']").evaluate(
+            "el => { el.value = String(Math.log10(1.3)); el.dispatchEvent(new Event('input')); }"))
         assert _value(box, "os0") != before
         # the Python observer recomputes both overshoots with fotools for the new K
         box.locator(".fo-value[data-key='kernel']").wait_for(state="attached", timeout=30000)

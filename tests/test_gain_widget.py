@@ -1,7 +1,7 @@
 """fotools.widgets.GainExplorer: the Python side, and the vectors its JS simulation is tested on.
 
 The front end (src/fotools/widgets/gain.js, simulating with simulate.js on
-linalg.js) re-runs fotools.closed_loop_step in the page.
+linalg.js) re-runs fotools.simulate.closed_loop_step in the page.
 ``node --test tests/js/gain.test.mjs`` checks it against tests/data/gain_vectors.json,
 which this module generates from fotools (``python tests/test_gain_widget.py``
 rewrites it; ``test_gain_vectors_are_current`` regenerates it and compares with the
@@ -23,8 +23,8 @@ import scipy.linalg as sla
 from conftest import assert_close_tree, run_node_tests
 
 import fotools as fo
-from fotools.cases import dc_motor_case, foptd_case
 from fotools.isodamping import step_metrics
+from fotools.paper.cases import dc_motor_case, foptd_case
 from fotools.widgets import GAIN_LIMITS, GainExplorer
 from fotools.widgets._esm import bundle
 from fotools.widgets.gain import _plot_horizon
@@ -72,7 +72,8 @@ def _responses(w: GainExplorer) -> list[dict]:
         row = {"rel": rel, "loops": []}
         for i, model in enumerate(w.models):
             K = rel * w.loops[i]["nominal"]
-            res = fo.closed_loop_step(model, K=K, delay=w.delay, t_final=w.t_final, dt=w.dt,
+            res = fo.simulate.closed_loop_step(model, K=K, delay=w.delay, t_final=w.t_final,
+                                               dt=w.dt,
                                       warn=False)
             over = w.spread(i, [rel]).overshoot_pct[0]
             keep = sorted(set(range(0, res.y.size, EVERY)) | {res.y.size - 1, _peak(res.y),
@@ -87,7 +88,7 @@ def _responses(w: GainExplorer) -> list[dict]:
 
 
 def _expm_cases() -> list[dict]:
-    """Matrices whose 1-norms exercise every Pade degree of the JS expm (3, 5, 7, 9, 13)."""
+    """Matrices with 1-norms from 0.01 (no scaling in the JS expm) to 60 (nine squarings)."""
     rng = np.random.default_rng(7)
     cases = []
     for n, scale in [(3, 0.01), (4, 0.2), (5, 0.8), (6, 1.8), (8, 4.0), (10, 60.0)]:
@@ -168,7 +169,8 @@ def test_pid_stability_edge_is_where_closed_loop_step_changes_its_verdict():
     (lo, hi), = w.loops[0]["stable_intervals"]
     assert lo == 0.5 and hi < 2.0
     K_n = w.loops[0]["nominal"]
-    sweep = fo.closed_loop_steps(w.models[0], [hi * (1 - 1e-6) * K_n, hi * (1 + 1e-6) * K_n],
+    sweep = fo.simulate.closed_loop_steps(w.models[0], [hi * (1 - 1e-6) * K_n,
+                                                        hi * (1 + 1e-6) * K_n],
                                  delay=w.delay, t_final=w.t_final, dt=w.dt, warn=False)
     assert sweep.stable.tolist() == [True, False]
     assert w.loops[1]["stable_intervals"] == [[0.5, 2.0]]
@@ -176,18 +178,19 @@ def test_pid_stability_edge_is_where_closed_loop_step_changes_its_verdict():
 
 def test_pid_stability_edge_near_the_exact_delay_margin():
     # second method: the gain margin of the continuous loop with the exact delay
-    # (ct.stability_margins on fo.exact_frd, 1.67871); the sampled loop (dt = 0.02) is within
-    # 1e-4 of it (1.67886), allowed 1e-3
+    # (ct.stability_margins on fo.fractional.exact_frd, 1.67871); the sampled loop (dt = 0.02) is
+    # within 1e-4 of it (1.67886), allowed 1e-3
     w = explorers()["foptd"]
     L = fo.pid(0.364, 0.22, 0.149) * fo.foptd().rational
-    gm = ct.stability_margins(fo.exact_frd(L, omega=np.logspace(-2, 2, 20001), delay=1.0))[0]
+    gm = ct.stability_margins(fo.fractional.exact_frd(L, omega=np.logspace(-2, 2, 20001),
+                                                      delay=1.0))[0]
     assert w.loops[0]["stable_intervals"][0][1] == pytest.approx(gm, rel=1e-3)
 
 
 def test_spread_is_that_of_overshoot_spread():
     w = explorers()["foptd"]
     for i, case in enumerate((foptd_case("pid"), foptd_case("carlson3"))):
-        res = fo.overshoot_spread(case.model, np.array(w.spread_gains) * case.gain,
+        res = fo.isodamping.overshoot_spread(case.model, np.array(w.spread_gains) * case.gain,
                                   delay=1.0, t_final=w.t_final, dt=w.dt, warn=False)
         assert w.loops[i]["spread_pct"] == pytest.approx(res.spread_pct, rel=1e-12)
         assert w.loops[i]["spread_unstable"] == int(np.sum(~res.stable))
@@ -243,10 +246,10 @@ def test_rejects_an_improper_loop():
 
 def test_an_exact_loop_brings_its_dead_time():
     # a Loop without fractional factors: its delay is the simulated dead time
-    L = fo.exact_loop(ct.tf([1], [1, 1, 0]), delay=0.5)
-    w = GainExplorer(L, fo.exact_loop(ct.tf([1], [1, 2, 0]), delay=0.5), t_final=20.0)
+    L = fo.fractional.exact_loop(ct.tf([1], [1, 1, 0]), delay=0.5)
+    w = GainExplorer(L, fo.fractional.exact_loop(ct.tf([1], [1, 2, 0]), delay=0.5), t_final=20.0)
     assert w.delay == 0.5 and w.delay_steps * w.dt == pytest.approx(0.5)
-    res = fo.closed_loop_step(ct.tf([1], [1, 1, 0]), delay=0.5, t_final=20.0, dt=w.dt)
+    res = fo.simulate.closed_loop_step(ct.tf([1], [1, 1, 0]), delay=0.5, t_final=20.0, dt=w.dt)
     assert w.numbers().unshaped_pct == pytest.approx(100 * (res.y.max() - 1), abs=1e-9)
     with pytest.raises(ValueError, match="same dead time"):
         GainExplorer(L, ct.tf([1], [1, 2, 0]), t_final=20.0)

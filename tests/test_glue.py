@@ -1,4 +1,4 @@
-"""fotools.book.glue: the chapters' one glue helper.
+"""fotools.paper.book.glue: the chapters' one glue helper.
 
 The reference is myst-nb's own ``glue(name, value, display=False)``: the helper must
 write the very record the book's build and the fresh runs read, without myst-nb.
@@ -14,7 +14,7 @@ import pytest
 import sympy as sp
 from IPython.display import Markdown
 
-from fotools.book import glue
+from fotools.paper.book import glue
 
 
 @pytest.fixture

@@ -23,10 +23,11 @@ P3 = 1 / (s * (s + 1) * (s + 2))
 
 @pytest.mark.parametrize(("call", "exc", "match"), [
     # integer parameters refuse floats and huge values, before any work
-    (lambda: fo.carlson_order(0.5, 1e300), TypeError, "n must be an integer"),
-    (lambda: fo.carlson_order(0.5, 10**400), ValueError, r"n must be an integer in \[1, 100\]"),
-    (lambda: fo.carlson_order(0.5, 2.0), TypeError, "n must be an integer"),
-    (lambda: fo.carlson_order(0.5, True), TypeError, "n must be an integer"),
+    (lambda: fo.approximations.carlson_order(0.5, 1e300), TypeError, "n must be an integer"),
+    (lambda: fo.approximations.carlson_order(0.5, 10**400), ValueError,
+     r"n must be an integer in \[1, 100\]"),
+    (lambda: fo.approximations.carlson_order(0.5, 2.0), TypeError, "n must be an integer"),
+    (lambda: fo.approximations.carlson_order(0.5, True), TypeError, "n must be an integer"),
     # carlson refuses an order above 50 before it builds the polynomials
     (lambda: fo.carlson(Fraction(2, 3), 6), ValueError, "order 2730 .* CARLSON_MAX_ORDER"),
     (lambda: fo.carlson(0.5, 3, about=1e-30), ValueError, "about must keep"),
@@ -40,28 +41,32 @@ P3 = 1 / (s * (s + 1) * (s + 2))
     (lambda: fo.marginal_gain(P3, delay=1e300), ValueError, "delay times the fastest pole"),
     (lambda: fo.marginal_gain(P3, delay=1e-300), ValueError, "delay times the fastest pole"),
     (lambda: fo.marginal_gain(P3, delay=1.0, pade_order=50), ValueError, "pade_order"),
-    (lambda: fo.realise(fo.exact_loop(fo.FractionalFactor(1 / 3)), 4, band=(0.1, 10)),
+    (lambda: fo.realise(fo.fractional.exact_loop(fo.FractionalFactor(1 / 3)), 4, band=(0.1, 10)),
      ValueError, "order 85"),
     # silently wrong results
-    (lambda: fo.step_metrics(_T, _Y, 1.0, y_left=np.nan), ValueError, "y_left"),
-    (lambda: fo.step_metrics(_T, np.where(_T > 0.5, np.nan, _Y), 1.0), ValueError,
+    (lambda: fo.isodamping.step_metrics(_T, _Y, 1.0, y_left=np.nan), ValueError, "y_left"),
+    (lambda: fo.isodamping.step_metrics(_T, np.where(_T > 0.5, np.nan, _Y), 1.0), ValueError,
      "y must be finite"),
-    (lambda: fo.step_metrics(_T, _Y[:-5], 1.0), ValueError, "y must have the length of t"),
-    (lambda: fo.step_metrics(_T[::-1], _Y, 1.0), ValueError, "t must be strictly increasing"),
-    (lambda: fo.shaper_reachable(math.nan, 0.5, stages=1), ValueError, "base_slope"),
-    (lambda: fo.shaper_reachable(-0.2, "0.5", stages=1), TypeError, "phase_change_rad"),
+    (lambda: fo.isodamping.step_metrics(_T, _Y[:-5], 1.0), ValueError,
+     "y must have the length of t"),
+    (lambda: fo.isodamping.step_metrics(_T[::-1], _Y, 1.0), ValueError,
+     "t must be strictly increasing"),
+    (lambda: fo.design.shaper_reachable(math.nan, 0.5, stages=1), ValueError, "base_slope"),
+    (lambda: fo.design.shaper_reachable(-0.2, "0.5", stages=1), TypeError, "phase_change_rad"),
     (lambda: fo.q_from_alpha(1e17), ValueError, "alpha must lie in"),
     (lambda: fo.q_from_alpha(1e-17), ValueError, "alpha must lie in"),
-    (lambda: fo.oustaloup(0.5, w_low=0.01, w_high=1e80, order=4), ValueError, "w_high"),
+    (lambda: fo.approximations.oustaloup(0.5, w_low=0.01, w_high=1e80, order=4), ValueError,
+     "w_high"),
     (lambda: fo.phase_slope(ct.tf([1], [1, math.nan]), 1.0), ValueError, "finite coefficients"),
     (lambda: fo.gain_crossover(ct.tf([1], [1, math.nan, 1])), ValueError, "finite coeff"),
     (lambda: fo.marginal_gain(ct.tf([math.inf], [1, 1])), ValueError, "finite coeff"),
     # library exceptions that leaked
-    (lambda: fo.characteristic_polynomial(1 / (s + 1), fo.pid(1, 1, 0), s=0), TypeError,
+    (lambda: fo.alphasearch.characteristic_polynomial(1 / (s + 1), fo.pid(1, 1, 0), s=0), TypeError,
      "s must be a sympy.Symbol"),
-    (lambda: fo.characteristic_polynomial(1 / (s + 1), fo.pid(1, 1, 0), K=1j), TypeError,
+    (lambda: fo.alphasearch.characteristic_polynomial(1 / (s + 1), fo.pid(1, 1, 0), K=1j),
+     TypeError,
      "K must be a real number"),
-    (lambda: fo.flat_phase(fo.dc_motor(), fo.cases.dc_motor_controller(), wgc=1e-300),
+    (lambda: fo.flat_phase(fo.dc_motor(), fo.paper.cases.dc_motor_controller(), wgc=1e-300),
      ValueError, "wgc"),
     (lambda: fo.alpha_from_q(10**400), ValueError, "q must be finite"),
     (lambda: fo.q_from_alpha(10**400), ValueError, "alpha must be finite"),
@@ -78,19 +83,19 @@ _Y = 1 - np.exp(-_T) * np.cos(2 * _T)
 
 def test_step_metrics_still_right_on_good_input():
     # 1 - exp(-t) cos 2t: peak where tan 2t = -1/2, i.e. t = (pi - atan(1/2))/2 = 1.3390
-    m = fo.step_metrics(_T, _Y, 1.0)
+    m = fo.isodamping.step_metrics(_T, _Y, 1.0)
     tp = (math.pi - math.atan(0.5)) / 2
     assert m.peak_time == pytest.approx(tp, abs=0.01)
     assert m.overshoot_pct == pytest.approx(100 * math.exp(-tp) * -math.cos(2 * tp), abs=0.05)
     # with explicit left limits equal to y the result is the same
-    assert fo.step_metrics(_T, _Y, 1.0, y_left=_Y) == m
+    assert fo.isodamping.step_metrics(_T, _Y, 1.0, y_left=_Y) == m
 
 
 def test_shifted_peak_frequency_large_shift_is_finite():
     # eq. 13 sqrt((alpha + a)(1 + alpha a)/alpha) ~ a for a >> 1; it overflowed to inf
     alpha = fo.alpha_from_q(0.5)
     for a in (1e3, 1e160, 1e300):
-        w = fo.shifted_peak_frequency(0.5, a)
+        w = fo.shapers.shifted_peak_frequency(0.5, a)
         assert math.isfinite(w)
         assert w == pytest.approx(math.sqrt(alpha + a) * math.sqrt(1 / alpha + a), rel=1e-15)
         assert w / a == pytest.approx(1.0, rel=1e-2 if a == 1e3 else 1e-12)
@@ -98,7 +103,7 @@ def test_shifted_peak_frequency_large_shift_is_finite():
 
 def test_fraction_and_numpy_inputs_accepted():
     # Fractions and numpy scalars are real numbers; numpy integers are integers
-    assert fo.carlson_order(Fraction(1, 2), np.int64(3)) == 13
+    assert fo.approximations.carlson_order(Fraction(1, 2), np.int64(3)) == 13
     assert fo.q_from_alpha(Fraction(1, 2)) == pytest.approx(1 / 3)
     assert fo.q_from_alpha(np.float32(0.5)) == pytest.approx(1 / 3)
     assert fo.alpha_from_q(np.array(0.5)) == pytest.approx(1 / 3)
@@ -108,7 +113,7 @@ def test_realise_within_its_limit_matches_carlson():
     # order 21 for s^(1/3) at n = 3 (the largest for p = 3): the realised cascade equals
     # carlson(1/3, 3), built independently in exact integer arithmetic, and its phase at the
     # centre is 30 deg by symmetry; the cached roots give the same system twice
-    loop = fo.exact_loop(fo.FractionalFactor(Fraction(1, 3)))
+    loop = fo.fractional.exact_loop(fo.FractionalFactor(Fraction(1, 3)))
     r = fo.realise(loop, 3, band=(0.1, 10.0))
     assert r.factor_orders == (21,)
     w = np.logspace(-1, 1, 21)
@@ -190,7 +195,7 @@ def _round_sig(x, digits=4):
 
 
 def _numeric_labels():
-    from fotools import exercises
+    from fotools.paper import exercises
 
     return [lb for lb in exercises.labels()
             if exercises.exercise(lb).kind in ("number", "array", "tf")]
@@ -200,7 +205,7 @@ def _numeric_labels():
 def test_worked_answer_rounded_to_4_significant_figures_passes(label):
     # regression: ex-single-stage-2 refused 0.7854 for pi/4 (tolerance 1e-6) and ex-dc-4
     # 10.49 for 10.4856 (1e-4): honest rounding to 4 significant figures must pass
-    from fotools import exercises
+    from fotools.paper import exercises
 
     ex = exercises.exercise(label)
     ref = ex.solution()
@@ -221,7 +226,7 @@ def test_sympy_answer_written_with_exact_decimals_passes(expr):
     # regression: ((1.0*p + 1)**n - 1)/p for ex-carlson-3 was rejected with a generic message
     import sympy as sp
 
-    from fotools import exercises
+    from fotools.paper import exercises
 
     n, p = sp.symbols("n p")
     answer = sp.sympify(expr, locals={"n": n, "p": p})
@@ -232,7 +237,7 @@ def test_sympy_answer_written_with_exact_decimals_passes(expr):
 def test_sympy_answer_with_rounded_decimals_is_told_so():
     import sympy as sp
 
-    from fotools import exercises
+    from fotools.paper import exercises
 
     n, p = sp.symbols("n p")
     result = exercises.check("ex-carlson-3", ((p + 1) ** n - 1) * sp.Float(0.3333) * 3 / p)
@@ -243,7 +248,7 @@ def test_sympy_answer_with_rounded_decimals_is_told_so():
 
 @pytest.mark.parametrize("label", ["ex-dc-4", "ex-single-stage-1", "ex-carlson-1"])
 def test_huge_integer_answer_gets_a_message_not_overflow(label):
-    from fotools import exercises
+    from fotools.paper import exercises
 
     result = exercises.check(label, 10**400)
     assert not result.passed and "too large for floating point" in result.message
@@ -367,7 +372,7 @@ def test_approximate_refuses_a_system_python_control_cannot_evaluate():
 ])
 def test_matignon_at_q_1_keeps_real_poles(coeffs, roots):
     # at q = 1 every real pole was dropped (|arg lambda| = pi is not < q pi); s = lambda there
-    r = fo.matignon_stable(coeffs, 1.0)
+    r = fo.matignon.matignon_stable(coeffs, 1.0)
     np.testing.assert_allclose(np.sort_complex(r.poles), np.sort_complex(roots), atol=1e-12)
     # the verdict is Hurwitz's, from Routh's count of the same polynomial
     assert r.stable == (fo.routh_array(coeffs[::-1]).sign_changes() == 0)
@@ -398,7 +403,7 @@ def test_loop_stable_agrees_with_routh_on_rational_loops(num, den, K):
     closed = np.polyadd(den, K * np.asarray(num, dtype=float))  # den + K num
     want = fo.routh_array(closed.tolist()).sign_changes()
     assert want == int(np.sum(np.roots(closed).real > 0))  # Routh, checked by the roots
-    r = fo.loop_stable(L, K=K)
+    r = fo.matignon.loop_stable(L, K=K)
     assert r.rhp_poles == want and r.stable == (want == 0)
     assert r.open_loop_rhp_poles == int(np.sum(np.roots(den).real > 0))
 
@@ -406,21 +411,21 @@ def test_loop_stable_agrees_with_routh_on_rational_loops(num, den, K):
 def test_loop_stable_refuses_an_improper_closed_loop():
     # 1 + K L(inf) = 0: den + K num drops a degree, a closed-loop pole at infinity
     with pytest.raises(ValueError, match=r"1 \+ K L\(inf\) = 0"):
-        fo.loop_stable(ct.tf([-1, -2], [1, 1]))
+        fo.matignon.loop_stable(ct.tf([-1, -2], [1, 1]))
 
 
 @pytest.mark.parametrize(("call", "name"), [
     (lambda: fo.pid_tuning(fo.foptd(), wgc=0.5, pm_deg=60.0, flat="False"), "flat"),
-    (lambda: fo.shaped_loop(P3, ct.tf(1, 1), 0.5, include_inverse_alpha=None),
+    (lambda: fo.alphasearch.shaped_loop(P3, ct.tf(1, 1), 0.5, include_inverse_alpha=None),
      "include_inverse_alpha"),
     (lambda: fo.alpha_search(P3, ct.tf(1, 1), [0.5], include_inverse_alpha=None),
      "include_inverse_alpha"),
-    (lambda: fo.characteristic_polynomial(P3, ct.tf(1, 1), include_inverse_alpha=1),
+    (lambda: fo.alphasearch.characteristic_polynomial(P3, ct.tf(1, 1), include_inverse_alpha=1),
      "include_inverse_alpha"),
-    (lambda: fo.flat_phase(fo.dc_motor(), fo.cases.dc_motor_controller(), wgc=0.265,
+    (lambda: fo.flat_phase(fo.dc_motor(), fo.paper.cases.dc_motor_controller(), wgc=0.265,
                            pm_deg=60.0, spread="no"), "spread"),
-    (lambda: fo.ledger.ledger(approximations=0), "approximations"),
-    (lambda: fo.closed_loop_step(P3, t_final=1.0, warn="yes"), "warn"),
+    (lambda: fo.paper.ledger.ledger(approximations=0), "approximations"),
+    (lambda: fo.simulate.closed_loop_step(P3, t_final=1.0, warn="yes"), "warn"),
 ])
 def test_flags_refuse_anything_but_a_bool(call, name):
     # "False" and None were read by truthiness: flat="False" gave the flat design
@@ -488,29 +493,30 @@ def test_a_plant_with_dead_time_is_accepted_by_every_function_that_takes_a_loop(
     P = fo.foptd()
     G, T = P.rational, P.delay
     C = fo.pid(0.364, 0.22, 0.149)
-    a = fo.closed_loop_step(C * P, t_final=10.0, dt=0.01).y
-    b = fo.closed_loop_step(C * G, delay=T, t_final=10.0, dt=0.01).y
+    a = fo.simulate.closed_loop_step(C * P, t_final=10.0, dt=0.01).y
+    b = fo.simulate.closed_loop_step(C * G, delay=T, t_final=10.0, dt=0.01).y
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
-    assert fo.exact_loop(P).delay == T and fo.as_loop(P).delay == T
+    assert fo.fractional.exact_loop(P).delay == T and fo.as_loop(P).delay == T
     t = [0.5, 2.0, 4.0]
-    np.testing.assert_allclose(fo.fractional_step(P, t=t, K=0.2).y,
-                               fo.fractional_step(fo.exact_loop(G, delay=T), t=t, K=0.2).y)
-    assert fo.loop_stable(P, K=0.2) == fo.loop_stable(fo.exact_loop(G, delay=T), K=0.2)
+    exact = fo.fractional.exact_loop(G, delay=T)
+    np.testing.assert_allclose(fo.timeresponse.fractional_step(P, t=t, K=0.2).y,
+                               fo.timeresponse.fractional_step(exact, t=t, K=0.2).y)
+    assert fo.matignon.loop_stable(P, K=0.2) == fo.matignon.loop_stable(exact, K=0.2)
     assert fo.marginal_gain(P) == fo.marginal_gain(G, delay=T)
     assert fo.stable(P, K=0.2).stable and not fo.stable(P, K=2.0).stable
     np.testing.assert_allclose(fo.step(P, K=0.2, t=t).outputs,
-                               fo.fractional_step(P, t=t, K=0.2).y, atol=1e-6)
+                               fo.timeresponse.fractional_step(P, t=t, K=0.2).y, atol=1e-6)
     assert fo.measure(C * P).pm_deg == pytest.approx(fo.measure(
-        fo.exact_loop(C * G, delay=T)).pm_deg, abs=1e-12)
+        fo.fractional.exact_loop(C * G, delay=T)).pm_deg, abs=1e-12)
     with pytest.raises(ValueError, match=r"L already carries its delay \(1 s\); got delay=1"):
         fo.marginal_gain(P, delay=1.0)
 
 
 def test_a_delay_far_below_the_horizon_is_refused_by_name_not_run_out_of_memory():
-    loop = fo.exact_loop(ct.tf([1.0], [1.0, 1.0, 0.0]), delay=1e-12)
+    loop = fo.fractional.exact_loop(ct.tf([1.0], [1.0, 1.0, 0.0]), delay=1e-12)
     with pytest.raises(ValueError, match=r"loop\.delay must be at least t_final/10000 = 0\.003 "
                                          r"s .* got 1e-12 s"):
-        fo.step_peak(loop, t_final=30.0)
+        fo.report.step_peak(loop, t_final=30.0)
     with pytest.raises(ValueError, match=r"loop\.delay must be at least"):
         fo.measure(loop * fo.FractionalFactor(0.1), t_final=30.0)
 
@@ -528,3 +534,103 @@ def test_no_docstring_holds_a_control_character():
                 if any(c in doc for c in "\a\b\f\v"):
                     bad.append(f"{path.name}:{getattr(node, 'name', 'module')}")
     assert not bad, bad
+
+
+@pytest.mark.parametrize("bad", [object(), 10**400, [1.0, 10**400], True])
+def test_zero_pole_factor_and_measure_name_their_parameter_for_unconvertible_input(bad):
+    # an object, an int too large for a float, a bool: refused by name, not by numpy
+    with pytest.raises((TypeError, ValueError), match="^zeros must be"):
+        fo.ZpkFactor(bad, [-1.0], 1.0)
+    with pytest.raises((TypeError, ValueError), match="^poles must be"):
+        fo.ZpkFactor([], bad, 1.0)
+    with pytest.raises((TypeError, ValueError), match="^gains must be"):
+        fo.measure(ct.tf([1.0], [1.0, 1.0, 0.0]), gains=bad)
+
+
+# -- issue 29, the leftovers: the two messages, and the independent fuzz's findings --------
+
+
+def test_closed_loop_step_with_a_delay_far_below_the_time_step_and_no_dt_says_what_to_do():
+    lag = 1 / (s + 1)
+    with pytest.raises(ValueError, match=r"^delay = 1e-09 s is far below the time step "
+                                         r"t_final = 10 s needs .* above the limit of 200000 "
+                                         r"time steps\. Use fotools\.step\(loop, K=K, t=t\).*"
+                                         r"delay=0.*at most 0\.0002 s$"):
+        fo.simulate.closed_loop_step(lag, delay=1e-9, t_final=10.0)
+    # the advice works: fo.step takes the delay in closed form (it used to pass the delay
+    # line a dt 10^9 times the delay); 1/(s + 1) closes to 1/2 (1 - e^{-2t}), and a delay of
+    # 1e-9 s moves it by at most 1e-9 * max|y'| = 1e-9
+    t = np.linspace(0.0, 10.0, 101)
+    res = fo.step(fo.Loop(lag, delay=1e-9), t=t)
+    assert res.method != "march"
+    np.testing.assert_allclose(res.outputs, 0.5 * (1.0 - np.exp(-2.0 * t)), atol=1e-8)
+
+
+def test_fractional_step_names_t_the_limit_and_the_work_past_50000_series_pairs():
+    loop = fo.Loop(1 / (s + 1), delay=0.1)
+    t = np.arange(0.0, 19.0 + 1e-9, 0.01)            # 1,901 times, up to 190 terms each
+    pairs = int(np.floor(t / 0.1 + 1e-12).sum())     # one inversion per (time, term)
+    assert pairs > 50_000
+    with pytest.raises(ValueError, match=rf"t needs {pairs:,} \(point, term\) pairs of the "
+                                         r"delay series .* above the limit of 50,000"):
+        fo.timeresponse.fractional_step(loop, t=t, method="talbot")
+    # auto answers on the same grid, as the delay line does (second order in dt: 1e-5
+    # at dt = 0.01 on this loop)
+    auto = fo.timeresponse.fractional_step(loop, t=t)
+    line = fo.simulate.closed_loop_step(1 / (s + 1), delay=0.1, t_final=19.0, dt=0.01)
+    np.testing.assert_allclose(auto.y, line.y[:t.size], atol=1e-4)
+    with pytest.raises(ValueError, match=r"^t must hold at most 50000 times .* got 50001"):
+        fo.timeresponse.fractional_step(loop, t=np.linspace(0.0, 1.0, 50_001))
+
+
+def test_the_factors_methods_name_their_own_parameter_and_keep_their_values():
+    with pytest.raises(ValueError, match=r"^w must be > 0 rad/s, got -1"):
+        fo.FractionalFactor(0.5).phase_rad(-1.0)
+    with pytest.raises(TypeError, match=r"^s must be complex numbers"):
+        fo.OffsetFactor(0.5, 1.0).at("1+1j")
+    with pytest.raises(TypeError, match=r"^s must be complex numbers"):
+        fo.FopidFactor(1.0, 0.5, 0.5, 0.2, 0.5).at(None)      # was NaN, silently
+    with pytest.raises(TypeError, match=r"^approximant must be a function approximant\(q, c\)"):
+        fo.Loop(factors=(fo.FractionalFactor(0.5),)).approximated([], centre=1.0)
+    # the values are unchanged: Kp + Ki s^-lam + Kd s^mu at s = 2j, term by term
+    f = fo.FopidFactor(1.0, 0.5, 0.5, 0.2, 0.5)
+    assert complex(f.at(2j)) == pytest.approx(1.0 + 0.5 * (2j) ** -0.5 + 0.2 * (2j) ** 0.5)
+
+
+def test_a_zero_loop_and_a_bad_name_are_refused_by_the_callers_name():
+    zero = ct.tf([0.0], [1.0])
+    with pytest.raises(ValueError, match=r"^loop must not be identically zero"):
+        fo.measure(zero)
+    with pytest.raises(ValueError, match=r"^parts\[1\] must not be identically zero"):
+        fo.fractional.exact_loop(1 / (s + 1), zero)
+    with pytest.raises(ValueError, match=r"^parts\[0\] must be a continuous-time system"):
+        fo.fractional.exact_loop(ct.tf([1.0], [1.0, -0.5], 0.1))
+    with pytest.raises(ValueError, match=r"^controller must not be identically zero"):
+        fo.design.shaper_targets(fo.foptd(), zero, wgc=1.0)
+    with pytest.raises(TypeError, match=r"^name must be a str, got 3"):
+        fo.as_loop(1 / (s + 1), 3)
+
+
+def test_the_exact_loop_metrics_of_a_loop_unstable_at_the_gains_are_nan_not_numbers():
+    # the FOPTD plant alone, 5 e^{-s}/(1.5 s + 1), loses stability at K_m = 0.606 (the
+    # exact-delay marginal gain): below the whole 0.8x-1.2x range around gain 1, and inside
+    # the 0.5x-2x one; the exact spreads used to be numbers (2e6 %) with stable=True
+    assert 0.5 < fo.marginal_gain(fo.foptd()).K_m < 0.8
+    m = fo.paper.robustness.loop_metrics(fo.foptd(), gain=1.0)
+    assert m.stable is False
+    assert math.isnan(m.spread_paper_pct) and math.isnan(m.spread_wide_pct)
+
+
+def test_gains_and_delays_that_leave_floating_point_are_refused_by_name():
+    with pytest.raises(ValueError, match=r"^gains: the response at K = 1e\+300 leaves "
+                                         r"floating point"):
+        fo.step(1 / (s * (s + 1)), K=1e300, t=np.linspace(0.0, 10.0, 11))
+    with pytest.raises(ValueError, match=r"^delay = 1e-300 s is beyond what a Pade "
+                                         r"approximant of order 3"):
+        fo.simulate.closed_loop_step_pade(1 / (s + 1), delay=1e-300, order=3, t_final=1.0)
+    with pytest.raises(ValueError, match=r"^delay = 1e-300 s is beyond what a Pade"):
+        fo.marginal_gain(1 / (s + 1), delay=1e-300, pade_order=3)
+    with pytest.raises(ValueError, match=r"^delay/t_final gives 1e\+300"):
+        fo.simulate.closed_loop_step(1 / (s + 1), delay=1.0, t_final=1e-300)
+    with pytest.raises(ValueError, match=r"^t must hold finite times of at most 1e\+06 s"):
+        fo.step(1 / (s * (s + 1)), t=np.linspace(0.0, 1e300, 11))

@@ -26,7 +26,7 @@ roots = st.floats(0.05, 20.0)
 @given(z=roots, p1=roots, p2=roots, tau=st.floats(0, 2), w=st.floats(0.05, 20))
 def test_phase_slope_against_finite_difference_of_unwrapped_phase(z, p1, p2, tau, w):
     # independent: central difference of the unwrapped phase of a direct evaluation
-    L = fo.exact_loop(ct.tf([1, z], [1, p1 + p2, p1 * p2]), delay=tau)
+    L = fo.fractional.exact_loop(ct.tf([1, z], [1, p1 + p2, p1 * p2]), delay=tau)
     h = 1e-5
     ws = w * np.exp([-h, 0.0, h])
     H = (1j * ws + z) / ((1j * ws + p1) * (1j * ws + p2)) * np.exp(-1j * ws * tau)
@@ -38,7 +38,7 @@ def test_phase_slope_against_finite_difference_of_unwrapped_phase(z, p1, p2, tau
 @pytest.mark.parametrize("q,a,w", [(0.5, 0.0, 3.0), (-0.8, 5.8, 5.8), (0.33, 1.0, 0.2)])
 def test_phase_slope_fractional_closed_form(q, a, w):
     # d/dln w [q atan(w/a)] = q w a/(a^2 + w^2)
-    L = fo.exact_loop(fo.FractionalFactor(q, a=a))
+    L = fo.fractional.exact_loop(fo.FractionalFactor(q, a=a))
     assert phase_slope(L, w)[0] == pytest.approx(q * w * a / (a * a + w * w), abs=1e-14)
 
 
@@ -60,7 +60,7 @@ def test_gain_crossover_single_and_multiple():
 
 @pytest.mark.parametrize("num,den,tau", [([1], [1, 1, 0], 0.0), ([2, 1], [1, 3, 2, 0], 0.3)])
 def test_phase_margin_against_stability_margins(num, den, tau):
-    L = fo.exact_loop(ct.tf(num, den), delay=tau)
+    L = fo.fractional.exact_loop(ct.tf(num, den), delay=tau)
     wgc = gain_crossover(L)[0]
     w = np.logspace(-1, 1, 2001)
     _, pm, _, _, w_ref, _ = ct.stability_margins(L.frd(w))
@@ -76,7 +76,7 @@ def test_flat_band_closed_forms():
     assert fb.width_decades == pytest.approx(math.log10(fb.w_high / fb.w_low))
     assert not fb.clipped
     # e^{-s}/s: phase -90 deg - w rad; within tol of its value at w0 -> w0 +- tol (rad)
-    L = fo.exact_loop(ct.tf([1], [1, 0]), delay=1.0)
+    L = fo.fractional.exact_loop(ct.tf([1], [1, 0]), delay=1.0)
     fb = flat_band(L, 1.0, 10.0)
     assert fb.w_low == pytest.approx(1 - math.radians(10), rel=1e-9)
     assert fb.w_high == pytest.approx(1 + math.radians(10), rel=1e-9)
@@ -115,24 +115,26 @@ def test_overshoot_spread_of_realised_bode_ideal_is_near_30_percent_and_flat():
     L = fo.bode_ideal(1.5, 1.0)
     res = overshoot_spread(L, [0.5, 1.0, 2.0], t_final=40.0, dt=0.01, n=3, band=(0.1, 10.0))
     assert res.realisation.max_phase_error_deg < 0.01  # measured 0.001 deg over (0.1, 10)
-    ideal = fo.ideal_overshoot_pct(1.5)  # Mittag-Leffler series, independent of the simulation
+    # Mittag-Leffler series, independent of the simulation
+    ideal = fo.bodeideal.ideal_overshoot_pct(1.5)
     # measured 30.033, 30.026, 30.023 % against the ideal 30.020 %
     np.testing.assert_allclose(res.overshoot_pct, ideal, atol=0.05)
     assert res.spread_pct < 0.05
     # time scales as K^(-1/gamma): peak times 2.95 * (1/K)^(2/3)
-    np.testing.assert_allclose(res.peak_time, fo.ideal_peak(1.5)[0] * np.array([2.0, 1.0, 0.5])
+    np.testing.assert_allclose(res.peak_time, fo.bodeideal.ideal_peak(1.5)[0] * np.array([2.0, 1.0,
+                                                                                          0.5])
                                ** (2 / 3), atol=0.02)
 
 
 def test_overshoot_spread_marks_unstable_gains():
-    with pytest.warns(fo.UnstableLoopWarning):
+    with pytest.warns(fo.simulate.UnstableLoopWarning):
         res = overshoot_spread(ct.tf([1], [1, 0]), [1.0, 2.0], delay=1.0, t_final=10.0, dt=0.01)
     assert list(res.stable) == [True, False]
     assert np.isnan(res.overshoot_pct[1]) and not np.isnan(res.spread_pct)
 
 
 def test_bad_input():
-    L = fo.exact_loop(fo.FractionalFactor(0.5), delay=1.0)
+    L = fo.fractional.exact_loop(fo.FractionalFactor(0.5), delay=1.0)
     with pytest.raises(ValueError, match="n"):
         overshoot_spread(L, [1.0], t_final=5.0)
     with pytest.raises(ValueError, match="delay"):

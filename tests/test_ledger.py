@@ -1,4 +1,4 @@
-"""The reproduction ledger (fotools.ledger): every verdict is decided by numbers.
+"""The reproduction ledger (fotools.paper.ledger): every verdict is decided by numbers.
 
 These tests pin the outcome of the reproduction: which claims of the paper
 hold and which fail, with the figures behind each verdict checked against
@@ -8,13 +8,14 @@ independent references (closed forms, or a second method named in each case).
 import ast
 import inspect
 import math
+import re
 
 import control as ct
 import numpy as np
 import pytest
 
 import fotools as fo
-from fotools import ledger as lg
+from fotools.paper import ledger as lg
 
 
 @pytest.fixture(scope="module")
@@ -106,24 +107,25 @@ def test_eq18_poles_against_numpy(rows):
 
 def test_fig4_spread_matches_the_case_module(rows):
     v = rows["Fig. 4"].values
-    case = fo.cases.foptd_case("carlson3")
+    case = fo.paper.cases.foptd_case("carlson3")
     assert v["spread_shaped"] == pytest.approx(case.spread_paper.spread_pct)
     assert v["spread_shaped"] > lg.ISO_SPREAD_PCT
     assert v["order"] == 42  # Carlson n = 3 for 2/3: ((3+1)^3 - 1)/3 * 2
 
 
-def test_markdown_table(rows):
-    md = lg.ledger_markdown(lg.ledger())
-    lines = md.splitlines()
-    assert len(lines) == len(lg.ledger()) + 2
-    assert all(line.count(" | ") >= 4 for line in lines[2:])
+def test_the_ledger_is_data_and_renders_no_markup(rows):
+    # the rows are data: the chapter renders them; no cell holds a MyST role or bold markup
+    # (math in $...$ is the cells' content)
+    assert len(rows) == len(lg.ledger(approximations=False)) >= 25
+    for r in rows.values():
+        for cell in (r.item, r.paper, r.computed, r.correction, r.approximation):
+            assert not re.search(r"\{\w+\}`", cell) and "**" not in cell, cell
+    assert not hasattr(lg, "ledger_markdown")
 
 
 def test_bad_rows_are_refused():
     with pytest.raises(ValueError, match="verdict must be one of"):
         lg.LedgerRow("x", "y", "z", "sort of", "", "index")
-    with pytest.raises(TypeError, match="LedgerRow"):
-        lg.ledger_markdown(["not a row"])
 
 
 @pytest.mark.parametrize("shaped, base, verdict, corrected", [
@@ -148,7 +150,7 @@ def _central_slope(L, w, h=1e-4):
 
 def test_eq21_the_cascade_is_not_what_makes_the_phase_flat(rows):
     v = rows["eq. 21, Fig. 1"].values
-    pi, casc = fo.cases.dc_motor_loop("pi"), fo.cases.dc_motor_loop("cascade_exact")
+    pi, casc = fo.paper.cases.dc_motor_loop("pi"), fo.paper.cases.dc_motor_loop("cascade_exact")
     # as printed (K = 1): the crossover is about 4e-5 rad/s, where both loops are flat
     assert 3e-5 < v["wgc_printed"] < 5e-5
     assert abs(casc.magnitude(v["wgc_printed"])[0] - 1) < 1e-9
@@ -176,7 +178,7 @@ def test_sec2d_parts_against_python_control(rows):
         else:
             # python-control refines the crossings between grid points: on this grid
             # they agree with the ledger's to 3e-14 (the assertions allow 1e-5 and 1e-4)
-            data = fo.exact_frd(K * L, omega=np.logspace(-2, 2, 10001), delay=delay)
+            data = fo.fractional.exact_frd(K * L, omega=np.logspace(-2, 2, 10001), delay=delay)
             gm, _, _, wpc, wgc, _ = ct.stability_margins(data)
         assert v[f"gm_true_{i}"] == pytest.approx(gm, rel=1e-5)
         assert v[f"gm_eq15_{i}"] == pytest.approx((wpc / wgc) ** 2, rel=1e-4)
@@ -193,7 +195,7 @@ def test_eq15_is_tested_on_both_case_studies(rows):
     for i, (_, L, K, delay) in enumerate(lg._case_loops()):
         m = fo.marginal_gain(L, delay=delay)
         w = np.logspace(-3, 3, 60001)
-        mag = np.abs(K * fo.exact_frd(L, omega=w, delay=0.0 if delay is None else delay)
+        mag = np.abs(K * fo.fractional.exact_frd(L, omega=w, delay=0.0 if delay is None else delay)
                      .complex.ravel())
         wgc = w[np.argmax(mag < 1)]   # independent: first 0 dB crossing on a fine grid
         eq15 = m.w_pc * math.sqrt(K / m.K_m)
@@ -229,7 +231,7 @@ def _literal_verdict(node, assigned):
 
 
 def test_no_verdict_is_a_literal_string():
-    """Every LedgerRow(...) in fotools.ledger decides its verdict by a condition."""
+    """Every LedgerRow(...) in fotools.paper.ledger decides its verdict by a condition."""
     tree = ast.parse(inspect.getsource(lg))
     n_rows = 0
     for fn in (f for f in tree.body if isinstance(f, ast.FunctionDef)):
@@ -266,32 +268,30 @@ def test_eq24_compares_both_loops_at_the_shaped_crossover(rows):
     """The bare loop's slope at the shaped loop's crossover, by a central difference of the
     exact phase in log10(w) (an independent route to the analytic d phase / d ln w)."""
     v = rows["eq. 24, Fig. 3"].values
-    L, w, h = fo.cases.foptd_loop("pid"), v["wgc_shaped"], 1e-4
+    L, w, h = fo.paper.cases.foptd_loop("pid"), v["wgc_shaped"], 1e-4
     fd = (L.phase_deg(w * 10**h)[0] - L.phase_deg(w * 10**-h)[0]) / (2 * h)
     assert math.isclose(v["slope_pid_at_shaped_wgc"], fd, rel_tol=1e-6)
-    assert v["wgc_shaped"] < 0.7 * fo.cases.foptd_case("pid").wgc   # the shaper moved it down
+    assert v["wgc_shaped"] < 0.7 * fo.paper.cases.foptd_case("pid").wgc   # the shaper moved it down
     assert abs(v["slope_shaped"]) > abs(v["slope_pid_at_shaped_wgc"]) + 20  # and steepened it
 
 
 def test_shaper_rows_say_whether_the_approximation_matters(rows):
     # exactly the two claims judged through a realised fractional shaper carry a note
-    from fotools.robustness import CLAIMS
+    from fotools.paper.robustness import CLAIMS
 
     noted = {item for item, r in rows.items() if r.approximation}
     assert noted == set(CLAIMS.values())
-    md = lg.ledger_markdown(rows.values())
     for item in CLAIMS.values():
-        line = next(x for x in md.splitlines() if x.startswith(f"| {item} |"))
-        assert "{doc}`approximation`" in line and rows[item].approximation in line
+        assert "robust" in rows[item].approximation, rows[item]
     assert not any(r.approximation for r in lg.ledger(approximations=False))
     with pytest.raises(TypeError, match="approximations"):
         lg.ledger(approximations="yes")
 
 
 def test_the_exact_loop_of_the_note_is_the_ledgers_own(rows):
-    # two code paths to the same exact loop: fotools.cases (the ledger's verdict) and
-    # fotools.robustness (its note) must measure the same slope at the same crossover
-    from fotools.robustness import verdict_robustness
+    # two code paths to the same exact loop: fotools.paper.cases (the ledger's verdict) and
+    # fotools.paper.robustness (its note) must measure the same slope at the same crossover
+    from fotools.paper.robustness import verdict_robustness
 
     eq21, eq24 = verdict_robustness("eq21").exact, verdict_robustness("eq24").exact
     assert eq21.slope_deg_per_decade == pytest.approx(

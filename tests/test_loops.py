@@ -21,7 +21,7 @@ from fotools import loops
 from fotools.approximations import approximant
 
 S = ct.tf("s")
-BASE = fo.exact_loop(ct.tf([2.0], [1.0, 3.0]), delay=0.2)  # 2 e^{-0.2 s}/(s + 3)
+BASE = fo.fractional.exact_loop(ct.tf([2.0], [1.0, 3.0]), delay=0.2)  # 2 e^{-0.2 s}/(s + 3)
 W = np.array([0.05, 0.3, 1.0, 2.5, 17.0])
 #: points off the imaginary axis, in the right half-plane and the left (away from cuts)
 Z = np.array([0.7 + 0.4j, 3.0 - 2.0j, -0.5 + 1.5j, -2.0 - 0.3j, 0.01 + 9.0j])
@@ -71,7 +71,7 @@ def test_response_against_its_closed_form(name):
 def test_value_off_the_axis_against_its_closed_form(name):
     loop, ref = _loop(name)
     np.testing.assert_allclose(loop(Z), ref(Z), rtol=1e-12)
-    np.testing.assert_allclose(fo.loop_at(loop, Z), ref(Z), rtol=1e-12)
+    np.testing.assert_allclose(fo.timeresponse.loop_at(loop, Z), ref(Z), rtol=1e-12)
     np.testing.assert_allclose(loop(Z, with_delay=False), ref(Z) * np.exp(0.2 * Z), rtol=1e-12)
 
 
@@ -151,7 +151,7 @@ def test_a_loop_times_a_number_is_its_scaling_and_products_collect_factors():
     np.testing.assert_array_equal(a.num, b.num)
     np.testing.assert_array_equal(a.den, b.den)
     assert a.factors == b.factors and a.delay == b.delay
-    both = loop * fo.exact_loop(1 / S, fo.FractionalFactor(0.5), delay=0.3)
+    both = loop * fo.fractional.exact_loop(1 / S, fo.FractionalFactor(0.5), delay=0.3)
     assert len(both.factors) == 2 and both.delay == pytest.approx(0.5)
     np.testing.assert_allclose(both.response(W), loop.response(W) * (1j * W) ** -0.5
                                * np.exp(-0.3j * W), rtol=1e-13)
@@ -189,9 +189,9 @@ def test_a_factor_written_outside_the_package_is_measured_stepped_and_tested():
     assert fo.phase_margin_deg(loop, 2.0) == pytest.approx(90.0, abs=1e-12)
     assert fo.phase_slope(loop, 1.0)[0] == 0.0
     t = np.array([0.1, 0.5, 2.0])
-    y = fo.fractional_step(loop, t=t).y
+    y = fo.timeresponse.fractional_step(loop, t=t).y
     np.testing.assert_allclose(y, 1 - np.exp(-2.0 * t), atol=1e-8)
-    assert fo.loop_stable(loop).stable
+    assert fo.matignon.loop_stable(loop).stable
     report = fo.measure(loop)
     assert report.wgc == pytest.approx(2.0) and report.pm_deg == pytest.approx(90.0)
 
@@ -205,7 +205,7 @@ def test_a_non_loop_is_refused_by_name_with_its_type(bad):
     with pytest.raises(TypeError, match="^L " + pattern):
         fo.flat_band(bad, 1.0, 2.0)
     with pytest.raises(TypeError, match="^loop " + pattern):
-        fo.loop_metrics(bad, gain=1.0)
+        fo.paper.robustness.loop_metrics(bad, gain=1.0)
     with pytest.raises(TypeError, match="^loop " + pattern):
         fo.measure(bad)
 
@@ -223,15 +223,15 @@ def test_as_loop_reads_every_kind_of_loop():
     np.testing.assert_allclose(loop.response(w), P.loop.response(w))
     f = fo.FractionalFactor(0.5)
     assert fo.as_loop(f).factors == (f,)
-    same = fo.exact_loop(G)
+    same = fo.fractional.exact_loop(G)
     assert fo.as_loop(same) is same
 
 
 def test_a_plant_with_dead_time_multiplies_into_a_loop():
     C = fo.pid(0.364, 0.22, 0.149)
     P = fo.foptd()
-    loop = fo.exact_loop(C) * P
-    ref = fo.cases.foptd_loop("pid")
+    loop = fo.fractional.exact_loop(C) * P
+    ref = fo.paper.cases.foptd_loop("pid")
     np.testing.assert_allclose(loop.response(W), ref.response(W), rtol=1e-12)
     assert loop.delay == 1.0
 
@@ -255,7 +255,8 @@ def test_approximated_keeps_the_rational_part_and_replaces_each_fractional_facto
     assert np.max(np.abs(np.degrees(np.angle(ratio)))) < 0.05
     assert np.max(np.abs(20 * np.log10(np.abs(ratio)))) < 0.005
     with pytest.raises(ValueError, match=r"factors\[0\]: a FopidFactor has no rational "):
-        fo.realise_loop(BASE * fo.FopidFactor(1.0, 0.5, 0.6, 0.2, 0.4), method="oustaloup",
+        fo.paper.robustness.realise_loop(BASE * fo.FopidFactor(1.0, 0.5, 0.6, 0.2, 0.4),
+                                         method="oustaloup",
                         order=3, wgc=1.0)
 
 
@@ -264,7 +265,7 @@ def test_off_axis_refuses_an_offset_factor_that_can_vanish_on_the_principal_shee
     loop.response(W)  # on the axis it is fine
     with pytest.raises(ValueError, match=r"loop\.factors\[0\] \(OffsetFactor\): q must lie in "
                                          r"\(-1, 1\) .* got q=1\.5"):
-        fo.fractional_step(loop, t=[1.0])
+        fo.timeresponse.fractional_step(loop, t=[1.0])
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -327,7 +328,7 @@ def test_the_loop_explorer_builds_its_loop_from_the_library():
                              stages=[widgets.Stage(0.66, 1.0, "offset", -1)])
     loop = w.loop()
     assert loop.factors == (fo.OffsetFactor(0.66, 1.0, power=-1),)
-    ref = fo.cases.foptd_loop("exact")  # eq. 24's loop, built by the case study
+    ref = fo.paper.cases.foptd_loop("exact")  # eq. 24's loop, built by the case study
     np.testing.assert_allclose(w.response(W), ref.response(W), rtol=1e-12)
     np.testing.assert_allclose(w.log_derivative(W), ref.log_derivative(W), rtol=1e-11)
     np.testing.assert_allclose(w.phase_rad(W), ref.phase_rad(W), rtol=1e-12)

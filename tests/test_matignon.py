@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import fotools as fo
-from fotools import cases
 from fotools.matignon import loop_stable, matignon_stable
+from fotools.paper import cases
 from fotools.timeresponse import fractional_step
 
 S = ct.tf("s")

@@ -13,6 +13,8 @@ import re
 
 import pytest
 import test_browser
+from conftest import PAGE_TIMEOUT_MS
+from playwright.sync_api import expect
 from test_browser import _explorer, _type
 
 pytestmark = pytest.mark.browser
@@ -25,6 +27,13 @@ _LONG_FLOAT = re.compile(r"\.0*[1-9]\d{6,}")
 
 def _message(box) -> str:
     return box.locator(".fo-message").inner_text().strip()
+
+
+def _await_message(box, text: str):
+    """Wait until the explorer's message line says ``text`` ("" for cleared): the line
+    is updated by the control's own event handler, so this is an event, not a delay."""
+    want = re.compile(r"^\s*$") if text == "" else text
+    expect(box.locator(".fo-message")).to_have_text(want, timeout=PAGE_TIMEOUT_MS)
 
 
 def _slide(box, name, value):
@@ -53,12 +62,12 @@ def test_typed_message_is_rounded_and_clears(explorers, index, name, bad, messag
     handle = line.element_handle()
     assert _message(box) == ""
     _type(box, name, bad)
-    page.wait_for_timeout(50)
+    _await_message(box, message)
     shown = _message(box)
     assert shown == message
     assert not _LONG_FLOAT.search(shown), shown
     _type(box, name, good)
-    page.wait_for_timeout(50)
+    _await_message(box, "")
     assert _message(box) == "", f"the message stayed after {name} = {good}"
     # the same live region, not a new node (a new region would not be announced)
     assert line.element_handle().evaluate("(a, b) => a === b", handle)
@@ -69,11 +78,11 @@ def test_slider_at_zero_gives_a_message_that_the_next_move_clears(explorers):
     page, log = explorers
     box = _explorer(page, 1)  # ShaperExplorer's q slider: its middle position is q = 0
     _slide(box, "q", 0)
-    page.wait_for_timeout(50)
+    _await_message(box, "q = 0 is too close to 0 (identity shaper); set to 0.01")
     assert _message(box) == "q = 0 is too close to 0 (identity shaper); set to 0.01"
     assert box.locator("input[type=number][data-name='q']").input_value() == "0.01"
     _slide(box, "q", 0.37)
-    page.wait_for_timeout(50)
+    _await_message(box, "")
     assert _message(box) == ""
     assert box.locator("input[type=number][data-name='q']").input_value() == "0.37"
     assert not log.problems(), "\n".join(log.problems())

@@ -5,7 +5,7 @@ book build (``built_site``: ``_build/jupyter_execute``), so no chapter is execut
 again for them:
 
 * no cell shows an error, and a solution cell that ends in
-  ``fo.exercises.check(...)`` shows a passed check;
+  ``fo.paper.exercises.check(...)`` shows a passed check;
 * the notebook a reader downloads (the MyST source converted with jupytext) has
   exactly the code cells the build executed.
 
@@ -97,10 +97,10 @@ def test_a_fresh_kernel_shows_the_books_numbers_and_figures(built, student_runs,
 
 
 def _worked_checks_pass(nb):
-    """A solution cell ending in fo.exercises.check(...) must show a passed check."""
+    """A solution cell ending in fo.paper.exercises.check(...) must show a passed check."""
     for c in _code(nb):
         lines = c.source.strip().splitlines()
-        if not lines or not lines[-1].startswith("fo.exercises.check("):
+        if not lines or not lines[-1].startswith("fo.paper.exercises.check("):
             continue
         shown = [o["data"].get("text/plain", "") for o in c.outputs
                  if o.output_type == "execute_result"]

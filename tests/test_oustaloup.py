@@ -1,4 +1,5 @@
-"""Tests of fotools._oustaloup (fo.oustaloup, fo.oustaloup_zpk): Oustaloup's filter for s^q."""
+"""Tests of fotools._oustaloup (fo.approximations.oustaloup, fo.approximations.oustaloup_zpk):
+Oustaloup's filter for s^q."""
 
 import math
 
@@ -12,7 +13,7 @@ import fotools as fo
 
 
 def _phase_error_deg(q, w_low, w_high, order, lo, hi):
-    H = fo.oustaloup_zpk(q, w_low=w_low, w_high=w_high, order=order)
+    H = fo.approximations.oustaloup_zpk(q, w_low=w_low, w_high=w_high, order=order)
     w = np.geomspace(lo, hi, 2001)
     return float(np.max(np.abs(np.degrees(np.angle(H.response(w))) - 90.0 * q)))
 
@@ -39,15 +40,15 @@ def test_error_shrinks_with_order(q):
 def test_gain_exact_at_centre(centre):
     # zeros and poles are symmetric about the geometric centre: |H(j wc)| = wc^q exactly
     q = 0.4
-    H = fo.oustaloup_zpk(q, w_low=centre / 100, w_high=centre * 100, order=3)
+    H = fo.approximations.oustaloup_zpk(q, w_low=centre / 100, w_high=centre * 100, order=3)
     assert abs(H.response(centre)[0]) == pytest.approx(centre**q, rel=1e-12)
 
 
 def test_number_of_pairs_and_tf_agrees_with_zpk():
     # convention: order N gives 2N+1 zero-pole pairs; the expanded TF equals the factored form
-    for n in range(1, fo.OUSTALOUP_MAX_TF_ORDER + 1):
-        H = fo.oustaloup(-0.6, w_low=1e-2, w_high=1e2, order=n)
-        Z = fo.oustaloup_zpk(-0.6, w_low=1e-2, w_high=1e2, order=n)
+    for n in range(1, fo.approximations.OUSTALOUP_MAX_TF_ORDER + 1):
+        H = fo.approximations.oustaloup(-0.6, w_low=1e-2, w_high=1e2, order=n)
+        Z = fo.approximations.oustaloup_zpk(-0.6, w_low=1e-2, w_high=1e2, order=n)
         assert len(ct.poles(H)) == len(Z.poles) == 2 * n + 1
         w = np.geomspace(1e-3, 1e3, 301)
         assert np.allclose(H(1j * w), Z.response(w), rtol=1e-9)
@@ -55,7 +56,7 @@ def test_number_of_pairs_and_tf_agrees_with_zpk():
 
 def test_ss_cascade_matches_factored_response_at_high_order():
     # order 12 (25 states): the cascade must agree with the factored response to 1e-9
-    Z = fo.oustaloup_zpk(0.5, w_low=1e-6, w_high=1e6, order=12)
+    Z = fo.approximations.oustaloup_zpk(0.5, w_low=1e-6, w_high=1e6, order=12)
     sys = Z.ss()
     assert sys.nstates == 25
     w = np.geomspace(1e-5, 1e5, 101)
@@ -67,7 +68,7 @@ def test_ss_cascade_matches_factored_response_at_high_order():
 @given(q=st.floats(-0.99, 0.99).filter(lambda x: abs(x) > 1e-3),
        lo=st.floats(-4, 1), span=st.floats(1, 8), n=st.integers(1, 8))
 def test_stable_and_minimum_phase(q, lo, span, n):
-    Z = fo.oustaloup_zpk(q, w_low=10**lo, w_high=10 ** (lo + span), order=n)
+    Z = fo.approximations.oustaloup_zpk(q, w_low=10**lo, w_high=10 ** (lo + span), order=n)
     assert np.all(Z.poles < 0) and np.all(Z.zeros < 0)
     # poles and zeros interlace (phase of constant sign, |phase| < 90 deg)
     merged = np.sort(np.concatenate([Z.zeros, Z.poles]))
@@ -91,4 +92,4 @@ def test_stable_and_minimum_phase(q, lo, span, n):
 def test_bad_input(kwargs, name):
     q = kwargs.pop("q")
     with pytest.raises(ValueError, match=name):
-        fo.oustaloup(q, **kwargs)
+        fo.approximations.oustaloup(q, **kwargs)

@@ -28,7 +28,7 @@ import pytest
 from conftest import PageLog, line_paths
 
 import fotools as fo
-from fotools.cases import dc_motor_case, foptd_case
+from fotools.paper.cases import dc_motor_case, foptd_case
 from fotools.widgets import GainExplorer
 
 pytestmark = pytest.mark.browser
@@ -254,7 +254,7 @@ def test_number_boxes_keep_their_value_on_empty_input_and_report_rounding(open_a
     _set(carlson, "n", 2.5)
     assert carlson.locator(".fo-message").inner_text() == "n = 2.5 is not a whole number; using 3"
     assert carlson.locator(".fo-value[data-key='order']").inner_text() == str(
-        fo.carlson_order(Fraction(5, 6), 3))
+        fo.approximations.carlson_order(Fraction(5, 6), 3))
     _set(carlson, "n", 1)
     n_slider = carlson.locator("input[type=range][data-name='n']")
     assert n_slider.get_attribute("aria-valuetext") == "1 step"

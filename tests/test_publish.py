@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import copy_of_build, load_script, toc_pages
+from conftest import copy_of_build, load_script, toc_pages, wait_for_ready
 
 ROOT = Path(__file__).resolve().parents[1]
 EXT = load_script(ROOT / "book" / "_ext" / "fotools_publish.py")
@@ -200,7 +200,7 @@ def test_the_404_page_renders_and_leads_back_under_a_project_path(project_site, 
         page = ctx.new_page()
         page.on("response", lambda r: r.status >= 400 and failed.append(r.url))
         page.goto(base + "/fotools-book/no/such/page.html", wait_until="load")
-        page.wait_for_load_state("networkidle")
+        wait_for_ready(page)  # its own ready signal: loaded, its fonts in
         assert failed == [base + "/fotools-book/no/such/page.html"], failed
         assert page.locator("h1", has_text="Page not found").count() == 1
         # the theme's stylesheet loaded from under the project path, and applies

@@ -26,7 +26,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 import fotools as fo
-from fotools import cases
+from fotools.paper import cases
 from fotools.report import LoopReport, StepPeak, measure, step_peak
 
 KP, KI, KD = 0.364, 0.22, 0.149  # eq. 23
@@ -52,7 +52,7 @@ def test_second_order_loop_matches_its_closed_form(K):
 
 def test_integrator_with_delay_peaks_at_a_multiple_of_the_delay():
     """y' = 1 - y(t - 1): y = t - 1 on [1, 2], t - 1 - (t - 2)^2/2 on [2, 3]: y(3) = 1.5."""
-    p = step_peak(fo.exact_loop(ct.tf([1], [1, 0]), delay=1.0), t_final=6.0)
+    p = step_peak(fo.fractional.exact_loop(ct.tf([1], [1, 0]), delay=1.0), t_final=6.0)
     assert (p.overshoot_pct, p.peak_time, p.kind) == (pytest.approx(50.0, abs=1e-9), 3.0,
                                                       "cusp")
 
@@ -98,7 +98,7 @@ def _method_of_steps(K, *, t_end, tau=TAU):
 
 def _pid_loop():
     plant = fo.foptd()
-    return fo.exact_loop(fo.pid(KP, KI, KD) * plant.rational, delay=plant.delay)
+    return fo.fractional.exact_loop(fo.pid(KP, KI, KD) * plant.rational, delay=plant.delay)
 
 
 @pytest.mark.parametrize("K", [0.8, 1.0])
@@ -115,7 +115,7 @@ def test_the_largest_sample_of_a_grid_misses_the_left_limit():
     """What a 600-point grid reads, without left limits, is several points lower."""
     K = 1.0
     sup, _, _ = _method_of_steps(K, t_end=12.0)
-    res = fo.closed_loop_step(fo.pid(KP, KI, KD) * fo.foptd().rational, K=K, delay=TAU,
+    res = fo.simulate.closed_loop_step(fo.pid(KP, KI, KD) * fo.foptd().rational, K=K, delay=TAU,
                               t_final=30.0, dt=0.05)
     grid = 100 * (res.y.max() - 1)
     assert 100 * (sup - 1) - grid > 1.0  # more than a point missed
@@ -220,7 +220,8 @@ def test_report_values_and_a_plant_with_dead_time():
     (dict(t_final=-1.0), "t_final"),
 ])
 def test_bad_input_is_refused_by_name(kwargs, words):
-    with pytest.raises(ValueError, match=words):
+    # a wrong value is a ValueError, a wrong type (gains="12") a TypeError: both by name
+    with pytest.raises((ValueError, TypeError), match=words):
         measure(ct.tf([1], [1, 1, 0]), **kwargs)
 
 

@@ -45,7 +45,7 @@ def _delayed_integrator(t, K):
 
 @pytest.mark.parametrize("method", ["march", "talbot"])
 def test_a_delayed_integrator_matches_the_method_of_steps(method):
-    loop = fo.exact_loop(1 / S, delay=1.0)
+    loop = fo.fractional.exact_loop(1 / S, delay=1.0)
     t = np.linspace(0.0, 4.0, 4001)  # the march holds the delayed error over each step
     res = fo.step(loop, K=0.5, t=t, method=method)
     np.testing.assert_allclose(res.outputs, _delayed_integrator(t, 0.5), atol=1e-6)
@@ -54,7 +54,7 @@ def test_a_delayed_integrator_matches_the_method_of_steps(method):
 @pytest.mark.parametrize("method", ["march", "talbot"])
 def test_a_delayed_gain_jumps_and_its_left_limits_ride_along(method):
     # y(t) = 0.5 (1 - y(t - 1)): 0 on [0, 1), 0.5 on [1, 2), 0.25 on [2, 3), 0.375 on [3, 4)
-    loop = fo.exact_loop(ct.tf([0.5], [1.0]), delay=1.0)
+    loop = fo.fractional.exact_loop(ct.tf([0.5], [1.0]), delay=1.0)
     t = np.linspace(0.0, 3.5, 8)
     res = fo.step(loop, t=t, method=method)
     right = np.array([0, 0, 0.5, 0.5, 0.25, 0.25, 0.375, 0.375])
@@ -87,7 +87,8 @@ def test_march_is_refused_where_it_does_not_apply_with_the_reason():
     with pytest.raises(ValueError, match="method='march' needs t uniform from 0"):
         fo.step(1 / (S + 1), t=[0.0, 1.0, 3.0], method="march")
     with pytest.raises(ValueError, match=r"the delay 0\.25 s to be a whole number of steps"):
-        fo.step(fo.exact_loop(1 / (S + 1), delay=0.25), t=np.linspace(0, 1, 3), method="march")
+        fo.step(fo.fractional.exact_loop(1 / (S + 1), delay=0.25), t=np.linspace(0, 1, 3),
+                method="march")
     with pytest.raises(ValueError, match="method must be one of"):
         fo.step(1 / (S + 1), t=[0.0, 1.0], method="euler")
     # auto falls back to the exact inversion on a grid the march cannot take
@@ -107,7 +108,7 @@ def test_a_rational_loop_is_judged_by_routh_and_in_zero_pole_form_by_eigenvalues
 
 @pytest.mark.parametrize("K, ok", [(1.55, True), (1.6, False)])
 def test_a_delay_loop_is_judged_by_the_argument_principle(K, ok):
-    v = fo.stable(fo.exact_loop(1 / S, delay=1.0), K=K)  # stable for K < pi/2
+    v = fo.stable(fo.fractional.exact_loop(1 / S, delay=1.0), K=K)  # stable for K < pi/2
     assert v.stable is ok and v.method == "argument principle"
     assert fo.stable(fo.foptd(), K=K).method == "argument principle"  # a plant with dead time
 
@@ -117,21 +118,21 @@ def test_a_fractional_loop_is_stable_as_matignon_says(gamma, ok):
     # 1 + s^-gamma = 0 at s^gamma = -1: |arg s| = pi/gamma, stable iff gamma < 2
     v = fo.stable(fo.Loop(factors=(fo.FractionalFactor(-gamma),)))
     assert v.stable is ok and v.method == "argument principle"
-    assert fo.matignon_stable([1.0, 0.0, 1.0], gamma / 2).stable is ok
+    assert fo.matignon.matignon_stable([1.0, 0.0, 1.0], gamma / 2).stable is ok
 
 
 def test_a_biproper_fractional_loop_with_delay_jumps_by_the_powers_of_its_limit():
     # L = 0.5 e^{-s} ((s + 1)/(s + 2))^0.5: L(inf) = 0.5, so y jumps by 0.5 at t = 1 and by
     # -0.25 at t = 2; the reference is the response a micro-second either side
-    loop = fo.exact_loop(ct.tf([0.5], [1.0]), fo.FractionalFactor(0.5, a=1.0),
+    loop = fo.fractional.exact_loop(ct.tf([0.5], [1.0]), fo.FractionalFactor(0.5, a=1.0),
                          fo.FractionalFactor(-0.5, a=2.0), delay=1.0)
     res = fo.step(loop, t=[0.5, 1.0, 1.5, 2.0, 2.5])
     np.testing.assert_allclose(res.outputs - res.y_left, [0, 0.5, 0, -0.25, 0], atol=1e-9)
     h = 1e-7
-    near = fo.fractional_step(loop, t=[1 - h, 1 + h, 2 - h, 2 + h]).y
+    near = fo.timeresponse.fractional_step(loop, t=[1 - h, 1 + h, 2 - h, 2 + h]).y
     np.testing.assert_allclose([res.y_left[1], res.outputs[1], res.y_left[3], res.outputs[3]],
                                near, atol=1e-4)
-    peak = fo.step_peak(loop, t_final=30.0)  # the report reads the same limits
+    peak = fo.report.step_peak(loop, t_final=30.0)  # the report reads the same limits
     assert peak.kind in ("jump", "left limit", "interior", "cusp")
     lo = fo.step(loop, t=np.linspace(0.0, 30.0, 3001)).outputs.max()
     assert peak.overshoot_pct >= 100 * (lo / peak.final_value - 1) - 1e-6

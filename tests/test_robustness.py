@@ -1,4 +1,4 @@
-"""Tests of fotools.robustness: the eq. 21 / eq. 24 verdicts against every approximation.
+"""Tests of fotools.paper.robustness: the eq. 21 / eq. 24 verdicts against every approximation.
 
 References: the exact loops' responses (fractional.py), the case studies'
 own rational models (cases.py: Carlson n = 3 for eq. 24), and the ledger's
@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pytest
 
-from fotools import cases
-from fotools.ledger import FLAT_SLOPE_DEG_PER_DECADE, ISO_SPREAD_PCT
-from fotools.robustness import ORDERS, realise_loop, robustness_note, verdict_robustness
+from fotools.paper import cases
+from fotools.paper.ledger import FLAT_SLOPE_DEG_PER_DECADE, ISO_SPREAD_PCT
+from fotools.paper.robustness import ORDERS, realise_loop, robustness_note, verdict_robustness
 
 
 @pytest.mark.parametrize("method, order, tol_deg", [("carlson", 2, 5.0), ("oustaloup", 3, 3.5),

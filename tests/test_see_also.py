@@ -15,11 +15,11 @@ import re
 from pathlib import Path
 
 import pytest
-
-import fotools as fo
+from conftest import public_names
 
 MODULES = ("alphasearch", "bodeideal", "controllers", "design", "firstorder", "fopid",
-           "fractional", "ledger", "plants", "robustness", "routh", "shapers", "stability")
+           "fractional", "paper.ledger", "plants", "paper.robustness", "routh", "shapers",
+           "stability")
 BOOK = Path(__file__).resolve().parents[1] / "book"
 API_PAGES = [BOOK / "api.md", *sorted((BOOK / "api").glob("*.md"))]
 _NAME = re.compile(r"^(?::\w+:`~?)?([A-Za-z_][\w.]*)`?$")  # name, or :role:`name`
@@ -104,10 +104,10 @@ def _link_target(entry: str, home: str):
 
 
 def test_every_top_level_function_of_these_modules_is_checked():
-    # the walk covers fotools.__all__, not only the modules' own lists
-    top = {(fn.__module__.rpartition(".")[2], name) for name in fo.__all__
-           if inspect.isfunction(fn := getattr(fo, name))
-           and fn.__module__.rpartition(".")[2] in MODULES}
+    # the walk covers every public name (the core and the modules' own), not only the
+    # modules' own lists
+    top = {(fn.__module__.removeprefix("fotools."), name) for name, fn in public_names().items()
+           if inspect.isfunction(fn) and fn.__module__.removeprefix("fotools.") in MODULES}
     assert top and top <= set(FUNCTIONS), sorted(top - set(FUNCTIONS))
 
 
@@ -142,13 +142,9 @@ def test_the_checker_rejects_broken_links():
 
 
 def test_every_public_function_links_its_relatives():
-    """Every function of ``fotools.__all__`` (every module, not only the ones checked
+    """Every public function (the core and every module's, not only the ones checked
     entry by entry above) has a numpydoc See Also section."""
-    import inspect
-
-    import fotools
-
-    missing = [f"{obj.__module__}.{name}" for name in fotools.__all__
-               if inspect.isfunction(obj := getattr(fotools, name))
+    missing = [f"{obj.__module__}.{name}" for name, obj in public_names().items()
+               if inspect.isfunction(obj)
                and "See Also\n--------" not in (inspect.getdoc(obj) or "")]
     assert missing == []

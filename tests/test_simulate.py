@@ -148,7 +148,7 @@ def test_bad_input():
     with pytest.raises(ValueError, match="proper"):
         closed_loop_step(ct.tf([1.0, 0.0], [1.0]), t_final=1.0)
     with pytest.raises(TypeError, match="fractional"):
-        closed_loop_step(fo.exact_loop(fo.FractionalFactor(-0.5)), t_final=1.0)
+        closed_loop_step(fo.fractional.exact_loop(fo.FractionalFactor(-0.5)), t_final=1.0)
     with pytest.raises(TypeError, match="L"):
         closed_loop_step("1/s", t_final=1.0)
     with pytest.raises(ValueError, match="ill-posed"):
@@ -194,7 +194,7 @@ def test_delay_stability_cost_does_not_grow_with_delay_steps():
     # Reference radius: the continuous loop's rightmost root of s + 1 + exp(-s) = 0 is
     # s = W_0(-e) - 1 = -0.605021 + 1.788188j (mpmath.lambertw), so the sampled radius is
     # exp(-0.605021 dt) up to O(dt^2).
-    res = fo.closed_loop_step(1 / (_S + 1), delay=1.0, t_final=1.0)
+    res = fo.simulate.closed_loop_step(1 / (_S + 1), delay=1.0, t_final=1.0)
     assert res.delay_steps == 3000 and res.stable
     m = 100_000
     A, B, C, D, _ = rational_ss(1 / (_S + 1), 0.0)
@@ -209,13 +209,13 @@ def test_warn_false_records_instability_without_a_warning():
     """warn=False (issue 16: a keyword, not warning filters): the same response, the same
     stable flags, no UnstableLoopWarning; K/(s+1) with K = -3 has its pole at s = 2."""
     s = ct.tf("s")
-    with pytest.warns(fo.UnstableLoopWarning):
-        loud = fo.closed_loop_steps(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01)
+    with pytest.warns(fo.simulate.UnstableLoopWarning):
+        loud = fo.simulate.closed_loop_steps(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # any warning fails
-        quiet = fo.closed_loop_steps(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01,
+        quiet = fo.simulate.closed_loop_steps(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01,
                                      warn=False)
-        spread = fo.overshoot_spread(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01,
+        spread = fo.isodamping.overshoot_spread(1 / (s + 1), [-3.0, 1.0], t_final=1.0, dt=0.01,
                                      warn=False)
     assert list(quiet.stable) == list(loud.stable) == [False, True]
     np.testing.assert_array_equal(quiet.y, loud.y)

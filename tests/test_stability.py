@@ -173,7 +173,7 @@ def test_exact_delay_matches_high_order_pade(name):
 def test_exact_delay_matches_stability_margins_on_exact_frd(name):
     L, T = DELAYED[name]
     m = fo.marginal_gain(L, delay=T)
-    data = fo.exact_frd(L, omega=np.geomspace(1e-3, 1e3, 5001), delay=T)
+    data = fo.fractional.exact_frd(L, omega=np.geomspace(1e-3, 1e3, 5001), delay=T)
     gms, _, _, wpcs, _, _ = ct.stability_margins(data, returnall=True)
     # K_m is one of the -180 deg crossings python-control finds on the exact response
     # (it refines the crossing between grid points: 5e-12 apart at worst on this grid)
@@ -293,7 +293,7 @@ def test_the_paper_dead_time_loop_directly():
     """The loop of the dead-time chapter: no need for exact_frd + ct.stability_margins."""
     L = NEUTRAL["paper's dead-time loop"][0]
     m = fo.marginal_gain(L, delay=1.0)
-    data = fo.exact_frd(L, omega=np.logspace(-2, 2, 20001), delay=1.0)
+    data = fo.fractional.exact_frd(L, omega=np.logspace(-2, 2, 20001), delay=1.0)
     gm, _, _, wpc, _, _ = ct.stability_margins(data)
     assert m.K_m == pytest.approx(gm, rel=1e-6) and m.w_pc == pytest.approx(wpc, rel=1e-6)
     assert m.K_m < 1 / 0.4966666666666667   # below the neutral limit 2.013
@@ -314,7 +314,7 @@ def test_stability_ratio(K):
 def test_eq15_exact_on_a_minus_40_db_slope(K):
     # poles at 0, 0.01, 100: |L| ~ 1/(100 w^2) between 0.01 and 100 rad/s, w_pc = 1
     L = 1 / (s * (s + 0.01) * (s + 100))
-    e = fo.gain_crossover_estimate(L, K)
+    e = fo.stability.gain_crossover_estimate(L, K)
     wgc = ct.stability_margins(K * L)[4]   # independent gain crossover
     assert e.w_gc == pytest.approx(wgc, rel=1e-6)
     assert e.slope_db_per_decade == pytest.approx(-40, abs=0.5)
@@ -324,20 +324,21 @@ def test_eq15_exact_on_a_minus_40_db_slope(K):
 def test_eq15_fails_on_other_slopes():
     # 1/(s+1)^3 at K = 2: mean slope between w_gc and w_pc is shallower than -40 dB/dec,
     # so eq. 15 overestimates w_gc
-    e = fo.gain_crossover_estimate(1 / (s + 1) ** 3, 2.0)
+    e = fo.stability.gain_crossover_estimate(1 / (s + 1) ** 3, 2.0)
     assert -40 < e.slope_db_per_decade < -20
     assert e.w_gc_eq15 > 1.1 * e.w_gc
     # general law: w_gc = w_pc (K/K_m)^(1/n) with n = -slope/20
     n = -e.slope_db_per_decade / 20
     assert e.w_pc * (2.0 / e.K_m) ** (1 / n) == pytest.approx(e.w_gc, rel=1e-9)
     # a resonance between the crossovers makes the slope steeper: eq. 15 underestimates
-    e2 = fo.gain_crossover_estimate(1 / ((s**2 + 0.2 * s + 1) * (s + 3)), 1.0)
+    e2 = fo.stability.gain_crossover_estimate(1 / ((s**2 + 0.2 * s + 1) * (s + 3)), 1.0)
     assert e2.slope_db_per_decade < -40 and e2.w_gc_eq15 < 0.9 * e2.w_gc
 
 
 def test_eq15_with_exact_delay():
-    e = fo.gain_crossover_estimate(PI * PLANT, 5.0, delay=0.1)
-    data = fo.exact_frd(5.0 * PI * PLANT, omega=np.geomspace(1e-2, 1e3, 20001), delay=0.1)
+    e = fo.stability.gain_crossover_estimate(PI * PLANT, 5.0, delay=0.1)
+    data = fo.fractional.exact_frd(5.0 * PI * PLANT, omega=np.geomspace(1e-2, 1e3, 20001),
+                                   delay=0.1)
     assert e.w_gc == pytest.approx(ct.stability_margins(data)[4], rel=1e-4)
 
 
@@ -360,4 +361,4 @@ def test_bad_input():
     with pytest.raises(ValueError, match="K must be > 0"):
         fo.stability_ratio(1 / (s + 1), 0.0)
     with pytest.raises(ValueError, match="eq. 15 does not apply"):
-        fo.gain_crossover_estimate(1 / (s + 1), 1.0)
+        fo.stability.gain_crossover_estimate(1 / (s + 1), 1.0)

@@ -3,7 +3,7 @@
 * No solution text and no solution output leaks into the student notebooks:
   every line of every solution block of the sources (that does not also occur
   outside the solutions) is absent, and the notebooks carry no outputs.
-* Every exercise is kept, with an answer cell calling ``fo.exercises.check``.
+* Every exercise is kept, with an answer cell calling ``fo.paper.exercises.check``.
 * Every student notebook, taken from the zip a lecturer hands out, executes top
   to bottom with nbclient with the answer cells left empty, and the only
   exception raised is ``NotAnsweredError`` ("not answered yet"), once per
@@ -86,7 +86,7 @@ def test_every_exercise_has_an_answer_cell(edition, md, site_html):
     labels = student.book_data(site_html.parent)["labels"]
     nb = nbformat.read(out / f"{md.stem}.ipynb", as_version=4)
     answers = [c for c in nb.cells if c.cell_type == "code"
-               and "fo.exercises.check(" in c.source]
+               and "fo.paper.exercises.check(" in c.source]
     assert [re.search(r'check\("([^"]+)"', c.source).group(1) for c in answers] == _labels(md)
     for c in answers:
         assert c.source.startswith("answer = None  # your answer here") or \
@@ -130,7 +130,7 @@ def test_student_notebook_runs_raising_only_not_answered(student_runs, md):
         if c.cell_type != "code":
             continue
         errors = [o for o in c.outputs if o.output_type == "error"]
-        if "fo.exercises.check(" in c.source:
+        if "fo.paper.exercises.check(" in c.source:
             assert [e.ename for e in errors] == ["NotAnsweredError"], c.source
             assert "not answered yet" in errors[0].evalue
         else:

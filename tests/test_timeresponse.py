@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import fotools as fo
-from fotools import cases
+from fotools.paper import cases
 from fotools.timeresponse import FractionalStep, fractional_step, loop_at, rhp_zero_count
 
 S = ct.tf("s")
@@ -25,7 +25,7 @@ def test_bode_ideal_mittag_leffler(gamma):
     # y = 1 - E_gamma(-(wc t)^gamma) (bodeideal's 40-digit series)
     wc = 2.0
     t = np.linspace(0.0, 12.0, 61)
-    ref = fo.ideal_step(gamma, t, wc=wc)
+    ref = fo.bodeideal.ideal_step(gamma, t, wc=wc)
     loop = fo.bode_ideal(gamma, wc)
     tal = fractional_step(loop, t=t, method="talbot")
     assert tal.method == "talbot"
@@ -42,10 +42,10 @@ def test_q_one_reproduces_the_rational_loop(delay):
     # FOMCON's failing case: a fractional integrator of order 1 must be the PI's integrator
     G = 5 / (1.5 * S + 1)
     t = np.arange(0, 301) * 0.05
-    rational = fo.closed_loop_step(G * 0.1 / S, delay=delay, t_final=15.0, dt=0.001)
+    rational = fo.simulate.closed_loop_step(G * 0.1 / S, delay=delay, t_final=15.0, dt=0.001)
     ref = rational.y[::50]
     for q in (1.0, 1.0 - 1e-7):
-        loop = fo.exact_loop(G, fo.FractionalFactor(-q, K=0.1), delay=delay)
+        loop = fo.fractional.exact_loop(G, fo.FractionalFactor(-q, K=0.1), delay=delay)
         for method in ("talbot", "product-integration"):
             res = fractional_step(loop, t=t, method=method)
             # closed_loop_step is exact at the samples without delay, 4e-8 with (NOTES.md)
@@ -133,7 +133,8 @@ def test_offset_stages_that_cancel_give_the_base_loop():
     inverse = base * fo.OffsetFactor(0.66, 1.0, power=-1)  # eq. 24's loop
     assert np.array_equal(fractional_step(inverse, t=t).y,
                           fractional_step(cases.foptd_loop("exact"), t=t).y)
-    assert fo.loop_stable(inverse).stable and not fo.loop_stable(inverse, K=5.0).stable
+    assert fo.matignon.loop_stable(inverse).stable and not fo.matignon.loop_stable(inverse,
+                                                                                   K=5.0).stable
 
 
 @pytest.mark.parametrize("q", [1.2, -1.5])
@@ -163,7 +164,7 @@ def test_jump_right_limits_with_delay():
     # biproper PID loop: y jumps at t = 1 by D = 0.149*5/1.5 * e(1-) and more at t = 2
     loop = cases.foptd_loop("pid")
     t = np.arange(0, 301) * 0.01
-    ref = fo.closed_loop_step(loop, t_final=3.0, dt=0.001)
+    ref = fo.simulate.closed_loop_step(loop, t_final=3.0, dt=0.001)
     res = fractional_step(loop, t=t)
     assert abs(res.y[100] - 0.149 * 5 / 1.5) < 1e-9            # y(1+) = D * e(0+) = D
     assert np.max(np.abs(res.y - ref.y[::10])) < 1e-6
@@ -171,9 +172,9 @@ def test_jump_right_limits_with_delay():
 
 def test_product_integration_is_second_order():
     # smooth loop, no delay: halving dt divides the error by about 4
-    loop = fo.exact_loop(1 / (S * (S + 1)))
+    loop = fo.fractional.exact_loop(1 / (S * (S + 1)))
     t = np.linspace(0, 10, 51)
-    exact = fo.closed_loop_step(loop, t_final=10.0, dt=0.2).y
+    exact = fo.simulate.closed_loop_step(loop, t_final=10.0, dt=0.2).y
     e1 = np.max(np.abs(fractional_step(loop, t=t, method="product-integration", dt=0.1).y - exact))
     e2 = np.max(np.abs(fractional_step(loop, t=t, method="product-integration", dt=0.05).y - exact))
     assert 3.0 < e1 / e2 < 5.0
@@ -197,8 +198,8 @@ def test_lightly_damped_poles_located_and_removed():
     # poles -0.05 +- 3j lie outside the Talbot contour at t = 100; they are located and removed
     G = 9.0025 / (S * (S + 0.1))
     t = np.linspace(0, 100, 201)
-    res = fractional_step(fo.exact_loop(G), t=t, method="talbot")
-    ref = fo.closed_loop_step(G, t_final=100.0, dt=0.5).y
+    res = fractional_step(fo.fractional.exact_loop(G), t=t, method="talbot")
+    ref = fo.simulate.closed_loop_step(G, t_final=100.0, dt=0.5).y
     assert np.max(np.abs(res.y - ref)) < 1e-8
 
 
@@ -210,7 +211,7 @@ def test_rhp_zero_count_delay_integrator():
 
 
 def test_loop_at_principal_branch():
-    loop = fo.exact_loop(1 / (S + 2), fo.FractionalFactor(-0.5, a=1.0), delay=0.3)
+    loop = fo.fractional.exact_loop(1 / (S + 2), fo.FractionalFactor(-0.5, a=1.0), delay=0.3)
     s = np.array([1 + 2j, -0.5 + 1j])
     ref = 1 / (s + 2) * (s + 1) ** -0.5 * np.exp(-0.3 * s)
     assert np.allclose(loop_at(loop, s), ref, rtol=1e-14)

@@ -24,8 +24,14 @@ from scipy.optimize import brentq
 
 import fotools as fo
 from fotools import carlson_response
-from fotools.fractional import fractional_response
-from fotools.widgets import CarlsonExplorer, LoopExplorer, ShaperExplorer, Stage
+from fotools.widgets import (
+    CarlsonExplorer,
+    LoopExplorer,
+    ShaperExplorer,
+    Stage,
+    describe,
+    fraction_grid,
+)
 from fotools.widgets._esm import bundle
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -70,24 +76,62 @@ LOOPS = {
 }
 
 
+#: One loop per kind of factor, and their mixtures, as fotools builds them: the front end's
+#: one evaluator (fomath.at) must give their value, continuous phase and log-derivative.
+FACTOR_LOOPS = {
+    # a right-half-plane zero (it lags), an integrator, and a negative Bode gain
+    "rational": lambda: fo.Loop(ct.tf([-1.0, 0.5], [1.0, 3.0, 2.0, 0.0]) * 2.0),
+    "rational_complex_poles": lambda: fo.Loop(ct.tf([-3.0], [1.0, 0.4, 4.0])),
+    "fractional": lambda: fo.Loop(ct.tf([1.0], [1.0, 1.0]), (
+        fo.FractionalFactor(0.5), fo.FractionalFactor(-0.8, a=5.8),
+        fo.FractionalFactor(0.66, a=1.0, K=-1.0))),
+    "offset": lambda: fo.Loop(factors=(fo.OffsetFactor(0.66, 1.0, power=-1),
+                                       fo.OffsetFactor(-0.4, 0.5, K=2.0))),
+    "zpk": lambda: fo.Loop(factors=(fo.ZpkFactor([-1 + 2j, -1 - 2j, 0.5],
+                                                 [-3.0, -0.2, -4 + 1j, -4 - 1j], -2.5),)),
+    "fopid_delay": lambda: fo.Loop(ct.tf([1.0], [1.0, 1.0]),
+                                   (fo.FopidFactor(1.0, 0.5, 0.7, 0.3, 0.4),), delay=0.3),
+    "dead_time_plant_shaped": lambda: fo.as_loop(fo.foptd()) * fo.OffsetFactor(0.66, 1.0,
+                                                                              power=-1),
+}
+
+#: The Carlson explorer of the vectors: a small grid (p <= 3), its table and what it shows.
+CARLSON = dict(q=0.5, n=2, p_max=3, n_max=4, omega=(1e-3, 1e3), n_freq=60)
+CARLSON_SHOWN = [(1, 1, 2, 1), (1, 1, 2, 4), (-1, 1, 3, 2), (1, 2, 3, 3), (-1, 2, 3, 4)]
+
+
+def _carlson_vectors() -> dict:
+    """The state the front end gets, and what it must show for some (sign, m, p, n),
+    computed directly with fotools.carlson_response (not from the table)."""
+    w = CarlsonExplorer(**CARLSON)
+    state = {k: getattr(w, k) for k in ("grid", "q", "n", "p_max", "n_max", "omega_range",
+                                         "n_freq", "tol_deg", "table")}
+    grid = np.geomspace(*w.omega_range, w.n_freq)
+    shown = []
+    for sign, m, p, n in CARLSON_SHOWN:
+        q = Fraction(sign * m, p)
+        H = carlson_response(q, n, grid)
+        w.q, w.n = float(q), n
+        shown.append({"sign": sign, "m": m, "p": p, "n": n,
+                      "phase_deg": [float(x) for x in np.degrees(np.angle(H))],
+                      "mag_db": [float(x) for x in 20 * np.log10(np.abs(H))],
+                      "order": fo.approximations.carlson_order(q, n),
+                      "phase1_deg": float(np.degrees(np.angle(carlson_response(q, n, 1.0)[0]))),
+                      "band": [None if math.isnan(x) else x for x in w.band()]})
+    return {"state": state, "shown": shown}
+
+
 def make_vectors() -> dict:
     """Every vector the JS tests read, computed with fotools."""
     qs = [-0.8, -0.5, -1 / 3, 0.1, 1 / 3, 0.5, 0.9]
-    first_order = [{"q": q, "alpha": fo.alpha_from_q(q), "band": list(fo.valid_band(q))}
-                   for q in qs]
-    fractional = [{"q": q, "a": a, "K": K, "omega": OMEGA,
-                   "value": [_c(z) for z in fractional_response(q, OMEGA, a=a, K=K)]}
-                  for q, a, K in [(0.5, 0.0, 1.0), (-0.8, 5.8, 1.0), (-0.99, 58.0, 2.5),
-                                  (0.66, 1.0, -1.0)]]
-    carlson = []
-    for sign, m, p, n in [(1, 1, 2, 1), (1, 1, 2, 3), (1, 1, 2, 4), (-1, 1, 3, 2), (1, 2, 3, 2),
-                          (1, 3, 5, 3), (-1, 5, 6, 2), (1, 1, 10, 2)]:
-        q = Fraction(sign * m, p)
-        H = carlson_response(q, n, OMEGA)
-        carlson.append({"sign": sign, "m": m, "p": p, "n": n, "omega": OMEGA,
-                        "order": fo.carlson_order(q, n),
-                        "value": [_c(z) for z in H],
-                        "phase_rad": [float(x) for x in np.angle(H)]})
+    first_order = [{"q": q, "alpha": fo.alpha_from_q(q)} for q in qs]
+    factors = {}
+    for name, make in FACTOR_LOOPS.items():
+        L = make()
+        factors[name] = {"factors": describe(L), "omega": OMEGA,
+                         "value": [_c(z) for z in L.response(OMEGA)],
+                         "phase_rad": [float(x) for x in L.phase_rad(OMEGA)],
+                         "log_derivative": [_c(z) for z in L.log_derivative(OMEGA)]}
     shapers = []
     for form in ("offset", "shifted"):
         for q, a, K in [(0.5, 1.0, 1.0), (1 / 3, 0.2, 2.0), (-0.5, 3.0, 0.5), (0.9, 0.0, 1.0),
@@ -95,20 +139,16 @@ def make_vectors() -> dict:
             tf = _shaper_tf(form, q, a, K)
             num = [float(x) for x in np.atleast_1d(tf.num[0][0])]
             den = [float(x) for x in np.atleast_1d(tf.den[0][0])]
-            closed = ((fo.offset_peak_frequency, fo.offset_peak_phase_deg) if form == "offset"
-                      else (fo.shifted_peak_frequency, fo.shifted_peak_phase_deg))
+            exact = (fo.OffsetFactor(q, a, K=K) if form == "offset"
+                     else fo.FractionalFactor(q, a=a, K=K))
+            closed = ((fo.shapers.offset_peak_frequency,
+                       fo.shapers.offset_peak_phase_deg) if form == "offset"
+                      else (fo.shapers.shifted_peak_frequency, fo.shapers.shifted_peak_phase_deg))
             shapers.append({"form": form, "q": q, "a": a, "K": K, "alpha": fo.alpha_from_q(q),
                             "num": num, "den": den, "peak": _peak(tf, math.copysign(1, q)),
+                            "exact": describe(fo.Loop(factors=(exact,)))[1],
                             "closed_form": {"omega": closed[0](q, a),
                                             "phase_rad": math.radians(closed[1](q, a))}})
-    carlson_bands = []
-    for q, n, tol in [(0.5, 2, 1.0), (0.5, 4, 1.0), (-2 / 3, 3, 1.0), (1 / 3, 2, 0.5),
-                      (0.5, 1, 1.0)]:
-        w = CarlsonExplorer(q=q, n=n, tol_deg=tol)
-        (m, p), band = w.m_p, w.band()
-        carlson_bands.append({"m": abs(m), "p": p, "sign": 1 if m > 0 else -1, "n": n,
-                              "tol_deg": tol, "omega_range": w.omega_range,
-                              "band": [None if math.isnan(x) else x for x in band]})
     loops = {}
     for name, kw in LOOPS.items():
         w = LoopExplorer(**kw)
@@ -116,8 +156,8 @@ def make_vectors() -> dict:
         drawn = np.degrees(w.phase_rad(np.geomspace(*w.omega_range, w.n_freq)))
         loops[name] = {
             "state": {k: getattr(w, k) for k in (
-                "plant_num", "plant_den", "ctrl_num", "ctrl_den", "delay", "stages", "n_stages",
-                "K", "realisation", "tol_deg", "omega_range", "n_freq")},
+                "factors", "stages", "n_stages", "K", "realisation", "tol_deg", "omega_range",
+                "n_freq")},
             "omega": OMEGA,
             "value": [_c(z) for z in w.response(OMEGA)],
             "phase_rad": [float(x) for x in w.phase_rad(OMEGA)],
@@ -129,8 +169,8 @@ def make_vectors() -> dict:
             "drawn_phase_deg": [float(drawn.min()), float(drawn.max())],
         }
     return {"_about": "Generated by tests/test_widgets.py from fotools; read by tests/js.",
-            "first_order": first_order, "fractional": fractional, "carlson": carlson,
-            "carlson_bands": carlson_bands, "shapers": shapers, "loops": loops}
+            "first_order": first_order, "factors": factors, "carlson": _carlson_vectors(),
+            "shapers": shapers, "loops": loops}
 
 
 def _dump(data: dict) -> str:
@@ -159,7 +199,7 @@ def test_bundle_is_self_contained(name):
     code = "\n".join(ln for ln in js.splitlines() if not ln.lstrip().startswith("//"))
     assert "import " not in code and "require(" not in code
     assert "export default" in code
-    assert "function carlsonAt" in code and "function makePlot" in code
+    assert "function at(" in code and "function makePlot" in code
 
 
 @pytest.mark.parametrize("name", ["carlson.js", "shaper.js", "loop.js"])
@@ -253,6 +293,92 @@ def test_carlson_band_edges_are_at_the_tolerance(q, n, tol):
 def test_carlson_band_none_where_1_rad_s_misses():
     # one step: 2 atan(1/2) = 53.13 deg at 1 rad/s against the exact 45 deg
     assert all(math.isnan(x) for x in CarlsonExplorer(q=0.5, n=1).band())
+
+
+def _unfold(half, n_freq, odd):
+    """The page's unfolding (carlson.js): the second half mirrored, odd = -1 for the dB."""
+    half = list(half)
+    return np.array(half + [odd * half[n_freq - 1 - i] for i in range(len(half), n_freq)])
+
+
+@pytest.mark.parametrize("omega, n_freq, mirror", [((1e-3, 1e3), 50, True),
+                                                   ((1e-3, 1e3), 51, True),
+                                                   ((1e-2, 1e3), 50, False)])
+def test_carlson_table_is_what_fotools_computes_for_every_q_and_n(omega, n_freq, mirror):
+    # references: fotools.carlson_response at each signed q = +-m/p itself on every drawn
+    # frequency (the table ships the 1/p root, which the page multiplies by +-m, and on a
+    # grid symmetric about 1 rad/s its first half), carlson_order, and the phase error
+    # at each band edge, which must equal the tolerance (or the edge is the range's end)
+    w = CarlsonExplorer(q=0.5, n=2, p_max=4, n_freq=n_freq, tol_deg=0.5, omega=omega)
+    grid = np.geomspace(*w.omega_range, w.n_freq)
+    table = w.table
+    assert table["mirror"] is mirror
+    assert len(table["roots"]["2"][0]["phase_deg"]) == ((n_freq + 1) // 2 if mirror else n_freq)
+    assert sorted(table["roots"]) == ["2", "3", "4"]
+    assert sorted(table["fractions"]) == ["1/2", "1/3", "1/4", "2/3", "3/4"]
+    tol = math.radians(0.5)
+    for f in fraction_grid(4):
+        sign, m, p = (1 if f > 0 else -1), abs(f.numerator), f.denominator
+        frac = table["fractions"][f"{m}/{p}"]
+        for n in range(1, 5):
+            H = carlson_response(f, n, grid)
+            root = table["roots"][str(p)][n - 1]
+            # shipped to 6 significant digits
+            assert sign * m * _unfold(root["phase_deg"], n_freq, 1) == pytest.approx(
+                np.degrees(np.angle(H)), rel=5e-6)
+            assert sign * m * _unfold(root["mag_db"], n_freq, -1) == pytest.approx(
+                20 * np.log10(np.abs(H)), rel=5e-6, abs=1e-12)
+            assert frac["order"][n - 1] == fo.approximations.carlson_order(f, n)
+            at1 = math.degrees(np.angle(carlson_response(f, n, 1.0)[0]))
+            assert sign * frac["phase1_deg"][n - 1] == pytest.approx(at1, rel=1e-12)
+            lo, hi = frac["band"][n - 1]
+            if lo is None:  # no band: 1 rad/s already misses the tolerance
+                assert abs(math.radians(at1) - math.pi * float(f) / 2) > tol
+                continue
+            for edge, end in ((lo, w.omega_range[0]), (hi, w.omega_range[1])):
+                err = abs(np.angle(carlson_response(f, n, edge)[0]) - math.pi * float(f) / 2)
+                assert err == pytest.approx(tol, rel=1e-9) or (edge == end and err < tol)
+
+
+def test_carlson_table_follows_the_tolerance():
+    w = CarlsonExplorer(q=-2 / 3, n=3)
+    before = w.table["fractions"]["2/3"]["band"][2]
+    assert before == pytest.approx(list(w.band()), rel=1e-12)
+    w.tol_deg = 0.25
+    after = w.table["fractions"]["2/3"]["band"][2]
+    assert after == pytest.approx(list(w.band()), rel=1e-12)
+    assert before[0] < after[0] < 1.0 < after[1] < before[1]  # a tighter tolerance, a narrower band
+
+
+def test_describe_sends_what_the_page_evaluates_and_refuses_what_it_cannot():
+    # the factor kinds are the front end's (fomath.js evaluates them: tests/js/fomath.test.mjs)
+    L = fo.as_loop(fo.foptd()) * fo.FopidFactor(1.0, 0.5, 0.7, 0.3, 0.4)
+    out = describe(L)
+    assert [f["kind"] for f in out] == ["rational", "fopid", "delay"]
+    assert out[1] == {"kind": "fopid", "Kp": 1.0, "Ki": 0.5, "lam": 0.7, "Kd": 0.3, "mu": 0.4}
+    assert out[2] == {"kind": "delay", "L": 1.0}
+    json.dumps(out, allow_nan=False)
+
+    class Integrator(fo.Factor):  # a factor written outside the package
+        relative_degree, leading_gain = 1.0, 1.0
+
+        def at(self, s):
+            return 1 / np.asarray(s, dtype=complex)
+
+    with pytest.raises(TypeError, match=r"^factors\[0\] is a Integrator, which the explorers "
+                                        r"cannot evaluate \(they know rational, fractional"):
+        describe(fo.Loop(factors=(Integrator(),)))
+
+
+def test_loop_explorer_describes_plant_controller_and_delay_to_the_page():
+    w = LoopExplorer(**LOOPS["foptd_eq24"])
+    rational, delay = w.factors
+    pc = fo.pid(0.364, 0.22, 0.149) * fo.foptd().rational
+    for key, poly in (("num", pc.num[0][0]), ("den", pc.den[0][0])):
+        assert rational[key] == pytest.approx(list(np.trim_zeros(poly, "f")), rel=1e-15)
+    assert delay == {"kind": "delay", "L": 1.0}
+    w.delay = 0.5  # the description follows the Python side
+    assert w.factors[-1] == {"kind": "delay", "L": 0.5}
 
 
 def test_carlson_static_plot_shades_the_tolerance_band_with_the_legend_clear_of_the_axes():

@@ -6,7 +6,7 @@ hand: the modules, their layers and the arrows all come from parsing
 ``src/fotools`` with :mod:`ast`.
 
 * A *module* is a top-level module of the package (``fotools.routh``) or a
-  subpackage taken whole (``fotools.widgets``, ``fotools.exercises``).
+  subpackage taken whole (``fotools.widgets``, ``fotools.paper.exercises``).
   ``__init__.py`` only re-exports, so it is not a node.
 * An *arrow* ``a -> b`` means that ``a`` imports from ``b``, at the top of the
   file or inside a function (a late import is still a dependency).
@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import ast
 import html
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -88,14 +89,21 @@ def _resolve(current: tuple[str, ...], is_pkg: bool, level: int, module: str | N
 
 
 def _faces(package: Path) -> frozenset[str]:
-    """Private top-level modules that ``__init__.py`` re-exports names from."""
+    """Private top-level modules whose names are public: those ``__init__.py`` re-exports
+    names from, and those that declare an ``__all__`` (``_oustaloup``, whose names the
+    package reaches through :mod:`fotools.approximations`)."""
     init = package / "__init__.py"
     if not init.exists():
         return frozenset()
     tree = ast.parse(init.read_text(encoding="utf-8"), filename=str(init))
-    return frozenset(stmt.module.split(".")[0] for stmt in ast.walk(tree)
-                     if isinstance(stmt, ast.ImportFrom) and stmt.level == 1 and stmt.module
-                     and stmt.module.startswith("_") and "." not in stmt.module)
+    found = {stmt.module.split(".")[0] for stmt in ast.walk(tree)
+             if isinstance(stmt, ast.ImportFrom) and stmt.level == 1 and stmt.module
+             and stmt.module.startswith("_") and "." not in stmt.module}
+    for path in package.glob("_*.py"):
+        if path.name != "__init__.py" and re.search(r"^__all__\s*=", path.read_text(
+                encoding="utf-8"), re.M):
+            found.add(path.stem)
+    return frozenset(found)
 
 
 def module_map(package: Path = PACKAGE) -> ModuleMap:

@@ -25,7 +25,7 @@ notebook with
   every chapter) stays;
 * a first code cell that installs fotools only when it is missing or of another
   version (see :func:`install_cell`). The code cells are copied as they are: the
-  chapters glue with :func:`fotools.book.glue`, which writes myst-nb's record
+  chapters glue with :func:`fotools.paper.book.glue`, which writes myst-nb's record
   without myst-nb, so the notebook runs where myst-nb is not installed (a code
   cell that imports myst_nb raises :class:`ConversionError`).
 
@@ -425,7 +425,7 @@ class _Converter:
         if _MYST_NB_IMPORT.search(cell.source):
             raise ConversionError(f"{self.links.docname}: a code cell imports myst_nb, which a "
                                   "downloaded notebook does not have; glue with "
-                                  "fotools.book.glue")
+                                  "fotools.paper.book.glue")
         new = nbformat.v4.new_code_cell(cell.source)
         tags = list(cell.metadata.get("tags", []))
         new.metadata = {k: copy.deepcopy(v) for k, v in cell.metadata.items()

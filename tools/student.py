@@ -12,14 +12,14 @@ no raw MyST remains), with
   answer cell::
 
       answer = None  # your answer here: <what, as which type>
-      fo.exercises.check("ex-carlson-1", answer)
+      fo.paper.exercises.check("ex-carlson-1", answer)
 
 and a zip, ``_build/student/fotools-student.zip``, that a lecturer can hand
 out: the notebooks, a README, the fotools wheel and a ``requirements.txt``
 (with ``constraints.txt``) that installs it with JupyterLab: the README's one
 install step is ``pip install -r requirements.txt``.
 
-Design of the empty answers: ``fotools.exercises.check`` raises
+Design of the empty answers: ``fotools.paper.exercises.check`` raises
 ``NotAnsweredError("not answered yet")`` while the answer is ``None``. Each
 answer cell is tagged ``raises-exception``, so a notebook runner (nbclient,
 nbconvert, jupyter-book) executes the whole notebook top to bottom with the
@@ -117,13 +117,13 @@ def book_data(build_dir: Path = BUILD) -> dict:
 
 
 def _answer_cells(label: str | None, *, has_fo: bool) -> list:
-    from fotools import exercises
+    from fotools.paper import exercises
 
     if label in exercises.labels():
         ex = exercises.exercise(label)
         src = (("import fotools as fo\n" if not has_fo else "")
                + f"answer = None  # your answer here: {ex.what}, as {ex.expected_type}\n"
-               f'fo.exercises.check("{label}", answer)')
+               f'fo.paper.exercises.check("{label}", answer)')
         return [nbformat.v4.new_code_cell(src, metadata={"tags": [ANSWER_TAG]})]
     return [nbformat.v4.new_markdown_cell(
                 f"*Exercise {label} has no automatic check: work in the cell below and "
@@ -256,7 +256,7 @@ phase shapers", with every number of the text filled in. The exercises are in th
 notebooks; each is followed by an answer cell:
 
     answer = None  # your answer here
-    fo.exercises.check("ex-carlson-1", answer)
+    fo.paper.exercises.check("ex-carlson-1", answer)
 
 Replace `None` with your answer (a number, an array, a `control.TransferFunction`
 or a sympy expression, as the comment says) and run the cell: `check` tells you
@@ -277,7 +277,7 @@ One notebook per chapter of the book "Iso-damped PID loops with fractional-order
 phase shapers", and the notes for the lecturer (`lecturer.ipynb`), with every
 number filled in and every exercise's worked solution shown under it. The student
 kit (`fotools-student.zip`, on the same site) holds the same notebooks without the
-solutions, with an answer cell after each exercise that `fo.exercises.check` marks.
+solutions, with an answer cell after each exercise that `fo.paper.exercises.check` marks.
 
 """ + _SET_UP
 

@@ -2,7 +2,7 @@
 
 A local Sphinx extension (``_config.yml``, ``sphinx: local_extensions``). At
 ``doctree-resolved`` it looks up every exercise of the page (sphinx-exercise's
-nodes, by their ``:label:``) in ``fotools.exercises`` and writes, right after the
+nodes, by their ``:label:``) in ``fotools.paper.exercises`` and writes, right after the
 exercise and so before its folded solution:
 
 * for an exercise whose answer is a number or an array of numbers, an answer box:
@@ -12,7 +12,7 @@ exercise and so before its folded solution:
 * for any other exercise (a transfer function, a sympy expression, a design
   measured in Python), a one-line note saying how to check it in the notebook.
 
-The page's records (``fotools.exercises._web.answer_boxes``: worked answer,
+The page's records (``fotools.paper.exercises._web.answer_boxes``: worked answer,
 tolerance, the mistakes' wrong values and bands, all from the registered
 exercises) are embedded once per page as ``<script type="application/json"
 id="fo-answers-data">``. The box shows only what the script says (correct / not
@@ -20,7 +20,7 @@ yet, a mistake's hint, the gap words), never the worked answer. jupyter-book add
 every ``.js`` of the book's ``_static/`` to every page, so the script needs no
 registration here; ``_static/print.css`` leaves the boxes off paper.
 
-An exercise in a page that is not registered in ``fotools.exercises`` is logged as a
+An exercise in a page that is not registered in ``fotools.paper.exercises`` is logged as a
 warning (tests/test_exercises.py fails on it first).
 """
 
@@ -44,13 +44,13 @@ _log = logging.getLogger(__name__)
 @functools.cache
 def _records() -> dict:
     """Every exercise's record, computed once per build (the worked answers take ~10 s)."""
-    from fotools.exercises._web import answer_boxes
+    from fotools.paper.exercises._web import answer_boxes
 
     return answer_boxes()
 
 
 def _call(label: str) -> str:
-    return f'<code>fo.exercises.check("{escape(label)}", answer)</code>'
+    return f'<code>fo.paper.exercises.check("{escape(label)}", answer)</code>'
 
 
 def _format_words(record: dict) -> str:
@@ -70,7 +70,7 @@ def box_html(label: str, record: dict) -> str:
     label : str
         The exercise's label, e.g. ``"ex-carlson-1"``.
     record : dict
-        Its record from ``fotools.exercises._web.answer_record``.
+        Its record from ``fotools.paper.exercises._web.answer_record``.
     """
     if not record.get("box"):
         raise ValueError(f"record must be that of a boxed exercise; got {record!r} for {label!r}")
@@ -114,7 +114,8 @@ def _add_boxes(app, doctree, docname):
         label = node.get("label", "")
         record = _records().get(label)
         if record is None:
-            _log.warning(f"{docname}: exercise {label!r} is not registered in fotools.exercises; "
+            _log.warning(f"{docname}: exercise {label!r} is not registered in "
+                         "fotools.paper.exercises; "
                          "it gets no answer box")
             continue
         html = box_html(label, record) if record["box"] else note_html(label, record)

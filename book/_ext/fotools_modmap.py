@@ -41,9 +41,9 @@ _TOOLS = ROOT / "tools" / "module_map.py"
 API_DIR = "book/api"
 """Folder of the per-module API pages (docnames ``book/api/<page>``)."""
 
-EXTRA_MODULES = ("fotools.book",)
+EXTRA_MODULES = ("fotools.paper.book",)
 """Modules documented although ``fotools.__all__`` exports nothing of theirs (the
-chapters' glue helper is imported as ``fotools.book.glue``)."""
+chapters' glue helper is imported as ``fotools.paper.book.glue``)."""
 
 MEMBERS = {"fotools.widgets": ("CarlsonExplorer", "ShaperExplorer", "LoopExplorer",
                                "GainExplorer", "Stage")}
@@ -192,7 +192,7 @@ def home_module(name: str, obj, package: types.ModuleType) -> str:
 
     A module is its own home; a function or class is documented in its
     ``__module__``, a constant in the module that assigns it. A private module inside
-    a subpackage (``fotools.exercises._core``) is documented as that subpackage; a
+    a subpackage (``fotools.paper.exercises._core``) is documented as that subpackage; a
     private module directly under the package (``fotools._carlson``, private only so
     that its name does not clash with its function) as itself.
     """
@@ -208,6 +208,16 @@ def home_module(name: str, obj, package: types.ModuleType) -> str:
     return ".".join(parts)
 
 
+def public_names(package: types.ModuleType) -> list[tuple[str, object]]:
+    """Every public name of the package with its object: the core (``__all__``) and the
+    names that left it for their home module (``fotools._retired.MOVED``)."""
+    moved = getattr(importlib.import_module(f"{package.__name__}._retired"), "MOVED", {})
+    found = [(name, getattr(package, name)) for name in package.__all__]
+    found += [(name, getattr(importlib.import_module(home), name))
+              for name, home in moved.items()]
+    return found
+
+
 def api_pages(package: types.ModuleType | None = None) -> list[ApiPage]:
     """The API pages the package calls for, sorted by module (see the module docstring).
 
@@ -217,8 +227,8 @@ def api_pages(package: types.ModuleType | None = None) -> list[ApiPage]:
     """
     package = package or importlib.import_module("fotools")
     modules = set(EXTRA_MODULES)
-    for name in package.__all__:
-        home = home_module(name, obj := getattr(package, name), package)
+    for name, obj in public_names(package):
+        home = home_module(name, obj, package)
         modules.add(home)
         mod = importlib.import_module(home)
         if not isinstance(obj, types.ModuleType) and name not in getattr(mod, "__all__", ()):

@@ -2,137 +2,60 @@
 
 The package follows the paper by Saha, Das, Ghosh, Goswami, Gupta et al.,
 "Fractional Order Phase Shaper Design with Routh's Criterion for Iso-damped
-Control System". Each module holds one concept; this file re-exports the
-public API explicitly.
+Control System". Each module holds one concept.
 
-``fotools.widgets`` (the live explorers) needs the optional widget stack
+This namespace is the core: one loop model (:class:`Loop`, its factors and
+:func:`as_loop`), one measurement (:func:`measure`), one step response
+(:func:`step`), one stability verdict (:func:`stable`), Routh's array, the
+approximations of :math:`s^q`, the shapers and the designs: fewer than 50 names.
+Every other public name lives in its module (``fotools.shapers.offset_band``,
+``fotools.timeresponse.fractional_step``); the names that were here before keep
+working for one release with a DeprecationWarning that names their home.
+
+``fotools.paper`` holds the book's own content on top of the core (the paper's
+case studies, the ledger, the robustness study, the exercises); the core never
+imports it, so it is imported on first use, like ``fotools.widgets`` (the live
+explorers), which needs the optional widget stack
 (``pip install "fotools-isodamped[widgets]"``: anywidget, traitlets,
-ipywidgets), so it is imported on first use (PEP 562 ``__getattr__``), and
-``import fotools`` needs only numpy, scipy, sympy, mpmath, control and
-matplotlib.
+ipywidgets). ``import fotools`` needs only numpy, scipy, sympy, mpmath, control
+and matplotlib.
 """
 
 import importlib as _importlib
 
-from . import cases, design, exercises, ledger  # modules used as namespaces
-from ._carlson import (
-    CARLSON_MAX_ORDER,
-    CarlsonPolynomials,
-    carlson,
-    carlson_eq3,
-    carlson_eq3_response,
-    carlson_order,
-    carlson_polynomials,
-    carlson_response,
-    order_fraction,
+# the modules whose names left the core namespace (fotools.<module>.<name> is their home)
+from . import (  # noqa: E402,F401  (imported so that each is an attribute of fotools)
+    _retired,
+    design,
+    fractional,
+    isodamping,
+    matignon,
+    simulate,
+    stability,
+    timeresponse,
 )
-from ._oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk
-from .alphasearch import (
-    AlphaSearch,
-    alpha_search,
-    characteristic_polynomial,
-    paper_routh_rows,
-    shaped_loop,
-)
+from ._carlson import carlson, carlson_polynomials, carlson_response
+from .alphasearch import alpha_search
 from .approximations import (
     APPROXIMATION_METHODS,
-    ApproximationError,
-    ApproximationZpk,
     approximate,
     approximation_error,
     approximation_zpk,
 )
-from .bodeideal import (
-    bode_ideal,
-    ideal_overshoot_pct,
-    ideal_peak,
-    ideal_phase_margin_deg,
-    ideal_step,
-)
-from .controllers import ClosedLoopModes, closed_loop_modes, pid
-from .design import (
-    DesignResiduals,
-    DesignWarning,
-    FlatPhaseDesign,
-    ShaperStage,
-    ShaperTargets,
-    flat_phase,
-    shaper_reachable,
-    shaper_targets,
-    single_stage_shaper,
-)
-from .firstorder import Band, alpha_from_q, carlson_first_order, q_from_alpha, valid_band
-from .fopid import (
-    FopidDesign,
-    fopid_controller,
-    fopid_loop,
-    monje_tuning,
-    pid_tuning,
-)
-from .fractional import exact_frd, exact_loop, fractional_response
-from .isodamping import (
-    FlatBand,
-    OvershootSpread,
-    StepMetrics,
-    flat_band,
-    gain_crossover,
-    overshoot_spread,
-    phase_margin_deg,
-    phase_slope,
-    phase_slope_deg_per_decade,
-    step_metrics,
-)
+from .bodeideal import bode_ideal
+from .controllers import pid
+from .design import DesignWarning, ShaperStage, flat_phase
+from .firstorder import alpha_from_q, carlson_first_order, q_from_alpha
+from .fopid import monje_tuning, pid_tuning
+from .isodamping import flat_band, gain_crossover, phase_margin_deg, phase_slope
 from .loops import Factor, FopidFactor, FractionalFactor, Loop, OffsetFactor, ZpkFactor, as_loop
-from .matignon import LoopStability, MatignonResult, loop_stable, matignon_stable
 from .plants import DeadTimePlant, dc_motor, foptd
-from .realisation import (
-    Realisation,
-    carlson_offset_inverse,
-    carlson_offset_zpk,
-    carlson_zpk,
-    model_error,
-    realise,
-)
-from .report import LoopReport, StepPeak, measure, step_peak
+from .realisation import realise
+from .report import LoopReport, measure
 from .response import Stability, StepResponse, stable, step
-from .robustness import (
-    RealisedMetrics,
-    Robustness,
-    loop_metrics,
-    realise_loop,
-    robustness_note,
-    verdict_robustness,
-)
-from .routh import RouthArray, RouthConditions, UndecidableSignError, routh_array, routh_conditions
-from .shapers import (
-    PhasePeak,
-    bilinear_phase_peak,
-    offset_a_for_peak,
-    offset_band,
-    offset_peak_frequency,
-    offset_peak_phase_deg,
-    offset_shaper,
-    shifted_a_for_peak,
-    shifted_peak_frequency,
-    shifted_peak_phase_deg,
-    shifted_shaper,
-)
-from .simulate import (
-    StepResult,
-    StepSweep,
-    UnstableLoopWarning,
-    closed_loop_step,
-    closed_loop_step_pade,
-    closed_loop_steps,
-)
-from .stability import (
-    CrossoverEstimate,
-    MarginalGain,
-    gain_crossover_estimate,
-    marginal_gain,
-    stability_ratio,
-)
-from .timeresponse import FractionalStep, fractional_step, loop_at, rhp_zero_count
+from .routh import UndecidableSignError, routh_array, routh_conditions
+from .shapers import offset_shaper, shifted_shaper
+from .stability import marginal_gain, stability_ratio
 
 __version__ = "0.1.0"
 
@@ -140,6 +63,10 @@ _LAZY = ("widgets",)  # submodules that need an optional extra: imported on firs
 
 
 def __getattr__(name):
+    if name == "paper":  # the book's content: imported on first use, never by the core
+        module = _importlib.import_module(f"{__name__}.paper")
+        globals()[name] = module
+        return module
     if name in _LAZY:
         try:
             module = _importlib.import_module(f"{__name__}.{name}")
@@ -151,147 +78,33 @@ def __getattr__(name):
         return module
     if name.startswith("_"):
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    from . import _retired  # names retired with a DeprecationWarning naming the replacement
-
-    return _retired.lookup(__name__, name)
+    return _retired.lookup(__name__, name)  # retired names: a DeprecationWarning names the home
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+    return sorted(set(globals()) | set(_LAZY) | {"paper"})
+
+
+_retired.install_finder()  # import fotools.paper.cases (moved to fotools.paper) keeps working
 
 __all__ = [
-    "LoopReport",
-    "StepPeak",
-    "measure",
-    "step_peak",
-    "StepResponse",
-    "Stability",
-    "step",
-    "stable",
-    "cases",
-    "design",
-    "exercises",
-    "ledger",
-    "widgets",
-    "CARLSON_MAX_ORDER",
-    "CarlsonPolynomials",
-    "carlson",
-    "carlson_eq3",
-    "carlson_eq3_response",
-    "carlson_order",
-    "carlson_polynomials",
-    "carlson_response",
-    "order_fraction",
-    "Band",
-    "PhasePeak",
-    "bilinear_phase_peak",
-    "offset_a_for_peak",
-    "offset_band",
-    "offset_peak_frequency",
-    "offset_peak_phase_deg",
-    "offset_shaper",
-    "shifted_a_for_peak",
-    "shifted_peak_frequency",
-    "shifted_peak_phase_deg",
-    "shifted_shaper",
-    "alpha_from_q",
-    "carlson_first_order",
-    "q_from_alpha",
-    "valid_band",
-    "Factor",
-    "FractionalFactor",
-    "OffsetFactor",
-    "ZpkFactor",
-    "FopidFactor",
-    "exact_frd",
-    "exact_loop",
-    "Loop",
-    "as_loop",
-    "fractional_response",
-    "ClosedLoopModes",
-    "closed_loop_modes",
-    "pid",
-    "DeadTimePlant",
-    "dc_motor",
-    "foptd",
-    "StepResult",
-    "StepSweep",
-    "UnstableLoopWarning",
-    "closed_loop_step",
-    "closed_loop_step_pade",
-    "closed_loop_steps",
-    "bode_ideal",
-    "ideal_overshoot_pct",
-    "ideal_peak",
-    "ideal_phase_margin_deg",
-    "ideal_step",
-    "FlatBand",
-    "OvershootSpread",
-    "StepMetrics",
-    "flat_band",
-    "gain_crossover",
-    "overshoot_spread",
-    "phase_margin_deg",
-    "phase_slope",
-    "phase_slope_deg_per_decade",
-    "step_metrics",
-    "Realisation",
-    "carlson_offset_inverse",
-    "carlson_offset_zpk",
-    "carlson_zpk",
-    "model_error",
-    "realise",
-    "RouthArray",
-    "RouthConditions",
-    "UndecidableSignError",
-    "routh_array",
-    "routh_conditions",
-    "CrossoverEstimate",
-    "MarginalGain",
-    "gain_crossover_estimate",
-    "marginal_gain",
-    "stability_ratio",
-    "AlphaSearch",
-    "alpha_search",
-    "characteristic_polynomial",
-    "paper_routh_rows",
-    "shaped_loop",
-    "OUSTALOUP_MAX_TF_ORDER",
-    "OustaloupZpk",
-    "oustaloup",
-    "oustaloup_zpk",
-    "DesignResiduals",
-    "DesignWarning",
-    "FlatPhaseDesign",
-    "ShaperStage",
-    "ShaperTargets",
-    "flat_phase",
-    "shaper_reachable",
-    "shaper_targets",
-    "single_stage_shaper",
-    "FractionalStep",
-    "fractional_step",
-    "loop_at",
-    "rhp_zero_count",
-    "LoopStability",
-    "MatignonResult",
-    "loop_stable",
-    "matignon_stable",
-    "APPROXIMATION_METHODS",
-    "ApproximationError",
-    "ApproximationZpk",
-    "approximate",
-    "approximation_error",
-    "approximation_zpk",
-    "RealisedMetrics",
-    "Robustness",
-    "loop_metrics",
-    "realise_loop",
-    "robustness_note",
-    "verdict_robustness",
-    "FopidDesign",
-    "fopid_controller",
-    "fopid_loop",
-    "monje_tuning",
-    "pid_tuning",
+    # one loop model (fotools.loops, fotools.plants)
+    "Loop", "as_loop", "Factor", "FractionalFactor", "OffsetFactor", "ZpkFactor", "FopidFactor",
+    "DeadTimePlant", "dc_motor", "foptd",
+    # one measure, one step response, one stability verdict
+    "measure", "LoopReport", "step", "StepResponse", "stable", "Stability",
+    # frequency-domain figures (fotools.isodamping)
+    "gain_crossover", "phase_margin_deg", "phase_slope", "flat_band",
+    # Routh and the marginal gain (eq. 14-19)
+    "routh_array", "routh_conditions", "UndecidableSignError", "marginal_gain",
+    "stability_ratio", "alpha_search",
+    # approximations of s^q and realisations of a loop (eq. 1-8)
+    "approximate", "approximation_zpk", "approximation_error", "APPROXIMATION_METHODS",
+    "realise", "carlson", "carlson_polynomials", "carlson_response",
+    "carlson_first_order", "alpha_from_q", "q_from_alpha",
+    # shapers (eq. 9-13), Bode's ideal loop, PID, and the designs
+    "offset_shaper", "shifted_shaper", "bode_ideal", "pid",
+    "flat_phase", "ShaperStage", "DesignWarning", "pid_tuning", "monje_tuning",
+    # subpackages: the explorers, and the book's content on top of the core
+    "widgets", "paper",
 ]

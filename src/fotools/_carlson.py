@@ -21,10 +21,12 @@ approximant is raised to the m-th power, which multiplies the order by
 :math:`q` is the reciprocal of the approximant of :math:`|q|`, same order.
 
 **Floats.** A float q is read as the nearest fraction with denominator at
-most ``max_denominator`` (10 by default, ``Fraction(q).limit_denominator``),
-and refused unless that fraction equals q to a relative 1e-9: 0.5, 0.25 and
-``1/3`` pass; 0.66 does not (pass ``Fraction(33, 50)`` to mean it exactly,
-at the price of a large order).
+most ``max_denominator`` (10 by default, ``Fraction(q).limit_denominator``):
+0.5, 0.25 and ``1/3`` are read exactly, 0.66 as 2/3 and 0.33 as 1/3. This is
+the one rule every Carlson route of the package follows (:func:`fotools.realise`,
+:func:`fotools.approximation_zpk`, the explorers); a realisation's reported error
+includes the rounding. A Fraction is used as it is: ``Fraction(33, 50)`` means
+0.66 exactly, at the price of a large order.
 
 **Exact arithmetic.** The polynomials are built from integer coefficients
 (Python integers, no floating point and no symbolic cancellation), and
@@ -46,17 +48,21 @@ iterated further it tends to :math:`\sqrt{s}` whatever q is.
 
 from __future__ import annotations
 
+import functools
 import math
 from fractions import Fraction
 from typing import NamedTuple
 
 import control as ct
+import mpmath
 import numpy as np
 
 from . import _validate as _v
 
 __all__ = [
     "CARLSON_MAX_ORDER",
+    "carlson_band",
+    "carlson_zpk",
     "CarlsonPolynomials",
     "order_fraction",
     "carlson_order",
@@ -113,8 +119,8 @@ def order_fraction(q, *, max_denominator=10) -> Fraction:
     Raises
     ------
     ValueError
-        If q is outside (-1, 1), 0 or not finite, or if a float q is not
-        m/p with p <= max_denominator to a relative 1e-9.
+        If q is outside (-1, 1), 0 or not finite, or if a float q rounds to 0 (abs(q) below
+        1/(2 max_denominator)).
 
     See Also
     --------
@@ -125,24 +131,20 @@ def order_fraction(q, *, max_denominator=10) -> Fraction:
     --------
     >>> order_fraction(0.5), order_fraction(-1 / 3), order_fraction(Fraction(33, 50))
     (Fraction(1, 2), Fraction(-1, 3), Fraction(33, 50))
-    >>> order_fraction(0.66)
-    Traceback (most recent call last):
-    ...
-    ValueError: q = 0.66 is not m/p with p <= 10 (nearest 2/3); pass a fractions.Fraction ...
+    >>> order_fraction(0.66), order_fraction(0.66, max_denominator=50)  # the nearest m/p
+    (Fraction(2, 3), Fraction(33, 50))
     """
     value = _v.order_q(q, "q")
+    maxden = _v.integer(max_denominator, "max_denominator", minimum=2,
+                        maximum=_MAX_DENOMINATOR)  # checked even when q is a Fraction
     if isinstance(q, Fraction):
         _v.integer(q.denominator, "the denominator of q", maximum=_MAX_DENOMINATOR,
                    why=" (the order grows with it)")
         return q
-    maxden = _v.integer(max_denominator, "max_denominator", minimum=2,
-                        maximum=_MAX_DENOMINATOR)
     f = Fraction(value).limit_denominator(maxden)
-    if abs(float(f) - value) > 1e-9 * abs(value):
-        raise ValueError(
-            f"q = {q!r} is not m/p with p <= {maxden} (nearest {f}); pass a fractions.Fraction "
-            f"such as Fraction({Fraction(value).limit_denominator(1000)}) or raise max_denominator"
-        )
+    if f == 0:
+        raise ValueError(f"q = {q!r} rounds to 0 as m/p with p <= {maxden}: |q| must be at "
+                         f"least 1/{2 * maxden} (or raise max_denominator)")
     return f
 
 
@@ -238,8 +240,8 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
     Parameters
     ----------
     q : float or fractions.Fraction
-        Order in (-1, 1), not 0; a float must be m/p with p <= ``max_denominator``
-        (see :func:`order_fraction`).
+        Order in (-1, 1), not 0; a float is read as the nearest m/p with
+        p <= ``max_denominator`` (0.66 as 2/3; see :func:`order_fraction`).
     n : int
         Number of Newton steps, an integer from 1 to 100.
     about : float, optional
@@ -259,7 +261,7 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
     Raises
     ------
     ValueError
-        If q is outside (-1, 1), 0, not finite or not a small m/p; if n < 1;
+        If q is outside (-1, 1), 0 or not finite; if n < 1;
         if about is not finite, <= 0, or so far from 1 that its powers leave
         floating point (``order * abs(log10(about)) > 250``); if the order exceeds
         :data:`CARLSON_MAX_ORDER` (use :func:`carlson_response` instead). Both
@@ -269,7 +271,7 @@ def carlson(q, n, *, about=1.0, max_denominator=10) -> ct.TransferFunction:
     --------
     carlson_response : the same approximant evaluated pointwise, at any order.
     carlson_polynomials : its exact integer coefficients.
-    fotools.oustaloup : a recursive-distribution approximant of the same s^q.
+    fotools.approximations.oustaloup : a recursive-distribution approximant of the same s^q.
     fotools.approximations.approximate : five approximation methods behind one call.
 
     Notes
@@ -418,7 +420,7 @@ def carlson_eq3_response(m, p, n, omega) -> np.ndarray:
         :math:`5 \cdot 10^7` frequency-steps in all), a larger n is refused:
         :math:`|1 - 2m/p|` then lies within about 1e-4 of 1.
     omega : float or array_like
-        Frequencies in rad/s, all > 0.
+        Frequencies in rad/s, all > 0 and at most 1e200.
 
     Returns
     -------
@@ -448,7 +450,11 @@ def carlson_eq3_response(m, p, n, omega) -> np.ndarray:
     """
     m, p = _eq3_mp(m, p)
     n = _v.integer(n, "n", minimum=1)
-    return _eq3_response(1j * _v.omega(omega), n, m, p)
+    w = _v.omega(omega)
+    if w.max() > 1e200:  # H (r H^2 + G) ~ |G|^1.5 must stay in floating point
+        raise ValueError(f"omega must be at most 1e200 rad/s (eq. 3's products of H^3 leave "
+                         f"floating point above it), got {_v.show(float(w.max()))}")
+    return _eq3_response(1j * w, n, m, p)
 
 
 # -- private helpers: integer polynomials, lowest power first ---------------------
@@ -589,3 +595,196 @@ def _to_tf(num: tuple[int, ...], den: tuple[int, ...], about: float) -> ct.Trans
     num_f = [float(Fraction(c, big)) / about ** (len(num) - 1 - i) for i, c in enumerate(num)]
     den_f = [float(Fraction(c, big)) / about ** (d - i) for i, c in enumerate(den)]
     return ct.tf(num_f, den_f)
+
+
+
+def carlson_band(q, n, *, tol_deg=1.0, omega=(1e-6, 1e6), max_denominator=10):
+    r"""The band around 1 rad/s where the n-step approximant's phase stays within ``tol_deg``.
+
+    The band the Carlson explorer shades: each edge is the first frequency, walking out from
+    1 rad/s in 200 geometric steps to the end of ``omega``, where
+    :math:`|\angle H(j\omega) - q\,90^\circ|` reaches ``tol_deg``, refined by a root search
+    (Brent's method on the iteration's own response, :func:`carlson_response`).
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order in (-1, 1), not 0 (read as in :func:`order_fraction`).
+    n : int
+        Number of Newton steps, an integer from 1 to 100.
+    tol_deg : float, optional
+        Phase tolerance in degrees, > 0.
+    omega : (float, float), optional
+        ``(w_low, w_high)`` in rad/s, ``w_low < 1 < w_high``: the search range; an edge
+        that never reaches the tolerance is the end of the range.
+    max_denominator : int, optional
+        Largest p tried for a float q (default 10).
+
+    Returns
+    -------
+    (float, float)
+        ``(w_low, w_high)`` in rad/s; ``(nan, nan)`` if even 1 rad/s misses the tolerance.
+
+    See Also
+    --------
+    carlson_response : the response whose phase is measured.
+
+    Examples
+    --------
+    >>> lo, hi = carlson_band(0.5, 2)               # one degree, two steps
+    >>> round(lo, 3), round(hi, 2)
+    (0.149, 6.71)
+    >>> carlson_band(0.5, 1, tol_deg=1e-3)           # even 1 rad/s misses 0.001 degree
+    (nan, nan)
+    """
+    from scipy.optimize import brentq
+
+    f = order_fraction(q, max_denominator=max_denominator)
+    n = _v.integer(n, "n", minimum=1, maximum=_MAX_STEPS)
+    tol = math.radians(_v.positive(tol_deg, "tol_deg"))
+    w_lo, w_hi = _v.w_range(omega, "omega")
+    if not w_lo < 1.0 < w_hi:
+        raise ValueError(f"omega must contain 1 rad/s (w_low < 1 < w_high), got {omega!r}")
+
+    def excess(x):  # x = ln omega
+        H = carlson_response(f, n, np.exp(x), max_denominator=max_denominator)
+        return np.abs(np.angle(H) - math.pi * float(f) / 2) - tol
+
+    if excess(0.0)[0] > 0:
+        return math.nan, math.nan
+
+    def edge(w_end: float) -> float:
+        xs = np.linspace(0.0, math.log(w_end), 201)
+        out = np.flatnonzero(excess(xs[1:]) > 0)
+        if not out.size:
+            return w_end
+        a, b = xs[out[0]], xs[out[0] + 1]
+        return math.exp(brentq(lambda x: float(excess(x)[0]), min(a, b), max(a, b),
+                               xtol=1e-14, rtol=1e-14))
+
+    return edge(w_lo), edge(w_hi)
+
+# -- Carlson's approximant in zero-pole form (what fotools.realise cascades) ----------
+
+
+def carlson_zpk(q, n, *, about=1.0) -> tuple[np.ndarray, np.ndarray, float]:
+    r"""Zeros, poles and gain of Carlson's n-step approximant of :math:`s^q`, centred at ``about``.
+
+    The factored form that :func:`fotools.realise` cascades and
+    :func:`fotools.approximation_zpk` returns for ``method="carlson"``.
+
+    Parameters
+    ----------
+    q : float or fractions.Fraction
+        Order in [-10, 10]; rounded to the nearest fraction ``m/p`` with
+        ``p <= 10`` (0.33 -> 1/3, 0.66 -> 2/3); an integer order is exact.
+    n : int
+        Carlson iterations, 1 to 4, such that the approximant of :math:`s^{1/p}`
+        has order :math:`((p+1)^n - 1)/p \le 40` (its roots are found in
+        50-digit arithmetic).
+    about : float, optional
+        Centre frequency in rad/s, in [1e-100, 1e100]: the approximant is
+        :math:`\text{about}^q H_1(s/\text{about})`, so its gain at ``about``
+        is :math:`\text{about}^q`.
+
+    Returns
+    -------
+    zeros, poles : numpy.ndarray
+        Complex, in rad/s; ``m`` times the roots of the 1/p approximant (swapped for q < 0).
+    gain : float
+        The leading coefficient ratio.
+
+    Raises
+    ------
+    ValueError
+        If ``q``, ``n`` or ``about`` is out of range, or ``n`` gives an order above 40.
+
+    See Also
+    --------
+    fotools.carlson : the same approximant as an expanded transfer function.
+    carlson_offset_zpk : Carlson's approximant inside :math:`1/(s^q + a)`.
+
+    Examples
+    --------
+    >>> z, p, k = carlson_zpk(0.5, 1)          # (3 s + 1)/(s + 3): real roots
+    >>> z.real.tolist(), p.real.tolist(), k
+    ([-0.3333333333333333], [-3.0], 3.0)
+    >>> z, p, k = carlson_zpk(-0.5, 2, about=4.0)
+    >>> len(z), len(p), round(float(abs(k * np.prod(4j - z) / np.prod(4j - p))), 12)  # 4^-0.5
+    (4, 4, 0.5)
+    """
+    q = _v.in_range(q, "q", -_MAX_ABS_Q, _MAX_ABS_Q, why=" (the order is |m| times that of 1/p)")
+    n = _v.integer(n, "n", minimum=1, maximum=4)
+    about = _v.in_range(_v.positive(about, "about"), "about", _MIN_ABOUT, 1.0 / _MIN_ABOUT,
+                        why=" rad/s, so that the scaled roots stay within floating point")
+    return _carlson_zpk(q, n, about)
+
+
+def _carlson_zpk(q: float, n: int, about: float):
+    """Zeros, poles, gain of Carlson's approximant of s^q centred at ``about`` rad/s.
+
+    q is rounded to m/p (p <= 10); the approximant of s^(1/p) is raised to the m-th power.
+    """
+    frac = Fraction(q).limit_denominator(10)
+    if frac == 0:
+        return np.zeros(0), np.zeros(0), 1.0
+    m, p = abs(frac.numerator), frac.denominator
+    if p == 1:  # integer order: exact
+        z, po = np.zeros(0), np.zeros(0)
+        gain = 1.0
+    else:
+        z, po, gain = _carlson_roots(p, n)
+    z, po = np.tile(z, m), np.tile(po, m)
+    if p == 1:
+        z = np.zeros(m)
+    gain = gain ** m
+    if frac < 0:
+        z, po, gain = po, z, 1.0 / gain
+    # H(s/about) * about^q: roots scale by about, gain by about^(q - deg num + deg den)
+    gain = gain * about ** (float(frac) - len(z) + len(po))
+    return z * about, po * about, gain
+
+
+#: Largest |q| that :func:`carlson_zpk` takes (the approximant of q = m/p has |m| times the
+#: order of that of 1/p), and the smallest centre (the largest is its inverse).
+_MAX_ABS_Q = 10.0
+_MIN_ABOUT = 1e-100
+
+#: Largest order of the 1/p approximant that :func:`realise` factors (its roots are found
+#: in 50-digit arithmetic, some seconds at order 40: p = 2 with n = 4, p = 3 with n = 3).
+_REALISE_MAX_ORDER = 40
+
+
+@functools.lru_cache(maxsize=64)
+def _carlson_roots(p: int, n: int):
+    """Zeros, poles and gain of the n-step approximant of s^(1/p) at 1 rad/s (cached)."""
+    order = ((p + 1) ** n - 1) // p
+    if order > _REALISE_MAX_ORDER:
+        raise ValueError(
+            f"n = {n} gives a Carlson approximant of s^(1/{p}) of order {order}, above the "
+            f"{_REALISE_MAX_ORDER} that realise factors in bounded time (its roots are found in "
+            "50-digit arithmetic); lower n (or use a q with a smaller denominator)")
+    # Carlson's iteration for H^p = s, exact (fotools.carlson_polynomials): ascending coefficients
+    num, den = (tuple(reversed(c)) for c in carlson_polynomials(Fraction(1, p), n)[:2])
+    po, pk = _roots(den)
+    ratio = Fraction(num[-1], den[0])
+    if all(a == ratio * b for a, b in zip(num, reversed(den), strict=True)):
+        # centred at 1 rad/s the numerator is the denominator reversed: zeros = 1/poles
+        return 1.0 / po, po, float(num[-1]) / pk
+    z, zk = _roots(num)
+    return z, po, zk / pk
+
+
+def _roots(coeffs_ascending):
+    """Roots (50-digit precision) and leading coefficient of an exact polynomial."""
+    c = list(coeffs_ascending)
+    while len(c) > 1 and c[-1] == 0:
+        c.pop()
+    lead = float(c[-1])
+    if len(c) == 1:
+        return np.zeros(0, dtype=complex), lead
+    with mpmath.workdps(50):
+        desc = [mpmath.mpf(x.numerator) / x.denominator for x in reversed(c)]
+        r = mpmath.polyroots(desc, maxsteps=400, extraprec=400)
+    r = np.array([complex(v) for v in r])
+    return np.where(np.abs(r.imag) < 1e-12 * np.maximum(1.0, np.abs(r)), r.real, r), lead

@@ -1,4 +1,5 @@
-r"""The sampled delay loop: what :func:`fotools.closed_loop_step` simulates, and its stability.
+r"""The sampled delay loop: what :func:`fotools.simulate.closed_loop_step` simulates, and its
+stability.
 
 Unity feedback around :math:`K L(s) e^{-s\tau}` with a rational :math:`L` in state space,
 sampled at a step :math:`\Delta t` that divides the delay into :math:`m` whole steps:
@@ -39,10 +40,7 @@ def _split(L):
     except TypeError:
         raise TypeError("L must be a control.TransferFunction or StateSpace, a fotools.Loop "
                         f"or a DeadTimePlant, got {type(L).__name__}") from None
-    if not loop.is_rational:
-        raise TypeError(f"L has fractional factors ({len(loop.fractional())}); realise them as "
-                        "rational functions first (fotools.realise)")
-    return (loop.system if loop.factors else loop.rational), loop.delay
+    return loop.rational_model("L")
 
 
 def as_rational(L):

@@ -3,7 +3,7 @@
 
 Private: :mod:`fotools.realisation` (``realise``, ``model_error``), :mod:`fotools.design`
 (the realised shaper), :mod:`fotools.approximations` (``approximation_error``) and
-:mod:`fotools.robustness` (the realisation table) all report it.
+:mod:`fotools.paper.robustness` (the realisation table) all report it.
 """
 
 from __future__ import annotations

@@ -4,8 +4,9 @@ A high-order rational part expanded into one polynomial pair is inaccurate in fl
 point (see the book's notes on Carlson's iteration); these builders keep it as a series of
 first- and second-order sections instead. Private: :mod:`fotools.loops`,
 :mod:`fotools.isodamping`, :mod:`fotools._oustaloup` and :mod:`fotools.approximations`
-import them from here; :func:`dc_gain` is the DC gain that :func:`fotools.overshoot_spread`
-and :class:`fotools.widgets.GainExplorer` take as the final value.
+import them from here; :func:`dc_gain` is the DC gain that
+:func:`fotools.isodamping.overshoot_spread` and :class:`fotools.widgets.GainExplorer` take as
+the final value.
 """
 
 from __future__ import annotations

@@ -247,3 +247,72 @@ def proper_tf(sys, name: str = "L") -> ct.TransferFunction:
             f"got degrees {len(num) - 1} over {len(den) - 1}"
         )
     return sys
+
+
+def complex_array(x, name: str, *, what: str = "numbers (real or complex)") -> np.ndarray:
+    """``x`` as a 1-D-or-more complex array; strings, None, bools, objects and numbers too
+    large for a float are refused with a message that names ``name``."""
+    if isinstance(x, str | bytes | bool | np.bool_) or x is None:
+        raise TypeError(f"{name} must be {what}, got {show(x)} of type {type(x).__name__}")
+    try:
+        arr = np.asarray(x)
+        if arr.dtype.kind == "b":
+            raise TypeError("booleans")
+        return arr.astype(complex)
+    except OverflowError as err:
+        raise ValueError(f"{name} must be finite {what}, got {show(x)}, too large for a "
+                         "float") from err
+    except (TypeError, ValueError) as err:
+        raise TypeError(f"{name} must be {what}, got {show(x)}") from err
+
+
+def complex_points(s, name: str = "s") -> np.ndarray:
+    """Complex points ``s`` as a complex array (an array already complex is returned as it
+    is, so that evaluation on a contour pays nothing); otherwise as :func:`complex_array`."""
+    if isinstance(s, np.ndarray) and s.dtype.kind == "c":
+        return s
+    try:
+        kind = np.asarray(s).dtype.kind
+    except (TypeError, ValueError):  # ragged: complex_array says so
+        kind = "O"
+    if kind in "US":
+        raise TypeError(f"{name} must be complex numbers, got {show(s)} (strings)")
+    return complex_array(s, name, what="complex numbers")
+
+
+def nonzero_tf(sys, name: str = "L") -> ct.TransferFunction:
+    """A SISO continuous-time transfer function (:func:`siso_tf`) that is not identically 0."""
+    sys = siso_tf(sys, name)
+    if not np.any(np.asarray(sys.num[0][0], dtype=float) != 0):
+        raise ValueError(f"{name} must not be identically zero, got the transfer function 0")
+    return sys
+
+
+def text(x, name: str) -> str:
+    """A non-empty string, else TypeError (ValueError for "") naming the parameter."""
+    if not isinstance(x, str):
+        raise TypeError(f"{name} must be a str, got {show(x)} of type {type(x).__name__}")
+    if not x:
+        raise ValueError(f"{name} must be a non-empty str, got ''")
+    return x
+
+
+def function(f, name: str, what: str = "a callable") -> object:
+    """A callable (``what`` says which signature), else TypeError naming the parameter; a
+    class or a python-control system (callable, as its response) is not one."""
+    if not callable(f) or isinstance(f, type | ct.LTI):
+        raise TypeError(f"{name} must be {what}, got {show(f)} of type {type(f).__name__}")
+    return f
+
+
+def pade_delay(delay, order: int, name: str = "delay") -> float:
+    """A delay > 0 whose Pade approximant of ``order`` stays in floating point: its
+    coefficients scale as ``delay**k`` up to ``k = order``, so ``order * |log10(delay)|``
+    must be at most 300."""
+    value = positive(delay, name)
+    if order * abs(math.log10(value)) > 300:
+        raise ValueError(f"{name} = {show(value)} s is beyond what a Pade approximant of order "
+                         f"{order} holds in floating point (its coefficients scale as "
+                         f"{name}**{order}): {name} must lie in [{show(10 ** (-300 / order))}, "
+                         f"{show(10 ** (300 / order))}] s")
+    return value

@@ -108,8 +108,8 @@ def shaped_loop(plant, controller, alpha, *, include_inverse_alpha=True) -> ct.T
     (array([2., 1.]), array([0.5, 1.5, 1. ]))
     """
     include_inverse_alpha = _v.flag(include_inverse_alpha, "include_inverse_alpha")
-    plant = _v.siso_tf(plant, "plant")
-    controller = _v.siso_tf(controller, "controller")
+    plant = _v.nonzero_tf(plant, "plant")
+    controller = _v.nonzero_tf(controller, "controller")
     a = _v.positive(alpha, "alpha")
     shaper = ct.tf([1.0, a], [a, 1.0])
     gain = 1.0 / a if include_inverse_alpha else 1.0
@@ -212,8 +212,8 @@ def characteristic_polynomial(plant, controller, *, include_inverse_alpha=True,
     [alpha, alpha + 1, K + 1, K*alpha]
     """
     include_inverse_alpha = _v.flag(include_inverse_alpha, "include_inverse_alpha")
-    plant = _v.siso_tf(plant, "plant")
-    controller = _v.siso_tf(controller, "controller")
+    plant = _v.nonzero_tf(plant, "plant")
+    controller = _v.nonzero_tf(controller, "controller")
     K = sp.Symbol("K") if K is None else _symbol_or_real(K, "K")
     alpha = sp.Symbol("alpha") if alpha is None else _symbol_or_real(alpha, "alpha")
     s = sp.Symbol("s") if s is None else s
@@ -245,6 +245,13 @@ def paper_routh_rows(K=None, alpha=None) -> dict:
     eq. 18, so they can be compared with :func:`fotools.routh_array` of
     :func:`characteristic_polynomial` (``include_inverse_alpha=False``).
 
+    Parameters
+    ----------
+    K, alpha : sympy.Symbol, optional
+        The loop gain and the shaper's alpha (default: the symbols ``K`` and
+        ``alpha``); either may also be a finite real number or a real sympy
+        expression, as in :func:`characteristic_polynomial`.
+
     Returns
     -------
     dict
@@ -260,8 +267,8 @@ def paper_routh_rows(K=None, alpha=None) -> dict:
     >>> paper_routh_rows()[3]
     (3*alpha/50 + 1/200, 41*K*alpha/2500 + 33*K/1250 + 1001/10000, 0)
     """
-    K = sp.Symbol("K") if K is None else K
-    alpha = sp.Symbol("alpha") if alpha is None else alpha
+    K = sp.Symbol("K") if K is None else _symbol_or_real(K, "K")
+    alpha = sp.Symbol("alpha") if alpha is None else _symbol_or_real(alpha, "alpha")
     r = sp.Rational
     return {
         4: (r("0.005") * alpha, r("0.1001") * alpha + r("0.06") + r("0.0164") * K,

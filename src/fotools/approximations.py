@@ -4,23 +4,31 @@ r"""Five rational approximations of the fractional operator :math:`s^q`, side by
 (rad/s) with centre :math:`\omega_c = \sqrt{\omega_b\omega_h}`;
 :func:`approximation_zpk` gives their zeros, poles and gain, and
 :func:`approximation_error` their largest phase and gain error against the
-exact :math:`(j\omega)^q` over a band. The meaning of ``order`` is each
-method's own:
+exact :math:`(j\omega)^q` over a band; :func:`fotools.realise` puts them in
+place of a loop's fractional factors. The meaning of ``order`` is each
+method's own, and this table holds its limits, the same for every function
+that takes a method (checked by ``tests/test_approximations.py``):
 
-=======================  ===================  ==========================================
-method                   ``order``            degree (zeros = poles)
-=======================  ===================  ==========================================
-``"carlson"``            iterations n         :math:`m((p+1)^n-1)/p` for :math:`q = m/p`
-``"oustaloup"``          N                    :math:`2N + 1`
-``"refined-oustaloup"``  N                    :math:`N + 2`
-``"matsuda"``            N (2N+1 points)      :math:`N`
-``"cfe"``                n (Pade [n/n])       :math:`n`
-=======================  ===================  ==========================================
+=======================  =================  ===========  ==========================================
+method                   ``order``          limits       degree (zeros = poles)
+=======================  =================  ===========  ==========================================
+``"carlson"``            iterations n       1 to 4 (*)   :math:`m((p+1)^n-1)/p` for :math:`q = m/p`
+``"oustaloup"``          N                  1 to 30      :math:`2N + 1`
+``"refined-oustaloup"``  N                  1 to 40      :math:`N + 2`
+``"matsuda"``            N (2N+1 points)    1 to 12 (+)  :math:`N`
+``"cfe"``                n (Pade [n/n])     1 to 12      :math:`n`
+=======================  =================  ===========  ==========================================
+
+(*) and at most degree 40 for the approximant of :math:`s^{1/p}`, whose roots
+are found in 50-digit arithmetic; q is read as the nearest m/p with p <= 10
+(0.66 as 2/3), the one rule of :func:`order_fraction`.
+(+) fewer on a narrow band, where the inverse differences lose their digits
+(the error names the largest order the band supports).
 
 * **Carlson** -- Newton's iteration for the p-th root (:func:`fotools.carlson`),
   centred at :math:`\omega_c`; only the centre of ``band`` is used.
 * **Oustaloup** -- recursive distribution of :math:`2N+1` real zero-pole pairs
-  over the band (:func:`fotools.oustaloup`).
+  over the band (:func:`fotools.approximations.oustaloup`).
 * **Refined Oustaloup** (Xue, Zhao and Chen) -- :math:`N` pairs
   :math:`\omega'_k = \omega_b\omega_u^{(2k-1-q)/N}`,
   :math:`\omega_k = \omega_b\omega_u^{(2k-1+q)/N}`, :math:`\omega_u =
@@ -102,15 +110,27 @@ import mpmath
 import numpy as np
 
 from . import _validate as _v
-from ._oustaloup import oustaloup_zpk
+
+# Carlson's iteration (eq. 1-8) and Oustaloup's filter are defined in private modules (their
+# names would clash with their functions); this module is the public path to their other names
+from ._carlson import (  # noqa: F401
+    CARLSON_MAX_ORDER,
+    CarlsonPolynomials,
+    carlson_band,
+    carlson_eq3,
+    carlson_eq3_response,
+    carlson_order,
+    carlson_zpk,
+    order_fraction,
+)
+from ._oustaloup import OUSTALOUP_MAX_TF_ORDER, OustaloupZpk, oustaloup, oustaloup_zpk  # noqa: F401
 from ._ratio import ratio_error
 from ._statespace import zpk_ss
-from .realisation import carlson_zpk
 
 __all__ = [
     "APPROXIMATION_METHODS",
-    "ApproximationZpk",
     "ApproximationError",
+    "ApproximationZpk",
     "approximate",
     "approximation_zpk",
     "approximation_error",
@@ -156,17 +176,29 @@ class ApproximationZpk(NamedTuple):
         return out * np.prod(jw - z[n:], axis=1) / np.prod(jw - p[n:], axis=1)
 
 
+
+
 class ApproximationError(NamedTuple):
-    """Largest error of an approximation of s^q over a band."""
+    """The largest gain and phase error of a rational model against what it stands for, over
+    a band: the one error record of the package (:func:`approximation_error` for an
+    approximant of :math:`s^q`, :func:`fotools.realisation.model_error` and
+    :attr:`fotools.realisation.Realisation.error` for a loop).
 
-    phase_deg: float
+    Examples
+    --------
+    >>> e = ApproximationError(gain_db=0.5, phase_deg=2.0)
+    >>> e.gain_db, e.phase_deg
+    (0.5, 2.0)
+    """
+
     gain_db: float
+    phase_deg: float
 
 
-ApproximationError.phase_deg.__doc__ = "``max |phase - 90 q|`` over the band, degrees (float)."
 ApproximationError.gain_db.__doc__ = (
-    "``max |20 log10(|H| / omega^q)|`` over the band, dB (float)."
-)
+    "Largest ``|20 log10(|model| / |exact|)|`` over the band, dB (float).")
+ApproximationError.phase_deg.__doc__ = (
+    "Largest ``|angle(model / exact)|`` over the band, degrees in [0, 180] (float).")
 
 
 def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
@@ -175,8 +207,8 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
     Parameters
     ----------
     q : float or fractions.Fraction
-        Order in (-1, 1), not 0. Carlson needs a fraction m/p with p <= 10
-        (a float must equal one to 1e-9).
+        Order in (-1, 1), with :math:`|q| \ge 10^{-30}`. Carlson needs a fraction m/p
+        with p <= 10 (a float must equal one to 1e-9).
     method : {"carlson", "oustaloup", "refined-oustaloup", "matsuda", "cfe"}
     band : tuple of float
         ``(w_low, w_high)`` in rad/s, ``0 < w_low < w_high``.
@@ -204,7 +236,7 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
     See Also
     --------
     approximation_error : its largest phase and gain error against s^q.
-    fotools.robustness.realise_loop : the approximation put into a loop.
+    fotools.paper.robustness.realise_loop : the approximation put into a loop.
 
     Examples
     --------
@@ -217,13 +249,14 @@ def approximation_zpk(q, *, method, band, order) -> ApproximationZpk:
         raise ValueError(f"method must be one of {APPROXIMATION_METHODS}, got {method!r}")
     q_in = q
     q = _v.order_q(q)
+    if method != "carlson" and abs(q) < _Q_MIN:  # Carlson refuses these with its own reason
+        raise ValueError(f"q must have |q| >= {_Q_MIN:g} (s^q is 1 to double precision "
+                         f"there), got {_v.show(q)}")
     lo, hi = _band(band)
     order = _v.integer(order, "order", minimum=1, maximum=_MAX_ORDER[method])
     wc = math.sqrt(lo) * math.sqrt(hi)  # not sqrt(lo * hi): that underflows below 1e-154
     if method == "carlson":
-        frac = Fraction(q_in).limit_denominator(10)
-        if abs(float(frac) - q) > 1e-9 * abs(q):
-            raise ValueError(f"carlson needs q = m/p with p <= 10, got q={q_in!r}")
+        frac = _carlson_fraction(q_in)
         _carlson_checks(frac, order, wc, band)
         z, p, k = carlson_zpk(float(frac), order, about=wc)
     elif method == "oustaloup":
@@ -272,7 +305,7 @@ def approximate(q, *, method, band, order):
     --------
     approximation_zpk : its zeros, poles and gain.
     approximation_error : its largest error against s^q on a band.
-    fotools.robustness.verdict_robustness : the book's verdicts re-run on each method.
+    fotools.paper.robustness.verdict_robustness : the book's verdicts re-run on each method.
 
     Examples
     --------
@@ -286,6 +319,12 @@ def approximate(q, *, method, band, order):
     h = approximation_zpk(q, method=method, band=band, order=order)
     roots = np.abs(np.concatenate([h.zeros, h.poles]))
     roots = roots[roots > 0]
+    if roots.size and not 1e-150 <= roots.min() <= roots.max() <= 1e150:
+        far = float(roots.max() if roots.max() > 1e150 else roots.min())
+        raise ValueError(f"band = {band!r} puts a root of the approximant at {_v.show(far)} "
+                         "rad/s: a system's sections hold |root|^2, which leaves floating "
+                         "point outside [1e-150, 1e150] rad/s; use approximation_zpk (factored) "
+                         "or a band nearer 1 rad/s")
     span = h.degree * float(np.max(np.abs(np.log10(roots)), initial=0.0))
     if h.degree <= _TF_MAX_DEGREE and span <= _TF_MAX_LOG10:
         num = h.gain * np.real(np.poly(h.zeros)) if h.zeros.size else np.array([h.gain])
@@ -369,14 +408,21 @@ def approximation_error(q, approximation, *, band, points=801) -> ApproximationE
         )
     ratio = H / np.exp(q * np.log(1j * w))
     gain_db, phase_deg = ratio_error(ratio)
-    return ApproximationError(phase_deg, gain_db)
+    return ApproximationError(gain_db=gain_db, phase_deg=phase_deg)
 
 
 # -- private helpers ---------------------------------------------------------
 
 
+#: The smallest |q| approximated: below it s^q is 1 to double precision on any band, and
+#: Matsuda's and the CFE's interpolation matrices are singular.
+_Q_MIN = 1e-30
+
+
 def _band(band):
     try:
+        if isinstance(band, str | bytes | ct.LTI) or len(band) != 2:
+            raise TypeError("not a pair")
         lo, hi = band
     except (TypeError, ValueError) as err:
         raise ValueError(f"band must be a pair (w_low, w_high) in rad/s, got {band!r}") from err
@@ -495,6 +541,17 @@ def _cfe(q, n):
         p = np.poly1d([float(c) for c in reversed(p_asc)])(shift)
         r = np.poly1d([float(c) for c in reversed(r_asc)])(shift)
     return tuple(p.coeffs), tuple(r.coeffs)
+
+
+def _carlson_fraction(q) -> Fraction:
+    """q as Carlson's routes read it: the nearest m/p with p <= 10 (the one rule of
+    :func:`fotools.approximations.order_fraction`); a Fraction with a larger p is refused,
+    since the approximant's degree grows with p."""
+    frac = order_fraction(q)
+    if frac.denominator > 10:
+        raise ValueError(f"q must be m/p with p <= 10 for Carlson's approximant here, got "
+                         f"q={q!r}; fotools.carlson takes larger p (at a large order)")
+    return frac
 
 
 def _carlson_checks(frac, order, wc, band):

@@ -179,7 +179,9 @@ def ideal_step(gamma, t, *, wc=1.0, method="series") -> np.ndarray:
     wc = _v.positive(wc, "wc")
     if not isinstance(method, str) or method not in _MAX_POINTS:
         raise ValueError(f"method must be 'series' or 'talbot', got {method!r}")
-    t = np.atleast_1d(_v.real_array(t, "t", what="times in s")).ravel()
+    t = np.atleast_1d(_v.real_array(t, "t", what="times in s"))
+    if t.ndim > 1:
+        raise ValueError(f"t must be a scalar or a 1-D array of times, got shape {t.shape}")
     bad = ~np.isfinite(t) | (t < 0)
     if np.any(bad):
         raise ValueError(f"t must be finite and >= 0, got {_v.show(float(t[bad][0]))}")

@@ -58,8 +58,6 @@ import numpy as np
 from scipy.optimize import brentq, differential_evolution, least_squares, minimize
 
 from . import _validate as _v
-from ._ratio import ratio_error
-from .approximations import approximant
 from .fractional import exact_loop
 from .isodamping import (
     WIDE_GAINS,
@@ -73,6 +71,7 @@ from .isodamping import (
     simulation_horizon,
 )
 from .loops import FractionalFactor, Loop, OffsetFactor, as_loop
+from .realisation import model_error, realise
 
 __all__ = [
     "Q_MAX",
@@ -91,7 +90,7 @@ __all__ = [
 #: Largest abs(q) a stage may use (the paper's own stages go up to 0.99).
 Q_MAX = 0.99
 #: Half-width of the flat band the designer widens, degrees (the cases report theirs at
-#: :data:`fotools.cases.CASE_FLAT_TOL_DEG`).
+#: :data:`fotools.paper.cases.CASE_FLAT_TOL_DEG`).
 DESIGN_FLAT_TOL_DEG = 2.0
 _DECADES = 4.0  # flat band searched this far either side of wgc
 _PPD = 100  # points per decade of the designer's internal band estimate
@@ -227,7 +226,8 @@ def shaper_targets(plant, controller, *, wgc, pm_deg=None, delay=None) -> Shaper
     Examples
     --------
     >>> import fotools as fo
-    >>> t = shaper_targets(fo.foptd(), fo.cases.foptd_controller(), wgc=1.033, pm_deg=54.4)
+    >>> pid = fo.pid(0.364, 0.22, 0.149)   # the paper's PID for its dead-time plant, eq. 23
+    >>> t = shaper_targets(fo.foptd(), pid, wgc=1.033, pm_deg=54.4)
     >>> round(t.base_slope, 3), round(math.degrees(t.phase_change_rad), 2)
     (-0.507, -0.04)
     """
@@ -235,6 +235,7 @@ def shaper_targets(plant, controller, *, wgc, pm_deg=None, delay=None) -> Shaper
     wgc = _v.positive(wgc, "wgc")
     pm = _pm(pm_deg)
     w = np.array([wgc])
+    _v.polyval_range(w, *_v.tf_coefficients(base.rational, "rational part"), "wgc")
     sigma = float(phase_slope(base, w)[0])
     base_pm = float(180.0 + base.phase_deg(w)[0])
     delta = math.radians(pm - base_pm) if pm is not None else math.nan
@@ -440,13 +441,13 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     equality constraints from a grid of starts. The internal flat-band
     estimate (100 points per decade, interpolated edges) is only the
     objective; the reported ``flat`` is :func:`fotools.flat_band`. The
-    realisation uses :func:`fotools.oustaloup_zpk` (order 4: 9 states per
+    realisation uses :func:`fotools.approximations.oustaloup_zpk` (order 4: 9 states per
     stage, band 3 decades either side of :math:`|j\omega_{gc} + a|`).
 
     Examples
     --------
     >>> import fotools as fo
-    >>> d = flat_phase(fo.dc_motor(), fo.cases.dc_motor_controller(), wgc=0.265,
+    >>> d = flat_phase(fo.dc_motor(), fo.pid(1.64, 2.64, 0.0), wgc=0.265,
     ...                pm_deg=60.0, spread=False)
     >>> d.met, len(d.stages), round(d.pm_deg, 6), abs(d.slope_deg_per_decade) < 1e-9
     (True, 1, 60.0, True)
@@ -458,7 +459,7 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     A phase margin one stage cannot reach is a miss, told by ``met`` and
     ``message`` (and a DesignWarning unless ``warn=False``):
 
-    >>> d = flat_phase(fo.dc_motor(), fo.cases.dc_motor_controller(), wgc=0.265,
+    >>> d = flat_phase(fo.dc_motor(), fo.pid(1.64, 2.64, 0.0), wgc=0.265,
     ...                pm_deg=170.0, spread=False, warn=False)
     >>> d.met, d.message.startswith("targets not met")
     (False, True)
@@ -469,7 +470,7 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
     wgc = _v.in_range(wgc, "wgc", 1e-100, 1e100, why=" rad/s")
     n = _v.integer(stages, "stages", minimum=1, maximum=3)
     pm = _pm(pm_deg)
-    if form not in tuple(_FORMS):  # a tuple: an unhashable form gets the ValueError too
+    if not isinstance(form, str) or form not in tuple(_FORMS):  # an array or a dict too
         raise ValueError(f"form must be one of {tuple(_FORMS)}, got {form!r}")
     q_max = _qmax(q_max)
     problem = _Problem(base, wgc, pm, n, _FORMS[form], q_max)
@@ -486,7 +487,7 @@ def flat_phase(plant, controller, *, wgc, pm_deg=None, stages=1, form="shifted",
 
 def _base_loop(plant, controller, delay) -> Loop:
     extra = 0.0 if delay is None else _v.nonnegative(delay, "delay")
-    ctrl = _v.siso_tf(controller, "controller")
+    ctrl = _v.nonzero_tf(controller, "controller")
     plant = as_loop(plant, "plant")
     if plant.factors:
         raise ValueError("plant must not carry fractional factors")
@@ -889,10 +890,10 @@ class _Realised(NamedTuple):
 
 def _realise(pb: _Problem, stage_list, K, loop: Loop) -> _Realised:
     """Oustaloup realisation of every stage, in zero-pole form around the base loop."""
-    realised = loop.approximated(approximant("oustaloup", order=_OUSTALOUP_ORDER,
-                                             decades=_OUSTALOUP_DECADES), centre=pb.wgc)
-    band = np.geomspace(pb.wgc / 10, pb.wgc * 10, 400)
-    ratio = realised.response(band) / loop.response(band)
-    err_db, err_deg = ratio_error(ratio)
-    return _Realised(realised, len(realised.poles()) - (realised.den.size - 1), err_db, err_deg)
+    width = 10.0 ** _OUSTALOUP_DECADES
+    realised = realise(loop, _OUSTALOUP_ORDER, method="oustaloup",
+                       band=(pb.wgc / width, pb.wgc * width)).loop
+    err = model_error(realised, loop, band=(pb.wgc / 10, pb.wgc * 10), points=400)
+    return _Realised(realised, len(realised.poles()) - (realised.den.size - 1), err.gain_db,
+                     err.phase_deg)
 

@@ -18,7 +18,7 @@ that meet 4-5 with non-negative gains and a stable loop. An order at 0.01 or
 0.99 means the optimum lies at the edge of the fractional range (an integer
 order would do better there); ``FopidDesign.at_bound`` says so. The loop stays exact
 (a :class:`~fotools.Loop` holding a :class:`~fotools.FopidFactor`: fractional powers on
-the principal branch, dead time exact); :func:`fotools.fractional_step` simulates it
+the principal branch, dead time exact); :func:`fotools.timeresponse.fractional_step` simulates it
 without approximation, and
 :func:`fopid_controller` realises the controller with any method of
 :mod:`fotools.approximations` (the same one as the shapers it is compared with).
@@ -60,9 +60,11 @@ class FopidDesign(NamedTuple):
     loop: Loop
     met: bool
     residuals: tuple
-    #: largest :math:`|T|` and :math:`|S|` (dB) over Monje's bands; NaN from
-    #: :func:`pid_tuning`, which does not evaluate them
+    #: largest :math:`|T|` (dB) over Monje's bands; NaN from :func:`pid_tuning`, which
+    #: does not evaluate it
     t_max_db: float
+    #: largest :math:`|S|` (dB) over Monje's bands; NaN from :func:`pid_tuning`, as
+    #: ``t_max_db``
     s_max_db: float
     #: how many orders of the search mesh meet conditions 4 and 5 with non-negative gains
     #: (conditions 1-3 hold at every one), and the mesh's size; 0 and 0 from
@@ -334,8 +336,8 @@ def fopid_controller(design, *, method="oustaloup", order=3, band) -> ct.Transfe
         terms :math:`1/s` and :math:`s` are kept exact (an ideal derivative).
     method, order : str, int
         As in :func:`fotools.approximate`, for the fractional orders.
-    band : tuple of float
-        Band of both approximants, rad/s.
+    band : (float, float)
+        The band (low, high) of both approximants in rad/s, 0 < low < high.
 
     Returns
     -------
@@ -388,8 +390,10 @@ def _residuals(L, wc, pm):
 
 def _orders(orders):
     try:
+        if isinstance(orders, str | bytes | ct.LTI) or len(orders) != 2:
+            raise TypeError("not a pair")
         lam, mu = (float(x) for x in orders)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"orders must be a pair (lam, mu) of numbers, got {orders!r}") from None
     for name, x in (("lam", lam), ("mu", mu)):
         if not 0.01 <= x <= 0.99:

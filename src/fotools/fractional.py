@@ -21,7 +21,7 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
-from .loops import FractionalFactor, Loop
+from .loops import FractionalFactor, Loop, as_loop
 
 __all__ = ["fractional_response", "exact_loop", "exact_frd"]
 
@@ -49,7 +49,8 @@ def fractional_response(q, omega, *, a=0.0, K=1.0) -> np.ndarray:
     Raises
     ------
     ValueError
-        If q, a or K is not finite, a < 0, K = 0 or any omega <= 0.
+        If q, a or K is not finite, a < 0, K = 0, any omega <= 0, or the response
+        overflows a float (a large abs(q) far from 1 rad/s).
 
     See Also
     --------
@@ -72,7 +73,14 @@ def fractional_response(q, omega, *, a=0.0, K=1.0) -> np.ndarray:
     >>> float(abs(fractional_response(-1, 2.0, a=0.0))[0])  # 1/s at 2 rad/s
     0.5
     """
-    return FractionalFactor(q, a=a, K=K).response(omega)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
+        H = FractionalFactor(q, a=a, K=K).response(omega)
+    if not np.all(np.isfinite(H)):
+        w = np.atleast_1d(np.asarray(omega, dtype=float))[~np.isfinite(H)][0]
+        raise ValueError(f"K (j omega + a)^q overflows a float at q={float(q)!r}, "
+                         f"omega={float(w)!r} rad/s (a={float(a)!r}, K={float(K)!r}): "
+                         "|K| |j omega + a|^q must stay below 1.8e308")
+    return H
 
 
 def exact_loop(*parts, delay=0.0) -> Loop:
@@ -112,6 +120,8 @@ def exact_loop(*parts, delay=0.0) -> Loop:
     for i, part in enumerate(parts):
         if isinstance(part, numbers.Real) and not isinstance(part, bool):
             part = _v.nonzero(part, f"parts[{i}]")
+        elif isinstance(part, ct.TransferFunction | ct.StateSpace) or hasattr(part, "delay"):
+            part = as_loop(part, f"parts[{i}]")  # SISO, continuous time, not zero: by name
         prod = loop.__mul__(part)
         if prod is NotImplemented:
             raise TypeError(

@@ -9,7 +9,7 @@ This module measures both sides of that claim:
   factors, dead time): :func:`phase_slope` (analytic), :func:`gain_crossover`,
   :func:`phase_margin_deg`, :func:`flat_band`;
 * time domain: :func:`overshoot_spread` runs step responses over a range of
-  gains with the dead time held exactly (:func:`fotools.closed_loop_step`).
+  gains with the dead time held exactly (:func:`fotools.simulate.closed_loop_step`).
   A fractional factor cannot be simulated as it is:
   :func:`fotools.realisation.realise` replaces each factor :math:`K(s + a)^q`
   by a Carlson approximant of stated order and reports the error of the
@@ -58,7 +58,7 @@ _DEG_PER_DECADE = 180.0 / math.pi * math.log(10.0)  # rad/neper -> deg/decade
 
 FLAT_SLOPE_DEG_PER_DECADE = 10.0
 """Largest phase slope at crossover (degrees per decade, in magnitude) that the book
-calls flat: the ledger's rule, and :mod:`fotools.robustness`'s."""
+calls flat: the ledger's rule, and :mod:`fotools.paper.robustness`'s."""
 ISO_SPREAD_PCT = 2.0
 """Largest overshoot spread (percentage points) that the book calls iso-damped."""
 #: Gain multipliers of the paper's "20 %" range (Fig. 4): 0.8x to 1.2x, 21 values.
@@ -154,7 +154,7 @@ def phase_slope_deg_per_decade(L: Loop | ct.TransferFunction | ct.StateSpace, w)
     Examples
     --------
     >>> import fotools as fo
-    >>> L = fo.exact_loop(delay=1.0)                   # e^{-s}: slope -w rad/neper
+    >>> L = fo.fractional.exact_loop(delay=1.0)                   # e^{-s}: slope -w rad/neper
     >>> round(float(phase_slope_deg_per_decade(L, 1.0)[0]), 3)
     -131.928
     """
@@ -195,7 +195,7 @@ def gain_crossover(L: Loop | ct.TransferFunction | ct.StateSpace, *, w_range=(1e
     """
     loop = as_loop(L)
     lo, hi = _v.w_range(w_range)
-    ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
+    ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10, maximum=_MAX_SCAN_POINTS)
     _in_range(loop, np.array([lo, hi]), "w_range")
     x = np.linspace(math.log(lo), math.log(hi), _scan_size(ppd, lo, hi))
 
@@ -224,7 +224,7 @@ def phase_margin_deg(L: Loop | ct.TransferFunction | ct.StateSpace, wgc):
     Examples
     --------
     >>> import fotools as fo
-    >>> L = fo.exact_loop(fo.FractionalFactor(-1.5))     # s^-1.5: -135 deg everywhere
+    >>> L = fo.fractional.exact_loop(fo.FractionalFactor(-1.5))     # s^-1.5: -135 deg everywhere
     >>> round(float(phase_margin_deg(L, 1.0)), 6)
     45.0
     """
@@ -321,7 +321,7 @@ def flat_band(L: Loop | ct.TransferFunction | ct.StateSpace, wgc, tol_deg, *, de
     wgc = _v.positive(wgc, "wgc")
     tol = _v.positive(tol_deg, "tol_deg")
     decades = _v.positive(decades, "decades")
-    ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10)
+    ppd = _v.integer(points_per_decade, "points_per_decade", minimum=10, maximum=_MAX_SCAN_POINTS)
     _v.at_most(decades, "decades", _v.MAX_DECADES / 2, " on each side")
     if not 1e-300 < wgc * 10.0 ** -decades and wgc * 10.0**decades < 1e300:
         raise ValueError(f"wgc = {_v.show(wgc)} rad/s with decades = {_v.show(decades)} leaves "
@@ -478,7 +478,7 @@ def overshoot_spread(L: Loop | Realisation | ct.TransferFunction | ct.StateSpace
     delay : float, optional
         Dead time in s for a rational ``L`` (must be 0 if L carries one).
     t_final, dt
-        As in :func:`fotools.closed_loop_step`.
+        As in :func:`fotools.simulate.closed_loop_step`.
     n : int, optional
         Carlson iterations for fractional factors.
     band : (float, float), optional
@@ -486,7 +486,7 @@ def overshoot_spread(L: Loop | Realisation | ct.TransferFunction | ct.StateSpace
     settle_tol : float, optional
         Settling band (0.02 = 2 %).
     warn : bool, optional
-        As in :func:`fotools.closed_loop_step`: ``warn=False`` leaves unstable
+        As in :func:`fotools.simulate.closed_loop_step`: ``warn=False`` leaves unstable
         gains to ``stable`` (their overshoot is NaN) without a warning.
 
     Returns
@@ -523,17 +523,21 @@ def overshoot_spread(L: Loop | Realisation | ct.TransferFunction | ct.StateSpace
     warn = _v.flag(warn, "warn")
     real = None
     delay = _v.nonnegative(delay, "delay")
+    n = None if n is None else _v.integer(n, "n", minimum=1, maximum=4)  # checked if unused
+    band = None if band is None else _v.w_range(band, "band")
     system, own = L, 0.0
     if isinstance(L, Realisation):
         real = L
-    elif not isinstance(L, ct.TransferFunction | ct.StateSpace):
+    elif isinstance(L, ct.TransferFunction | ct.StateSpace):
+        _v.nonzero_tf(L, "L")  # SISO, continuous time, not identically 0
+    else:
         loop = as_loop(L, "L")
         if not loop.is_rational:
             if n is None or band is None:
                 raise ValueError("L has fractional factors: give n (Carlson iterations) and band")
             real = realise(loop, n, band=band)
         else:
-            system, own = (loop.system if loop.factors else loop.rational), loop.delay
+            system, own = loop.rational_model("L")
     if real is not None:
         system, own = real.system, real.delay
     if delay and own:

@@ -94,8 +94,8 @@ class Factor:
 
         Off the axis a factor must have no zeros or poles on the principal sheet
         that :meth:`poles` does not list, so that the closed-loop counts of
-        :func:`fotools.loop_stable` and the contour of :func:`fotools.fractional_step`
-        see everything.
+        :func:`fotools.matignon.loop_stable` and the contour of
+        :func:`fotools.timeresponse.fractional_step` see everything.
         """
         return None
 
@@ -113,7 +113,7 @@ class Factor:
             ``approximant(q, centre)`` returns ``(zeros, poles, gain)`` of a rational
             approximation of :math:`s^q` centred at ``centre`` rad/s (a method of
             :mod:`fotools.approximations`, or Carlson's iteration:
-            :func:`fotools.realise`, :func:`fotools.realise_loop`).
+            :func:`fotools.approximations.approximant`, as :func:`fotools.realise` passes).
         centre : float
             Operating frequency of the loop in rad/s (normally its crossover); each
             factor centres its approximant where its :math:`s^q` is evaluated there.
@@ -156,7 +156,7 @@ class FractionalFactor(Factor):
 
     def at(self, s):
         """Value at complex ``s``."""
-        return self.K * _power(self.q, np.asarray(s, dtype=complex) + self.a)
+        return self.K * _power(self.q, _v.complex_points(s, "s") + self.a)
 
     def dlog(self, s):
         r""":math:`q\,s/(s + a)`."""
@@ -165,7 +165,7 @@ class FractionalFactor(Factor):
 
     def phase_rad(self, w):
         """Continuous phase: ``q*atan2(w, a)`` (+pi if K < 0)."""
-        w = _v.omega(w)
+        w = _v.omega(w, "w")
         return self.q * np.arctan2(w, self.a) + (np.pi if self.K < 0 else 0.0)
 
     @property
@@ -233,12 +233,13 @@ class OffsetFactor(Factor):
         object.__setattr__(self, "q", q)
         object.__setattr__(self, "a", _v.nonnegative(self.a, "a"))
         object.__setattr__(self, "K", _v.positive(self.K, "K"))
-        if isinstance(self.power, bool) or self.power not in (1, -1):
+        if isinstance(self.power, bool) or not isinstance(self.power, numbers.Real) or \
+                self.power not in (1, -1):
             raise ValueError(f"power must be 1 or -1, got {self.power!r}")
         object.__setattr__(self, "power", int(self.power))
 
     def _inner(self, s):
-        return self.K * (_power(self.q, np.asarray(s, dtype=complex)) + self.a)
+        return self.K * (_power(self.q, _v.complex_points(s, "s")) + self.a)
 
     def at(self, s):
         """Value at complex ``s``."""
@@ -253,7 +254,7 @@ class OffsetFactor(Factor):
     def phase_rad(self, w):
         r"""Continuous phase: the angle of :math:`s^q + a` lies between 0 and
         :math:`q\pi/2`, inside :math:`(-\pi, \pi)` for :math:`|q| < 2`."""
-        return self.power * np.angle(self._inner(1j * _v.omega(w)))
+        return self.power * np.angle(self._inner(1j * _v.omega(w, "w")))
 
     @property
     def _grows(self):  # s^q + a tends to s^q (q > 0, or a = 0), else to a
@@ -313,8 +314,8 @@ class ZpkFactor(Factor):
     gain: float
 
     def __init__(self, zeros, poles, gain):
-        z = np.atleast_1d(np.asarray(zeros, dtype=complex))
-        p = np.atleast_1d(np.asarray(poles, dtype=complex))
+        z = np.atleast_1d(_v.complex_points(zeros, "zeros"))
+        p = np.atleast_1d(_v.complex_points(poles, "poles"))
         for name, r in (("zeros", z), ("poles", p)):
             if r.ndim != 1 or not np.all(np.isfinite(r)):
                 raise ValueError(f"{name} must be a 1-D array of finite numbers, got {r!r}")
@@ -325,7 +326,7 @@ class ZpkFactor(Factor):
         object.__setattr__(self, "gain", _v.nonzero(gain, "gain"))
 
     def at(self, s):
-        s = np.asarray(s, dtype=complex)
+        s = _v.complex_points(s, "s")
         out = np.full(s.shape, self.gain, dtype=complex)
         for z in self.zeros:
             out = out * (s - z)
@@ -343,7 +344,7 @@ class ZpkFactor(Factor):
         return d
 
     def phase_rad(self, w):
-        w = _v.omega(w)
+        w = _v.omega(w, "w")
         ph = np.full(w.shape, np.pi if self.gain < 0 else 0.0)
         for z in self.zeros:
             ph = ph + root_angle(z, w)
@@ -421,7 +422,7 @@ class FopidFactor(Factor):
         return ((self.Kp, 0.0), (self.Ki, -self.lam), (self.Kd, self.mu))
 
     def at(self, s):
-        s = np.asarray(s, dtype=complex)
+        s = _v.complex_points(s, "s")
         return sum(k * _power(e, s) for k, e in self._terms())
 
     def dlog(self, s):
@@ -431,7 +432,7 @@ class FopidFactor(Factor):
     def phase_rad(self, w):
         """Continuous phase: every term has a real part >= 0, so the angle is in
         [-pi/2, pi/2]."""
-        return np.angle(self.at(1j * _v.omega(w)))
+        return np.angle(self.at(1j * _v.omega(w, "w")))
 
     @property
     def relative_degree(self):
@@ -456,7 +457,7 @@ class Loop:
     .. math:: L(s) = R(s)\,\prod_k F_k(s)\,e^{-s\,\mathrm{delay}}
 
     The loop's gain lives in its rational part (:meth:`scaled` multiplies it). Build
-    a loop with :func:`fotools.exact_loop`, with :func:`as_loop`, or by
+    a loop with :func:`fotools.fractional.exact_loop`, with :func:`as_loop`, or by
     multiplication: ``loop * factor``, ``loop * TransferFunction``, ``loop * loop``,
     ``loop * number`` are loops.
 
@@ -497,7 +498,7 @@ class Loop:
     delay: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "rational", _v.siso_tf(self.rational, "rational"))
+        object.__setattr__(self, "rational", _v.nonzero_tf(self.rational, "rational"))
         if isinstance(self.factors, Factor) or not isinstance(self.factors, tuple | list):
             raise TypeError("factors must be a tuple of factors (FractionalFactor, OffsetFactor, "
                             f"ZpkFactor, FopidFactor), got {type(self.factors).__name__}")
@@ -551,6 +552,36 @@ class Loop:
         poles = np.concatenate([f.poles_ for f in self.factors])
         gain = float(np.prod([f.gain for f in self.factors]))
         return series([tf_ss(self.rational), zpk_ss(zeros, poles, gain)])
+
+    def rational_model(self, name: str = "L") -> tuple:
+        """The loop as a python-control system and its delay in s, for the routes that need
+        a rational model (the delay-line march, the Routh and marginal-gain searches).
+
+        The rational part alone when there are no factors, else :attr:`system` (the rational
+        factors in one cascade). ``name`` is the caller's name for the loop, for the error.
+
+        Raises
+        ------
+        TypeError
+            If the loop has a fractional factor: realise it first (:func:`fotools.realise`).
+
+        Examples
+        --------
+        >>> import control as ct, fotools as fo
+        >>> sys, delay = fo.as_loop(fo.foptd()).rational_model()   # 1/(1.5 s + 1), e^(-s)
+        >>> sys.den[0][0].tolist(), delay
+        ([1.5, 1.0], 1.0)
+        >>> L = fo.Loop(ct.tf([1], [1, 1, 0]), (fo.ZpkFactor([], [-2.0], 1.0),))
+        >>> L.rational_model()[0].nstates, round(fo.marginal_gain(L).K_m, 9)  # 1/(s(s+1)(s+2))
+        (3, 6.0)
+        """
+        if not isinstance(name, str):
+            raise TypeError(f"name must be a str (the caller's name for the loop), got "
+                            f"{_v.show(name)} of type {type(name).__name__}")
+        if not self.is_rational:
+            raise TypeError(f"{name} has fractional factors ({len(self.fractional())}); realise "
+                            "them as rational functions first (fotools.realise)")
+        return (self.system if self.factors else self.rational), self.delay
 
     def fractional(self) -> tuple:
         """The factors that are not rational."""
@@ -718,8 +749,8 @@ class Loop:
         Each factor's :math:`s^q` becomes ``approximant(q, c)`` at its operating point
         ``c``: :math:`|j\,\mathrm{centre} + a|` for :math:`(s + a)^q`, ``centre`` for
         :math:`s^q + a`. The rational part, the rational factors and the delay are kept.
-        :func:`fotools.realise_loop` (a method of :mod:`fotools.approximations`) and
-        :func:`fotools.realise` (Carlson's iteration) pass the approximant.
+        :func:`fotools.realise` (Carlson's iteration) and the robustness study of the book (any
+        method of :mod:`fotools.approximations`) pass the approximant.
 
         Parameters
         ----------
@@ -738,17 +769,18 @@ class Loop:
         --------
         >>> import control as ct, fotools as fo
         >>> L = fo.Loop(ct.tf([1], [1, 1]), (fo.OffsetFactor(0.5, 1.0, power=-1),))
-        >>> R = fo.realise_loop(L, method="oustaloup", order=2, wgc=1.0)
+        >>> R = L.approximated(fo.approximations.approximant("oustaloup", order=2), centre=1.0)
         >>> R.is_rational, len(R.poles())                         # 1 + (2N + 1) poles
         (True, 6)
         """
-        centre = _v.positive(centre, "centre")
+        centre, _ = _v.positive(centre, "centre"), _v.function(
+            approximant, "approximant", "a function approximant(q, c) -> (zeros, poles, gain)")
         out = []
         for i, f in enumerate(self.factors):
             try:
                 out.append(f.approximated(approximant, centre=centre))
             except ValueError as err:
-                raise ValueError(f"factors[{i}]: {err}") from None
+                raise ValueError(f"factors[{i}]: {err} (centre = {_v.show(centre)})") from None
         return Loop(self.rational, tuple(out), self.delay)
 
     def without_factors(self) -> Loop:
@@ -831,13 +863,14 @@ def as_loop(L, name="L") -> Loop:
     TypeError: loop must be a fotools.Loop, a factor, a control.TransferFunction or \
 StateSpace, or a DeadTimePlant, got str
     """
+    name = _v.text(name, "name")
     if isinstance(L, Loop):
         return L
     if isinstance(L, ct.TransferFunction | ct.StateSpace):
-        return Loop(rational=_v.siso_tf(L, name))
+        return Loop(rational=_v.nonzero_tf(L, name))
     if _is_plant(L):
-        return Loop(rational=_v.siso_tf(L.rational, name), delay=_v.nonnegative(L.delay, name +
-                                                                                ".delay"))
+        return Loop(rational=_v.nonzero_tf(L.rational, name), delay=_v.nonnegative(L.delay, name +
+                                                                                  ".delay"))
     if isinstance(L, Factor):
         return Loop(factors=(L,))
     raise TypeError(f"{name} must be a fotools.Loop, a factor, a control.TransferFunction or "

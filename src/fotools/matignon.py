@@ -171,7 +171,7 @@ def loop_stable(loop: Loop | ct.TransferFunction, *, K=1.0) -> LoopStability:
     Parameters
     ----------
     loop : Loop or control.TransferFunction
-        As in :func:`fotools.fractional_step` (anything :func:`fotools.as_loop` takes).
+        As in :func:`fotools.timeresponse.fractional_step` (anything :func:`fotools.as_loop` takes).
     K : float, optional
         Loop gain, not 0.
 
@@ -193,7 +193,7 @@ def loop_stable(loop: Loop | ct.TransferFunction, *, K=1.0) -> LoopStability:
     The paper's eq. 21 cascade on the DC motor, at the gain that keeps the PI
     loop's crossover:
 
-    >>> from fotools import cases
+    >>> from fotools.paper import cases
     >>> c = cases.dc_motor_case("cascade_exact")
     >>> loop_stable(c.loop, K=c.gain)
     LoopStability(stable=True, rhp_poles=0, open_loop_rhp_poles=0)

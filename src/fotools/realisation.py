@@ -1,22 +1,23 @@
-r"""Rational realisations of fractional loops: Carlson's approximant in factored form.
+r"""Rational realisations of fractional loops, and the error they make.
 
 A fractional factor :math:`K(s + a)^q` has no finite state-space model. This
 module builds the rational models that stand in for it, always in zero-pole
 form (realised as cascades of first- and second-order sections, so that orders
 of several tens stay accurate), and measures the error they make:
 
-* :func:`carlson_zpk` -- zeros, poles and gain of Carlson's n-step approximant
-  of :math:`s^q` (the iteration itself, eq. 1-3, is :func:`fotools.carlson_polynomials`,
-  in exact integer arithmetic);
-* :func:`realise` -- every fractional factor of an
-  exact :class:`~fotools.Loop` replaced by that approximant, as a
-  cascade of first- and second-order sections, with the largest gain and phase
-  error against the exact loop over a stated band (:class:`Realisation`);
+* :func:`realise` -- every fractional factor of an exact :class:`~fotools.Loop`
+  replaced by an approximant of :math:`s^q` of any method of
+  :mod:`fotools.approximations` (Carlson's by default, in zero-pole form:
+  :func:`fotools.approximations.carlson_zpk`), as a cascade of first- and
+  second-order sections, with the largest gain and phase error against the exact
+  loop over a stated band (:class:`Realisation`): the one realisation of the
+  package;
 * :func:`carlson_offset_zpk`, :func:`carlson_offset_inverse` -- the inverse
   offset shaper :math:`1/(s^q + a)` (eq. 9 inverted, the paper's eq. 24) with
   :math:`s^q` replaced by Carlson's approximant;
 * :func:`model_error` -- the largest gain and phase error of any model loop
-  against the loop it stands for, over a band.
+  against the loop it stands for, over a band, as the package's one error record
+  (:class:`fotools.approximations.ApproximationError`).
 
 The iso-damping metrics that simulate these models are in
 :mod:`fotools.isodamping`.
@@ -27,22 +28,25 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from fractions import Fraction
 
 import control as ct
-import mpmath
 import numpy as np
 
 from . import _validate as _v
-from ._carlson import CARLSON_MAX_ORDER, carlson_order, carlson_polynomials
+from ._carlson import CARLSON_MAX_ORDER, carlson_order, carlson_polynomials, carlson_zpk
 from ._ratio import ratio_error
 from ._statespace import series, tf_ss, zpk_ss
+from .approximations import (
+    APPROXIMATION_METHODS,
+    ApproximationError,
+    approximant,
+    approximation_zpk,
+)
 from .loops import Loop, as_loop
 
 __all__ = [
     "Realisation",
     "realise",
-    "carlson_zpk",
     "carlson_offset_zpk",
     "carlson_offset_inverse",
     "model_error",
@@ -60,17 +64,26 @@ class Realisation:
     delay : float
         Dead time in s, kept exact (not realised).
     n : int
-        Carlson iterations used for every fractional factor.
+        The method's order used for every fractional factor (Carlson's iterations n,
+        Oustaloup's N, ...: the table of :mod:`fotools.approximations`).
     factor_orders : tuple of int
-        Order of each realised factor.
+        Number of poles of each realised factor.
     order : int
-        Number of states of ``system``.
+        Number of states of ``system`` (the degree of the rational model, not the
+        method's order ``n``).
     band : tuple of float
         (w_low, w_high) in rad/s over which the error is measured.
     max_gain_error_db : float
         Largest :math:`|20\\log_{10}|L_r/L||` over the band.
     max_phase_error_deg : float
         Largest phase difference over the band in degrees.
+    method : str
+        The approximation of :math:`s^q` used, one of
+        :data:`fotools.APPROXIMATION_METHODS`.
+    loop : Loop
+        The realised loop as a :class:`~fotools.Loop`: the exact rational part and delay
+        times the realised factors in zero-pole form, ready for :func:`fotools.measure`
+        and :func:`fotools.step`.
     """
 
     system: ct.StateSpace
@@ -81,11 +94,25 @@ class Realisation:
     band: tuple
     max_gain_error_db: float
     max_phase_error_deg: float
+    method: str = "carlson"
+    loop: Loop | None = None
+
+    @property
+    def error(self) -> ApproximationError:
+        """The largest gain and phase error over ``band``, as the package's one error
+        record."""
+        return ApproximationError(gain_db=self.max_gain_error_db,
+                                  phase_deg=self.max_phase_error_deg)
 
 
-def realise(L: Loop | ct.TransferFunction | ct.StateSpace, n, *, band,
+def realise(L: Loop | ct.TransferFunction | ct.StateSpace, order, *, band, method="carlson",
             about=None) -> Realisation:
-    r"""Replace each fractional factor :math:`K(s+a)^q` of an exact loop by a Carlson approximant.
+    r"""Replace each fractional factor of an exact loop by a rational approximant of :math:`s^q`.
+
+    The one realisation of the package: every route from a fractional loop to a
+    python-control model (the book's cases, the robustness study, the designs) goes through
+    it, with the approximant named by ``method`` and its order limits stated once, in the
+    table of :mod:`fotools.approximations`.
 
     Parameters
     ----------
@@ -93,15 +120,22 @@ def realise(L: Loop | ct.TransferFunction | ct.StateSpace, n, *, band,
         Exact loop (anything :func:`fotools.as_loop` takes) whose factors are
         :class:`~fotools.FractionalFactor` or rational. Rational inputs are passed
         through (order of the rational part, zero error).
-    n : int
-        Carlson iterations per factor, 1 to 4, such that the approximant of
-        :math:`s^{1/p}` (q rounded to m/p, p <= 10) has order
+    order : int
+        The method's order (its limits: the table of :mod:`fotools.approximations`).
+        For Carlson, the iterations per factor, 1 to 4, such that the approximant of
+        :math:`s^{1/p}` (q read as the nearest m/p, p <= 10) has order
         :math:`((p+1)^n - 1)/p \le 40` (p = 2 up to n = 4, p <= 4 up to n = 3,
         any p at n = 2): its roots are found in 50-digit arithmetic, which
         bounds the cost to seconds. Larger orders are refused up front.
     band : (float, float)
         Frequency band in rad/s over which the realisation error is measured
-        (normally a few decades around the gain crossover).
+        (normally a few decades around the gain crossover). The methods fitted over
+        a band (Oustaloup, refined Oustaloup, Matsuda) fit each approximant over a band
+        of the same width in decades, centred on its own operating point, so their
+        error is largest at the band's edges: pass a wider band than the one that
+        matters.
+    method : str, optional
+        One of :data:`fotools.APPROXIMATION_METHODS` (default ``"carlson"``, the paper's).
     about : float, optional
         Centre frequency in rad/s. Default: the geometric centre of
         ``band``. The factor :math:`(s+a)^q` is realised as :math:`H(s+a)`,
@@ -115,12 +149,15 @@ def realise(L: Loop | ct.TransferFunction | ct.StateSpace, n, *, band,
     Raises
     ------
     ValueError
-        If n is out of range or the band is not an increasing positive pair.
+        If order is out of range for the method, the method is not one of
+        :data:`fotools.APPROXIMATION_METHODS`, or the band is not an increasing positive
+        pair.
 
     See Also
     --------
-    carlson_zpk : the approximant used for each fractional factor.
-    fotools.overshoot_spread : step responses of the realised loop.
+    fotools.approximations.carlson_zpk : the approximant Carlson's method uses.
+    fotools.approximation_zpk : the approximant of every other method.
+    fotools.isodamping.overshoot_spread : step responses of the realised loop.
 
     Notes
     -----
@@ -139,18 +176,29 @@ def realise(L: Loop | ct.TransferFunction | ct.StateSpace, n, *, band,
     Examples
     --------
     >>> import fotools as fo
-    >>> L = fo.exact_loop(fo.FractionalFactor(0.5))
+    >>> L = fo.fractional.exact_loop(fo.FractionalFactor(0.5))
     >>> r = realise(L, 2, band=(0.1, 10.0))
     >>> r.factor_orders, round(r.max_phase_error_deg, 2)
     ((4,), 2.0)
+    >>> r = realise(L, 3, band=(0.1, 10.0), method="oustaloup")   # 2N + 1 = 7 poles
+    >>> r.factor_orders, round(r.error.phase_deg, 1)   # fitted over the band: worst at its edges
+    ((7,), 22.8)
     """
-    n = _v.integer(n, "n", minimum=1, maximum=4)
+    if not isinstance(method, str) or method not in APPROXIMATION_METHODS:
+        raise ValueError(f"method must be one of {APPROXIMATION_METHODS}, got {method!r}")
     lo, hi = _v.w_range(band, "band")
-    centre = math.sqrt(lo * hi) if about is None else _v.positive(about, "about")
+    centre = math.sqrt(lo) * math.sqrt(hi) if about is None else _v.positive(about, "about")
     L = as_loop(L, "L")
+    if method == "carlson":
+        n = _v.integer(order, "order", minimum=1, maximum=4)
+        power = functools.partial(_carlson_power, n=n)
+    else:
+        approximation_zpk(0.5, method=method, band=(lo, hi), order=order)  # order checked
+        n = int(order)
+        power = approximant(method, order=n, decades=math.log10(hi / lo) / 2)
     sections = [tf_ss(L.rational)]
     orders = []
-    realised = L.approximated(lambda q, c: _carlson_zpk(q, n, c), centre=centre)
+    realised = L.approximated(power, centre=centre)
     for f in realised.factors:  # each factor its own cascade, as realise has always built it
         orders.append(len(f.poles()))
         sections.append(f.system)
@@ -158,60 +206,12 @@ def realise(L: Loop | ct.TransferFunction | ct.StateSpace, n, *, band,
     w = np.logspace(math.log10(lo), math.log10(hi), 400)
     gain_db, phase_deg = _errors(system, L, w)
     return Realisation(system, L.delay, n, tuple(orders), system.nstates, (lo, hi),
-                       gain_db, phase_deg)
+                       gain_db, phase_deg, method, realised)
 
 
-def carlson_zpk(q, n, *, about=1.0) -> tuple[np.ndarray, np.ndarray, float]:
-    r"""Zeros, poles and gain of Carlson's n-step approximant of :math:`s^q`, centred at ``about``.
-
-    The factored form that :func:`realise` cascades and
-    :func:`fotools.approximation_zpk` returns for ``method="carlson"``.
-
-    Parameters
-    ----------
-    q : float or fractions.Fraction
-        Order in [-10, 10]; rounded to the nearest fraction ``m/p`` with
-        ``p <= 10`` (0.33 -> 1/3, 0.66 -> 2/3); an integer order is exact.
-    n : int
-        Carlson iterations, 1 to 4, such that the approximant of :math:`s^{1/p}`
-        has order :math:`((p+1)^n - 1)/p \le 40` (its roots are found in
-        50-digit arithmetic).
-    about : float, optional
-        Centre frequency in rad/s, in [1e-100, 1e100]: the approximant is
-        :math:`\text{about}^q H_1(s/\text{about})`, so its gain at ``about``
-        is :math:`\text{about}^q`.
-
-    Returns
-    -------
-    zeros, poles : numpy.ndarray
-        Complex, in rad/s; ``m`` times the roots of the 1/p approximant (swapped for q < 0).
-    gain : float
-        The leading coefficient ratio.
-
-    Raises
-    ------
-    ValueError
-        If ``q``, ``n`` or ``about`` is out of range, or ``n`` gives an order above 40.
-
-    See Also
-    --------
-    fotools.carlson : the same approximant as an expanded transfer function.
-    carlson_offset_zpk : Carlson's approximant inside :math:`1/(s^q + a)`.
-
-    Examples
-    --------
-    >>> z, p, k = carlson_zpk(0.5, 1)          # (3 s + 1)/(s + 3): real roots
-    >>> z.real.tolist(), p.real.tolist(), k
-    ([-0.3333333333333333], [-3.0], 3.0)
-    >>> z, p, k = carlson_zpk(-0.5, 2, about=4.0)
-    >>> len(z), len(p), round(float(abs(k * np.prod(4j - z) / np.prod(4j - p))), 12)  # 4^-0.5
-    (4, 4, 0.5)
-    """
-    q = _v.in_range(q, "q", -_MAX_ABS_Q, _MAX_ABS_Q, why=" (the order is |m| times that of 1/p)")
-    n = _v.integer(n, "n", minimum=1, maximum=4)
-    about = _v.in_range(_v.positive(about, "about"), "about", _MIN_ABOUT, 1.0 / _MIN_ABOUT,
-                        why=" rad/s, so that the scaled roots stay within floating point")
-    return _carlson_zpk(q, n, about)
+def _carlson_power(q, centre, *, n):
+    """Carlson's approximant of s^q at ``centre``: the approximant realise passes."""
+    return carlson_zpk(q, n, about=centre)
 
 
 def carlson_offset_zpk(q, a, n, *, about=1.0) -> tuple[np.ndarray, np.ndarray, float]:
@@ -226,7 +226,7 @@ def carlson_offset_zpk(q, a, n, *, about=1.0) -> tuple[np.ndarray, np.ndarray, f
         Offset, >= 0.
     n : int
         Carlson iterations, >= 1, with an approximant of order at most
-        :data:`fotools.CARLSON_MAX_ORDER` (50).
+        :data:`fotools.approximations.CARLSON_MAX_ORDER` (50).
     about : float, optional
         Centre frequency of the approximant :math:`H(s) = \text{about}^q
         H_1(s/\text{about})`, rad/s, > 0, with ``order * |log10(about)| <= 250``.
@@ -248,7 +248,7 @@ def carlson_offset_zpk(q, a, n, *, about=1.0) -> tuple[np.ndarray, np.ndarray, f
     See Also
     --------
     carlson_offset_inverse : the same model as a state-space cascade.
-    carlson_zpk : Carlson's approximant of :math:`s^q` alone.
+    fotools.approximations.carlson_zpk : Carlson's approximant of :math:`s^q` alone.
 
     Notes
     -----
@@ -318,7 +318,7 @@ def carlson_offset_inverse(q, a, n, *, about=1.0) -> ct.StateSpace:
 
 def model_error(model: Loop | ct.TransferFunction | ct.StateSpace,
                 exact: Loop | ct.TransferFunction | ct.StateSpace, *, band,
-                points=400) -> tuple[float, float]:
+                points=400) -> ApproximationError:
     r"""Largest gain (dB) and phase (deg) error of a model loop against the exact one over a band.
 
     Parameters
@@ -333,10 +333,10 @@ def model_error(model: Loop | ct.TransferFunction | ct.StateSpace,
 
     Returns
     -------
-    gain_db, phase_deg : float
-        :math:`\max |20\log_{10}|M/L||` and :math:`\max |\angle(M/L)|` over the
-        grid, for :math:`M` the model and :math:`L` the exact loop (the phase of the
-        ratio in (-180, 180] degrees).
+    ApproximationError
+        ``(gain_db, phase_deg)``: :math:`\max |20\log_{10}|M/L||` and
+        :math:`\max |\angle(M/L)|` over the grid, for :math:`M` the model and :math:`L`
+        the exact loop (the phase of the ratio in (-180, 180] degrees).
 
     See Also
     --------
@@ -355,80 +355,11 @@ def model_error(model: Loop | ct.TransferFunction | ct.StateSpace,
     lo, hi = _v.w_range(band, "band")
     points = _v.integer(points, "points", minimum=2, maximum=10**5)
     w = np.logspace(math.log10(lo), math.log10(hi), points)
-    return ratio_error(model.response(w) / exact.response(w))
+    gain_db, phase_deg = ratio_error(model.response(w) / exact.response(w))
+    return ApproximationError(gain_db=gain_db, phase_deg=phase_deg)
 
 
 # -- private helpers ---------------------------------------------------------
-
-
-def _carlson_zpk(q: float, n: int, about: float):
-    """Zeros, poles, gain of Carlson's approximant of s^q centred at ``about`` rad/s.
-
-    q is rounded to m/p (p <= 10); the approximant of s^(1/p) is raised to the m-th power.
-    """
-    frac = Fraction(q).limit_denominator(10)
-    if frac == 0:
-        return np.zeros(0), np.zeros(0), 1.0
-    m, p = abs(frac.numerator), frac.denominator
-    if p == 1:  # integer order: exact
-        z, po = np.zeros(0), np.zeros(0)
-        gain = 1.0
-    else:
-        z, po, gain = _carlson_roots(p, n)
-    z, po = np.tile(z, m), np.tile(po, m)
-    if p == 1:
-        z = np.zeros(m)
-    gain = gain ** m
-    if frac < 0:
-        z, po, gain = po, z, 1.0 / gain
-    # H(s/about) * about^q: roots scale by about, gain by about^(q - deg num + deg den)
-    gain = gain * about ** (float(frac) - len(z) + len(po))
-    return z * about, po * about, gain
-
-
-#: Largest |q| that :func:`carlson_zpk` takes (the approximant of q = m/p has |m| times the
-#: order of that of 1/p), and the smallest centre (the largest is its inverse).
-_MAX_ABS_Q = 10.0
-_MIN_ABOUT = 1e-100
-
-#: Largest order of the 1/p approximant that :func:`realise` factors (its roots are found
-#: in 50-digit arithmetic, some seconds at order 40: p = 2 with n = 4, p = 3 with n = 3).
-_REALISE_MAX_ORDER = 40
-
-
-@functools.lru_cache(maxsize=64)
-def _carlson_roots(p: int, n: int):
-    """Zeros, poles and gain of the n-step approximant of s^(1/p) at 1 rad/s (cached)."""
-    order = ((p + 1) ** n - 1) // p
-    if order > _REALISE_MAX_ORDER:
-        raise ValueError(
-            f"n = {n} gives a Carlson approximant of s^(1/{p}) of order {order}, above the "
-            f"{_REALISE_MAX_ORDER} that realise factors in bounded time (its roots are found in "
-            "50-digit arithmetic); lower n (or use a q with a smaller denominator)")
-    # Carlson's iteration for H^p = s, exact (fotools.carlson_polynomials): ascending coefficients
-    num, den = (tuple(reversed(c)) for c in carlson_polynomials(Fraction(1, p), n)[:2])
-    po, pk = _roots(den)
-    ratio = Fraction(num[-1], den[0])
-    if all(a == ratio * b for a, b in zip(num, reversed(den), strict=True)):
-        # centred at 1 rad/s the numerator is the denominator reversed: zeros = 1/poles
-        return 1.0 / po, po, float(num[-1]) / pk
-    z, zk = _roots(num)
-    return z, po, zk / pk
-
-
-def _roots(coeffs_ascending):
-    """Roots (50-digit precision) and leading coefficient of an exact polynomial."""
-    c = list(coeffs_ascending)
-    while len(c) > 1 and c[-1] == 0:
-        c.pop()
-    lead = float(c[-1])
-    if len(c) == 1:
-        return np.zeros(0, dtype=complex), lead
-    with mpmath.workdps(50):
-        desc = [mpmath.mpf(x.numerator) / x.denominator for x in reversed(c)]
-        r = mpmath.polyroots(desc, maxsteps=400, extraprec=400)
-    r = np.array([complex(v) for v in r])
-    return np.where(np.abs(r.imag) < 1e-12 * np.maximum(1.0, np.abs(r)), r.real, r), lead
 
 
 def _ss_response(sys: ct.StateSpace, w):

@@ -13,9 +13,9 @@ every number of the book comes from one place and one definition:
   the gains at which the closed loop is unstable.
 
 Which engine steps the loop is decided by the loop, not by the caller: a rational loop
-(with or without an exact delay) is marched by :func:`fotools.closed_loop_steps`, which
+(with or without an exact delay) is marched by :func:`fotools.simulate.closed_loop_steps`, which
 carries both limits at every sample; a loop with fractional factors is inverted exactly by
-:func:`fotools.fractional_step`, evaluated also at every multiple :math:`n\tau` of the
+:func:`fotools.timeresponse.fractional_step`, evaluated also at every multiple :math:`n\tau` of the
 delay, where its delay series' n-th term starts at :math:`(KL(\infty))^n`: the left limit
 is the value there less that term, exactly (the other terms are continuous there). An
 interior peak is then refined between its neighbouring samples (three passes of 21 points
@@ -144,7 +144,7 @@ class LoopReport:
     def values(self) -> dict[str, float]:
         """The report's numbers by name, each finite (a word where a number is not), for
         one glue call in a chapter: ``glue("dc_pi_", report.values())``
-        (:func:`fotools.book.glue`).
+        (:func:`fotools.paper.book.glue`).
 
         Examples
         --------
@@ -212,7 +212,7 @@ def measure(loop, *, K=1.0, gains=None, tol_deg=TOL_DEG, t_final=None) -> LoopRe
     The overshoot is the supremum of the exact response (:func:`step_peak`), never the
     largest sample of a grid: at a jump of the response (a biproper loop with an exact
     delay) the peak can be the left limit :math:`y(n\tau^-)`. A gain is unstable where the
-    argument principle (:func:`fotools.loop_stable`) finds closed-loop poles in the right
+    argument principle (:func:`fotools.matignon.loop_stable`) finds closed-loop poles in the right
     half-plane, or cannot decide because the loop is neutral (a biproper delay loop
     whose chain of roots reaches the axis).
 
@@ -229,6 +229,7 @@ def measure(loop, *, K=1.0, gains=None, tol_deg=TOL_DEG, t_final=None) -> LoopRe
     ([16.3, 44.43], 28.13)
     """
     loop = as_loop(loop, "loop")
+    loop.high_frequency_gain()  # refuses an improper loop, by name
     K = _v.positive(K, "K")
     tol = _v.positive(tol_deg, "tol_deg")
     sweep = _gains(gains)
@@ -282,9 +283,9 @@ def step_peak(loop, *, K=1.0, t_final) -> StepPeak:
     -----
     Candidates are the samples of the exact response (both limits at every multiple
     of the delay); the largest is refined where it is interior. A rational loop is
-    marched with the delay held exactly (:func:`fotools.closed_loop_steps`, second order
+    marched with the delay held exactly (:func:`fotools.simulate.closed_loop_steps`, second order
     in the step, 20,000 steps over the horizon); a fractional one is inverted
-    (:func:`fotools.fractional_step`, estimated error about 1e-6 or better).
+    (:func:`fotools.timeresponse.fractional_step`, estimated error about 1e-6 or better).
 
     Examples
     --------
@@ -293,11 +294,12 @@ def step_peak(loop, *, K=1.0, t_final) -> StepPeak:
     :math:`y(3) = 1.5` sits at a kink of the response.
 
     >>> import control as ct, fotools as fo
-    >>> p = step_peak(fo.exact_loop(ct.tf([1], [1, 0]), delay=1.0), t_final=5.0)
+    >>> p = step_peak(fo.fractional.exact_loop(ct.tf([1], [1, 0]), delay=1.0), t_final=5.0)
     >>> round(p.overshoot_pct, 6), p.peak_time, p.kind
     (50.0, 3.0, 'cusp')
     """
     loop = as_loop(loop, "loop")
+    loop.high_frequency_gain()  # refuses an improper loop, by name
     K = _v.positive(K, "K")
     t_final = _horizon(t_final)
     peak = _step_or_none(loop, K, t_final)
@@ -320,8 +322,11 @@ def _horizon(t_final) -> float:
 def _gains(gains) -> tuple:
     if gains is None:
         return ()
-    arr = np.asarray(gains, dtype=float) if not isinstance(gains, str) else None
-    if arr is None or arr.ndim != 1 or arr.size == 0:
+    try:
+        arr = _v.real_array(gains, "gains", what="a 1-D sequence of gains > 0")
+    except OverflowError as err:
+        raise ValueError(f"gains must be finite and > 0, got {_v.show(gains)}") from err
+    if arr.ndim != 1 or arr.size == 0:
         raise ValueError(f"gains must be a 1-D sequence of gains > 0, got {gains!r}")
     if arr.size > 200:
         raise ValueError(f"gains may hold at most 200 gains, got {arr.size}")

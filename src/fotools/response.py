@@ -6,15 +6,15 @@ that a caller never picks among the library's engines by the loop's kind:
 * :func:`step` returns one result type, :class:`StepResponse` (python-control's
   ``TimeResponseData`` with the left limits, an error estimate and the method riding
   along). A rational loop, with or without an exact delay, on a uniform time grid from 0
-  is marched by the delay line (:func:`fotools.closed_loop_step`: exact at the samples
+  is marched by the delay line (:func:`fotools.simulate.closed_loop_step`: exact at the samples
   without delay, where the input is the step; with a delay the delayed error is held
   over each step, an error of order dt); every other loop or grid is inverted exactly by
-  :func:`fotools.fractional_step` (Talbot's contour, or product integration).
+  :func:`fotools.timeresponse.fractional_step` (Talbot's contour, or product integration).
 * :func:`stable` returns one :class:`Stability` verdict and names its method: the Routh
   array of the closed-loop polynomial for a rational loop without delay given as a
   transfer function, the eigenvalues of the closed-loop state matrix for a rational loop
   in zero-pole form, and the argument principle on the exact loop
-  (:func:`fotools.loop_stable`) for a loop with a delay or fractional factors.
+  (:func:`fotools.matignon.loop_stable`) for a loop with a delay or fractional factors.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ __all__ = ["StepResponse", "Stability", "step", "stable"]
 
 #: the methods :func:`step` takes
 STEP_METHODS = ("auto", "march", "talbot", "product-integration")
+_T_MAX_S = 1e6  # the longest horizon, s (fractional_step's, and the march's)
 
 
 class StepResponse(ct.TimeResponseData):
@@ -90,11 +91,11 @@ def step(loop, *, K=1.0, t, method="auto") -> StepResponse:
     K : float, optional
         Loop gain, not 0.
     t : array_like
-        Times in s: 1-D, increasing, >= 0.
+        Times in s: 1-D, increasing, >= 0, at most 1e6 s.
     method : {"auto", "march", "talbot", "product-integration"}, optional
-        ``"march"``: the delay line of :func:`fotools.closed_loop_step` (a rational loop,
+        ``"march"``: the delay line of :func:`fotools.simulate.closed_loop_step` (a rational loop,
         ``t`` uniform from 0, the delay a whole number of steps). ``"talbot"`` and
-        ``"product-integration"``: :func:`fotools.fractional_step`. ``"auto"`` marches
+        ``"product-integration"``: :func:`fotools.timeresponse.fractional_step`. ``"auto"`` marches
         when it can, and inverts otherwise.
 
     Returns
@@ -130,6 +131,9 @@ def step(loop, *, K=1.0, t, method="auto") -> StepResponse:
     if not isinstance(method, str) or method not in STEP_METHODS:
         raise ValueError(f"method must be one of {STEP_METHODS}, got {method!r}")
     t = np.atleast_1d(_v.real_array(t, "t", what="times in s"))
+    if t.size and not np.max(np.abs(t)) <= _T_MAX_S:  # NaN and inf too, before any work
+        raise ValueError(f"t must hold finite times of at most {_T_MAX_S:g} s, got "
+                         f"{_v.show(float(t[~(np.abs(t) <= _T_MAX_S)][0]))}")
     why = _why_not_march(lp, t)
     if method == "march" and why:
         raise ValueError(f"method='march' needs {why}")
@@ -173,7 +177,7 @@ def stable(loop, *, K=1.0) -> Stability:
     :math:`e^{-s}/s` is stable for :math:`K < \pi/2`; :math:`1/(s+1)^3` for :math:`K < 8`:
 
     >>> import control as ct, fotools as fo
-    >>> fo.stable(fo.exact_loop(ct.tf([1], [1, 0]), delay=1.0), K=1.5)
+    >>> fo.stable(fo.fractional.exact_loop(ct.tf([1], [1, 0]), delay=1.0), K=1.5)
     Stability(stable=True, rhp_poles=0, method='argument principle')
     >>> fo.stable(ct.tf([1], [1, 3, 3, 1]), K=9.0)
     Stability(stable=False, rhp_poles=2, method='routh')
@@ -204,7 +208,7 @@ def _why_not_march(lp: Loop, t) -> str | None:
     dt = (t[-1] - t[0]) / (t.size - 1)
     if dt <= 0 or np.max(np.abs(np.diff(t) - dt)) > 1e-9 * max(dt, t[-1] * 1e-6):
         return "t uniform from 0 with at least two times"
-    if lp.delay and abs(lp.delay / dt - round(lp.delay / dt)) > 1e-9:
+    if lp.delay and (round(lp.delay / dt) < 1 or abs(lp.delay / dt - round(lp.delay / dt)) > 1e-9):
         return (f"the delay {lp.delay:g} s to be a whole number of steps of t "
                 f"(dt = {dt:g} s)")
     return None

@@ -142,7 +142,10 @@ def closed_loop_step(L, *, K=1.0, delay=0.0, t_final, dt=None, warn=True) -> Ste
     ------
     ValueError
         If ``t_final <= 0``, ``dt <= 0``, ``dt > delay``, ``delay/dt`` is not an
-        integer, L is improper, or the loop is ill-posed (``1 + K D = 0``).
+        integer, L is improper, or the loop is ill-posed (``1 + K D = 0``); if the
+        delay exceeds ``1e9 * t_final``; or if, with no ``dt`` given, the delay is so far
+        below the time step that ``t_final/delay`` exceeds 200,000 steps (the message
+        says what to do instead: :func:`fotools.step` takes such a delay in closed form).
     TypeError
         If L is not a rational SISO system (or has fractional factors).
 
@@ -233,13 +236,21 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None, warn=True) -> St
     """
     warn = _v.flag(warn, "warn")
     A, B, C, D, delay = rational_ss(L, delay)
-    gains = np.atleast_1d(np.asarray(gains, dtype=float))
+    gains = np.atleast_1d(_v.real_array(gains, "gains", what="loop gains"))
     if gains.ndim != 1 or gains.size == 0:
         raise ValueError(f"gains must be a non-empty 1-D array, got shape {gains.shape}")
     for g in gains:
         _v.nonzero(g, "gains")
     t_final = _v.positive(t_final, "t_final")
+    _v.at_most(delay / t_final, "delay/t_final", 1e9, ": the delay is beyond any horizon "
+               "this simulates (the response is 0 up to t = delay)")
+    chosen = dt is None
     dt, m = step_size(dt, delay, t_final)
+    if dt > t_final:
+        raise ValueError(f"dt must be at most t_final = {_v.show(t_final)} s, got "
+                         f"{_v.show(dt)}")
+    if chosen and t_final / dt > _MAX_STEPS:
+        raise ValueError(_tiny_delay_message(delay, t_final))
     _v.at_most(t_final / dt, "t_final/dt", _MAX_STEPS,
                " time steps; raise dt or shorten t_final")
     n_steps = max(int(math.ceil(t_final / dt - 1e-9)), 1)
@@ -247,12 +258,21 @@ def closed_loop_steps(L, gains, *, delay=0.0, t_final, dt=None, warn=True) -> St
     if np.any(np.isclose(1.0 + gains * D, 0.0)):
         raise ValueError(f"loop is ill-posed: 1 + K*D = 0 for D={D} and gains={gains}")
     loop = SampledLoop(A, B, C, D, dt, m)
-    if m == 0:
-        y, stable = _no_delay(loop, gains, n_steps)
-        y_left = y.copy()
-        y_left[:, 0] = 0.0  # y(0-) = 0; y(0+) = D K/(1 + D K)
-    else:
-        y, y_left, stable = _with_delay(loop, gains, n_steps)
+    try:
+        if m == 0:
+            y, stable = _no_delay(loop, gains, n_steps)
+            y_left = y.copy()
+            y_left[:, 0] = 0.0  # y(0-) = 0; y(0+) = D K/(1 + D K)
+        else:
+            y, y_left, stable = _with_delay(loop, gains, n_steps)
+    except np.linalg.LinAlgError as err:  # K B C overflowed: the gain, not the method
+        raise ValueError(f"gains: the closed loop at K up to {_v.show(float(np.abs(gains).max()))}"
+                         f" leaves floating point ({err}); lower the gain") from err
+    lost = np.asarray(stable) & ~np.all(np.isfinite(y), axis=1)
+    if np.any(lost):  # a stable loop whose samples left floating point: far too fast for dt
+        raise ValueError(f"gains: the response at K = {_v.show(float(gains[lost][0]))} leaves "
+                         f"floating point although the sampled loop is stable (dt = "
+                         f"{_v.show(dt)} s): lower the gain, or dt")
     if warn and not np.all(stable):
         warnings.warn(
             f"closed loop is unstable for gains {gains[~stable].tolist()}"
@@ -300,8 +320,8 @@ def closed_loop_step_pade(L, *, K=1.0, delay, order, t_final, dt=None) -> StepRe
     0.02
     """
     K = _v.nonzero(K, "K")
-    delay = _v.positive(delay, "delay")
     order = _v.integer(order, "order", minimum=1, maximum=20)
+    delay = _v.pade_delay(delay, order, "delay")
     num, den = ct.pade(delay, order)
     G = _v.siso_tf(as_rational(L), "L") * ct.tf(num, den)
     t_final = _v.positive(t_final, "t_final")
@@ -312,6 +332,19 @@ def closed_loop_step_pade(L, *, K=1.0, delay, order, t_final, dt=None) -> StepRe
 
 
 # -- private helpers ---------------------------------------------------------
+
+
+def _tiny_delay_message(delay, t_final):
+    """What to do when no ``dt`` is given and the delay is far below the time step."""
+    show = _v.show
+    return (
+        f"delay = {show(delay)} s is far below the time step t_final = {show(t_final)} s "
+        f"needs (about t_final/{DEFAULT_STEPS} = {show(t_final / DEFAULT_STEPS)} s): the delay "
+        "line holds the delay as a whole number of steps, so dt would be the delay itself and "
+        f"t_final/dt = {show(t_final / delay)}, above the limit of {_MAX_STEPS} time steps. "
+        "Use fotools.step(loop, K=K, t=t), which takes a delay far below the time step in "
+        "closed form; or leave the delay out (delay=0); or shorten t_final to at most "
+        f"{show(_MAX_STEPS * delay)} s")
 
 
 def _no_delay(loop: SampledLoop, gains, n_steps):

@@ -16,7 +16,7 @@ Three kinds of loop are handled:
   :math:`\deg N = \deg D`), and the stability of every gain interval between
   them is decided by Routh's array (:func:`fotools.routh_array`);
 * exact dead time :math:`L(s) e^{-sT}`: from the frequency response
-  (:func:`fotools.exact_loop`), walking the :math:`-180^\circ` crossings of the
+  (:func:`fotools.fractional.exact_loop`), walking the :math:`-180^\circ` crossings of the
   continuous phase in order of gain and tracking how many closed-loop roots
   are in the right half plane. A biproper L makes the loop of *neutral* type:
   a chain of closed-loop roots lies near :math:`\Re s = \ln(K|L(j\infty)|)/T`
@@ -189,7 +189,7 @@ def marginal_gain(L, *, delay=None, pade_order=None) -> MarginalGain:
             raise ValueError("pade_order needs a delay, got delay=None")
         T = _v.nonnegative(delay, "delay")
         if T > 0:
-            pn, pd = ct.pade(T, n)
+            pn, pd = ct.pade(_v.pade_delay(T, n, "delay"), n)
             num, den = np.polymul(num, pn), np.polymul(den, pd)
         return _rational_marginal(num, den)
     T = 0.0 if delay is None else _v.nonnegative(delay, "delay")
@@ -326,14 +326,11 @@ def _rational_and_delay(L, delay):
     rational part and its own delay, which ``delay`` must then not repeat."""
     if isinstance(L, ct.TransferFunction | ct.StateSpace):
         return L, delay
-    loop = as_loop(L, "L")
-    if loop.factors:
-        raise TypeError(f"L must be rational (no factors) for marginal_gain, got "
-                        f"{len(loop.factors)} factor(s); realise it first")
-    if loop.delay and delay is not None:
-        raise ValueError(f"L already carries its delay ({loop.delay:g} s); got "
+    system, own = as_loop(L, "L").rational_model("L")
+    if own and delay is not None:
+        raise ValueError(f"L already carries its delay ({own:g} s); got "
                          f"delay={_v.show(delay)}")
-    return loop.rational, (loop.delay if loop.delay else delay)
+    return system, (own if own else delay)
 
 
 def _check_delay_scale(num, den, T):

@@ -163,7 +163,8 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     ValueError
         For a bad ``t``, ``K``, ``tol``, ``dt`` or ``method``, an improper loop,
         or an ill-posed one (:math:`1 + KL(\infty) = 0`); with
-        ``method="talbot"``, when the contour would miss closed-loop poles; with
+        ``method="talbot"``, when the contour would miss closed-loop poles, or when
+        ``t`` needs more than 50,000 (point, term) pairs of the delay series; with
         ``method="product-integration"``, when ``dt`` or the delay needs more
         than 65,536 steps.
 
@@ -206,6 +207,7 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     loop = _as_loop(loop)
     K = _v.nonzero(K, "K")
     tol = _v.positive(tol, "tol")
+    dt = None if dt is None else _v.positive(dt, "dt")  # checked even if Talbot needs none
     if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     t = _times(t)
@@ -218,10 +220,10 @@ def fractional_step(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.
     used = np.full(n, "", dtype=object)
     if method in ("auto", "talbot"):
         try:
-            y_a, err_a = _inverse_laplace(loop, K, D, t)
+            y_a, err_a = _inverse_laplace(loop, K, D, t, strict=method == "talbot")
         except _Refused as why:
             if method == "talbot":
-                raise ValueError(f"Talbot inversion refused: {why}") from None
+                raise ValueError(f"Talbot inversion refused at K = {_v.show(K)}: {why}") from None
         else:
             ok = err_a <= tol if method == "auto" else np.ones(n, bool)
             y[ok], err[ok], used[ok] = y_a[ok], err_a[ok], "talbot"
@@ -268,10 +270,7 @@ def loop_at(loop: Loop | FractionalFactor | ct.TransferFunction, s) -> np.ndarra
     2j
     """
     loop = _as_loop(loop)
-    try:
-        s = np.asarray(s, dtype=complex)
-    except (TypeError, ValueError, OverflowError) as err:
-        raise TypeError(f"s must be complex numbers, got {s!r}") from err
+    s = _v.complex_points(s, "s")
     if not np.all(np.isfinite(s)):
         raise ValueError(f"s must be finite complex numbers, got {s!r}")
     return _eval(loop, s, with_delay=True)
@@ -370,19 +369,21 @@ def rhp_zero_count(loop: Loop | FractionalFactor | ct.TransferFunction, *, K=1.0
     pts = np.logspace(np.log10(eps), np.log10(w_hi), 20001)
     if loop.delay:
         if w_hi * loop.delay / 0.02 > 4e6:
-            raise ValueError(f"|KL| stays near 1 up to {w_hi:.3g} rad/s: the delay's phase "
-                             "cannot be sampled densely enough to count encirclements")
+            raise ValueError(f"|KL| stays near 1 up to {w_hi:.3g} rad/s at K = {_v.show(K)}: "
+                             "the delay's phase cannot be sampled densely enough to count "
+                             "encirclements")
         pts = np.union1d(pts, np.arange(eps, w_hi, 0.02 / loop.delay))
     half_circle = eps * np.exp(1j * np.linspace(-np.pi / 2, np.pi / 2, 2001))
     arc = w_hi * np.exp(1j * np.linspace(np.pi / 2, -np.pi / 2, 4001))
     path = np.concatenate([-1j * pts[::-1], half_circle, 1j * pts, arc])
     vals = f(path)
     if np.any(np.abs(vals[-arc.size:] - settled) >= 0.95 * abs(settled)):
-        raise ValueError("could not close the contour: 1 + KL has not settled near "
-                         f"{_v.show(complex(settled))} on the large half-circle")
+        raise ValueError(f"could not close the contour at K = {_v.show(K)}: 1 + KL has not "
+                         f"settled near {_v.show(complex(settled))} on the large half-circle")
     dphi = np.diff(np.unwrap(np.angle(vals)))
     if np.max(np.abs(dphi)) > 1.0:
-        raise ValueError("the Nyquist contour passes too close to a zero of 1 + KL")
+        raise ValueError(f"the Nyquist contour passes too close to a zero of 1 + KL at "
+                         f"K = {_v.show(K)}")
     W = int(round((np.sum(dphi) + wrap(np.angle(vals[0]) - np.angle(vals[-1]))) / (2 * np.pi)))
     return P - W
 
@@ -503,8 +504,11 @@ _SERIES_MAX_WORK = 50_000
 _EXPANSION_TOL = 1e-8
 
 
-def _inverse_laplace(loop, K, D, t):
-    """Method 1 (see the module docstring): values and estimated errors."""
+def _inverse_laplace(loop, K, D, t, *, strict=False):
+    """Method 1 (see the module docstring): values and estimated errors.
+
+    Points past the series' work limit are left NaN for ``auto`` to fill; ``strict``
+    (``method="talbot"``) refuses them instead, naming ``t``, the limit and the work."""
     if not loop.delay:
         return _no_delay(loop, K, D, t)
     tau = loop.delay
@@ -519,9 +523,18 @@ def _inverse_laplace(loop, K, D, t):
         except _Refused as why:
             refused = why
     want = ~long | ~(err <= _EXPANSION_TOL)
-    series = want & (np.cumsum(np.where(want, terms, 0.0)) <= _SERIES_MAX_WORK)
+    work = np.cumsum(np.where(want, terms, 0.0))
+    series = want & (work <= _SERIES_MAX_WORK)
     if refused is not None and np.any(long & ~series):
         raise refused
+    if strict and np.any(want & ~series):
+        first = float(t[want & ~series][0])
+        raise _Refused(
+            f"t needs {int(work[-1]):,} (point, term) pairs of the delay series (about "
+            f"t/delay terms at each time, delay {_v.show(tau)} s), above the limit of "
+            f"{_SERIES_MAX_WORK:,}; the times from t = {_v.show(first)} s on do not fit. Give "
+            f"fewer times before {_SERIES_TERMS} delays ({_v.show(_SERIES_TERMS * tau)} s), "
+            "or use method='auto' or 'product-integration'")
     if np.any(series):
         y[series], err[series] = _delay_series(loop, K, D, t[series], tau)
     return y, err

@@ -1,5 +1,6 @@
-// The widgets' JS math against fotools, on the vectors that tests/test_widgets.py
-// generates from fotools (tests/data/widget_vectors.json). Run: node --test tests/js/
+// The explorers' one evaluator (fomath.js) and their compute() functions against fotools,
+// on the vectors that tests/test_widgets.py generates from fotools
+// (tests/data/widget_vectors.json). Run: node --test tests/js/
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
@@ -25,58 +26,81 @@ function closeC(actual, expected, what, rel = REL) {
   assert.ok(err <= rel * scale, `${what}: got ${actual}, fotools ${expected} (rel ${err / scale})`);
 }
 
-test("alpha, q and the first-order band (eq. 4-8)", () => {
+test("alpha and q of the first-order form (eq. 6, 8)", () => {
   for (const v of V.first_order) {
     close(fm.alphaFromQ(v.q), v.alpha, `alpha(${v.q})`);
     close(fm.qFromAlpha(v.alpha), v.q, `q(${v.alpha})`);
-    const band = fm.validBand(v.q);
-    close(band[0], v.band[0], "band low");
-    close(band[1], v.band[1], "band high");
   }
 });
 
-test("exact K (jw + a)^q (fotools.fractional_response)", () => {
-  for (const v of V.fractional) {
-    v.omega.forEach((w, i) => closeC(fm.fractionalAt(v.q, v.a, v.K, w), v.value[i], `q=${v.q} w=${w}`));
-  }
-});
-
-test("Carlson's approximant, pointwise iteration (fotools.carlson_response)", () => {
-  for (const v of V.carlson) {
-    assert.equal(fm.carlsonOrder(v.m, v.p, v.n), v.order);
+test("the one evaluator: every kind of factor as fotools.Loop (value, phase, log-derivative)", () => {
+  for (const [name, v] of Object.entries(V.factors)) {
     v.omega.forEach((w, i) => {
-      const r = fm.carlsonAt(v.m, v.p, v.n, w, v.sign);
-      const what = `${v.sign * v.m}/${v.p} n=${v.n} w=${w}`;
-      closeC(r.value, v.value[i], what);
-      close(r.phaseRad, v.phase_rad[i], `${what} phase`);
+      const r = fm.at(v.factors, w);
+      closeC(r.value, v.value[i], `${name} L(j${w})`);
+      close(r.mag, Math.hypot(...v.value[i]), `${name} |L(j${w})|`);
+      close(r.phase, v.phase_rad[i], `${name} phase(${w})`);
+      closeC(r.dlog, v.log_derivative[i], `${name} dlnL/dlnw(${w})`, 1e-8);
     });
   }
+  const kinds = new Set(Object.values(V.factors).flatMap((v) => v.factors.map((f) => f.kind)));
+  assert.deepEqual([...kinds].sort(), ["delay", "fopid", "fractional", "offset", "rational", "zpk"]);
+  assert.throws(() => fm.at([{ kind: "pade" }], 1), /unknown factor kind pade/);
+});
+
+test("Carlson's approximant: the shipped table shows fotools.carlson_response", () => {
+  const { state, shown } = V.carlson;
+  assert.ok(state.table.mirror && state.table.roots[2][0].phase_deg.length === state.n_freq / 2);
+  for (const v of shown) {
+    const r = carlsonUi.compute({ ...state, q: (v.sign * v.m) / v.p, n: v.n });
+    const what = `${v.sign * v.m}/${v.p} n=${v.n}`;
+    assert.deepEqual([r.sign, r.m, r.p, r.n], [v.sign, v.m, v.p, v.n]);
+    // the curves are shipped to 6 significant digits (what the page draws)
+    v.phase_deg.forEach((x, i) => close(r.phaseDeg[i], x, `${what} phase[${i}]`, 6e-6));
+    v.mag_db.forEach((x, i) => close(r.magDb[i], x, `${what} magnitude[${i}]`, 6e-6));
+    assert.equal(r.order, v.order);
+    close(r.phaseAt1Deg, v.phase1_deg, `${what} phase at 1 rad/s`);
+    if (v.band[0] === null) assert.ok(r.band.every(Number.isNaN), `${what}: no band`);
+    else v.band.forEach((x, i) => close(r.band[i], x, `${what} band[${i}]`));
+    close(r.exactPhase, v.sign * v.m * 90 / v.p, `${what} exact phase`);
+    r.omega.forEach((w, i) => close(r.exactMag[i], 20 * r.q * Math.log10(w), `${what} |(jw)^q| dB`));
+  }
+  // an off-grid q snaps to the nearest fraction
+  const c = carlsonUi.compute({ ...state, q: 0.49, n: 3 });
+  assert.equal(c.q, 0.5);
+  assert.equal(c.order, 13);
 });
 
 test("first-order shapers: coefficients (eq. 9, 11) and closed-form peaks (eq. 10, 12, 13)", () => {
   for (const v of V.shapers) {
-    const tf = v.form === "offset" ? fm.offsetShaperTf(v.alpha, v.a, v.K) : fm.shiftedShaperTf(v.alpha, v.a, v.K);
+    const tf = fm.stage({ q: v.q, a: v.a, K: v.K, form: v.form }, true);
     // compare the normalised sections (fotools may scale numerator and denominator together)
     const norm = (c, d) => c.map((x) => x / d[1]);
     norm(tf.num, tf.den).forEach((x, i) => close(x, norm(v.num, v.den)[i], `${v.form} num[${i}]`));
     norm(tf.den, tf.den).forEach((x, i) => close(x, norm(v.den, v.den)[i], `${v.form} den[${i}]`));
-    const peak = v.form === "offset" ? fm.offsetPeak(v.alpha, v.a) : fm.shiftedPeak(v.alpha, v.a);
+    // the exact stage is described as Python describes the factor
+    assert.deepEqual(fm.stage({ q: v.q, a: v.a, K: v.K, form: v.form }), v.exact);
+    const s = shaperUi.compute({ q: v.q, a: v.a, K: v.K, form: v.form, omega_range: [1e-3, 1e3], n_freq: 400 });
+    const what = `${v.form} q=${v.q} a=${v.a}`;
     // against the numerical extremum of the fotools realisation ...
-    close(peak.omega, v.peak.omega, `${v.form} q=${v.q} a=${v.a} peak frequency`);
-    close(peak.phaseRad, v.peak.phase_rad, `${v.form} q=${v.q} a=${v.a} peak phase`);
+    close(s.peakOmega, v.peak.omega, `${what} peak frequency`);
+    close(s.peakPhaseDeg, fm.deg(v.peak.phase_rad), `${what} peak phase`);
     // ... and against fotools.shapers' closed forms
-    close(peak.omega, v.closed_form.omega, `${v.form} q=${v.q} a=${v.a} closed-form frequency`);
-    close(peak.phaseRad, v.closed_form.phase_rad, `${v.form} q=${v.q} a=${v.a} closed-form phase`);
+    close(s.peakOmega, v.closed_form.omega, `${what} closed-form frequency`);
+    close(s.peakPhaseDeg, fm.deg(v.closed_form.phase_rad), `${what} closed-form phase`);
+    // the drawn curve's own maximum (golden-section search) agrees with the closed form
+    close(s.curve.omega, v.peak.omega, `${what} curve peak`, 1e-6);
   }
 });
 
-test("open loops: response, continuous phase, log-derivative (fotools.ExactLoop)", () => {
+test("open loops: response, continuous phase, log-derivative (LoopExplorer.loop)", () => {
   for (const [name, v] of Object.entries(V.loops)) {
-    const loop = fm.makeLoop(loopUi.loopSpec(v.state));
+    const factors = loopUi.loopFactors(v.state);
     v.omega.forEach((w, i) => {
-      closeC(fm.loopAt(loop, w), v.value[i], `${name} L(j${w})`);
-      close(fm.loopPhase(loop, w), v.phase_rad[i], `${name} phase(${w})`);
-      closeC(fm.loopLogDerivative(loop, w), v.log_derivative[i], `${name} dlnL/dlnw(${w})`, 1e-8);
+      const r = fm.at(factors, w);
+      closeC(r.value, v.value[i], `${name} L(j${w})`);
+      close(r.phase, v.phase_rad[i], `${name} phase(${w})`);
+      closeC(r.dlog, v.log_derivative[i], `${name} dlnL/dlnw(${w})`, 1e-8);
     });
   }
 });
@@ -93,55 +117,9 @@ test("open loops: crossover, phase margin, slope and flat band (LoopExplorer.num
     // the drawn phase curve spans what the static plot draws (same default range)
     close(Math.min(...r.phaseDeg), v.drawn_phase_deg[0], `${name} lowest phase drawn`);
     close(Math.max(...r.phaseDeg), v.drawn_phase_deg[1], `${name} highest phase drawn`);
-    if (v.state.delay > 0) assert.ok(Math.min(...r.phaseDeg) > -900, `${name}: phase axis readable`);
-  }
-});
-
-test("Carlson band: the live band is the static figure's (CarlsonExplorer.band)", () => {
-  for (const v of V.carlson_bands) {
-    const band = fm.carlsonBand(v.m, v.p, v.n, v.sign, v.tol_deg, v.omega_range[0], v.omega_range[1]);
-    const what = `${v.sign * v.m}/${v.p} n=${v.n} tol=${v.tol_deg}`;
-    if (v.band[0] === null) {
-      assert.ok(band.every(Number.isNaN), `${what}: no band`);
-      continue;
+    if (v.state.factors.some((f) => f.kind === "delay")) {
+      assert.ok(Math.min(...r.phaseDeg) > -900, `${name}: phase axis readable`);
     }
-    close(band[0], v.band[0], `${what} low`);
-    close(band[1], v.band[1], `${what} high`);
-  }
-});
-
-test("polynomial roots: closed forms and Durand-Kerner", () => {
-  const roots = fm.polyRoots([1, -6, 11, -6]).map((r) => r[0]).sort((a, b) => a - b);
-  [1, 2, 3].forEach((x, i) => close(roots[i], x, `root ${x}`, 1e-12));
-  const withZero = fm.polyRoots([1, 3, 2, 0]);
-  assert.deepEqual(withZero[0], [0, 0]);
-  const cplx = fm.polyRoots([1, 0, 4]);
-  close(Math.abs(cplx[0][1]), 2, "imaginary root");
-});
-
-test("Carlson band: the phase error equals the tolerance at both edges", () => {
-  for (const [m, p, n, sign] of [[1, 2, 2, 1], [2, 3, 3, 1], [1, 3, 2, -1]]) {
-    const [lo, hi] = fm.carlsonBand(m, p, n, sign, 1.0, 1e-3, 1e3);
-    const exact = (sign * m * 90) / p;
-    for (const w of [lo, hi]) {
-      const err = Math.abs((fm.carlsonAt(m, p, n, w, sign).phaseRad * 180) / Math.PI - exact);
-      close(err, 1.0, `band edge ${w} of ${m}/${p}, n=${n}`, 1e-8);
-    }
-    assert.ok(lo < 1 && hi > 1);
-  }
-});
-
-test("explorer compute() functions follow the state", () => {
-  const grid = [[-1, 1, 2], [1, 1, 3], [1, 1, 2]];
-  const c = carlsonUi.compute({ grid, q: 0.49, n: 3, omega_range: [1e-3, 1e3], n_freq: 100, tol_deg: 1 });
-  assert.equal(c.q, 0.5);
-  assert.equal(c.order, 13);
-  close(c.phaseAt1Deg, (fm.carlsonAt(1, 2, 3, 1).phaseRad * 180) / Math.PI, "phase at 1");
-  for (const v of V.shapers) {
-    const s = shaperUi.compute({ q: v.q, a: v.a, K: v.K, form: v.form, omega_range: [1e-3, 1e3], n_freq: 400 });
-    close(s.peakOmega, v.peak.omega, `${v.form} peak`);
-    // the drawn curve's own maximum (golden-section search) agrees with the closed form
-    close(s.curve.omega, v.peak.omega, `${v.form} q=${v.q} a=${v.a} curve peak`, 1e-6);
   }
 });
 
@@ -149,11 +127,6 @@ test("deg: radians to degrees", () => {
   assert.equal(fm.deg(Math.PI), 180);
   assert.equal(fm.deg(-Math.PI / 2), -90);
   assert.equal(fm.deg(Math.atan(1)), 45);
-});
-
-test("Carlson band: none where even 1 rad/s misses the tolerance (first order, q = 1/2)", () => {
-  // one step gives 2 atan(1/2) = 53.13 deg at 1 rad/s against the exact 45 deg
-  assert.ok(fm.carlsonBand(1, 2, 1, 1, 1.0, 1e-3, 1e3).every(Number.isNaN));
 });
 
 // width of a tick label in em of its font (sans-serif digits are about 0.64 em, the
@@ -183,9 +156,9 @@ test("y tick labels stay clear of the rotated axis title, however large the valu
 // ---- the Carlson explorer's phase axis and its q box (issue 30) ----------------------
 
 test("Carlson's phase axis: fixed for q, so the flattening shows as n grows", () => {
-  const omega = fm.logspace(1e-3, 1e3, 400);
-  const [lo, hi] = carlsonUi.phaseScale(1, 2, 1, 4, omega);
-  const curve = (n) => Array.from(omega, (w) => fm.deg(fm.carlsonAt(1, 2, n, w).phaseRad));
+  const { state } = V.carlson;
+  const [lo, hi] = carlsonUi.phaseScale(state.table, state.n_freq, 1, 2, 1, 4);
+  const curve = (n) => Array.from(carlsonUi.compute({ ...state, q: 0.5, n }).phaseDeg);
   for (let n = 1; n <= 4; n++) {  // every curve of the slider fits, and 0 and q*90
     const ys = curve(n);
     assert.ok(lo <= Math.min(0, ...ys) && Math.max(45, ...ys) <= hi, `n = ${n}: [${lo}, ${hi}]`);
@@ -195,15 +168,15 @@ test("Carlson's phase axis: fixed for q, so the flattening shows as n grows", ()
   const all = [1, 2, 3, 4].flatMap(curve);
   const span = Math.max(45, ...all) - Math.min(0, ...all);
   assert.ok(Math.min(0, ...all) - lo <= 0.03 * span + 1 && hi - Math.max(45, ...all) <= 0.03 * span + 1);
-  // one step leaves 1 rad/s at 2 atan(1/2) = 53.13 deg (see the band test), so the axis
-  // reaches above it; on it, four steps vary by a few per cent of the axis, one step by
-  // more than half of it: what the old autoscaled axis (45 to 46.6 deg at n = 4) hid
+  // one step leaves 1 rad/s at 2 atan(1/2) = 53.13 deg, so the axis reaches above it; on
+  // it, four steps vary by a few per cent of the axis, one step by more than half of it:
+  // what the old autoscaled axis (45 to 46.6 deg at n = 4) hid
   assert.ok(hi >= 53.13);
   const spread = (ys) => Math.max(...ys) - Math.min(...ys);
   assert.ok(spread(curve(4)) / (hi - lo) < 0.05, `n = 4 spreads ${spread(curve(4))} deg`);
   assert.ok(spread(curve(1)) / (hi - lo) > 0.5, `n = 1 spreads ${spread(curve(1))} deg`);
   // a negative order: the axis lies below zero
-  const [nlo, nhi] = carlsonUi.phaseScale(2, 3, -1, 4, omega);
+  const [nlo, nhi] = carlsonUi.phaseScale(state.table, state.n_freq, 2, 3, -1, 4);
   assert.ok(nlo <= -60 && nhi >= 0 && nhi < 10, `[${nlo}, ${nhi}]`);
 });
 

@@ -17,7 +17,7 @@ function close(actual, expected, what, tol = TOL) {
   assert.ok(err <= tol * Math.max(1, Math.abs(expected)), `${what}: got ${actual}, fotools ${expected} (diff ${err})`);
 }
 
-test("expm against scipy.linalg.expm (every Pade degree, and the DC-motor closed loop)", () => {
+test("expm against scipy.linalg.expm (1-norms from 0.01 to 60, and the DC-motor closed loop)", () => {
   for (const c of V.expm) {
     const E = la.expm(Float64Array.from(c.A), c.n);
     let scale = 0;

@@ -60,7 +60,8 @@ class Explorer(anywidget.AnyWidget):
 
         The widget is built with comms that talk to no front end, so a figure
         cell adds nothing to the notebook's saved widget state (nbclient keeps
-        every widget ever opened, and each explorer's ``_esm`` is some 25 kB).
+        every widget ever opened: each explorer's ``_esm`` is some 30 kB, and the
+        Carlson explorer's table of values some 80 kB more).
         Returns the matplotlib Axes.
         """
         with _no_frontend():

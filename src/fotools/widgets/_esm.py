@@ -3,7 +3,7 @@
 anywidget loads ``_esm`` from a Blob URL inside the page, where relative imports
 cannot resolve (and the static site has no server to resolve them against). The
 front ends are written as ordinary ES modules that import shared modules (the
-math in ``fomath.js``, the plotting in ``ui.js``, the gain explorer's
+evaluator in ``fomath.js``, the plotting in ``ui.js``, the gain explorer's
 ``simulate.js`` and ``linalg.js``), so node can test them as they are. The
 bundler follows the imports, shared modules importing shared modules too, and
 inlines each module once, dependencies first, as a namespace object built by an
@@ -11,10 +11,10 @@ immediately-invoked function. It understands the two import forms the front
 ends use, each on a line of its own::
 
     import * as ui from "./ui.js";
-    import { expm, hessenberg } from "./linalg.js";
+    import { dot, expm } from "./linalg.js";
 
 and turns them into ``const ui = <namespace>;`` and
-``const { expm, hessenberg } = <namespace>;``. Whole-line comments are dropped,
+``const { dot, expm } = <namespace>;``. Whole-line comments are dropped,
 since ``_esm`` travels in every widget's saved state.
 """
 

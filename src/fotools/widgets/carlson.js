@@ -29,41 +29,45 @@ export function typedQ(grid, v, typed, pMax) {
     + `using the nearest, ${sign < 0 ? "-" : ""}${m}/${p} = ${ui.short(q)}` };
 }
 
+/** A shipped curve on all nFreq frequencies: on a grid symmetric about 1 rad/s only its
+ * first half travels, as H(1/s) = 1/H(s) (odd = 1: the phase repeats; -1: the dB flip). */
+const unfold = (half, nFreq, odd) => Array.from({ length: nFreq },
+  (_, i) => (i < half.length ? half[i] : odd * half[nFreq - 1 - i]));
+
+/** The curves of q = sign m/p after n steps, from the table that Python ships (the 1/p
+ * root's phase and magnitude on the drawn frequencies, raised to the m-th power, and the
+ * reciprocal for q < 0), with the order, the phase at 1 rad/s and the band of that
+ * fraction. */
+function curves(table, nFreq, sign, m, p, n) {
+  const root = table.roots[p][n - 1];
+  const frac = table.fractions[`${m}/${p}`];
+  const band = frac.band[n - 1].map((x) => (x === null ? NaN : x));
+  return { phaseDeg: unfold(root.phase_deg, nFreq, 1).map((v) => sign * m * v),
+    magDb: unfold(root.mag_db, nFreq, -1).map((v) => sign * m * v),
+    band, order: frac.order[n - 1], phaseAt1Deg: sign * frac.phase1_deg[n - 1] };
+}
+
 /** Everything the explorer shows, from its state: a pure function (tested in node). */
 export function compute(state) {
   const [sign, m, p] = state.grid[nearestFraction(state.grid, state.q)];
   const q = (sign * m) / p;
-  const n = state.n;
   const omega = fm.logspace(...state.omega_range, state.n_freq);
-  const phaseDeg = new Float64Array(omega.length);
-  const magDb = new Float64Array(omega.length);
-  omega.forEach((w, i) => {
-    const r = fm.carlsonAt(m, p, n, w, sign);
-    phaseDeg[i] = fm.deg(r.phaseRad);
-    magDb[i] = 20 * Math.log10(r.mag);
-  });
-  const exactPhase = q * 90;
-  const exactMag = Array.from(omega, (w) => 20 * q * Math.log10(w));
-  const band = fm.carlsonBand(m, p, n, sign, state.tol_deg, omega[0], omega[omega.length - 1]);
-  const at1 = fm.carlsonAt(m, p, n, 1, sign);
+  const exact = fm.bode([{ kind: "fractional", q, a: 0, K: 1 }], omega);
+  const c = curves(state.table, state.n_freq, sign, m, p, state.n);
   return {
-    q, m, p, sign, n, omega, phaseDeg, magDb, exactPhase, exactMag, band,
-    alpha: fm.alphaFromQ(q),
-    order: fm.carlsonOrder(m, p, n),
-    phaseAt1Deg: fm.deg(at1.phaseRad),
-    bandDecades: Math.log10(band[1] / band[0]),
+    q, m, p, sign, n: state.n, omega, ...c, exactPhase: q * 90, exactMag: exact.magDb,
+    alpha: fm.alphaFromQ(q), bandDecades: Math.log10(c.band[1] / c.band[0]),
   };
 }
 
 /** The fixed phase axis for q = sign m/p: from 0 and q*90 deg, and every curve for n =
- * 1..nMax over omega, padded by 3 % and rounded out to whole degrees. The same axis
- * for every n, so the flattening of the phase shows as n grows. */
-export function phaseScale(m, p, sign, nMax, omega) {
+ * 1..nMax, padded by 3 % and rounded out to whole degrees. The same axis for every n,
+ * so the flattening of the phase shows as n grows. */
+export function phaseScale(table, nFreq, m, p, sign, nMax) {
   let lo = Math.min(0, (sign * m * 90) / p);
   let hi = Math.max(0, (sign * m * 90) / p);
   for (let n = 1; n <= nMax; n++) {
-    for (const w of omega) {
-      const v = fm.deg(fm.carlsonAt(m, p, n, w, sign).phaseRad);
+    for (const v of curves(table, nFreq, sign, m, p, n).phaseDeg) {
       lo = Math.min(lo, v);
       hi = Math.max(hi, v);
     }
@@ -82,7 +86,7 @@ function render({ model, el }) {
   const grid = model.get("grid");
   const state = () => ({
     grid, q: model.get("q"), n: model.get("n"), omega_range: model.get("omega_range"),
-    n_freq: model.get("n_freq"), tol_deg: model.get("tol_deg"),
+    n_freq: model.get("n_freq"), table: model.get("table"),
   });
   const pin = ui.pinned(root);
   const say = ui.messages(pin, model);
@@ -117,7 +121,7 @@ function render({ model, el }) {
   const scales = new Map();
   const scaleFor = (r) => {
     const key = `${r.sign},${r.m},${r.p}`;
-    if (!scales.has(key)) scales.set(key, phaseScale(r.m, r.p, r.sign, model.get("n_max"), r.omega));
+    if (!scales.has(key)) scales.set(key, phaseScale(model.get("table"), model.get("n_freq"), r.m, r.p, r.sign, model.get("n_max")));
     return scales.get(key);
   };
   const out = ui.readout(root);
@@ -131,7 +135,7 @@ function render({ model, el }) {
     qSlider.set(r.q, `m = ${r.sign * r.m}, p = ${r.p}`);
     nSlider.set(r.n);
     const bands = [[r.band[0], r.band[1], "#bdd"]];
-    const [lo, hi] = fm.validBand(r.q);
+    const [lo, hi] = [Math.min(r.alpha, 1 / r.alpha), Math.max(r.alpha, 1 / r.alpha)];
     const corners = "1.5 3";  // dotted, as the chapter's text calls them
     phasePlot.draw({
       series: [{ y: r.phaseDeg }, { y: Array.from(r.omega, () => r.exactPhase), dash: "6 4" }],
@@ -155,6 +159,7 @@ function render({ model, el }) {
     root.dataset.updateMs = String(performance.now() - t0);
   }
   for (const name of ["q", "n", "kernel"]) model.on(`change:${name}`, redraw);
+  model.on("change:table", () => { scales.clear(); redraw(); });  // a new tolerance
   redraw();
 }
 

@@ -7,7 +7,6 @@ from fractions import Fraction
 
 import numpy as np
 import traitlets as t
-from scipy.optimize import brentq
 
 from .. import _validate as _v
 from ._base import Explorer, FiniteFloat
@@ -34,9 +33,13 @@ class CarlsonExplorer(Explorer):
 
     The front end draws the phase and magnitude of the approximant against the
     exact :math:`s^q`, and shades the band around 1 rad/s where the phase error
-    is below ``tol_deg``. It evaluates the iteration pointwise at each
-    frequency (the 1/p root, then its m-th power, as :func:`fotools.carlson`
-    builds it), so high orders cost nothing and need no coefficient table.
+    is below ``tol_deg``. The slider grid is discrete, so Python computes it all
+    once (:attr:`table`, from :func:`fotools.carlson_response`, which runs
+    the iteration pointwise, so high orders need no coefficient table): for each
+    denominator p and each n, the phase and magnitude of the 1/p root on the
+    drawn frequencies, which the page raises to the m-th power (times m, as
+    :func:`fotools.carlson` builds :math:`s^{m/p}`; q < 0 is the reciprocal); for
+    each fraction, the order, the phase at 1 rad/s and the band of :meth:`band`.
 
     Parameters
     ----------
@@ -84,6 +87,8 @@ class CarlsonExplorer(Explorer):
     p_max = t.Int(6).tag(sync=True)
     n_max = t.Int(4).tag(sync=True)
     tol_deg = t.Float(1.0).tag(sync=True)
+    #: the grid's curves and numbers, computed with fotools (see the class docstring)
+    table = t.Dict().tag(sync=True)
 
     def __init__(self, q=0.5, n=2, *, p_max=6, n_max=4, tol_deg=1.0, omega=(1e-3, 1e3),
                  n_freq=400):
@@ -98,6 +103,13 @@ class CarlsonExplorer(Explorer):
             grid=[[1 if f > 0 else -1, abs(f.numerator), f.denominator] for f in grid],
             message=message,
         )
+        self._fill_table()
+        self.observe(lambda change: self._fill_table(),
+                     names=["p_max", "n_max", "tol_deg", "omega_range", "n_freq"])
+
+    def _fill_table(self) -> None:
+        self.table = _table(self.p_max, self.n_max, self.tol_deg, *self.omega_range,
+                            self.n_freq)
 
     @property
     def m_p(self) -> tuple[int, int]:
@@ -139,7 +151,7 @@ class CarlsonExplorer(Explorer):
 
         Each edge is the first frequency, walking out from 1 rad/s in 200
         geometric steps to the end of the range, where the error reaches the
-        tolerance, refined by a root search (the front end does the same).
+        tolerance, refined by a root search (the front end shows it from :attr:`table`).
         ``(nan, nan)`` if even 1 rad/s misses the tolerance; an edge that never
         reaches it is the end of the range.
 
@@ -149,28 +161,8 @@ class CarlsonExplorer(Explorer):
         >>> round(lo, 3), round(hi, 2)
         (0.149, 6.71)
         """
-        from .._carlson import carlson_response
-
-        m, p = self.m_p
-        q = Fraction(m, p)
-        tol = math.radians(self.tol_deg)
-
-        def excess(x: float) -> float:  # x = ln omega
-            H = carlson_response(q, self.n, math.exp(x), max_denominator=self.p_max)
-            return abs(float(np.angle(H[0])) - math.pi * float(q) / 2) - tol
-
-        if excess(0.0) > 0:
-            return math.nan, math.nan
-
-        def edge(w_end: float) -> float:
-            xs = np.linspace(0.0, math.log(w_end), 201)
-            for a, b in zip(xs[:-1], xs[1:], strict=True):
-                if excess(b) > 0:
-                    return math.exp(brentq(excess, min(a, b), max(a, b), xtol=1e-14, rtol=1e-14))
-            return w_end
-
-        lo, hi = self.omega_range
-        return edge(lo), edge(hi)
+        return _band(Fraction(*self.m_p), self.n, self.tol_deg, *self.omega_range,
+                     self.p_max)
 
     def plot(self, ax=None):
         """Static view of the current state: phase of :func:`fotools.carlson` vs exact.
@@ -214,3 +206,58 @@ class CarlsonExplorer(Explorer):
         H = carlson_response(q, self.n, 1.0, max_denominator=self.p_max)
         return {"order": carlson_order(q, self.n, max_denominator=self.p_max),
                 "phase_at_1_deg": float(np.degrees(np.angle(H[0]))), "band": list(self.band())}
+
+
+#: significant digits of the shipped curves (what the page draws, not what it reads out)
+_DIGITS = 6
+
+
+def _table(p_max: int, n_max: int, tol_deg: float, lo: float, hi: float, n_freq: int) -> dict:
+    """What the front end draws and reads out for every q = +-m/p and n of the sliders.
+
+    ``roots[p][n - 1]``: phase (deg) and magnitude (dB) of the 1/p root after n steps on
+    ``numpy.geomspace(lo, hi, n_freq)``, to :data:`_DIGITS` significant digits; the
+    curve of +-m/p is +-m times it. ``fractions["m/p"]``: for n = 1..n_max, the order,
+    the phase at 1 rad/s (deg) and the band of :meth:`CarlsonExplorer.band` (null
+    edges: no band); the same for -m/p with the phase negated.
+
+    The Newton step commutes with s -> 1/s, H -> 1/H, so the approximant about 1 rad/s
+    has H(1/s) = 1/H(s): its phase at 1/w is its phase at w, its magnitude in dB changes
+    sign. On a grid symmetric about 1 rad/s (``mirror``) only the first ``(n_freq + 1)
+    // 2`` values of each curve travel; the page unfolds the rest.
+    """
+    from .._carlson import carlson_order, carlson_response
+
+    w = np.geomspace(lo, hi, n_freq)
+    mirror = bool(np.allclose(w * w[::-1], 1.0, rtol=1e-12, atol=0.0))
+    keep = (n_freq + 1) // 2 if mirror else n_freq
+
+    def digits(x) -> list[float]:
+        return [float(f"{v:.{_DIGITS}g}") for v in x]
+
+    roots = {}
+    for p in range(2, p_max + 1):
+        rows = []
+        for n in range(1, n_max + 1):
+            H = carlson_response(Fraction(1, p), n, w, max_denominator=p_max)
+            rows.append({"phase_deg": digits(np.degrees(np.angle(H[:keep]))),
+                         "mag_db": digits(20 * np.log10(np.abs(H[:keep])))})
+        roots[str(p)] = rows
+    fractions = {}
+    for q in (f for f in fraction_grid(p_max) if f > 0):
+        steps = range(1, n_max + 1)
+        at1 = [carlson_response(q, n, 1.0, max_denominator=p_max)[0] for n in steps]
+        bands = [_band(q, n, tol_deg, lo, hi, p_max) for n in steps]
+        fractions[f"{q.numerator}/{q.denominator}"] = {
+            "order": [carlson_order(q, n, max_denominator=p_max) for n in steps],
+            "phase1_deg": [float(np.degrees(np.angle(H))) for H in at1],
+            "band": [[None if math.isnan(x) else x for x in band] for band in bands]}
+    return {"mirror": mirror, "roots": roots, "fractions": fractions}
+
+
+def _band(q: Fraction, n: int, tol_deg: float, lo: float, hi: float,
+          p_max: int) -> tuple[float, float]:
+    """The band of :meth:`CarlsonExplorer.band`: :func:`fotools.approximations.carlson_band`."""
+    from .._carlson import carlson_band
+
+    return carlson_band(q, n, tol_deg=tol_deg, omega=(lo, hi), max_denominator=p_max)

@@ -2,17 +2,17 @@ r"""GainExplorer: drag the loop gain and watch the step responses (chapters 6 an
 
 The loop gain only scales the open loop, so each loop is discretised once, in
 Python, and the browser re-runs the unity-feedback loop for the current gain.
-The widget state carries what :func:`fotools.closed_loop_step` itself uses:
+The widget state carries what :func:`fotools.simulate.closed_loop_step` itself uses:
 
 * with a dead time, the first-order-hold matrices ``Phi, G0, G1`` of the
   rational part, ``c``, ``D`` and the delay in steps; the front end runs the
   same delay-line recursion (left and right limits of the error at jumps);
 * without a dead time, the continuous ``A, B, C, D``; the front end forms the
   closed loop for the current gain and discretises it exactly (zero-order hold
-  by a matrix exponential), as :func:`fotools.closed_loop_step` does.
+  by a matrix exponential), as :func:`fotools.simulate.closed_loop_step` does.
 
 Stability is decided in Python with the same test as
-:func:`fotools.closed_loop_step` and shipped as the intervals of stable gains,
+:func:`fotools.simulate.closed_loop_step` and shipped as the intervals of stable gains,
 so the page never draws a diverging curve as if it were a response.
 """
 
@@ -65,8 +65,8 @@ class GainExplorer(Explorer):
     (each loop has its own nominal gain :math:`K_n`), faint traces at the ends
     of the range (0.5 and 2 times), the overshoot of each loop at the current
     gain and the overshoot spread over the range (21 log-spaced gains, from
-    :func:`fotools.overshoot_spread`). No kernel is needed: the simulation is
-    the algorithm of :func:`fotools.closed_loop_step`, run in the page.
+    :func:`fotools.isodamping.overshoot_spread`). No kernel is needed: the simulation is
+    the algorithm of :func:`fotools.simulate.closed_loop_step`, run in the page.
 
     Parameters
     ----------
@@ -95,14 +95,14 @@ class GainExplorer(Explorer):
     ------
     ValueError
         For gains outside the slider bounds, a bad step or horizon, or an
-        ill-posed loop (as :func:`fotools.closed_loop_step`).
+        ill-posed loop (as :func:`fotools.simulate.closed_loop_step`).
 
     Notes
     -----
     Iso-damping (Fig. 2 and Fig. 4 of the paper): the overshoot should stay
     constant as the gain moves. With the realised shaper of eq. 21 or eq. 24.
 
-    Stability uses the test of :func:`fotools.closed_loop_step` (spectral
+    Stability uses the test of :func:`fotools.simulate.closed_loop_step` (spectral
     radius of the sampled delay loop, or the closed-loop eigenvalues without
     delay) at 121 log-spaced gains over the range, each change of verdict
     bisected to 1e-12; a window of instability narrower than the grid step
@@ -186,11 +186,11 @@ class GainExplorer(Explorer):
     @classmethod
     def from_cases(cls, unshaped, shaped, *, t_final=None, dt=None, K=1.0, labels=None,
                    shaper=""):
-        """The explorer for two loops of a case study (:mod:`fotools.cases`).
+        """The explorer for two loops of a case study (:mod:`fotools.paper.cases`).
 
         Parameters
         ----------
-        unshaped, shaped : fotools.cases.LoopCase
+        unshaped, shaped : fotools.paper.cases.LoopCase
             E.g. ``foptd_case("pid")`` and ``foptd_case("carlson3")``; each
             brings its simulated model, its nominal gain and the dead time.
         t_final : float, optional
@@ -202,7 +202,7 @@ class GainExplorer(Explorer):
 
         Examples
         --------
-        >>> from fotools.cases import foptd_case
+        >>> from fotools.paper.cases import foptd_case
         >>> w = GainExplorer.from_cases(foptd_case("pid"), foptd_case("first_order"))
         >>> w.dt, w.delay_steps, w.n_steps, w.loops[1]["order"]
         (0.02, 50, 3000, 3)
@@ -233,7 +233,8 @@ class GainExplorer(Explorer):
         return self._t_final
 
     def spread(self, i: int, gains=None):
-        """:func:`fotools.overshoot_spread` of loop ``i`` (0 unshaped, 1 shaped) at ``gains``.
+        """:func:`fotools.isodamping.overshoot_spread` of loop ``i`` (0 unshaped, 1 shaped) at
+        ``gains``.
 
         ``gains`` are relative to that loop's nominal gain (default: the 21
         gains of the range); same horizon and step as the widget.

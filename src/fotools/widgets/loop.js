@@ -5,39 +5,27 @@
 import * as fm from "./fomath.js";
 import * as ui from "./ui.js";
 
-/** The loop spec (fomath.makeLoop) of a state: a pure function (tested in node). */
-export function loopSpec(state) {
-  let num = fm.polymul(state.plant_num, state.ctrl_num);
-  let den = fm.polymul(state.plant_den, state.ctrl_den);
-  const factors = [];
-  const offsets = [];
-  for (const st of state.stages.slice(0, state.n_stages)) {
-    if (state.realisation === "first-order") {
-      const alpha = fm.alphaFromQ(st.q);
-      const tf = st.form === "offset" ? fm.offsetShaperTf(alpha, st.a) : fm.shiftedShaperTf(alpha, st.a);
-      const [n1, d1] = st.power < 0 ? [tf.den, tf.num] : [tf.num, tf.den];
-      num = fm.polymul(num, n1);
-      den = fm.polymul(den, d1);
-    } else if (st.form === "offset") {
-      offsets.push({ q: st.q, a: st.a, power: st.power });
-    } else {
-      factors.push({ q: st.power < 0 ? -st.q : st.q, a: st.a });
-    }
-  }
-  return { gain: state.K, num, den, factors, offsets, delay: state.delay };
+/** The factors of a state (fomath.at multiplies them): the loop that Python describes
+ * (plant x controller and dead time, fotools.widgets.describe), the gain K and the
+ * stages switched on, exact or first-order. A pure function (tested in node). */
+export function loopFactors(state) {
+  const stages = state.stages.slice(0, state.n_stages);
+  return [...state.factors, fm.gain(state.K),
+    ...stages.map((st) => fm.stage(st, state.realisation === "first-order"))];
 }
 
 /** Everything the explorer shows. */
 export function compute(state, omega) {
-  const loop = fm.makeLoop(loopSpec(state));
-  const { magDb, phaseDeg } = fm.loopBode(loop, omega);
-  const wgc = fm.gainCrossover(loop, omega);
+  const factors = loopFactors(state);
+  const { magDb, phaseDeg } = fm.bode(factors, omega);
+  const wgc = fm.gainCrossover(factors, omega, magDb);
   const ok = Number.isFinite(wgc);
-  const band = ok ? fm.flatBand(loop, wgc, state.tol_deg, omega) : [NaN, NaN];
+  const band = ok ? fm.flatBand(factors, wgc, state.tol_deg, omega) : [NaN, NaN];
+  const there = ok ? fm.at(factors, wgc) : { phase: NaN, dlog: [NaN, NaN] };
   return {
     omega, magDb, phaseDeg, wgc, band,
-    pm: ok ? fm.phaseMarginDeg(loop, wgc) : NaN,
-    slope: ok ? fm.phaseSlopeDegPerDecade(loop, wgc) : NaN,
+    pm: 180 + fm.deg(there.phase),
+    slope: fm.deg(there.dlog[1]) * Math.LN10,  // deg per decade
     bandDecades: Math.log10(band[1] / band[0]),
   };
 }
@@ -66,10 +54,8 @@ function render({ model, el }) {
   ui.legend(pin, [["open loop K L(jw)", ui.COLORS[0]], ["gain crossover", "#555", true],
     [`flat band (phase within ±${model.get("tol_deg")} deg of its value at crossover)`, ui.BAND_EDGE]]);
   const state = () => ({
-    plant_num: model.get("plant_num"), plant_den: model.get("plant_den"),
-    ctrl_num: model.get("ctrl_num"), ctrl_den: model.get("ctrl_den"),
-    stages: model.get("stages"), n_stages: model.get("n_stages"), K: model.get("K"),
-    realisation: model.get("realisation"), delay: model.get("delay"), tol_deg: model.get("tol_deg"),
+    factors: model.get("factors"), stages: model.get("stages"), n_stages: model.get("n_stages"),
+    K: model.get("K"), realisation: model.get("realisation"), tol_deg: model.get("tol_deg"),
   });
   const real = ui.choice(root, {
     name: "realisation", label: "shaper", value: model.get("realisation"),

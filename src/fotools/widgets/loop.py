@@ -19,6 +19,7 @@ from ..isodamping import (
 )
 from ..loops import FractionalFactor, Loop, OffsetFactor
 from ._base import Explorer, FiniteFloat, within
+from ._describe import describe
 from ._esm import bundle
 
 __all__ = ["LoopExplorer", "Stage", "LoopNumbers", "LOOP_LIMITS"]
@@ -115,11 +116,13 @@ class LoopExplorer(Explorer):
     _esm = bundle("loop.js")
     _state_names = ("K", "n_stages", "realisation", "stages")
 
-    plant_num = t.List(t.Float()).tag(sync=True)
-    plant_den = t.List(t.Float()).tag(sync=True)
-    ctrl_num = t.List(t.Float()).tag(sync=True)
-    ctrl_den = t.List(t.Float()).tag(sync=True)
-    delay = FiniteFloat(0.0).tag(sync=True)
+    plant_num = t.List(t.Float())
+    plant_den = t.List(t.Float())
+    ctrl_num = t.List(t.Float())
+    ctrl_den = t.List(t.Float())
+    delay = FiniteFloat(0.0)
+    #: plant x controller and the dead time, as the front end evaluates them (:func:`describe`)
+    factors = t.List(t.Dict()).tag(sync=True)
     stages = t.List(t.Dict()).tag(sync=True)
     n_stages = t.Int(1).tag(sync=True)
     K = FiniteFloat(1.0).tag(sync=True)
@@ -184,6 +187,11 @@ class LoopExplorer(Explorer):
     def _valid_delay(self, proposal):
         return _v.nonnegative(proposal["value"], "delay")
 
+    @t.observe("plant_num", "plant_den", "ctrl_num", "ctrl_den", "delay")
+    def _describe_plant_and_controller(self, change):
+        rational = ct.tf(self.plant_num, self.plant_den) * ct.tf(self.ctrl_num, self.ctrl_den)
+        self.factors = describe(Loop(rational=rational, delay=self.delay))
+
     # -- fotools side ---------------------------------------------------------
     def exact_parts(self) -> tuple[Loop, list[dict]]:
         """The current loop without its offset stages, and those stages."""
@@ -224,7 +232,7 @@ class LoopExplorer(Explorer):
 
         The crossover is the first downward one of :func:`fotools.gain_crossover` in the
         widget's frequency range; the margin and slope are :func:`fotools.phase_margin_deg`
-        and :func:`fotools.phase_slope_deg_per_decade` there, and the band is
+        and :func:`fotools.isodamping.phase_slope_deg_per_decade` there, and the band is
         :func:`fotools.flat_band` at ``tol_deg``, cut to the frequency range (an edge the
         search does not reach is the end of the range, as the page draws it). NaN when
         the loop does not cross over in the range.

@@ -4,41 +4,40 @@
 import * as fm from "./fomath.js";
 import * as ui from "./ui.js";
 
-/** Numerical peak (max of |phase - phase at the ends' sign|) of a first-order section. */
-function curvePeak(tf, omega, sign) {
-  const loop = fm.makeLoop(tf);
-  const ph = (w) => sign * fm.loopPhase(loop, w);
+/** Numerical peak (max of sign * phase) of the drawn section, a golden-section search in ln w
+ * around the grid's best point: the curve's own extremum, beside the closed form. */
+function curvePeak(factors, omega, sign) {
+  const ph = (w) => sign * fm.at(factors, w).phase;
   let best = 0;
   for (let i = 1; i < omega.length; i++) if (ph(omega[i]) > ph(omega[best])) best = i;
   let lo = Math.log(omega[Math.max(best - 1, 0)]);
   let hi = Math.log(omega[Math.min(best + 1, omega.length - 1)]);
-  for (let k = 0; k < 100; k++) {  // golden-section search in ln w
+  for (let k = 0; k < 100; k++) {
     const a = hi - (hi - lo) / 1.618033988749895;
     const b = lo + (hi - lo) / 1.618033988749895;
     if (ph(Math.exp(a)) > ph(Math.exp(b))) hi = b;
     else lo = a;
   }
   const w = Math.exp((lo + hi) / 2);
-  return { omega: w, phaseRad: fm.loopPhase(loop, w) };
+  return { omega: w, phaseRad: fm.at(factors, w).phase };
 }
 
-/** Everything the explorer shows, from its state: a pure function (tested in node). */
+/** Everything the explorer shows, from its state: a pure function (tested in node). The
+ * first-order section (z, p: its zero and pole) peaks at sqrt(z p), eq. 10 and eq. 13; its
+ * phase there is eq. 12 (corrected by (1 + a alpha) for the offset form). */
 export function compute(state) {
   const { q, a, K, form } = state;
-  const alpha = fm.alphaFromQ(q);
   const omega = fm.logspace(...state.omega_range, state.n_freq);
-  const tf = form === "offset" ? fm.offsetShaperTf(alpha, a, K) : fm.shiftedShaperTf(alpha, a, K);
-  const peak = form === "offset" ? fm.offsetPeak(alpha, a) : fm.shiftedPeak(alpha, a);
-  const loop = fm.makeLoop(tf);
-  const bode = fm.loopBode(loop, omega);
-  const exact = (w) => (form === "offset" ? fm.offsetExactAt(q, a, K, w) : fm.fractionalAt(q, a, K, w));
-  const exactPhase = Array.from(omega, (w) => fm.deg(fm.carg(exact(w))));
-  const exactMag = Array.from(omega, (w) => 20 * Math.log10(fm.cabs(exact(w))));
+  const tf = fm.stage({ q, a, K, form }, true);
+  const exact = [fm.stage({ q, a, K, form })];
+  const peakOmega = Math.sqrt(tf.zeros[0][0] * tf.poles[0][0]);
+  const shaped = fm.bode([tf], omega);
+  const ex = fm.bode(exact, omega);
   return {
-    q, a, K, form, alpha, omega, tf, ...bode, exactPhase, exactMag,
-    peakOmega: peak.omega,
-    peakPhaseDeg: fm.deg(peak.phaseRad),
-    curve: curvePeak(tf, omega, Math.sign(q)),
+    q, a, K, form, omega, tf, ...shaped, exactPhase: ex.phaseDeg, exactMag: ex.magDb,
+    alpha: fm.alphaFromQ(q), peakOmega,
+    peakPhaseDeg: fm.deg(fm.at([tf], peakOmega).phase),
+    curve: curvePeak([tf], omega, Math.sign(q)),
   };
 }
 

@@ -1,23 +1,18 @@
-// simulate.js: the GainExplorer's closed-loop step responses, computed in the page.
-//
-// fotools.closed_loop_step's recursions, one step at a time (Python marches a
-// stable loop in blocks of the same recursion, to 1e-12):
-// - with a dead time of m steps: the first-order-hold recursion with a delay
-//   line of the error, carrying its left and right limits at jumps
-//   (simulate._delay_steps), from the matrices Phi, G0, G1 that Python ships;
-// - without a dead time: the closed loop for the current K, discretised exactly
-//   (zero-order hold, matrix exponential; simulate._no_delay).
-// Stability comes from Python (the same test as closed_loop_step), as the
-// intervals of stable K/K_n. No drawing here: gain.js draws what compute returns.
-// tests/js/gain.test.mjs checks every response against fotools to 1e-9.
-import { expm, rowDot, rowSpans, squarings, vecMat } from "./linalg.js";
+// simulate.js: the GainExplorer's closed-loop step responses, computed in the page, by
+// fotools.closed_loop_step's recursions: with a dead time of m steps, the first-order-hold
+// recursion of the open loop with a delay line of the error, carrying its left and right
+// limits at jumps (simulate._delay_steps), from the matrices Phi, G0, G1 that Python ships;
+// without, the closed loop for the current K, discretised exactly (zero-order hold, matrix
+// exponential; simulate._no_delay). Stability comes from Python (the same test), as the
+// intervals of stable K/K_n; gain.js draws what compute returns. tests/js/gain.test.mjs
+// checks every response against fotools to 1e-9.
+import { dot, expm, matmul, vecMat } from "./linalg.js";
 
 /** Typed-array copy of one loop's state (done once per loop, not per slider event). */
 export function prepare(loop) {
   const f = (v) => Float64Array.from(v || []);
-  const Phi = f(loop.Phi);
-  return { ...loop, Phi, spans: rowSpans(Phi, loop.kind === "foh" ? loop.order : 0), G0: f(loop.G0),
-    G1: f(loop.G1), c: f(loop.c), A: f(loop.A), B: f(loop.B), C: f(loop.C) };
+  return { ...loop, Phi: f(loop.Phi), G0: f(loop.G0), G1: f(loop.G1), c: f(loop.c), A: f(loop.A),
+    B: f(loop.B), C: f(loop.C) };
 }
 
 /** Step response at the absolute loop gain K: {y, yLeft} (right and left limits). */
@@ -25,156 +20,101 @@ export function simulate(loop, K, { dt, n_steps: N, delay_steps: m }) {
   return loop.kind === "foh" ? withDelay(loop, K, m, N) : noDelay(loop, K, dt, N);
 }
 
-// Both recursions advance in blocks of B steps. Within a block the inputs are known
-// before it starts (the delay line holds them; without a dead time the input is the
-// unit step), so each output of the block is a row of c Phi^i times the state at the
-// block's start plus a short convolution of the inputs, and the state jumps to the
-// block's end with Phi^B. The outputs are those of the step-by-step recursion; only
-// the order of the sums differs (the node tests compare them with fotools to 1e-9).
-// Per step this costs about n + B + n^2/(2B) + 2n products instead of n^2/2 + 3n.
+// Both recursions, x_{k+1} = Phi x_k + sum_j G_j v_j[k], advance B steps at a time. The
+// inputs of a block are known before it starts (the delay line holds them; without a dead
+// time there are none: the unit step is a state of its own), so its outputs c x_{k+1} are
+// rows c Phi^(t+1) times the state at its start plus a short convolution of the inputs,
+// and the state jumps to its end with Phi^B. The outputs are those of the step-by-step
+// recursion, summed in another order. Per step, with J inputs, this costs about
+// n + J B/2 + n^2/B + J n products instead of n^2.
 
-/** The largest power of two <= min(limit, 64), at least 1. */
-function blockSize(limit) {
-  let B = 1;
-  while (2 * B <= Math.min(limit, 64)) B *= 2;
-  return B;
-}
-
-/** A delay loop's block matrices for blocks of B steps (independent of K; kept on the
- * loop): O (B x n), row i = c Phi^(i+1); h (B x 2), row t = [c Phi^t G0, c Phi^t G1];
- * PB = Phi^B with its row spans; W (n x 2B), columns Phi^(B-1-t) G0 and Phi^(B-1-t) G1. */
-function delayBlocks(loop, B) {
-  if (loop.blocks && loop.blocks.B === B) return loop.blocks;
-  const n = loop.order;
-  const { Phi, G0, G1, c } = loop;
-  const O = new Float64Array(B * n);
-  const h = new Float64Array(2 * B);
-  const W = new Float64Array(n * 2 * B);
-  let w = Float64Array.from(c);
-  let v0 = Float64Array.from(G0);
-  let v1 = Float64Array.from(G1);
+/** The maps of B steps (B a power of two), flat: O (B x n, row t: c Phi^(t+1)), h (J x B,
+ * h[j B + t] = c Phi^t G_j), W (n x J B, W[i, j B + B-1-t] = (Phi^t G_j)_i), PB = Phi^B. */
+function blockMaps(Phi, Gs, c, n, B) {
+  const J = Gs.length;
+  const maps = { B, J, O: new Float64Array(B * n), h: new Float64Array(J * B), W: new Float64Array(n * J * B),
+    PB: Phi };
+  let [w, vs] = [c, Gs];
   for (let t = 0; t < B; t++) {
-    h[2 * t] = rowDot(w, G0, 0, 0, n);
-    h[2 * t + 1] = rowDot(w, G1, 0, 0, n);
+    vs.forEach((v, j) => {
+      maps.h[j * B + t] = dot(c, v, 0, n);
+      for (let i = 0; i < n; i++) maps.W[i * J * B + j * B + B - 1 - t] = v[i];
+    });
     w = vecMat(w, Phi, n);
-    O.set(w, t * n);
-    for (let i = 0; i < n; i++) {
-      W[i * 2 * B + (B - 1 - t)] = v0[i];
-      W[i * 2 * B + B + (B - 1 - t)] = v1[i];
-    }
-    if (t + 1 < B) {
-      const n0 = new Float64Array(n);
-      const n1 = new Float64Array(n);
-      for (let i = 0; i < n; i++) {
-        n0[i] = rowDot(Phi, v0, i * n, 0, n);
-        n1[i] = rowDot(Phi, v1, i * n, 0, n);
-      }
-      v0 = n0;
-      v1 = n1;
-    }
+    maps.O.set(w, t * n);
+    vs = vs.map((v) => Float64Array.from(v, (_, i) => dot(Phi, v, i * n, n)));
   }
-  const PB = squarings(Phi, n, Math.round(Math.log2(B)));
-  loop.blocks = { B, O, h, W, PB, spans: rowSpans(PB, n) };
-  return loop.blocks;
+  for (let b = 1; b < B; b *= 2) maps.PB = matmul(maps.PB, maps.PB, n);
+  return maps;
 }
 
-function withDelay(loop, K, m, N) {
-  const n = loop.order;
-  const { D } = loop;
-  const B = blockSize(Math.min(m, Math.ceil(n / Math.SQRT2)));
-  const { O, h, W, PB, spans } = delayBlocks(loop, B);
-  const eP = new Float64Array(N + 1);
-  const eM = new Float64Array(N + 1);
-  const y = new Float64Array(N + 1);
-  eP[0] = 1; // r jumps to 1 at t = 0; y(0) = 0 because u = 0 before the delay
-  let x = new Float64Array(n);
-  let xn = new Float64Array(n);
-  const u = new Float64Array(2 * B); // [u0 of each step, u1 of each step]
-  const up = new Float64Array(B);
+/** N steps from the state x. inputs(k0, r, v) fills v[j B + l] with v_j[k0 + l], l < r;
+ * outputs(k0, r, o) receives o[l] = c x_{k0+l+1}. */
+function march({ B, J, O, h, W, PB }, n, N, x, inputs, outputs) {
+  let next = new Float64Array(n);
+  const v = new Float64Array(J * B);
+  const o = new Float64Array(B);
   for (let k0 = 0; k0 < N; k0 += B) {
     const r = Math.min(B, N - k0);
-    for (let l = 0; l < r; l++) { // B <= m: every input of the block is in the delay line
-      const j = k0 + l - m;
-      u[l] = j >= 0 ? K * eP[j] : 0;
-      u[B + l] = j + 1 >= 0 ? K * eM[j + 1] : 0;
-      up[l] = j + 1 >= 0 ? K * eP[j + 1] : 0;
-    }
+    inputs(k0, r, v);
     for (let l = 0; l < r; l++) {
-      let cx = rowDot(O, x, l * n, 0, n); // c x(k0 + l + 1)
-      for (let t = 0; t <= l; t++) cx += h[2 * (l - t)] * u[t] + h[2 * (l - t) + 1] * u[B + t];
-      const k = k0 + l;
-      eM[k + 1] = 1 - (cx + D * u[B + l]);
-      const yk = cx + D * up[l];
-      y[k + 1] = yk;
-      eP[k + 1] = 1 - yk;
+      let s = dot(O, x, l * n, n);
+      for (let j = 0; j < J * B; j += B) for (let t = 0; t <= l; t++) s += h[j + l - t] * v[j + t];
+      o[l] = s;
     }
-    if (k0 + B < N) { // the state at the next block's start
-      for (let i = 0; i < n; i++) {
-        xn[i] = rowDot(PB, x, i * n, spans.lo[i], spans.hi[i]) + rowDot(W, u, i * 2 * B, 0, 2 * B);
-      }
-      [x, xn] = [xn, x];
-    }
+    outputs(k0, r, o);
+    for (let i = 0; i < n && k0 + B < N; i++) next[i] = dot(PB, x, i * n, n) + dot(W, v, i * J * B, J * B);
+    [x, next] = [next, x];
   }
+}
+
+/** The largest power of two <= min(limit, 64), at least 1. */
+const blockSize = (limit) => (2 ** Math.floor(Math.log2(Math.min(Math.max(limit, 1), 64)))) | 0;
+
+/** The delay line: x_{k+1} = Phi x_k + G0 u0 + G1 u1 with u0 = K e(t_{k-m}+) and u1 =
+ * K e(t_{k+1-m}-); the error's left limit from c x_{k+1} + D u1, y and the error's right
+ * limit from c x_{k+1} + D K e(t_{k+1-m}+). Blocks of B <= m steps, whose maps do not
+ * depend on K (kept on the loop). */
+function withDelay(loop, K, m, N) {
+  const { Phi, G0, G1, c, D, order: n } = loop;
+  loop.maps ??= blockMaps(Phi, [G0, G1], c, n, blockSize(Math.min(m, Math.ceil(n / Math.SQRT2))));
+  const [eP, eM, y] = [new Float64Array(N + 1), new Float64Array(N + 1), new Float64Array(N + 1)];
+  eP[0] = 1; // r jumps to 1 at t = 0; y(0) = 0 because u = 0 before the delay
+  const delayed = (e, j) => (j >= 0 ? K * e[j] : 0);
+  const B = loop.maps.B;
+  march(loop.maps, n, N, new Float64Array(n), (k0, r, v) => {
+    for (let l = 0; l < r; l++) {
+      v[l] = delayed(eP, k0 + l - m);
+      v[B + l] = delayed(eM, k0 + l + 1 - m);
+    }
+  }, (k0, r, o) => {
+    for (let k = k0; k < k0 + r; k++) {
+      eM[k + 1] = 1 - (o[k - k0] + D * delayed(eM, k + 1 - m));
+      y[k + 1] = o[k - k0] + D * delayed(eP, k + 1 - m);
+      eP[k + 1] = 1 - y[k + 1];
+    }
+  });
   const yLeft = eM.map((e) => 1 - e);
   yLeft[0] = 0; // e(0-) = 0 as r(0-) = 0
   return { y, yLeft };
 }
 
+/** u = g (1 - C x), g = K/(1 + K D): the state [x, 1] (the unit step held as a state of
+ * its own) moves by exp([[A - g B C, g B], [0, 0]] dt), the zero-order hold of the closed
+ * loop, and y = (1 - D g) C x + D g. */
 function noDelay(loop, K, dt, N) {
-  const n = loop.order;
-  const { A, B: Bm, C, D } = loop;
-  const g = K / (1 + K * D); // u = g (r - C x)
-  const Dcl = D * g;
-  const y = new Float64Array(N + 1);
-  if (n === 0) {
-    y.fill(Dcl);
-  } else {
-    const n1 = n + 1;
-    const M = new Float64Array(n1 * n1);
-    for (let i = 0; i < n; i++) {
-      const gb = g * Bm[i];
-      for (let j = 0; j < n; j++) M[i * n1 + j] = (A[i * n + j] - gb * C[j]) * dt;
-      M[i * n1 + n] = gb * dt;
-    }
-    const E = expm(M, n1);
-    const Phi = new Float64Array(n * n);
-    const G = new Float64Array(n);
-    for (let i = 0; i < n; i++) {
-      for (let j = 0; j < n; j++) Phi[i * n + j] = E[i * n1 + j];
-      G[i] = E[i * n1 + n];
-    }
-    // x(k+1) = Phi x(k) + G (the input is the unit step), y = Ccl x + Dcl; in blocks of
-    // B steps: y(k0 + i) = Ccl Phi^i x(k0) + s_i + Dcl, s_i = sum_{t<i} Ccl Phi^t G, and
-    // x(k0 + B) = Phi^B x(k0) + x_B, x_B the state after B steps from rest
-    const Ccl = C.map((v) => v - D * g * v);
-    const B = blockSize(N);
-    const O = new Float64Array(B * n);
-    const sums = new Float64Array(B + 1);
-    let w = Ccl;
-    for (let i = 1; i <= B; i++) {
-      sums[i] = sums[i - 1] + rowDot(w, G, 0, 0, n);
-      w = vecMat(w, Phi, n);
-      O.set(w, (i - 1) * n);
-    }
-    let xB = new Float64Array(n);
-    for (let t = 0; t < B; t++) {
-      const next = new Float64Array(n);
-      for (let i = 0; i < n; i++) next[i] = rowDot(Phi, xB, i * n, 0, n) + G[i];
-      xB = next;
-    }
-    const PB = squarings(Phi, n, Math.round(Math.log2(B)));
-    let x = new Float64Array(n);
-    let xn = new Float64Array(n);
-    y[0] = Dcl;
-    for (let k0 = 0; k0 < N; k0 += B) {
-      const r = Math.min(B, N - k0);
-      for (let i = 1; i <= r; i++) y[k0 + i] = rowDot(O, x, (i - 1) * n, 0, n) + sums[i] + Dcl;
-      if (k0 + B < N) {
-        for (let i = 0; i < n; i++) xn[i] = rowDot(PB, x, i * n, 0, n) + xB[i];
-        [x, xn] = [xn, x];
-      }
-    }
+  const { A, B, C, D, order: n } = loop;
+  const g = K / (1 + K * D);
+  const y = new Float64Array(N + 1).fill(D * g);
+  const n1 = n + 1;
+  const M = new Float64Array(n1 * n1);
+  for (let i = 0; i < n; i++) {
+    for (let j = 0; j < n; j++) M[i * n1 + j] = (A[i * n + j] - g * B[i] * C[j]) * dt;
+    M[i * n1 + n] = g * B[i] * dt;
   }
+  const x = Float64Array.from({ length: n1 }, (_, i) => (i === n ? 1 : 0));  // x_0 = 0, and the step
+  march(blockMaps(expm(M, n1), [], Float64Array.from([...C, 0]), n1, blockSize(N)), n1, N, x, () => {},
+    (k0, r, o) => { for (let l = 0; l < r; l++) y[k0 + l + 1] = (1 - D * g) * o[l] + D * g; });
   const yLeft = Float64Array.from(y);
   yLeft[0] = 0; // y(0-) = 0
   return { y, yLeft };

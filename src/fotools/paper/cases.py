@@ -64,10 +64,10 @@ from fractions import Fraction
 import control as ct
 import numpy as np
 
-from . import _validate as _v
-from .controllers import pid
-from .fractional import exact_loop
-from .isodamping import (
+from .. import _validate as _v
+from ..controllers import pid
+from ..fractional import exact_loop
+from ..isodamping import (
     PAPER_GAINS,
     WIDE_GAINS,
     FlatBand,
@@ -79,11 +79,11 @@ from .isodamping import (
     phase_slope,
     simulation_horizon,
 )
-from .loops import FractionalFactor, Loop, OffsetFactor, ZpkFactor
-from .plants import dc_motor, foptd
-from .realisation import carlson_offset_zpk, model_error, realise
-from .shapers import offset_shaper, shifted_shaper
-from .simulate import closed_loop_steps
+from ..loops import FractionalFactor, Loop, OffsetFactor, ZpkFactor
+from ..plants import dc_motor, foptd
+from ..realisation import carlson_offset_zpk, model_error, realise
+from ..shapers import offset_shaper, shifted_shaper
+from ..simulate import closed_loop_steps
 
 __all__ = [
     "PAPER_GAINS",
@@ -195,7 +195,7 @@ class LoopCase:
         """Step responses of ``model`` (exact delay) at ``gain`` times ``multipliers``.
 
         Same horizon and step as the measurements; returns a
-        :class:`fotools.StepSweep`.
+        :class:`fotools.simulate.StepSweep`.
         """
         sp = self.spread_paper
         gains = self.gain * np.asarray(multipliers, dtype=float)

@@ -19,8 +19,8 @@ def _fo():
 def _dead_time_design(*, wgc_factor: float, stages: int = 3):
     """fotools.flat_phase for the dead-time case at wgc_factor times the paper's crossover."""
     fo = _fo()
-    case = fo.cases.foptd_case("exact")
-    return fo.flat_phase(fo.foptd(), fo.cases.foptd_controller(), wgc=case.wgc * wgc_factor,
+    case = fo.paper.cases.foptd_case("exact")
+    return fo.flat_phase(fo.foptd(), fo.paper.cases.foptd_controller(), wgc=case.wgc * wgc_factor,
                          pm_deg=case.pm_deg, stages=stages, warn=False)
 
 
@@ -33,7 +33,7 @@ def _oustaloup_order() -> int:
     fo = _fo()
     w = np.geomspace(*CHECK2, 801)
     for n in range(1, 31):
-        H = fo.oustaloup_zpk(Q2, w_low=BAND2[0], w_high=BAND2[1], order=n)
+        H = fo.approximations.oustaloup_zpk(Q2, w_low=BAND2[0], w_high=BAND2[1], order=n)
         if np.max(np.abs(np.degrees(np.angle(H.response(w))) - 90 * Q2)) < TOL2_DEG:
             return n
     raise RuntimeError("no Oustaloup order up to 30 meets the tolerance")  # pragma: no cover
@@ -42,10 +42,10 @@ def _oustaloup_order() -> int:
 def _overshoots() -> np.ndarray:
     """[Bode's ideal overshoot at the case's margin, 3-stage design overshoot at nominal gain]."""
     fo = _fo()
-    case = fo.cases.foptd_case("exact")
+    case = fo.paper.cases.foptd_case("exact")
     d3 = _dead_time_design(wgc_factor=1.0)
     nominal = int(np.argmin(np.abs(np.asarray(d3.spread.gains) - 1.0)))
-    return np.array([fo.ideal_overshoot_pct((180.0 - case.pm_deg) / 90.0),
+    return np.array([fo.bodeideal.ideal_overshoot_pct((180.0 - case.pm_deg) / 90.0),
                      d3.spread.overshoot_pct[nominal]])
 
 

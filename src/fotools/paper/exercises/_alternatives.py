@@ -15,9 +15,9 @@ def _kd(flat=True):
 
 
 def _ideal_overshoot(wrong=False):
-    pm = FO.cases.foptd_case("exact").pm_deg
+    pm = FO.paper.cases.foptd_case("exact").pm_deg
     gamma = pm / 90.0 if wrong else (180.0 - pm) / 90.0
-    return float(FO.ideal_overshoot_pct(gamma))
+    return float(FO.bodeideal.ideal_overshoot_pct(gamma))
 
 
 EXERCISES = [

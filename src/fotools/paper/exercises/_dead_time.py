@@ -38,7 +38,7 @@ def _loop(shaper=None):
     rational = fo.pid(KP, KI, KD) * P.rational
     if shaper is not None:
         rational = rational * shaper
-    return fo.exact_loop(rational, delay=P.delay)
+    return fo.fractional.exact_loop(rational, delay=P.delay)
 
 
 def _pm_deg(loop) -> float:

@@ -15,7 +15,7 @@ for a label that is not registered.
 
 Examples
 --------
->>> from fotools import exercises
+>>> from fotools.paper import exercises
 >>> exercises.check("ex-carlson-1", [4.882, 0.6]).passed
 True
 >>> r = exercises.check("ex-carlson-1", [0.2048, 1.667])   # eq. 6 used for both
@@ -24,7 +24,7 @@ True
 >>> exercises.check("ex-carlson-1", None)
 Traceback (most recent call last):
 ...
-fotools.exercises._core.NotAnsweredError: not answered yet (ex-carlson-1)
+fotools.paper.exercises._core.NotAnsweredError: not answered yet (ex-carlson-1)
 """
 
 from __future__ import annotations

@@ -4,9 +4,9 @@ The site has no Python behind its pages, so an exercise whose answer is one numb
 or an array of numbers gets an answer box checked in the browser by
 ``_static/fotools-answers.js``; ``book/_ext/fotools_answers.py`` calls
 :func:`answer_boxes` at build time and embeds each page's records. The records are
-the registered :class:`~fotools.exercises.Exercise` objects themselves (worked
+the registered :class:`~fotools.paper.exercises.Exercise` objects themselves (worked
 answer, tolerance, each mistake's wrong value or band), so the page and
-:func:`fotools.exercises.check` cannot disagree.
+:func:`fotools.paper.exercises.check` cannot disagree.
 
 What gets a box
 ---------------
@@ -17,7 +17,7 @@ on a page; they, and the ``"tf"`` and ``"sympy"`` ones, get a note that points
 to the notebook instead.
 
 A mistake is exported when it is a wrong value (``Mistake.wrong``) or a band
-(``Mistake.band``), in the order :func:`~fotools.exercises._core.run_check` tries
+(``Mistake.band``), in the order :func:`~fotools.paper.exercises._core.run_check` tries
 them. A mistake given as a Python predicate (``Mistake.test``) cannot be: the
 export stops there, so the page never gives a hint other than the notebook's, and
 the record says ``"notebook_hints": true`` (the box then says that some hints are
@@ -71,7 +71,7 @@ def answer_record(ex: Exercise) -> dict:
         ``answer_hint``), ``reference`` (a number, or a flat list), ``shape``,
         ``rtol``, ``atol``, ``tolerance`` (in words), ``mistakes`` (each a ``hint``
         and either ``wrong``, a value like ``reference``, or ``band``, a
-        :meth:`~fotools.exercises._core.Band.resolve` record) and
+        :meth:`~fotools.paper.exercises._core.Band.resolve` record) and
         ``notebook_hints``.
     """
     if ex.kind not in BOXED_KINDS:

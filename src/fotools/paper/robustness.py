@@ -32,11 +32,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _validate as _v
-from . import cases
-from ._ratio import ratio_error
-from .approximations import APPROXIMATION_METHODS, approximant
-from .isodamping import (
+from .. import _validate as _v
+from .._ratio import ratio_error
+from ..approximations import APPROXIMATION_METHODS
+from ..isodamping import (
     FLAT_SLOPE_DEG_PER_DECADE,
     ISO_SPREAD_PCT,
     PAPER_GAINS,
@@ -47,8 +46,11 @@ from .isodamping import (
     simulation_horizon,
     step_metrics,
 )
-from .loops import Loop, as_loop
-from .timeresponse import fractional_step
+from ..loops import Loop, as_loop
+from ..realisation import realise
+from ..response import stable as stable_at
+from ..timeresponse import fractional_step
+from . import cases
 
 __all__ = [
     "ORDERS",
@@ -90,6 +92,10 @@ RealisedMetrics.spread_paper_pct.__doc__ = (
     "Overshoot spread over 0.8x-1.2x gain, percentage points; NaN if the loop is not "
     "asymptotically stable at every gain (float)."
 )
+RealisedMetrics.spread_wide_pct.__doc__ = (
+    "Overshoot spread over 0.5x-2x gain, percentage points; NaN if the loop is not "
+    "asymptotically stable at every gain (float)."
+)
 RealisedMetrics.stable.__doc__ = (
     "Asymptotically stable at every gain of both ranges (False, e.g., when a filter zero at "
     "s = 0 cancels the controller's integrator and leaves a closed-loop mode at 0) (bool)."
@@ -123,7 +129,7 @@ def realise_loop(loop: Loop, *, method, order, wgc) -> Loop:
     order : int
         The method's order.
     wgc : float
-        Crossover of the loop, rad/s: each approximant's band spans two
+        Crossover of the loop, rad/s, in [1e-12, 1e12]: each approximant's band spans two
         decades either side of its operating point :math:`|j\omega_{gc} + a|`.
         Carlson reads q as the nearest fraction with denominator <= 10
         (0.33 as 1/3, 0.66 as 2/3, -0.99 as -1).
@@ -141,16 +147,17 @@ def realise_loop(loop: Loop, *, method, order, wgc) -> Loop:
 
     Examples
     --------
-    >>> from fotools import cases
+    >>> from fotools.paper import cases
     >>> L = realise_loop(cases.foptd_loop("exact"), method="oustaloup", order=3, wgc=0.7)
     >>> len(L.poles()) - 2, L.delay   # 2N + 1 = 7 poles for 1/(H + 1), and the exact delay
     (7, 1.0)
     """
-    wgc = _v.positive(wgc, "wgc")
-    if not isinstance(method, str) or method not in APPROXIMATION_METHODS:
-        raise ValueError(f"method must be one of {APPROXIMATION_METHODS}, got {method!r}")
-    return as_loop(loop, "loop").approximated(approximant(method, order=order, decades=_DECADES),
-                                              centre=wgc)
+    wgc = _v.in_range(wgc, "wgc", 1e-12, 1e12, why=" rad/s (the realised poles and zeros "
+                      "span two more decades either side, in state space)")
+    width = 10.0 ** _DECADES
+    loop = as_loop(loop, "loop")
+    _v.proper_tf(loop.rational, "loop (its rational part)")
+    return realise(loop, order, method=method, band=(wgc / width, wgc * width)).loop
 
 
 def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> RealisedMetrics:
@@ -160,8 +167,8 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
     ----------
     loop : Loop
         With ``method="exact"`` the exact loop (steps by
-        :func:`fotools.fractional_step`); otherwise a rational loop, a realisation
-        from :func:`realise_loop` (steps by :func:`fotools.closed_loop_steps` on its
+        :func:`fotools.timeresponse.fractional_step`); otherwise a rational loop, a realisation
+        from :func:`realise_loop` (steps by :func:`fotools.simulate.closed_loop_steps` on its
         rational model, delay exact).
     gain : float
         Nominal loop gain K; the spreads use 0.8x-1.2x and 0.5x-2x of it.
@@ -182,7 +189,7 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
 
     Examples
     --------
-    >>> from fotools import cases
+    >>> from fotools.paper import cases
     >>> L = realise_loop(cases.foptd_loop("exact"), method="cfe", order=5, wgc=0.662)
     >>> m = loop_metrics(L, gain=1.0, method="cfe", order=5)
     >>> round(m.wgc, 3), round(m.slope_deg_per_decade, 1), round(m.spread_paper_pct, 1)
@@ -210,8 +217,10 @@ def loop_metrics(loop: Loop, *, gain, method="exact", order=0, n_points=600) -> 
     spreads, stable = [], True
     for mult in (PAPER_GAINS, WIDE_GAINS):
         gains = gain * np.array(mult)
-        if method == "exact":
-            spreads.append(_exact_spread(loop, gains, wgc, t_final, n_points))
+        if method == "exact":  # the documented NaN for a gain at which the loop is unstable
+            ok = all(stable_at(loop, K=K).stable for K in gains)
+            stable = stable and ok
+            spreads.append(_exact_spread(loop, gains, wgc, t_final, n_points) if ok else math.nan)
         else:
             res = overshoot_spread(loop.system, gains, delay=delay, t_final=t_final, warn=False)
             stable = stable and bool(np.all(res.stable))
@@ -242,7 +251,7 @@ def verdict_robustness(claim) -> Robustness:
     --------
     robustness_note : the one-line summary the ledger shows.
     loop_metrics : the metrics each verdict reads.
-    fotools.ledger.ledger : the claims and their verdicts.
+    fotools.paper.ledger.ledger : the claims and their verdicts.
 
     Notes
     -----
@@ -309,7 +318,7 @@ def robustness_note(claim) -> str:
     See Also
     --------
     verdict_robustness : the verdicts it summarises.
-    fotools.ledger.ledger : the table that carries the note.
+    fotools.paper.ledger.ledger : the table that carries the note.
 
     Examples
     --------

@@ -35,24 +35,24 @@ import numpy as np
 import sympy as sp
 from scipy.optimize import minimize_scalar
 
-from . import _validate as _v
-from . import cases
-from ._carlson import carlson, carlson_eq3_response, carlson_order, carlson_response
-from .alphasearch import alpha_search, characteristic_polynomial, paper_routh_rows, shaped_loop
-from .controllers import closed_loop_modes
-from .firstorder import carlson_first_order, q_from_alpha, valid_band
-from .fractional import fractional_response
-from .isodamping import FLAT_SLOPE_DEG_PER_DECADE, ISO_SPREAD_PCT, phase_slope_deg_per_decade
-from .plants import dc_motor, foptd
-from .routh import routh_array
-from .shapers import (
+from .. import _validate as _v
+from .._carlson import carlson, carlson_eq3_response, carlson_order, carlson_response
+from ..alphasearch import alpha_search, characteristic_polynomial, paper_routh_rows, shaped_loop
+from ..controllers import closed_loop_modes
+from ..firstorder import carlson_first_order, q_from_alpha, valid_band
+from ..fractional import fractional_response
+from ..isodamping import FLAT_SLOPE_DEG_PER_DECADE, ISO_SPREAD_PCT, phase_slope_deg_per_decade
+from ..plants import dc_motor, foptd
+from ..routh import routh_array
+from ..shapers import (
     offset_peak_frequency,
     offset_shaper,
     shifted_peak_frequency,
     shifted_peak_phase_deg,
     shifted_shaper,
 )
-from .stability import gain_crossover_estimate, marginal_gain, stability_ratio
+from ..stability import gain_crossover_estimate, marginal_gain, stability_ratio
+from . import cases
 
 __all__ = [
     "FLAT_SLOPE_DEG_PER_DECADE",
@@ -60,7 +60,6 @@ __all__ = [
     "VERDICTS",
     "LedgerRow",
     "ledger",
-    "ledger_markdown",
 ]
 
 VERDICTS = ("holds", "holds with a correction", "does not hold", "cannot be checked")
@@ -103,7 +102,7 @@ class LedgerRow:
         For a claim judged through a rational realisation of a fractional shaper
         (eq. 21 and eq. 24), whether its verdicts survive the exact loop and every
         approximation of :mod:`fotools.approximations`
-        (:func:`fotools.robustness.robustness_note`); '' for the other rows.
+        (:func:`fotools.paper.robustness.robustness_note`); '' for the other rows.
     """
 
     item: str
@@ -128,7 +127,7 @@ def ledger(*, approximations: bool = True) -> tuple[LedgerRow, ...]:
     ----------
     approximations : bool, default True
         Also re-run the eq. 21 and eq. 24 verdicts on the exact fractional loop and
-        ten rational approximations (:func:`fotools.robustness.verdict_robustness`,
+        ten rational approximations (:func:`fotools.paper.robustness.verdict_robustness`,
         some 20 s), and say in each row's ``approximation`` whether they hold up.
 
     Returns
@@ -137,8 +136,9 @@ def ledger(*, approximations: bool = True) -> tuple[LedgerRow, ...]:
 
     See Also
     --------
-    ledger_markdown : the rows as a Markdown table.
-    fotools.robustness.verdict_robustness : the approximation check behind ``approximations``.
+    LedgerRow : one row; the ledger chapter renders the rows as its table.
+    fotools.paper.robustness.verdict_robustness : the approximation check behind
+        ``approximations``.
 
     Examples
     --------
@@ -161,41 +161,6 @@ def ledger(*, approximations: bool = True) -> tuple[LedgerRow, ...]:
         rows = [replace(r, approximation=robustness_note(claim_of[r.item]))
                 if r.item in claim_of else r for r in rows]
     return tuple(rows)
-
-
-def ledger_markdown(rows) -> str:
-    """Render ledger rows as a Markdown table (item, paper, computed, verdict, chapter).
-
-    Parameters
-    ----------
-    rows : iterable of LedgerRow
-
-    Returns
-    -------
-    str
-
-    See Also
-    --------
-    ledger : the rows it renders.
-
-    Examples
-    --------
-    >>> row = LedgerRow("eq. 0", "1 + 1 = 2", "2", "holds", "", "index")
-    >>> print(ledger_markdown([row]).splitlines()[2])
-    | eq. 0 | 1 + 1 = 2 | 2 | **holds** | {doc}`index` |
-    """
-    lines = ["| item | the paper says | fotools computes | verdict | chapter |",
-             "| --- | --- | --- | --- | --- |"]
-    for r in rows:
-        if not isinstance(r, LedgerRow):
-            raise TypeError(f"rows must hold LedgerRow objects, got {type(r).__name__}")
-        verdict = f"**{r.verdict}**" + (f": {r.correction}" if r.correction else "")
-        if r.approximation:
-            verdict += (f". *Exact loop and ten approximations* ({{doc}}`approximation`): "
-                        f"{r.approximation}")
-        cells = [r.item, r.paper, r.computed, verdict, f"{{doc}}`{r.chapter}`"]
-        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-    return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""The checking engine behind :func:`fotools.exercises.check`.
+"""The checking engine behind :func:`fotools.paper.exercises.check`.
 
 An :class:`Exercise` holds what the checker needs to know about one exercise
 of the book: a one-line summary, the learning goal, the *reference* function
@@ -51,7 +51,8 @@ _EXPECTED = {
 
 
 class NotAnsweredError(Exception):
-    """Raised by :func:`~fotools.exercises.check` when the answer is still ``None`` or ``...``.
+    """Raised by :func:`~fotools.paper.exercises.check` when the answer is still ``None`` or
+    ``...``.
 
     In a notebook it shows as one line, ``NotAnsweredError: not answered yet
     (ex-...)``, instead of a traceback (IPython's ``_render_traceback_`` hook).
@@ -68,7 +69,7 @@ class NotAnsweredError(Exception):
 
 @dataclass(frozen=True)
 class CheckResult:
-    """The verdict of :func:`~fotools.exercises.check`: ``passed`` and a specific ``message``.
+    """The verdict of :func:`~fotools.paper.exercises.check`: ``passed`` and a specific ``message``.
 
     It is truthy when the answer passed, and shows itself as a short coloured
     note in a notebook (``_repr_html_``) or as one line of text (``repr``).
@@ -98,7 +99,7 @@ class CheckResult:
 class Band:
     """Where a typical wrong number lies: a mistake test stated as data, not as code.
 
-    The book's pages check numeric answers in the browser (``fotools.exercises._web``
+    The book's pages check numeric answers in the browser (``fotools.paper.exercises._web``
     exports the exercises, ``_static/fotools-answers.js`` checks), so a mistake of a
     numeric exercise recognised by a property of the answer is given as a band, which
     Python (:func:`band_matches`) and the page evaluate with the same arithmetic.
@@ -272,7 +273,8 @@ class Exercise:
 
 
 def run_check(ex: Exercise, answer) -> CheckResult:
-    """Check ``answer`` against exercise ``ex`` (called by :func:`fotools.exercises.check`)."""
+    """Check ``answer`` against exercise ``ex`` (called by
+    :func:`fotools.paper.exercises.check`)."""
     if answer is None or answer is Ellipsis:
         raise NotAnsweredError(ex.label)
     if ex.kind == "custom":
@@ -544,7 +546,7 @@ def _check_custom(ex: Exercise, answer) -> CheckResult:
             answer = value
     try:
         verdict = ex.evaluate(answer)
-    except (TypeError, ValueError) as err:
+    except (TypeError, ValueError, OverflowError) as err:  # 10**400 overflows a float
         return CheckResult(ex.label, False,
                            f"this exercise expects {ex.what} as {expected}; your answer could "
                            f"not be measured: {err}")

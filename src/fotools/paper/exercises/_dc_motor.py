@@ -45,7 +45,7 @@ def _spreads(*, inverse_alpha: bool = True, gains=None) -> np.ndarray:
     loop = fo.pid(kp, ki, 0.0) * fo.dc_motor()
     gph1 = fo.carlson_first_order(fo.q_from_alpha(ALPHA_PAPER))
     shaped = gph1 * loop * ((1 / ALPHA_PAPER) if inverse_alpha else 1.0)
-    return np.array([fo.overshoot_spread(x, np.array(SPREAD_GAINS), t_final=T_FINAL,
+    return np.array([fo.isodamping.overshoot_spread(x, np.array(SPREAD_GAINS), t_final=T_FINAL,
                                          dt=DT).spread_pct for x in (loop, shaped)])
 
 
@@ -71,7 +71,7 @@ def _alpha_star() -> float:
 
 def _cl_poles() -> np.ndarray:
     fo = _fo()
-    return np.asarray(fo.closed_loop_modes(fo.pid(KP, KI, KD) * fo.dc_motor()).poles)
+    return np.asarray(fo.controllers.closed_loop_modes(fo.pid(KP, KI, KD) * fo.dc_motor()).poles)
 
 
 def _claimed_poles() -> np.ndarray:

@@ -22,7 +22,7 @@ def _fo():
 def _pm_min_parts() -> tuple[float, float]:
     """(base phase margin, smallest lead in degrees) of one flat-phase stage at WGC1."""
     fo = _fo()
-    tg = fo.shaper_targets(fo.dc_motor(), fo.cases.dc_motor_controller(), wgc=WGC1)
+    tg = fo.design.shaper_targets(fo.dc_motor(), fo.paper.cases.dc_motor_controller(), wgc=WGC1)
     q_max = fo.design.Q_MAX
     lead = 0.5 * q_max * math.asin(2 * abs(tg.base_slope) / q_max)
     return float(tg.base_pm_deg), math.degrees(lead)

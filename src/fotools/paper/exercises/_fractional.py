@@ -28,9 +28,10 @@ def _slope_and_phase(q: float) -> np.ndarray:
 def _gamma_and_overshoot() -> np.ndarray:
     """[gamma, overshoot in %] of Bode's ideal loop with phase margin PM2_DEG."""
     fo = _fo()
-    gamma = brentq(lambda g: fo.ideal_phase_margin_deg(g) - PM2_DEG, 1.0 + 1e-9, 2.0 - 1e-9,
+    gamma = brentq(lambda g: fo.bodeideal.ideal_phase_margin_deg(g) - PM2_DEG, 1.0 + 1e-9,
+                   2.0 - 1e-9,
                    xtol=1e-14)
-    return np.array([gamma, fo.ideal_overshoot_pct(gamma)])
+    return np.array([gamma, fo.bodeideal.ideal_overshoot_pct(gamma)])
 
 
 def _phase_peak_frequency() -> float:
