@@ -467,7 +467,7 @@ def test_the_wheel_is_served_with_a_stable_index(site_html, book):
     with zipfile.ZipFile(wheel) as z:
         names = z.namelist()
         meta = z.read(next(n for n in names if n.endswith("METADATA"))).decode()
-    assert "fotools/widgets/carlson.js" in names and "fotools/exercises/__init__.py" in names
+    assert "fotools/widgets/carlson.js" in names and "fotools/paper/exercises/__init__.py" in names
     assert "Name: fotools-isodamped" in meta and "Provides-Extra: widgets" in meta
     index = (site_html / "_downloads" / "simple" / "fotools-isodamped" / "index.html").read_text()
     href = re.search(r'href="([^"]+)"', index).group(1)

@@ -114,7 +114,7 @@ def test_zip_holds_notebooks_readme_and_the_library(edition):
         assert (unpacked / name).exists(), name
     (wheel,) = unpacked.glob("fotools_isodamped-*-py3-none-any.whl")
     with zipfile.ZipFile(wheel) as w:
-        assert "fotools/exercises/__init__.py" in w.namelist()
+        assert "fotools/paper/exercises/__init__.py" in w.namelist()
     # the README's install step installs that wheel (with the explorers) and JupyterLab
     assert f"./{wheel.name}[widgets]" in (unpacked / "requirements.txt").read_text()
     assert "pip install -r requirements.txt" in (unpacked / "README.md").read_text()

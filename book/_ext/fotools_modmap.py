@@ -139,10 +139,12 @@ class ApiPage:
 
     @property
     def title(self) -> str:
-        """The module's name inside the package (``approximations``, ``_carlson``): the
-        page's title, short enough for a phone (``fotools.approximations`` is one word
-        wider than a 390 px screen at the title's size)."""
-        return self.module.split(".", 1)[1]
+        """The module's name inside its package (``approximations``, ``_carlson``, and
+        ``robustness`` for ``fotools.paper.robustness``, whose page says the full name):
+        the page's title, short enough for a phone (``fotools.approximations`` and
+        ``paper.robustness`` are wider than a 390 px screen at the title's size)."""
+        return self.module.rsplit(".", 1)[1] if self.module.count(".") > 1 else \
+            self.module.split(".", 1)[1]
 
     def text(self) -> str:
         """The page's MyST source."""

@@ -1,5 +1,5 @@
 // The answer boxes' checker (_static/fotools-answers.js): the parser and the comparison
-// edge cases, on hand-made records shaped as src/fotools/exercises/_web.py exports them.
+// edge cases, on hand-made records shaped as src/fotools/paper/exercises/_web.py exports them.
 // tests/test_answers.py compares it with fotools.exercises.check on every boxed exercise.
 // Run: node --test tests/js/answers.test.mjs
 import { test } from "node:test";
