@@ -634,3 +634,20 @@ def test_gains_and_delays_that_leave_floating_point_are_refused_by_name():
         fo.simulate.closed_loop_step(1 / (s + 1), delay=1.0, t_final=1e-300)
     with pytest.raises(ValueError, match=r"^t must hold finite times of at most 1e\+06 s"):
         fo.step(1 / (s * (s + 1)), t=np.linspace(0.0, 1e300, 11))
+
+
+@pytest.mark.parametrize(("make", "trait"), [
+    (lambda: fo.widgets.LoopExplorer(ct.tf([1], [1, 1]), ct.tf([1], [1, 0]),
+                                     stages=[(0.5, 0.0)]), "realisation"),
+    (lambda: fo.widgets.ShaperExplorer(), "form"),
+    (lambda: fo.widgets.ShaperExplorer(), "param"),
+])
+def test_a_widgets_choice_refuses_an_array_or_an_unknown_string_by_name(make, trait):
+    # traitlets' Enum tested `array in values`: numpy's "truth value is ambiguous"
+    w = make()
+    before = getattr(w, trait)
+    with pytest.raises(TypeError, match=rf"^{trait} must be one of \["):
+        setattr(w, trait, np.array([["exact", "offset"]]))
+    with pytest.raises(ValueError, match=rf"^{trait} must be one of \[.*got 'nope'"):
+        setattr(w, trait, "nope")
+    assert getattr(w, trait) == before  # the widget is left as it was

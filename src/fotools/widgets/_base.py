@@ -139,6 +139,23 @@ class FiniteFloat(t.Float):
         return super().validate(obj, value)
 
 
+class Choice(t.Enum):
+    """An Enum trait of strings that refuses a value that is not one of them by name.
+
+    traitlets' own Enum compares the value with ``in``, so an array raised numpy's
+    "truth value ... is ambiguous"; here anything but a str is a TypeError, and a str not
+    among the choices a ValueError, each naming the trait and the allowed values.
+    """
+
+    def validate(self, obj, value):
+        if not isinstance(value, str):
+            raise TypeError(f"{self.name} must be one of {list(self.values)}, got "
+                            f"{_v.show(value)} of type {type(value).__name__}")
+        if value not in self.values:
+            raise ValueError(f"{self.name} must be one of {list(self.values)}, got {value!r}")
+        return value
+
+
 def clamp(value: float, lo: float, hi: float, name: str) -> tuple[float, str]:
     """Clamp ``value`` into ``[lo, hi]``; return it and a message (empty if it was inside)."""
     if not math.isfinite(value):  # NaN fails both comparisons below

@@ -18,7 +18,7 @@ from ..isodamping import (
     phase_slope_deg_per_decade,
 )
 from ..loops import FractionalFactor, Loop, OffsetFactor
-from ._base import Explorer, FiniteFloat, within
+from ._base import Choice, Explorer, FiniteFloat, within
 from ._describe import describe
 from ._esm import bundle
 
@@ -126,7 +126,7 @@ class LoopExplorer(Explorer):
     stages = t.List(t.Dict()).tag(sync=True)
     n_stages = t.Int(1).tag(sync=True)
     K = FiniteFloat(1.0).tag(sync=True)
-    realisation = t.Enum(["exact", "first-order"], "exact").tag(sync=True)
+    realisation = Choice(["exact", "first-order"], "exact").tag(sync=True)
     tol_deg = t.Float(2.0).tag(sync=True)
 
     def __init__(self, plant, controller, stages, *, delay=0.0, K=1.0, n_stages=None,

@@ -9,7 +9,7 @@ import traitlets as t
 from .. import _validate as _v
 from .. import shapers
 from ..firstorder import alpha_from_q, q_from_alpha
-from ._base import Explorer, FiniteFloat, within
+from ._base import Choice, Explorer, FiniteFloat, within
 from ._esm import bundle
 
 __all__ = ["ShaperExplorer", "SHAPER_LIMITS"]
@@ -69,8 +69,8 @@ class ShaperExplorer(Explorer):
     q = FiniteFloat(0.5).tag(sync=True)
     a = FiniteFloat(1.0).tag(sync=True)
     K = FiniteFloat(1.0).tag(sync=True)
-    form = t.Enum(["offset", "shifted"], "shifted").tag(sync=True)
-    param = t.Enum(["q", "alpha"], "q").tag(sync=True)
+    form = Choice(["offset", "shifted"], "shifted").tag(sync=True)
+    param = Choice(["q", "alpha"], "q").tag(sync=True)
 
     def __init__(self, q=0.5, a=1.0, K=1.0, *, alpha=None, form="shifted", param="q",
                  omega=(1e-3, 1e3), n_freq=400):
