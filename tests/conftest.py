@@ -19,15 +19,9 @@ def _close_figures():
 def public_names() -> dict[str, object]:
     """Every public name of fotools with its object: the core (``fotools.__all__``) and the
     names that left it for their home module (``fotools.<module>.<name>``)."""
-    import importlib
+    from fotools._retired import public_names as names
 
-    import fotools
-    from fotools._retired import MOVED
-
-    found = {name: getattr(fotools, name) for name in fotools.__all__}
-    found.update({name: getattr(importlib.import_module(home), name)
-                  for name, home in MOVED.items()})
-    return found
+    return names()
 
 
 def load_script(path):

@@ -212,12 +212,9 @@ def home_module(name: str, obj, package: types.ModuleType) -> str:
 
 def public_names(package: types.ModuleType) -> list[tuple[str, object]]:
     """Every public name of the package with its object: the core (``__all__``) and the
-    names that left it for their home module (``fotools._retired.MOVED``)."""
-    moved = getattr(importlib.import_module(f"{package.__name__}._retired"), "MOVED", {})
-    found = [(name, getattr(package, name)) for name in package.__all__]
-    found += [(name, getattr(importlib.import_module(home), name))
-              for name, home in moved.items()]
-    return found
+    names that left it for their home module (``fotools._retired.public_names``)."""
+    retired = importlib.import_module(f"{package.__name__}._retired")
+    return list(retired.public_names().items())
 
 
 def api_pages(package: types.ModuleType | None = None) -> list[ApiPage]:

@@ -171,11 +171,16 @@ MOVED_MODULES = {f"fotools.{m}": f"fotools.paper.{m}"
                  for m in ("cases", "ledger", "exercises", "robustness", "book")}
 
 
-def moved_home(name: str) -> str | None:
-    """The dotted path a moved ``fotools.<name>`` now lives at, or None."""
-    if name in MOVED:
-        return f"{MOVED[name]}.{name}"
-    return None
+def public_names() -> dict:
+    """Every public name of fotools with its object: the core (``fotools.__all__``) and the
+    names that left it, read at their home module (what the API pages and the tests walk)."""
+    import importlib
+
+    core = importlib.import_module("fotools")
+    found = {name: getattr(core, name) for name in core.__all__}
+    found.update({name: getattr(importlib.import_module(home), name)
+                  for name, home in MOVED.items()})
+    return found
 
 
 def lookup(module: str, name: str):

@@ -575,9 +575,7 @@ class Loop:
         >>> L.rational_model()[0].nstates, round(fo.marginal_gain(L).K_m, 9)  # 1/(s(s+1)(s+2))
         (3, 6.0)
         """
-        if not isinstance(name, str):
-            raise TypeError(f"name must be a str (the caller's name for the loop), got "
-                            f"{_v.show(name)} of type {type(name).__name__}")
+        name = _v.text(name, "name")
         if not self.is_rational:
             raise TypeError(f"{name} has fractional factors ({len(self.fractional())}); realise "
                             "them as rational functions first (fotools.realise)")

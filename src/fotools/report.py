@@ -322,10 +322,7 @@ def _horizon(t_final) -> float:
 def _gains(gains) -> tuple:
     if gains is None:
         return ()
-    try:
-        arr = _v.real_array(gains, "gains", what="a 1-D sequence of gains > 0")
-    except OverflowError as err:
-        raise ValueError(f"gains must be finite and > 0, got {_v.show(gains)}") from err
+    arr = _v.real_array(gains, "gains", what="a 1-D sequence of gains > 0")
     if arr.ndim != 1 or arr.size == 0:
         raise ValueError(f"gains must be a 1-D sequence of gains > 0, got {gains!r}")
     if arr.size > 200:
